@@ -1,0 +1,266 @@
+"""Block parameters and model options, validated on creation, and their kernel vectors.
+
+A :class:`Block` is a uniform rigid rectangle of width ``B`` and height ``H`` [m] with
+Coulomb friction; :class:`ModelOptions` holds the modelling decisions of spec §10. Both raise
+``ValueError`` naming the parameter, its value and the accepted range.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from rocking_monitor.core import codes as c
+
+STANDARD_GRAVITY = 9.80665  # [m/s^2]
+PAINLEVE_MU_LIMIT = 4.0 / 3.0  # mu_k below this keeps ROCK_SLIDE well posed (spec §3.4)
+
+
+def _finite_positive(name: str, value: float) -> float:
+    value = _number(name, value)
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f'{name} must be a finite number > 0 (got {value!r})')
+    return value
+
+
+def _number(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ValueError(f'{name} must be a number (got {value!r})')
+    value = float(value)
+    if math.isnan(value):
+        raise ValueError(f'{name} must be a number, not NaN')
+    return value
+
+
+def _choice(name: str, value: str, accepted: tuple[str, ...]) -> str:
+    if value not in accepted:
+        raise ValueError(f'{name} must be one of {", ".join(accepted)} (got {value!r})')
+    return value
+
+
+@dataclass(frozen=True)
+class Block:
+    """A free-standing uniform rectangular block.
+
+    Parameters
+    ----------
+    width, height:
+        ``B`` and ``H`` [m], finite and > 0.
+    mu_s, mu_k:
+        Static and kinetic friction coefficients in contact, ``0 <= mu_k <= mu_s``; ``mu_k``
+        defaults to ``mu_s``. ``inf`` disables sliding. A finite ``mu_k`` must stay below 4/3
+        (Painleve, spec §3.4).
+    mu_s_impact, mu_k_impact:
+        Friction at impact; default to ``mu_s`` and ``mu_k``.
+    restitution:
+        ``'auto'``: the impulse law at the new corner (Housner's ``e_H = 1 - 1.5 sin^2 psi``
+        for impacts from pure rocking); a number ``r`` in [0, 1]: ``theta_dot2 = r theta_dot1``
+        with the slip velocity carried over; ``1.0`` is undamped.
+    mass:
+        [kg], optional; no result depends on it.
+    g:
+        Gravity [m/s^2], also the nominal g of the paper's normalization.
+    """
+
+    width: float
+    height: float
+    mu_s: float = math.inf
+    mu_k: float | None = None
+    mu_s_impact: float | None = None
+    mu_k_impact: float | None = None
+    restitution: float | str = 'auto'
+    mass: float | None = None
+    g: float = STANDARD_GRAVITY
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, 'width', _finite_positive('width', self.width))
+        set_(self, 'height', _finite_positive('height', self.height))
+        set_(self, 'g', _finite_positive('g', self.g))
+        mu_s = _number('mu_s', self.mu_s)
+        mu_k = mu_s if self.mu_k is None else _number('mu_k', self.mu_k)
+        for name, mu in (('mu_s', mu_s), ('mu_k', mu_k)):
+            if mu < 0.0:
+                raise ValueError(f'{name} must be >= 0 (got {mu!r})')
+        if mu_k > mu_s:
+            raise ValueError(f'mu_k must be <= mu_s (got mu_k={mu_k!r}, mu_s={mu_s!r})')
+        if math.isfinite(mu_s) and mu_k >= PAINLEVE_MU_LIMIT:
+            raise ValueError(f'mu_k must be < 4/3 when sliding is possible (got {mu_k!r}); '
+                             'above it the rock-slide problem is ill posed (Painleve)')
+        mu_si = mu_s if self.mu_s_impact is None else _number('mu_s_impact', self.mu_s_impact)
+        mu_ki = mu_k if self.mu_k_impact is None else _number('mu_k_impact', self.mu_k_impact)
+        if mu_si < 0.0 or mu_ki < 0.0:
+            raise ValueError(f'impact friction must be >= 0 (got mu_s_impact={mu_si!r}, '
+                             f'mu_k_impact={mu_ki!r})')
+        if mu_ki > mu_si:
+            raise ValueError(f'mu_k_impact must be <= mu_s_impact (got {mu_ki!r} > {mu_si!r})')
+        set_(self, 'mu_s', mu_s)
+        set_(self, 'mu_k', mu_k)
+        set_(self, 'mu_s_impact', mu_si)
+        set_(self, 'mu_k_impact', mu_ki)
+        if isinstance(self.restitution, str):
+            _choice('restitution', self.restitution, ('auto',))
+        else:
+            r = _number('restitution', self.restitution)
+            if not 0.0 <= r <= 1.0:
+                raise ValueError(f"restitution must be 'auto' or a number in [0, 1] (got {r!r})")
+            set_(self, 'restitution', r)
+        if self.mass is not None:
+            set_(self, 'mass', _finite_positive('mass', self.mass))
+
+    @property
+    def b(self) -> float:
+        """Half width [m]."""
+        return 0.5 * self.width
+
+    @property
+    def h(self) -> float:
+        """Half height [m]."""
+        return 0.5 * self.height
+
+    @property
+    def R(self) -> float:  # noqa: N802 - the paper's symbol
+        """Half diagonal, centre of mass to a corner [m]."""
+        return math.hypot(self.b, self.h)
+
+    @property
+    def psi(self) -> float:
+        """Slenderness angle ``arctan(B/H)`` [rad]."""
+        return math.atan2(self.width, self.height)
+
+    @property
+    def p(self) -> float:
+        """Frequency parameter ``sqrt(3 g / 4 R)`` [rad/s]; normalized time is ``tau = p t``."""
+        return math.sqrt(0.75 * self.g / self.R)
+
+    @property
+    def e_housner(self) -> float:
+        """Housner's angular-velocity ratio ``1 - 1.5 sin^2 psi`` (spec §5.2)."""
+        return 1.0 - 1.5 * math.sin(self.psi) ** 2
+
+    @property
+    def rock_threshold(self) -> float:
+        """Static rocking threshold ``|a_h| / g'`` = B/H."""
+        return self.width / self.height
+
+    def with_(self, **changes: object) -> Block:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+
+ROCKING_IMPACT_LAWS = ('auto', 'housner', 'ratio', 'undamped', 'paper')
+FRICTION_IMPACT_LAWS = ('incremental', 'algebraic', 'none')
+OVERTURNING_CRITERIA = ('psi', 'flat')
+METHODS = ('rk4', 'dopri5')
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """Modelling decisions (spec §10) and integrator settings.
+
+    Parameters
+    ----------
+    rocking_impact:
+        ``'auto'`` follows ``Block.restitution``; ``'housner'`` the impulse law at the new
+        corner (D2 default); ``'ratio'`` uses ``Block.restitution`` as ``r``; ``'undamped'``
+        ``r = 1``; ``'paper'`` the paper's eqs. 21-31 with ``e = e_H`` (D2b).
+    friction_impact:
+        With the impulse law: ``'incremental'`` (Routh/Stronge, D3 default), ``'algebraic'``
+        (eqs. 27-31) or ``'none'`` (no slip at impact).
+    overturning:
+        ``'psi'``: overturned at ``|theta| >= psi`` (D6 default); ``'flat'``: at
+        ``|theta| >= pi/2``, or lift-off while ``|theta| > psi``.
+    method, step_tau:
+        ``'rk4'`` with fixed normalized step ``step_tau`` (paper: 0.004), or ``'dopri5'``
+        adaptive with ``rtol``/``atol`` and maximum step ``step_tau``.
+    zeno_eps:
+        Settle into full contact when ``|dTheta/dtau|`` after an impact is below this (D5,
+        at most 1e-5).
+    significant_impact:
+        Pre-impact ``|dTheta/dtau|`` from which an impact counts as significant.
+    max_impacts_per_step:
+        Settle when more impacts than this fall inside one step.
+    """
+
+    rocking_impact: str = 'auto'
+    friction_impact: str = 'incremental'
+    overturning: str = 'psi'
+    method: str = 'rk4'
+    step_tau: float = 0.004
+    rtol: float = 1e-9
+    atol: float = 1e-12
+    zeno_eps: float = 1e-6
+    significant_impact: float = 1e-2
+    max_impacts_per_step: int = 10
+
+    def __post_init__(self) -> None:
+        _choice('rocking_impact', self.rocking_impact, ROCKING_IMPACT_LAWS)
+        _choice('friction_impact', self.friction_impact, FRICTION_IMPACT_LAWS)
+        _choice('overturning', self.overturning, OVERTURNING_CRITERIA)
+        _choice('method', self.method, METHODS)
+        step = _finite_positive('step_tau', self.step_tau)
+        if step > 0.5:
+            raise ValueError(f'step_tau must be in (0, 0.5] (got {step!r})')
+        for name in ('rtol', 'atol'):
+            _finite_positive(name, getattr(self, name))
+        zeno = _finite_positive('zeno_eps', self.zeno_eps)
+        if zeno > 1e-5:
+            raise ValueError(f'zeno_eps must be in (0, 1e-5] (got {zeno!r})')
+        _finite_positive('significant_impact', self.significant_impact)
+        n = self.max_impacts_per_step
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f'max_impacts_per_step must be an integer >= 1 (got {n!r})')
+
+
+def rocking_impact_law(block: Block, options: ModelOptions) -> str:
+    """The effective pure-rocking impact law once ``'auto'`` is resolved."""
+    law = options.rocking_impact
+    if law == 'auto':
+        if block.restitution == 'auto':
+            return 'housner'
+        return 'undamped' if block.restitution == 1.0 else 'ratio'
+    if law == 'ratio' and block.restitution == 'auto':
+        raise ValueError("rocking_impact='ratio' needs a numeric Block.restitution "
+                         "(got 'auto')")
+    return law
+
+
+def parameter_vector(block: Block, options: ModelOptions | None = None) -> np.ndarray:
+    """The kernel parameter vector (layout ``codes.P_*``) for a block and options."""
+    options = options or ModelOptions()
+    law = rocking_impact_law(block, options)
+    P = np.zeros(c.N_PARAM)
+    P[c.P_B] = block.b
+    P[c.P_H] = block.h
+    P[c.P_R] = block.R
+    P[c.P_PSI] = block.psi
+    P[c.P_G] = block.g
+    P[c.P_P] = block.p
+    P[c.P_MU_S] = block.mu_s
+    P[c.P_MU_K] = block.mu_k
+    P[c.P_MU_S_IMPACT] = block.mu_s_impact
+    P[c.P_MU_K_IMPACT] = block.mu_k_impact
+    P[c.P_ROCKING_IMPACT] = {
+        'housner': c.ROCKING_IMPACT_HOUSNER, 'ratio': c.ROCKING_IMPACT_RATIO,
+        'undamped': c.ROCKING_IMPACT_UNDAMPED, 'paper': c.ROCKING_IMPACT_PAPER}[law]
+    P[c.P_RATIO] = 1.0 if law == 'undamped' else (
+        block.restitution if law == 'ratio' else block.e_housner)
+    P[c.P_FRICTION_IMPACT] = {
+        'incremental': c.FRICTION_IMPACT_INCREMENTAL, 'algebraic': c.FRICTION_IMPACT_ALGEBRAIC,
+        'none': c.FRICTION_IMPACT_NONE}[options.friction_impact]
+    P[c.P_E_CORNER] = block.e_housner if law == 'paper' else 0.0
+    P[c.P_OVERTURN] = c.OVERTURN_FLAT if options.overturning == 'flat' else c.OVERTURN_PSI
+    P[c.P_THETA_OV] = 0.5 * math.pi if options.overturning == 'flat' else block.psi
+    P[c.P_STEP] = options.step_tau / block.p
+    P[c.P_METHOD] = c.METHOD_DOPRI5 if options.method == 'dopri5' else c.METHOD_RK4
+    P[c.P_RTOL] = options.rtol
+    P[c.P_ATOL] = options.atol
+    P[c.P_ZENO] = options.zeno_eps
+    P[c.P_SIG_IMPACT] = options.significant_impact
+    P[c.P_MAX_IMPACTS_STEP] = options.max_impacts_per_step
+    P[c.P_THETA_TOL] = 1e-9 * block.psi
+    P[c.P_V_TOL] = 1e-9 * block.p * block.R
+    P[c.P_F_TOL] = 1e-9 * block.g
+    return P

@@ -1,0 +1,95 @@
+"""Compiled loops over :func:`advance`: harmonic runs with stroboscopic samples, sampled
+records, and the streaming step of a batch of objects.
+
+The sampled-record loop and the streaming step call :func:`advance` with the same linear
+segment between consecutive samples, so a batch run of a record and the same record streamed
+sample by sample give bit-identical states.
+"""
+
+import numpy as np
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.integrator import advance
+from rocking_monitor.core.jit import kernel
+
+STROBE_COLS = 5  # t, theta, omega, u, v
+
+
+@kernel
+def run_strobed(st, P, exc, t_end, period, t_ref, strobe, out, evlog, counters, rec_every):
+    """Integrate to ``t_end`` [s], storing the state at every ``t_ref + k period``.
+
+    ``counters`` is ``[n_out, n_events, n_strobe]``. Returns 0 when done, 1 when a buffer
+    needs more room (call again to resume).
+    """
+    while st[c.S_T] < t_end:
+        k = np.floor((st[c.S_T] - t_ref) / period + 1e-9) + 1.0
+        t_next = t_ref + k * period
+        hit = t_next <= t_end
+        target = t_next if hit else t_end
+        if advance(st, P, exc, target, out, evlog, counters, rec_every) != 0:
+            return 1
+        if hit:
+            n = counters[2]
+            if n < strobe.shape[0]:
+                strobe[n, 0] = target
+                strobe[n, 1] = st[c.S_THETA]
+                strobe[n, 2] = st[c.S_OMEGA]
+                strobe[n, 3] = st[c.S_U]
+                strobe[n, 4] = st[c.S_V]
+                counters[2] = n + 1
+    return 0
+
+
+@kernel
+def segment(t0, a_h0, a_v0, t1, a_h1, a_v1):
+    """Excitation vector of the linear segment between two deck samples."""
+    exc = np.empty(7)
+    exc[0] = 1.0
+    exc[1] = t0
+    exc[2] = a_h0
+    exc[3] = a_v0
+    exc[4] = t1
+    exc[5] = a_h1
+    exc[6] = a_v1
+    return exc
+
+
+@kernel
+def run_sampled(st, P, ts, a_hs, a_vs, t_end, out, evlog, counters, rec_every):
+    """Integrate through a sampled record segment by segment up to ``t_end`` [s].
+
+    Outside the record the deck acceleration is zero. Returns 0 when done, 1 when a buffer
+    needs more room.
+    """
+    n = ts.shape[0]
+    while st[c.S_T] < t_end:
+        t = st[c.S_T]
+        if t < ts[0]:
+            exc = segment(t, 0.0, 0.0, ts[0], 0.0, 0.0)
+            target = min(ts[0], t_end)
+        elif t >= ts[n - 1]:
+            exc = segment(t, 0.0, 0.0, t_end, 0.0, 0.0)
+            target = t_end
+        else:
+            i = np.searchsorted(ts, t, side='right') - 1
+            exc = segment(ts[i], a_hs[i], a_vs[i], ts[i + 1], a_hs[i + 1], a_vs[i + 1])
+            target = min(ts[i + 1], t_end)
+        if advance(st, P, exc, target, out, evlog, counters, rec_every) != 0:
+            return 1
+    return 0
+
+
+@kernel
+def stream_batch(states, params, t0, a_h0, a_v0, t1, a_h1, a_v1):
+    """Advance every object from deck sample ``(t0, a_h0, a_v0)`` to ``(t1, a_h1, a_v1)``.
+
+    ``states`` (n, N_STATE) and ``params`` (n, N_PARAM); the accelerations are per object
+    (arrays of n). Records nothing.
+    """
+    out = np.zeros((0, 8))
+    evlog = np.zeros((0, 10))
+    counters = np.zeros(3, dtype=np.int64)
+    for i in range(states.shape[0]):
+        exc = segment(t0, a_h0[i], a_v0[i], t1, a_h1[i], a_v1[i])
+        advance(states[i], params[i], exc, t1, out, evlog, counters, 1)

@@ -1,0 +1,130 @@
+"""Equations of motion of each contact mode (spec §3), compiled.
+
+Everything is per unit mass, in SI units, in the deck frame. ``theta > 0`` pivots on the left
+(-x) bottom corner; ``sigma`` is the pivot side (+1 left, -1 right), ``nu`` the sign of the
+pivot's slip velocity, ``g_eff = g + a_v`` the effective gravity. The generalized coordinates
+are ``(theta, omega, u, v)``: rotation, its rate, the base position u and its rate (the pivot
+slip velocity, spec §0).
+
+Besides the derivatives, :func:`rhs` returns the two force margins of the mode (positive while
+the mode is admissible), so the integrator can test them at every stage of a step (D10).
+"""
+
+import math
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.jit import kernel
+
+INF = math.inf
+
+
+@kernel
+def deck_accel(exc, t):
+    """Deck acceleration ``(a_h, a_v)`` [m/s^2] at time ``t`` [s].
+
+    ``exc`` is an excitation vector: ``[0, A_h, w_h, phi_h, A_v, w_v, phi_v]`` for harmonic
+    motion ``a = A sin(w t + phi)``, or ``[1, t0, a_h0, a_v0, t1, a_h1, a_v1]`` for a linear
+    segment between two samples (used for streaming and sampled records).
+    """
+    if exc[0] == 0.0:
+        return exc[1] * math.sin(exc[2] * t + exc[3]), exc[4] * math.sin(exc[5] * t + exc[6])
+    span = exc[4] - exc[1]
+    w = (t - exc[1]) / span if span > 0.0 else 1.0
+    return exc[2] + w * (exc[5] - exc[2]), exc[3] + w * (exc[6] - exc[3])
+
+
+@kernel
+def rock_forces(sigma, theta, omega, a_h, g_eff, P):
+    """ROCK (pivot stuck): angular acceleration and contact force per unit mass (§3.3).
+
+    Returns ``(alpha, f_x, f_y)`` with alpha in rad/s^2 and forces in m/s^2.
+    """
+    R = P[c.P_R]
+    q = P[c.P_PSI] - sigma * theta
+    s = math.sin(q)
+    co = math.cos(q)
+    alpha = -0.75 / R * (sigma * g_eff * s - a_h * co)
+    f_x = a_h - R * (co * alpha + sigma * s * omega * omega)
+    f_y = g_eff + R * (sigma * s * alpha - co * omega * omega)
+    return alpha, f_x, f_y
+
+
+@kernel
+def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, P):
+    """ROCK_SLIDE (pivot slipping in direction nu, kinetic friction): §3.4.
+
+    Returns ``(alpha, u_ddot, f_y, normal_margin)``: angular acceleration [rad/s^2], base
+    acceleration [m/s^2], normal force per unit mass [m/s^2], and ``g_eff - R c omega^2``
+    whose sign decides lift-off.
+    """
+    R = P[c.P_R]
+    mu = P[c.P_MU_K]
+    q = P[c.P_PSI] - sigma * theta
+    s = math.sin(q)
+    co = math.cos(q)
+    normal = g_eff - R * co * omega * omega
+    den = 1.0 + 3.0 * s * s + 3.0 * sigma * nu * mu * s * co
+    f_y = normal / den
+    alpha = -3.0 / R * sigma * (s + sigma * nu * mu * co) * f_y
+    x_ddot = -a_h - nu * mu * f_y
+    u_ddot = x_ddot + R * (co * alpha + sigma * s * omega * omega)
+    return alpha, u_ddot, f_y, normal
+
+
+@kernel
+def rhs(mode, sigma, nu, theta, omega, v, t, exc, P):
+    """Time derivatives of ``(theta, omega, u, v)`` and the mode's two force margins.
+
+    Margins (m/s^2, positive while admissible): REST ``min(b/h, mu_s) g' - |a_h|`` (moving
+    threshold) and ``g'``; SLIDE ``inf`` and ``g'``; ROCK ``mu_s f_y - |f_x|`` and ``f_y``;
+    ROCK_SLIDE ``inf`` and ``g' - R c omega^2``.
+    """
+    a_h, a_v = deck_accel(exc, t)
+    g_eff = P[c.P_G] + a_v
+    if mode == c.ROCK:
+        alpha, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, P)
+        mu_s = P[c.P_MU_S]
+        friction = INF if mu_s == INF else mu_s * f_y - abs(f_x)
+        return omega, alpha, 0.0, 0.0, friction, f_y
+    if mode == c.ROCK_SLIDE:
+        alpha, u_ddot, f_y, normal = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, P)
+        return omega, alpha, v, u_ddot, INF, normal
+    if mode == c.SLIDE:
+        return 0.0, 0.0, v, -a_h - nu * P[c.P_MU_K] * g_eff, INF, g_eff
+    if mode == c.REST:
+        k = P[c.P_B] / P[c.P_H]
+        lim = min(k, P[c.P_MU_S])
+        return 0.0, 0.0, 0.0, 0.0, lim * g_eff - abs(a_h), g_eff
+    return 0.0, 0.0, 0.0, 0.0, INF, INF
+
+
+@kernel
+def geometric_events(mode, sigma, nu, theta, v, P):
+    """Event functions that depend on the state alone (positive while nothing happens).
+
+    Returns ``(impact, overturn, slip_stop)``: ``sigma theta`` (reaching 0 is an impact),
+    ``theta_ov - sigma theta`` and ``nu v`` (the slip velocity reaching 0).
+    """
+    if mode == c.ROCK:
+        return sigma * theta, P[c.P_THETA_OV] - sigma * theta, INF
+    if mode == c.ROCK_SLIDE:
+        return sigma * theta, P[c.P_THETA_OV] - sigma * theta, nu * v
+    if mode == c.SLIDE:
+        return INF, INF, nu * v
+    return INF, INF, INF
+
+
+@kernel
+def energy_ratio(theta, omega, g_eff, P):
+    """Frozen-field energy ratio eta = E / E_crit of the rotation about the pivot (§7).
+
+    NaN when ``g_eff <= 0`` (undefined). Uses ``E = 1/2 I_o omega^2 + m g' R (cos(psi - |theta|)
+    - cos psi)`` and ``E_crit = m g' R (1 - cos psi)``.
+    """
+    if g_eff <= 0.0:
+        return math.nan
+    R = P[c.P_R]
+    psi = P[c.P_PSI]
+    cpsi = math.cos(psi)
+    kinetic = (2.0 / 3.0) * R * omega * omega / g_eff
+    return (kinetic + math.cos(psi - abs(theta)) - cpsi) / (1.0 - cpsi)

@@ -1,0 +1,380 @@
+"""Event-locating integration of one block over an interval, compiled.
+
+:func:`advance` integrates a state vector (layout ``codes.S_*``) from its time to a target
+time under one excitation vector. Steps are fixed (RK4: the interval is cut into equal steps
+no longer than ``P_STEP``, a pure function of the current and target times, so an interrupted
+and resumed run takes the same steps) or adaptive (Dormand-Prince 5(4)). After every step the
+five event functions are checked at the step's end and interior stages; a crossing is located
+by root finding on the step size (modified regula falsi) to the event tolerances, the state is
+advanced exactly there, the transition is applied and integration restarts from that point.
+
+An event function that is zero at a restart (theta after an impact, the slip velocity after a
+reversal) is *fresh*: its next crossing is searched on ``g(dt)/dt``, which removes the trivial
+root at ``dt = 0`` and finds the return even when it lies deep inside one step (impact chatter).
+"""
+
+import math
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.dynamics import geometric_events, rhs
+from rocking_monitor.core.impact import apply_impact
+from rocking_monitor.core.jit import kernel
+from rocking_monitor.core.steppers import step
+from rocking_monitor.core.transitions import select_flat, select_rock_or_rock_slide, slip_onset
+
+OUT_COLS = 8      # t, theta, omega, u, v, mode, sigma, nu
+EVENT_COLS = 10   # t, kind, mode_from, mode_to, theta, omega_pre, omega_post, v_pre, v_post, sigma
+
+
+@kernel
+def _events_at(mode, sigma, nu, th, om, v, t, exc, P):
+    """Derivatives and the five event values at a state."""
+    dth, dom, du, dv, ea, eb = rhs(mode, sigma, nu, th, om, v, t, exc, P)
+    gi, go, gs = geometric_events(mode, sigma, nu, th, v, P)
+    return dth, dom, du, dv, gi, go, gs, ea, eb
+
+
+@kernel
+def _event_value(j, mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
+    r = step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
+    e = _events_at(mode, sigma, nu, r[0], r[1], r[3], t + dt, exc, P)
+    if j == 0:
+        return e[4]
+    if j == 1:
+        return e[5]
+    if j == 2:
+        return e[6]
+    if j == 3:
+        return e[7]
+    return e[8]
+
+
+@kernel
+def _tolerance(j, P):
+    if j <= 1:
+        return P[c.P_THETA_TOL]
+    if j == 2:
+        return P[c.P_V_TOL]
+    return P[c.P_F_TOL]
+
+
+@kernel
+def _locate(j, fresh, b, gb, mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u, k1v, g0,
+            exc, P):
+    """Step size in ``(0, b]`` at which event ``j`` crosses zero, on the crossed side.
+
+    ``gb <= 0`` is the event value at ``b``; ``g0 > 0`` its value at 0 (unused when fresh).
+    """
+    tol = _tolerance(j, P)
+    t_eps = 16.0 * 2.220446049250313e-16 * max(1.0, abs(t))
+    a = 0.0
+    if fresh:
+        qb = gb / b
+        qa = 0.0
+        have_a = False
+    else:
+        qb = gb
+        qa = g0
+        have_a = True
+    qb_true = qb
+    side = 0
+    for _ in range(200):
+        width = b - a
+        g_true = qb_true * b if fresh else qb_true
+        if width <= t_eps:
+            break
+        if fresh:
+            if have_a and width <= 1e-10 * b:
+                break
+        elif abs(g_true) <= tol:
+            break
+        if have_a and qa != qb:
+            m = b - qb * (b - a) / (qb - qa)
+            if not (a < m < b):
+                m = 0.5 * (a + b)
+        else:
+            m = 0.5 * (a + b)
+        gm = _event_value(j, mode, sigma, nu, th, om, u, v, t, m, k1th, k1om, k1u, k1v, exc, P)
+        qm = gm / m if fresh else gm
+        if qm <= 0.0:
+            b = m
+            qb = qm
+            qb_true = qm
+            if side == -1:
+                qa *= 0.5
+            side = -1
+        else:
+            a = m
+            qa = qm
+            have_a = True
+            if side == 1:
+                qb *= 0.5
+            side = 1
+    return b
+
+
+@kernel
+def _log_event(evlog, counters, t, kind, mode_from, mode_to, th, om_pre, om_post, v_pre,
+               v_post, sigma):
+    n = counters[1]
+    if n < evlog.shape[0]:
+        row = evlog[n]
+        row[0] = t
+        row[1] = kind
+        row[2] = mode_from
+        row[3] = mode_to
+        row[4] = th
+        row[5] = om_pre
+        row[6] = om_post
+        row[7] = v_pre
+        row[8] = v_post
+        row[9] = sigma
+        counters[1] = n + 1
+
+
+@kernel
+def _record(out, counters, t, th, om, u, v, mode, sigma, nu):
+    n = counters[0]
+    if n < out.shape[0]:
+        row = out[n]
+        row[0] = t
+        row[1] = th
+        row[2] = om
+        row[3] = u
+        row[4] = v
+        row[5] = mode
+        row[6] = sigma
+        row[7] = nu
+        counters[0] = n + 1
+
+
+@kernel
+def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
+    """Integrate state ``st`` in place up to ``t_target`` [s] under excitation ``exc``.
+
+    ``out`` (rows of ``OUT_COLS``) receives the state after every ``rec_every``-th step and at
+    every event, ``evlog`` (rows of ``EVENT_COLS``) every impact and transition; ``counters``
+    holds their fill levels ``[n_out, n_events]``. Pass zero-row arrays to record nothing.
+    Returns 0 when ``t_target`` was reached, 1 when it stopped early (at a step boundary)
+    because a buffer is nearly full: enlarge it and call again.
+    """
+    t = st[c.S_T]
+    th = st[c.S_THETA]
+    om = st[c.S_OMEGA]
+    u = st[c.S_U]
+    v = st[c.S_V]
+    mode = int(st[c.S_MODE])
+    sigma = st[c.S_SIGMA]
+    nu = st[c.S_NU]
+    impacts = st[c.S_IMPACTS]
+    sig_impacts = st[c.S_SIG_IMPACTS]
+    flags = int(st[c.S_FLAGS])
+    max_tn = st[c.S_MAX_THETA_NORM]
+    t_event = st[c.S_EVENT_T]
+    dt_next = st[c.S_DT_NEXT]
+    steps = int(st[c.S_STEPS])
+    psi = P[c.P_PSI]
+    p = P[c.P_P]
+    h_max = P[c.P_STEP]
+    adaptive = P[c.P_METHOD] == c.METHOD_DOPRI5
+    recording = out.shape[0] > 0
+    logging = evlog.shape[0] > 0
+    max_impacts = P[c.P_MAX_IMPACTS_STEP]
+    status = 0
+    t_end_eps = 64.0 * 2.220446049250313e-16 * max(1.0, abs(t_target))
+
+    if mode == c.OVERTURNED or mode == c.LIFTOFF:
+        t = max(t, t_target)
+    fresh = [False, False, False, False, False]
+    ev0 = [0.0, 0.0, 0.0, 0.0, 0.0]
+    ev1 = [0.0, 0.0, 0.0, 0.0, 0.0]
+    emid = [0.0, 0.0, 0.0, 0.0, 0.0]
+    restart = True
+    impacts_in_step = 0
+    k1th = k1om = k1u = k1v = 0.0
+
+    while t_target - t > t_end_eps:
+        if restart:
+            e = _events_at(mode, sigma, nu, th, om, v, t, exc, P)
+            k1th, k1om, k1u, k1v = e[0], e[1], e[2], e[3]
+            for j in range(5):
+                ev0[j] = e[4 + j]
+                fresh[j] = abs(ev0[j]) <= _tolerance(j, P)
+            restart = False
+        if recording and counters[0] + 2 * max_impacts + 8 > out.shape[0]:
+            status = 1
+            break
+        if logging and counters[1] + 2 * max_impacts + 8 > evlog.shape[0]:
+            status = 1
+            break
+        remaining = t_target - t
+        if adaptive:
+            dt = min(dt_next, h_max, remaining)
+        else:
+            n = math.ceil(remaining / h_max * (1.0 - 1e-12))
+            dt = remaining / max(n, 1)
+        r = step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
+        if adaptive:
+            err = r[4]
+            if err > 1.0:
+                dt_next = dt * max(0.2, 0.9 * err ** -0.2)
+                continue
+            dt_next = dt * min(5.0, 0.9 * err ** -0.2) if err > 0.0 else 5.0 * dt
+        t1 = t_target if dt == remaining else t + dt
+        e1 = _events_at(mode, sigma, nu, r[0], r[1], r[3], t1, exc, P)
+        for j in range(5):
+            ev1[j] = e1[4 + j]
+            emid[j] = r[5 + j]
+
+        best_j = -1
+        best_dt = 2.0 * dt
+        for j in range(5):
+            if ev1[j] == math.inf and emid[j] == math.inf:
+                continue
+            if fresh[j]:
+                tol = _tolerance(j, P)
+                hit_end = ev1[j] < -tol
+                hit_mid = emid[j] < -tol
+            else:
+                hit_end = ev1[j] <= 0.0
+                hit_mid = emid[j] <= 0.0
+                if ev0[j] <= 0.0:
+                    best_j = j
+                    best_dt = 0.0
+                    break
+            if not (hit_end or hit_mid):
+                continue
+            b = dt
+            gb = ev1[j]
+            if not hit_end:
+                b = 0.5 * dt
+                gb = _event_value(j, mode, sigma, nu, th, om, u, v, t, b, k1th, k1om, k1u,
+                                  k1v, exc, P)
+                if gb > (-_tolerance(j, P) if fresh[j] else 0.0):
+                    continue
+            dt_j = _locate(j, fresh[j], b, gb, mode, sigma, nu, th, om, u, v, t, k1th, k1om,
+                           k1u, k1v, ev0[j], exc, P)
+            if dt_j < best_dt:
+                best_dt = dt_j
+                best_j = j
+
+        if best_j < 0:
+            t = t1
+            th = r[0]
+            om = r[1]
+            u = r[2]
+            v = r[3]
+            k1th, k1om, k1u, k1v = e1[0], e1[1], e1[2], e1[3]
+            for j in range(5):
+                tol = _tolerance(j, P)
+                fresh[j] = fresh[j] and abs(ev1[j]) <= tol
+                ev0[j] = ev1[j]
+            steps += 1
+            impacts_in_step = 0
+            tn = abs(th) / psi
+            if tn > max_tn:
+                max_tn = tn
+            if recording and steps % rec_every == 0:
+                _record(out, counters, t, th, om, u, v, mode, sigma, nu)
+            continue
+
+        # An event at t + best_dt: move there and apply the transition.
+        if best_dt > 0.0:
+            r = step(mode, sigma, nu, th, om, u, v, t, best_dt, k1th, k1om, k1u, k1v, exc, P)
+            t = t + best_dt
+            th = r[0]
+            om = r[1]
+            u = r[2]
+            v = r[3]
+        tn = abs(th) / psi
+        if tn > max_tn:
+            max_tn = tn
+        mode_from = mode
+        om_pre = om
+        v_pre = v
+        kind = c.EVENT_TRANSITION
+        if best_j == 0:
+            kind = c.EVENT_IMPACT
+            impacts += 1
+            impacts_in_step += 1
+            if abs(om) / (p * psi) >= P[c.P_SIG_IMPACT]:
+                sig_impacts += 1
+            om2, v2, landed, fallback = apply_impact(sigma, om, v, P)
+            if fallback:
+                flags |= c.F_IMPACT_FALLBACK
+            if landed:
+                flags |= c.F_LANDED_FLAT
+                th = 0.0
+                om = 0.0
+                v = v2
+                mode, sigma, nu, fl = select_flat(v, t, exc, P)
+                flags |= fl
+            elif abs(om2) / (p * psi) < P[c.P_ZENO] or impacts_in_step > max_impacts:
+                kind = c.EVENT_SETTLE
+                flags |= c.F_ZENO_SETTLED
+                th = 0.0
+                om = 0.0
+                v = v2
+                mode, sigma, nu, fl = select_flat(v, t, exc, P)
+                flags |= fl
+            else:
+                sigma = -sigma
+                om = om2
+                v = v2
+                if v2 == 0.0:
+                    mode, nu, fl = select_rock_or_rock_slide(sigma, th, om, t, exc, P)
+                    flags |= fl
+                else:
+                    mode = c.ROCK_SLIDE
+                    nu = 1.0 if v2 > 0.0 else -1.0
+        elif best_j == 1:
+            mode = c.OVERTURNED
+            flags |= c.F_OVERTURNED
+        elif best_j == 2:
+            v = 0.0
+            if mode == c.SLIDE:
+                mode, sigma, nu, fl = select_flat(0.0, t, exc, P)
+            else:
+                mode, nu, fl = select_rock_or_rock_slide(sigma, th, om, t, exc, P)
+            flags |= fl
+        elif best_j == 3:
+            if mode == c.REST:
+                mode, sigma, nu, fl = select_flat(0.0, t, exc, P)
+            else:
+                mode = c.ROCK_SLIDE
+                nu, fl = slip_onset(sigma, th, om, t, exc, P)
+            flags |= fl
+        else:
+            if P[c.P_OVERTURN] == c.OVERTURN_FLAT and abs(th) > psi:
+                mode = c.OVERTURNED
+                flags |= c.F_OVERTURNED
+            else:
+                mode = c.LIFTOFF
+                flags |= c.F_LIFTOFF
+        t_event = t
+        if logging:
+            _log_event(evlog, counters, t, kind, mode_from, mode, th, om_pre, om, v_pre, v,
+                       sigma)
+        if recording:
+            _record(out, counters, t, th, om, u, v, mode, sigma, nu)
+        if mode == c.OVERTURNED or mode == c.LIFTOFF:
+            t = t_target
+            break
+        restart = True
+
+    st[c.S_T] = t if status == 1 else max(t, t_target)
+    st[c.S_THETA] = th
+    st[c.S_OMEGA] = om
+    st[c.S_U] = u
+    st[c.S_V] = v
+    st[c.S_MODE] = mode
+    st[c.S_SIGMA] = sigma
+    st[c.S_NU] = nu
+    st[c.S_IMPACTS] = impacts
+    st[c.S_SIG_IMPACTS] = sig_impacts
+    st[c.S_FLAGS] = flags
+    st[c.S_MAX_THETA_NORM] = max_tn
+    st[c.S_EVENT_T] = t_event
+    st[c.S_DT_NEXT] = dt_next
+    st[c.S_STEPS] = steps
+    return status

@@ -1,0 +1,196 @@
+"""Batch simulation: one block under one excitation, returning arrays and the event log."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.block import Block, ModelOptions, parameter_vector
+from rocking_monitor.core.drivers import STROBE_COLS, run_sampled, run_strobed
+from rocking_monitor.core.dynamics import energy_ratio
+from rocking_monitor.core.excitation import Harmonic, Sampled
+from rocking_monitor.core.integrator import EVENT_COLS, OUT_COLS
+from rocking_monitor.core.state import BlockState, cm_position, initial_state
+
+
+@dataclass
+class Events:
+    """Impacts and transitions, one entry each, in time order.
+
+    ``kind`` is ``codes.EVENT_*`` (impact, transition, settle); ``omega_pre``/``omega_post``
+    the rotation rate [rad/s] and ``v_pre``/``v_post`` the pivot slip velocity [m/s] before and
+    after.
+    """
+
+    t: np.ndarray
+    kind: np.ndarray
+    mode_from: np.ndarray
+    mode_to: np.ndarray
+    theta: np.ndarray
+    omega_pre: np.ndarray
+    omega_post: np.ndarray
+    v_pre: np.ndarray
+    v_post: np.ndarray
+    sigma: np.ndarray
+
+    @classmethod
+    def from_rows(cls, rows: np.ndarray) -> Events:
+        return cls(t=rows[:, 0].copy(), kind=rows[:, 1].astype(np.int8),
+                   mode_from=rows[:, 2].astype(np.int8), mode_to=rows[:, 3].astype(np.int8),
+                   theta=rows[:, 4].copy(), omega_pre=rows[:, 5].copy(),
+                   omega_post=rows[:, 6].copy(), v_pre=rows[:, 7].copy(),
+                   v_post=rows[:, 8].copy(), sigma=rows[:, 9].astype(np.int8))
+
+    @property
+    def impacts(self) -> np.ndarray:
+        """Mask of the impacts (settling impacts included)."""
+        return self.kind != c.EVENT_TRANSITION
+
+
+@dataclass
+class SimulationResult:
+    """Time series, events and stroboscopic samples of one run (SI units).
+
+    ``t`` [s], ``theta`` [rad], ``theta_dot`` [rad/s], ``x``/``x_dot`` centre of mass [m,
+    m/s], ``u``/``u_dot`` base position and slip velocity [m, m/s], ``mode`` (``Mode``
+    values). ``strobe_*`` are the states at ``t0 + k T`` for harmonic excitation (Poincare
+    section). Normalized views: ``tau = p t``, ``theta_norm = theta / psi``,
+    ``theta_norm_dot = dTheta/dtau``.
+    """
+
+    block: Block
+    options: ModelOptions
+    t: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    u: np.ndarray
+    u_dot: np.ndarray
+    mode: np.ndarray
+    sigma: np.ndarray
+    events: Events
+    strobe_t: np.ndarray
+    strobe_theta: np.ndarray
+    strobe_theta_dot: np.ndarray
+    strobe_u: np.ndarray
+    final: BlockState
+
+    @property
+    def x(self) -> np.ndarray:
+        return cm_position(self.theta, self.theta_dot, self.u, self.u_dot, self.sigma,
+                           self.block)[0]
+
+    @property
+    def x_dot(self) -> np.ndarray:
+        return cm_position(self.theta, self.theta_dot, self.u, self.u_dot, self.sigma,
+                           self.block)[1]
+
+    @property
+    def tau(self) -> np.ndarray:
+        return self.t * self.block.p
+
+    @property
+    def theta_norm(self) -> np.ndarray:
+        return self.theta / self.block.psi
+
+    @property
+    def theta_norm_dot(self) -> np.ndarray:
+        return self.theta_dot / (self.block.p * self.block.psi)
+
+    @property
+    def strobe_theta_norm(self) -> np.ndarray:
+        return self.strobe_theta / self.block.psi
+
+    @property
+    def strobe_theta_norm_dot(self) -> np.ndarray:
+        return self.strobe_theta_dot / (self.block.p * self.block.psi)
+
+    @property
+    def overturned(self) -> bool:
+        return self.final.mode == c.Mode.OVERTURNED
+
+    def energy_ratio(self, g_eff: np.ndarray | float | None = None) -> np.ndarray:
+        """Frozen-field energy ratio E/E_crit along the series (spec §7); ``g_eff`` [m/s^2]
+        defaults to g (free motion)."""
+        P = parameter_vector(self.block, self.options)
+        g_eff = np.broadcast_to(self.block.g if g_eff is None else g_eff, self.t.shape)
+        return np.array([energy_ratio(th, om, g, P)
+                         for th, om, g in zip(self.theta, self.theta_dot, g_eff)])
+
+
+def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
+             options: ModelOptions | None = None, *, t0: float = 0.0, theta0: float = 0.0,
+             theta_dot0: float = 0.0, u0: float = 0.0, u_dot0: float = 0.0,
+             record_every: int = 1, strobe_period: float | None = None) -> SimulationResult:
+    """Simulate ``block`` under ``excitation`` from ``t0`` to ``t_end`` [s].
+
+    The series holds the state after every ``record_every``-th integration step and at every
+    event (plus the initial state). For harmonic excitation the stroboscopic samples are
+    taken every ``strobe_period`` [s] (default: the horizontal period) from ``t0``.
+    """
+    options = options or ModelOptions()
+    if not (math.isfinite(t_end) and t_end > t0):
+        raise ValueError(f't_end must be finite and > t0={t0!r} (got {t_end!r})')
+    if isinstance(record_every, bool) or int(record_every) != record_every or record_every < 1:
+        raise ValueError(f'record_every must be an integer >= 1 (got {record_every!r})')
+    P = parameter_vector(block, options)
+    if isinstance(excitation, Harmonic):
+        exc = excitation.vector()
+        period = excitation.period if strobe_period is None else float(strobe_period)
+        if not (math.isfinite(period) and period > 0.0):
+            raise ValueError(f'strobe_period must be > 0 s (got {strobe_period!r})')
+        first = exc
+    elif isinstance(excitation, Sampled):
+        period = None
+        i = max(0, min(np.searchsorted(excitation.t, t0, side='right') - 1,
+                       excitation.t.size - 2))
+        inside = excitation.t[0] <= t0 < excitation.t[-1]
+        a_h0, a_v0 = excitation(t0)
+        first = np.array([1.0, t0, float(a_h0), float(a_v0), t0 + 1.0, float(a_h0),
+                          float(a_v0)]) if not inside else np.array(
+            [1.0, excitation.t[i], excitation.a_h[i], excitation.a_v[i], excitation.t[i + 1],
+             excitation.a_h[i + 1], excitation.a_v[i + 1]])
+    else:
+        raise ValueError(f'excitation must be Harmonic or Sampled (got {type(excitation)!r})')
+
+    st = initial_state(P, first, t0, theta0, theta_dot0, u0, u_dot0)
+    n_steps = int((t_end - t0) / P[c.P_STEP]) + 2
+    out = np.empty((n_steps // record_every + 64, OUT_COLS))
+    evlog = np.empty((256, EVENT_COLS))
+    n_strobe = 0 if period is None else int((t_end - t0) / period + 1e-9) + 1
+    strobe = np.empty((n_strobe, STROBE_COLS))
+    counters = np.zeros(3, dtype=np.int64)
+    out[0] = (t0, st[c.S_THETA], st[c.S_OMEGA], st[c.S_U], st[c.S_V], st[c.S_MODE],
+              st[c.S_SIGMA], st[c.S_NU])
+    counters[0] = 1
+    while True:
+        if period is not None:
+            status = run_strobed(st, P, exc, t_end, period, t0, strobe, out, evlog, counters,
+                                 record_every)
+        else:
+            status = run_sampled(st, P, excitation.t, excitation.a_h, excitation.a_v, t_end,
+                                 out, evlog, counters, record_every)
+        if status == 0:
+            break
+        room = 2 * options.max_impacts_per_step + 16
+        if counters[0] + room > out.shape[0]:
+            out = _grow(out)
+        if counters[1] + room > evlog.shape[0]:
+            evlog = _grow(evlog)
+    rows = out[:counters[0]]
+    strobe = strobe[:counters[2]]
+    return SimulationResult(
+        block=block, options=options, t=rows[:, 0].copy(), theta=rows[:, 1].copy(),
+        theta_dot=rows[:, 2].copy(), u=rows[:, 3].copy(), u_dot=rows[:, 4].copy(),
+        mode=rows[:, 5].astype(np.int8), sigma=rows[:, 6].copy(),
+        events=Events.from_rows(evlog[:counters[1]]), strobe_t=strobe[:, 0].copy(),
+        strobe_theta=strobe[:, 1].copy(), strobe_theta_dot=strobe[:, 2].copy(),
+        strobe_u=strobe[:, 3].copy(), final=BlockState.from_vector(st, block))
+
+
+def _grow(buf: np.ndarray) -> np.ndarray:
+    bigger = np.empty((2 * buf.shape[0], buf.shape[1]))
+    bigger[:buf.shape[0]] = buf
+    return bigger

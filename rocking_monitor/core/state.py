@@ -1,0 +1,115 @@
+"""Initial state vectors and named views of a state (SI and the paper's normalized units)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.block import Block
+from rocking_monitor.core.jit import kernel
+from rocking_monitor.core.transitions import select_flat, select_rock_or_rock_slide
+
+
+@kernel
+def _initial_mode(st, P, exc):
+    t = st[c.S_T]
+    th = st[c.S_THETA]
+    om = st[c.S_OMEGA]
+    v = st[c.S_V]
+    if th == 0.0 and om == 0.0:
+        mode, sigma, nu, flags = select_flat(v, t, exc, P)
+    else:
+        sigma = 1.0 if (th > 0.0 or (th == 0.0 and om > 0.0)) else -1.0
+        if v != 0.0:
+            mode = c.ROCK_SLIDE
+            nu = 1.0 if v > 0.0 else -1.0
+            flags = 0
+        else:
+            mode, nu, flags = select_rock_or_rock_slide(sigma, th, om, t, exc, P)
+    st[c.S_MODE] = mode
+    st[c.S_SIGMA] = sigma
+    st[c.S_NU] = nu
+    st[c.S_FLAGS] = flags
+
+
+def initial_state(P: np.ndarray, exc: np.ndarray, t0: float = 0.0, theta0: float = 0.0,
+                  theta_dot0: float = 0.0, u0: float = 0.0, u_dot0: float = 0.0) -> np.ndarray:
+    """A state vector at ``t0`` [s] with rotation ``theta0`` [rad], ``theta_dot0`` [rad/s],
+    base position ``u0`` [m] and slip velocity ``u_dot0`` [m/s]; the mode is selected from the
+    excitation at ``t0`` (spec §4)."""
+    for name, value in (('t0', t0), ('theta0', theta0), ('theta_dot0', theta_dot0),
+                        ('u0', u0), ('u_dot0', u_dot0)):
+        if not math.isfinite(value):
+            raise ValueError(f'{name} must be finite (got {value!r})')
+    if abs(theta0) >= P[c.P_THETA_OV]:
+        raise ValueError(f'|theta0| must be below the overturning angle '
+                         f'{P[c.P_THETA_OV]:.6g} rad (got {theta0!r})')
+    st = np.zeros(c.N_STATE)
+    st[c.S_T] = t0
+    st[c.S_THETA] = theta0
+    st[c.S_OMEGA] = theta_dot0
+    st[c.S_U] = u0
+    st[c.S_U0] = u0
+    st[c.S_V] = u_dot0
+    st[c.S_EVENT_T] = t0
+    st[c.S_DT_NEXT] = P[c.P_STEP]
+    st[c.S_MAX_THETA_NORM] = abs(theta0) / P[c.P_PSI]
+    _initial_mode(st, P, exc)
+    return st
+
+
+@dataclass(frozen=True)
+class BlockState:
+    """One object's state in SI units, with the paper's normalized views.
+
+    ``theta`` [rad] (> 0 pivots on the left, -x, corner), ``theta_dot`` [rad/s], ``x`` the
+    centre-of-mass horizontal position [m] and ``x_dot`` [m/s], ``u`` the base position [m]
+    (``u - u0`` is the net slide), ``u_dot`` the pivot slip velocity [m/s].
+    """
+
+    t: float
+    theta: float
+    theta_dot: float
+    x: float
+    x_dot: float
+    u: float
+    u_dot: float
+    mode: c.Mode
+    sigma: int
+    impacts: int
+    significant_impacts: int
+    flags: c.Flag
+    max_theta_norm: float
+    net_slide: float
+    theta_norm: float
+    theta_norm_dot: float
+    tau: float
+
+    @classmethod
+    def from_vector(cls, st: np.ndarray, block: Block) -> BlockState:
+        """Name the entries of a kernel state vector."""
+        x, x_dot = cm_position(st[c.S_THETA], st[c.S_OMEGA], st[c.S_U], st[c.S_V],
+                               st[c.S_SIGMA], block)
+        return cls(
+            t=float(st[c.S_T]), theta=float(st[c.S_THETA]), theta_dot=float(st[c.S_OMEGA]),
+            x=float(x), x_dot=float(x_dot), u=float(st[c.S_U]), u_dot=float(st[c.S_V]),
+            mode=c.Mode(int(st[c.S_MODE])), sigma=int(st[c.S_SIGMA]),
+            impacts=int(st[c.S_IMPACTS]), significant_impacts=int(st[c.S_SIG_IMPACTS]),
+            flags=c.Flag(int(st[c.S_FLAGS])), max_theta_norm=float(st[c.S_MAX_THETA_NORM]),
+            net_slide=float(st[c.S_U] - st[c.S_U0]),
+            theta_norm=float(st[c.S_THETA] / block.psi),
+            theta_norm_dot=float(st[c.S_OMEGA] / (block.p * block.psi)),
+            tau=float(st[c.S_T] * block.p))
+
+
+def cm_position(theta, theta_dot, u, u_dot, sigma, block: Block):
+    """Centre-of-mass horizontal position and velocity from base coordinates (spec §1):
+    ``x = u + sigma (R sin(psi - |theta|) - b)``, ``x_dot = u_dot - R cos(psi - |theta|)
+    theta_dot``. Works on scalars and arrays."""
+    q = block.psi - np.abs(theta)
+    x = u + sigma * (block.R * np.sin(q) - block.b)
+    x_dot = u_dot - block.R * np.cos(q) * theta_dot
+    return x, x_dot

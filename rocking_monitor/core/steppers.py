@@ -1,0 +1,111 @@
+"""One integration step of the active mode: classic RK4 and Dormand-Prince 5(4), compiled.
+
+A step also reports the smallest value each event function took at the step's interior
+stages, so a threshold that dips below zero inside a step is not missed (spec D10). The event
+functions are, in order: impact (``sigma theta``), overturning, slip stop (``nu v``), force
+margin A and force margin B (see :func:`rocking_monitor.core.dynamics.rhs`).
+"""
+
+import math
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.dynamics import geometric_events, rhs
+from rocking_monitor.core.jit import kernel
+
+
+@kernel
+def _stage(mode, sigma, nu, th, om, v, t, exc, P):
+    """Derivatives at a stage plus all five event values there."""
+    dth, dom, du, dv, ea, eb = rhs(mode, sigma, nu, th, om, v, t, exc, P)
+    gi, go, gs = geometric_events(mode, sigma, nu, th, v, P)
+    return dth, dom, du, dv, gi, go, gs, ea, eb
+
+
+@kernel
+def rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
+    """Classic RK4 step of size ``dt`` from ``(th, om, u, v)`` at ``t`` with ``k1`` known.
+
+    Returns the new state, an error estimate (always 0) and the minimum of each event
+    function over the two midpoint stages.
+    """
+    hh = 0.5 * dt
+    tm = t + hh
+    a_th, a_om, a_u, a_v, gi2, go2, gs2, ea2, eb2 = _stage(
+        mode, sigma, nu, th + hh * k1th, om + hh * k1om, v + hh * k1v, tm, exc, P)
+    b_th, b_om, b_u, b_v, gi3, go3, gs3, ea3, eb3 = _stage(
+        mode, sigma, nu, th + hh * a_th, om + hh * a_om, v + hh * a_v, tm, exc, P)
+    c_th, c_om, c_u, c_v, _, _, _, _, _ = _stage(
+        mode, sigma, nu, th + dt * b_th, om + dt * b_om, v + dt * b_v, t + dt, exc, P)
+    w = dt / 6.0
+    th1 = th + w * (k1th + 2.0 * (a_th + b_th) + c_th)
+    om1 = om + w * (k1om + 2.0 * (a_om + b_om) + c_om)
+    u1 = u + w * (k1u + 2.0 * (a_u + b_u) + c_u)
+    v1 = v + w * (k1v + 2.0 * (a_v + b_v) + c_v)
+    return (th1, om1, u1, v1, 0.0, min(gi2, gi3), min(go2, go3), min(gs2, gs3),
+            min(ea2, ea3), min(eb2, eb3))
+
+
+# Dormand-Prince 5(4) tableau.
+_C2, _C3, _C4, _C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
+_A21 = 1.0 / 5.0
+_A31, _A32 = 3.0 / 40.0, 9.0 / 40.0
+_A41, _A42, _A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
+_A51, _A52, _A53, _A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
+_A61, _A62, _A63, _A64, _A65 = (9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0,
+                                -5103.0 / 18656.0)
+_B1, _B3, _B4, _B5, _B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
+_E1, _E3, _E4, _E5, _E6, _E7 = (71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0,
+                                -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0)
+
+
+@kernel
+def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
+    """Dormand-Prince 5(4) step; returns the 5th-order state, the scaled error norm
+    (``<= 1`` means accept, with ``P_RTOL``/``P_ATOL``) and the interior event minima."""
+    x1, y1, z1, w1 = k1th, k1om, k1u, k1v
+    x2, y2, z2, w2, gi2, go2, gs2, ea2, eb2 = _stage(
+        mode, sigma, nu, th + dt * _A21 * x1, om + dt * _A21 * y1, v + dt * _A21 * w1,
+        t + _C2 * dt, exc, P)
+    x3, y3, z3, w3, gi3, go3, gs3, ea3, eb3 = _stage(
+        mode, sigma, nu, th + dt * (_A31 * x1 + _A32 * x2), om + dt * (_A31 * y1 + _A32 * y2),
+        v + dt * (_A31 * w1 + _A32 * w2), t + _C3 * dt, exc, P)
+    x4, y4, z4, w4, gi4, go4, gs4, ea4, eb4 = _stage(
+        mode, sigma, nu, th + dt * (_A41 * x1 + _A42 * x2 + _A43 * x3),
+        om + dt * (_A41 * y1 + _A42 * y2 + _A43 * y3),
+        v + dt * (_A41 * w1 + _A42 * w2 + _A43 * w3), t + _C4 * dt, exc, P)
+    x5, y5, z5, w5, gi5, go5, gs5, ea5, eb5 = _stage(
+        mode, sigma, nu, th + dt * (_A51 * x1 + _A52 * x2 + _A53 * x3 + _A54 * x4),
+        om + dt * (_A51 * y1 + _A52 * y2 + _A53 * y3 + _A54 * y4),
+        v + dt * (_A51 * w1 + _A52 * w2 + _A53 * w3 + _A54 * w4), t + _C5 * dt, exc, P)
+    x6, y6, z6, w6, _, _, _, _, _ = _stage(
+        mode, sigma, nu, th + dt * (_A61 * x1 + _A62 * x2 + _A63 * x3 + _A64 * x4 + _A65 * x5),
+        om + dt * (_A61 * y1 + _A62 * y2 + _A63 * y3 + _A64 * y4 + _A65 * y5),
+        v + dt * (_A61 * w1 + _A62 * w2 + _A63 * w3 + _A64 * w4 + _A65 * w5), t + dt, exc, P)
+    th1 = th + dt * (_B1 * x1 + _B3 * x3 + _B4 * x4 + _B5 * x5 + _B6 * x6)
+    om1 = om + dt * (_B1 * y1 + _B3 * y3 + _B4 * y4 + _B5 * y5 + _B6 * y6)
+    u1 = u + dt * (_B1 * z1 + _B3 * z3 + _B4 * z4 + _B5 * z5 + _B6 * z6)
+    v1 = v + dt * (_B1 * w1 + _B3 * w3 + _B4 * w4 + _B5 * w5 + _B6 * w6)
+    x7, y7, z7, w7, _, _, _, _, _ = _stage(mode, sigma, nu, th1, om1, v1, t + dt, exc, P)
+    rtol = P[c.P_RTOL]
+    atol = P[c.P_ATOL]
+    err = 0.0
+    for e, y0, yn in (
+        (_E1 * x1 + _E3 * x3 + _E4 * x4 + _E5 * x5 + _E6 * x6 + _E7 * x7, th, th1),
+        (_E1 * y1 + _E3 * y3 + _E4 * y4 + _E5 * y5 + _E6 * y6 + _E7 * y7, om, om1),
+        (_E1 * z1 + _E3 * z3 + _E4 * z4 + _E5 * z5 + _E6 * z6 + _E7 * z7, u, u1),
+        (_E1 * w1 + _E3 * w3 + _E4 * w4 + _E5 * w5 + _E6 * w6 + _E7 * w7, v, v1),
+    ):
+        sc = atol + rtol * max(abs(y0), abs(yn))
+        q = dt * e / sc
+        err += q * q
+    err = math.sqrt(err / 4.0)
+    return (th1, om1, u1, v1, err, min(gi2, gi3, gi4, gi5), min(go2, go3, go4, go5),
+            min(gs2, gs3, gs4, gs5), min(ea2, ea3, ea4, ea5), min(eb2, eb3, eb4, eb5))
+
+
+@kernel
+def step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
+    """One step with the configured method (``P_METHOD``)."""
+    if P[c.P_METHOD] == c.METHOD_DOPRI5:
+        return dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
+    return rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)

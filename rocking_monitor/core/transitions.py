@@ -1,0 +1,78 @@
+"""Mode selection and the transitions of spec §4, compiled.
+
+Each function takes the state at an event (already located) and returns the new
+``(mode, sigma, nu, theta, omega, v, flags)``.
+"""
+
+import math
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.dynamics import deck_accel, rock_forces, rock_slide_accels
+from rocking_monitor.core.jit import kernel
+
+
+@kernel
+def _sign(x):
+    return 1.0 if x > 0.0 else -1.0
+
+
+@kernel
+def slip_onset(sigma, theta, omega, t, exc, P):
+    """Slip direction when a stuck pivot starts to slip: ``nu = -sign(f_x)`` (D13).
+
+    Returns ``(nu, flags)``; flags ``F_SLIP_DIRECTION`` when the resulting slip acceleration
+    points against ``nu`` (§4, slip-direction consistency).
+    """
+    a_h, a_v = deck_accel(exc, t)
+    g_eff = P[c.P_G] + a_v
+    _, f_x, _ = rock_forces(sigma, theta, omega, a_h, g_eff, P)
+    nu = -_sign(f_x)
+    _, u_ddot, _, _ = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, P)
+    return nu, (c.F_SLIP_DIRECTION if u_ddot * nu < 0.0 else 0)
+
+
+@kernel
+def select_rock_or_rock_slide(sigma, theta, omega, t, exc, P):
+    """Pivot stuck if static friction can hold it (§3.3), else slipping against ``f_x``.
+
+    Returns ``(mode, nu, flags)``.
+    """
+    a_h, a_v = deck_accel(exc, t)
+    g_eff = P[c.P_G] + a_v
+    _, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, P)
+    if f_y <= 0.0:
+        return c.LIFTOFF, 0.0, c.F_LIFTOFF
+    if P[c.P_MU_S] == math.inf or abs(f_x) <= P[c.P_MU_S] * f_y:
+        return c.ROCK, 0.0, 0
+    nu, flags = slip_onset(sigma, theta, omega, t, exc, P)
+    return c.ROCK_SLIDE, nu, flags
+
+
+@kernel
+def select_flat(v, t, exc, P):
+    """Mode of a block in full contact (theta = omega = 0) with base velocity ``v`` (§4).
+
+    Uses the ramp rule (D7) when both thresholds are exceeded. Returns
+    ``(mode, sigma, nu, flags)``.
+    """
+    a_h, a_v = deck_accel(exc, t)
+    g_eff = P[c.P_G] + a_v
+    if g_eff <= 0.0:
+        return c.LIFTOFF, 1.0, 0.0, c.F_LIFTOFF
+    k = P[c.P_B] / P[c.P_H]
+    mu_s = P[c.P_MU_S]
+    if v != 0.0:
+        nu = _sign(v)
+        if P[c.P_MU_K] <= k:
+            return c.SLIDE, 1.0, nu, 0
+        return c.ROCK_SLIDE, -nu, nu, 0
+    if abs(a_h) < min(k, mu_s) * g_eff:
+        return c.REST, 1.0, 0.0, 0
+    if k <= mu_s:
+        sigma = _sign(a_h)
+        mode, nu, flags = select_rock_or_rock_slide(sigma, 0.0, 0.0, t, exc, P)
+        return mode, sigma, nu, flags
+    nu = -_sign(a_h)
+    if P[c.P_MU_K] <= k:
+        return c.SLIDE, 1.0, nu, 0
+    return c.ROCK_SLIDE, -nu, nu, 0
