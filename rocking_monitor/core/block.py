@@ -260,7 +260,10 @@ def parameter_vector(block: Block, options: ModelOptions | None = None) -> np.nd
     P[c.P_ZENO] = options.zeno_eps
     P[c.P_SIG_IMPACT] = options.significant_impact
     P[c.P_MAX_IMPACTS_STEP] = options.max_impacts_per_step
-    P[c.P_THETA_TOL] = 1e-9 * block.psi
-    P[c.P_V_TOL] = 1e-9 * block.p * block.R
-    P[c.P_F_TOL] = 1e-9 * block.g
+    # Event tolerances well inside the spec's |Theta| <= 1e-9 (and its velocity equivalent):
+    # regula falsi gets there in a few more iterations, and a residual angle at an impact
+    # would otherwise change the potential energy when the pivot switches sides.
+    P[c.P_THETA_TOL] = 1e-12 * block.psi
+    P[c.P_V_TOL] = 1e-12 * block.p * block.R
+    P[c.P_F_TOL] = 1e-12 * block.g
     return P

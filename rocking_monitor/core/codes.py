@@ -91,7 +91,9 @@ S_U0 = 13          # base position at the start, for the net slide u - u0 [m]
 S_EVENT_T = 14     # time of the last transition or impact [s]
 S_DT_NEXT = 15     # adaptive integrator: next trial step [s]
 S_STEPS = 16       # integration steps taken
-N_STATE = 17
+S_BURST_T = 17     # time of the first impact of the current impact burst [s]
+S_BURST_N = 18     # impacts in the burst (within one step length of S_BURST_T)
+N_STATE = 19
 
 # Parameter vector layout (all SI).
 P_B = 0            # half width b [m]

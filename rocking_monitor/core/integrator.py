@@ -190,7 +190,8 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     ev1 = [0.0, 0.0, 0.0, 0.0, 0.0]
     emid = [0.0, 0.0, 0.0, 0.0, 0.0]
     restart = True
-    impacts_in_step = 0
+    burst_t = st[c.S_BURST_T]
+    burst_n = int(st[c.S_BURST_N])
     k1th = k1om = k1u = k1v = 0.0
 
     while t_target - t > t_end_eps:
@@ -270,7 +271,6 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 fresh[j] = fresh[j] and abs(ev1[j]) <= tol
                 ev0[j] = ev1[j]
             steps += 1
-            impacts_in_step = 0
             tn = abs(th) / psi
             if tn > max_tn:
                 max_tn = tn
@@ -296,10 +296,14 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
         if best_j == 0:
             kind = c.EVENT_IMPACT
             impacts += 1
-            impacts_in_step += 1
+            if burst_n == 0 or t - burst_t > h_max:
+                burst_t = t
+                burst_n = 0
+            burst_n += 1
             if abs(om) / (p * psi) >= P[c.P_SIG_IMPACT]:
                 sig_impacts += 1
             om2, v2, landed, fallback = apply_impact(sigma, om, v, P)
+            th = 0.0  # the impact laws hold at theta = 0; the located residual is ~1e-12 psi
             if fallback:
                 flags |= c.F_IMPACT_FALLBACK
             if landed:
@@ -309,9 +313,10 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 v = v2
                 mode, sigma, nu, fl = select_flat(v, t, exc, P)
                 flags |= fl
-            elif abs(om2) / (p * psi) < P[c.P_ZENO] or impacts_in_step > max_impacts:
+            elif abs(om2) / (p * psi) < P[c.P_ZENO] or burst_n > max_impacts:
                 kind = c.EVENT_SETTLE
                 flags |= c.F_ZENO_SETTLED
+                burst_n = 0
                 th = 0.0
                 om = 0.0
                 v = v2
@@ -377,4 +382,6 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     st[c.S_EVENT_T] = t_event
     st[c.S_DT_NEXT] = dt_next
     st[c.S_STEPS] = steps
+    st[c.S_BURST_T] = burst_t
+    st[c.S_BURST_N] = burst_n
     return status

@@ -1,12 +1,45 @@
 """The one place that sets the numba jit policy for every kernel.
 
-Kernels are cached on disk (``cache=True``; set ``NUMBA_CACHE_DIR`` for read-only installs),
-never use fastmath (event location and energy checks need IEEE arithmetic), and use numpy's
-error model so a division by zero gives inf/nan instead of raising inside a kernel.
-``NUMBA_DISABLE_JIT=1`` turns them into plain Python, which lets coverage see kernel bodies.
+Kernels are cached on disk (``cache=True``), never use fastmath (event location and energy
+checks need IEEE arithmetic), and use numpy's error model so a division by zero gives inf/nan
+instead of raising inside a kernel. ``NUMBA_DISABLE_JIT=1`` turns them into plain Python, which
+lets coverage see kernel bodies.
+
+Numba's cache checks only the source file of each function, while a cached caller embeds the
+compiled code of the kernels it calls from other files. So the cache lives in a folder named
+after a hash of every file of this package: any change to the core starts a fresh cache.
+The folder is under ``NUMBA_CACHE_DIR`` if set, else ``~/.cache/rocking_monitor``.
 """
 
+import hashlib
+import os
+import pathlib
+import tempfile
+
+import numba
 from numba import njit
+
+
+def _cache_dir() -> str:
+    here = pathlib.Path(__file__).resolve().parent
+    digest = hashlib.sha1()
+    for path in sorted(here.glob('*.py')):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    base = os.environ.get('NUMBA_CACHE_DIR') or os.path.join(
+        os.path.expanduser('~'), '.cache', 'rocking_monitor')
+    for root in (base, os.path.join(tempfile.gettempdir(), 'rocking_monitor_numba')):
+        folder = os.path.join(root, 'core-' + digest.hexdigest()[:16])
+        try:
+            os.makedirs(folder, exist_ok=True)
+        except OSError:
+            continue
+        if os.access(folder, os.W_OK):
+            return folder
+    return folder
+
+
+numba.config.CACHE_DIR = _cache_dir()
 
 kernel = njit(cache=True, fastmath=False, error_model='numpy', nogil=True)
 """Decorator for every compiled function of the model."""

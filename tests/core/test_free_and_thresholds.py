@@ -1,0 +1,120 @@
+"""Closed-form checks: free-rocking quarter period, thresholds, overturning, lift-off."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from rocking_monitor.core import Block, Harmonic, ModelOptions, Sampled, simulate
+from rocking_monitor.core import codes as c
+
+QUIET = Harmonic(0.0, 1.0)
+
+
+def _exact_time_to_impact(block, theta0):
+    """t = int_0^theta0 dtheta / (p sqrt(2 (cos(psi - theta0) - cos(psi - theta))))."""
+    psi, p = block.psi, block.p
+
+    def f(theta):  # integrand times sqrt(theta0 - theta), smooth on [0, theta0]
+        d = theta0 - theta
+        half = 1.0 if d == 0.0 else math.sin(0.5 * d) / (0.5 * d)
+        return 1.0 / math.sqrt(math.sin(psi - 0.5 * (theta0 + theta)) * half)
+    value, _ = quad(f, 0.0, theta0, weight='alg', wvar=(0.0, -0.5), epsabs=1e-15, epsrel=1e-13)
+    return value / (p * math.sqrt(2.0))
+
+
+@pytest.mark.parametrize('width,height', [(1.0, 4.0), (1.0, 1.2)])
+@pytest.mark.parametrize('theta0_norm', [0.3, 0.9])
+def test_time_to_first_impact_matches_energy_integral(width, height, theta0_norm):
+    block = Block(width, height)
+    theta0 = theta0_norm * block.psi
+    run = simulate(block, QUIET, 5.0, theta0=theta0)
+    t_first = run.events.t[run.events.kind == c.EVENT_IMPACT][0]
+    assert t_first == pytest.approx(_exact_time_to_impact(block, theta0), rel=1e-7)
+
+
+def _constant(a_h, a_v=0.0, t_end=2.0):
+    t = np.array([0.0, t_end])
+    return Sampled(t, np.full(2, a_h), np.full(2, a_v))
+
+
+@pytest.mark.parametrize('a_v_over_g', [0.0, 0.3, -0.4])
+def test_rocking_threshold_when_friction_is_high(a_v_over_g):
+    block = Block(1.0, 4.0, mu_s=0.5, mu_k=0.4)  # mu_s > B/H: rocks first
+    g = block.g
+    g_eff = g * (1 + a_v_over_g)
+    below = simulate(block, _constant(0.25 * g_eff - 1e-6 * g, a_v_over_g * g), 1.0)
+    above = simulate(block, _constant(0.25 * g_eff + 1e-6 * g, a_v_over_g * g), 1.0)
+    assert below.final.mode == c.Mode.REST and below.final.theta == 0.0
+    assert above.mode[0] == c.Mode.ROCK and above.final.theta > 0.0
+    mirrored = simulate(block, _constant(-(0.25 * g_eff + 1e-6 * g), a_v_over_g * g), 1.0)
+    assert mirrored.final.theta < 0.0
+
+
+@pytest.mark.parametrize('a_v_over_g', [0.0, 0.3])
+def test_sliding_threshold_when_friction_is_low(a_v_over_g):
+    block = Block(1.0, 2.0, mu_s=0.3, mu_k=0.25)  # mu_s < B/H = 0.5: slides first
+    g = block.g
+    g_eff = g * (1 + a_v_over_g)
+    below = simulate(block, _constant(0.3 * g_eff - 1e-6 * g, a_v_over_g * g), 1.0)
+    above = simulate(block, _constant(0.3 * g_eff + 1e-6 * g, a_v_over_g * g), 1.0)
+    assert below.final.mode == c.Mode.REST and below.final.u == 0.0
+    assert above.mode[0] == c.Mode.SLIDE
+    assert above.final.u < 0.0  # deck accelerates to +x, block slides to -x relative to it
+    assert above.final.theta == 0.0
+
+
+def test_ramp_crossing_of_rocking_threshold_is_located():
+    block = Block(1.0, 4.0, mu_s=0.6)
+    rate = 2.0  # m/s^3
+    t = np.array([0.0, 3.0])
+    run = simulate(block, Sampled(t, rate * t), 3.0)
+    first = run.events.t[run.events.mode_to == c.Mode.ROCK][0]
+    assert first == pytest.approx(0.25 * block.g / rate, abs=1e-9)
+
+
+def test_sliding_block_tips_when_kinetic_friction_exceeds_aspect_ratio():
+    """mu_k > b/h: a sliding block cannot stay flat (spec §3.2)."""
+    block = Block(1.0, 2.0, mu_s=0.3, mu_k=0.3)
+    run = simulate(block, QUIET, 0.5, u_dot0=1.0)
+    assert run.mode[0] == c.Mode.SLIDE
+    tipping = Block(1.0, 2.0, mu_s=0.6, mu_k=0.55)
+    run = simulate(tipping, QUIET, 0.05, u_dot0=1.0)
+    assert run.mode[0] == c.Mode.ROCK_SLIDE
+    assert run.sigma[0] == -1.0  # tips over the leading (right) corner
+
+
+@pytest.mark.parametrize('delta', [1e-6, -1e-6])
+def test_free_overturning_iff_energy_ratio_above_one(delta):
+    block = Block(1.0, 4.0)
+    psi, p = block.psi, block.p
+    theta_dot_cr = p * math.sqrt(2 * (1 - math.cos(psi)))  # eta = 1 at theta = 0 (spec §7)
+    omega0 = theta_dot_cr * math.sqrt(1 + delta)
+    run = simulate(block, QUIET, 20.0, theta_dot0=omega0, theta0=1e-300)
+    assert (run.final.mode == c.Mode.OVERTURNED) == (delta > 0)
+    assert run.energy_ratio()[1] == pytest.approx(1 + delta, abs=1e-9)
+
+
+def test_liftoff_is_detected_and_state_frozen():
+    block = Block(1.0, 4.0, mu_s=0.5)
+    g = block.g
+    t = np.array([0.0, 1.0, 2.0])
+    # Deck falls faster than gravity after t = 1 s: the normal force would turn negative.
+    run = simulate(block, Sampled(t, np.zeros(3), np.array([0.0, 0.0, -2.0 * g])), 2.0)
+    assert run.final.mode == c.Mode.LIFTOFF
+    assert run.final.flags & c.Flag.LIFTOFF
+    t_lift = run.events.t[run.events.mode_to == c.Mode.LIFTOFF][0]
+    assert t_lift == pytest.approx(1.5, abs=1e-9)  # g + a_v = 0 halfway
+
+
+def test_rocking_liftoff_counts_as_overturning_with_flat_criterion():
+    block = Block(1.0, 4.0)
+    omega0 = 1.5 * block.p * math.sqrt(2 * (1 - math.cos(block.psi)))
+    psi_run = simulate(block, QUIET, 4.0, theta_dot0=omega0, theta0=1e-300)
+    flat_run = simulate(block, QUIET, 4.0, ModelOptions(overturning='flat'),
+                        theta_dot0=omega0, theta0=1e-300)
+    assert psi_run.final.mode == c.Mode.OVERTURNED
+    assert abs(psi_run.final.theta) == pytest.approx(block.psi, abs=1e-9)
+    assert flat_run.final.mode == c.Mode.OVERTURNED
+    assert abs(flat_run.final.theta) > block.psi
