@@ -1,0 +1,1 @@
+"""The ``rocking-monitor`` command (heavy imports happen inside each subcommand)."""

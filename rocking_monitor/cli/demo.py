@@ -1,0 +1,141 @@
+"""The demo: the monitor node and a synthetic deck IMU in one process, over real DDS.
+
+The deck moves harmonically as in the paper's case with sliding (Omega = 10, A_h = 3,
+A_v = 2.5 for the B = 1 m, H = 4 m block; the same deck motion reaches every object). The
+node records its input and outputs to MCAP; the demo logs the states to a Rerun recording.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+import sys
+import time
+
+from rocking_monitor.core.block import Block
+
+PAPER_CASE = dict(A_h=3.0, A_v=2.5, Omega=10.0)
+DEFAULT_PARAMS = pathlib.Path(__file__).resolve().parents[2] / 'config' / 'deck_equipment.yaml'
+START_STAMP = 1_800_000_000.0  # [s] fixed epoch so runs are reproducible
+
+
+def deck_motion(t: float) -> tuple[float, float, float]:
+    """Specific force (f_x, f_y, f_z) [m/s^2] of the demo deck at time t [s] from the start."""
+    block = Block(1.0, 4.0)
+    scale = block.psi * block.g
+    w = PAPER_CASE['Omega'] * block.p
+    s = math.sin(w * t)
+    return PAPER_CASE['A_h'] * scale * s, 0.0, block.g + PAPER_CASE['A_v'] * scale * s
+
+
+def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
+             params_file: str | None = None, rate: float = 100.0) -> int:
+    import rclpy
+    import rerun as rr
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rclpy.qos import qos_profile_sensor_data
+    from rocking_monitor_msgs.msg import RockingState
+    from sensor_msgs.msg import Imu
+
+    from rocking_monitor.io import params as table
+    from rocking_monitor.ros.convert import seconds_to_stamp
+    from rocking_monitor.ros.node import RockingMonitorNode
+    from rocking_monitor.viz import rerun_log
+
+    out = pathlib.Path(out_dir).resolve()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        print(f'rocking-monitor demo: cannot create {out}: {err}', file=sys.stderr)
+        return 2
+    params = pathlib.Path(params_file) if params_file else DEFAULT_PARAMS
+    mcap_path = out / 'demo.mcap'
+    rrd_path = out / 'demo.rrd'
+    rclpy.init(args=['--ros-args', '--params-file', str(params)])
+    try:
+        node = RockingMonitorNode(parameter_overrides=[
+            Parameter('record_path', Parameter.Type.STRING, str(mcap_path))])
+    except table.ConfigError as err:
+        print(f'rocking-monitor demo: invalid configuration: {err}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    names = [o.name for o in node.monitor.objects]
+    rec = rr.RecordingStream('rocking_monitor_demo')
+    rec.save(str(rrd_path), default_blueprint=rerun_log.blueprint(names))
+    rerun_log.log_styles(rec, names)
+
+    deck = Node('demo_deck_imu')
+    pub = deck.create_publisher(Imu, node.input_topic, 10)
+    listener = Node('demo_listener')
+    latest: dict[str, RockingState] = {}
+    last_logged: dict[str, float] = {}
+
+    def on_state(msg: RockingState) -> None:
+        latest[msg.object_name] = msg
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - START_STAMP
+        if t - last_logged.get(msg.object_name, -1.0) >= 0.02:  # decimate to 50 Hz
+            last_logged[msg.object_name] = t
+            rerun_log.log_state(rec, t, msg.object_name, msg.theta_norm, msg.net_slide,
+                                msg.mode, msg.risk_level)
+
+    listener.create_subscription(RockingState, '/rocking_monitor/states', on_state,
+                                 qos_profile_sensor_data)
+    executor = SingleThreadedExecutor()
+    for n in (node, deck, listener):
+        executor.add_node(n)
+    # Wait for DDS discovery before the first sample.
+    deadline = time.monotonic() + 10.0
+    while (pub.get_subscription_count() == 0 or node.state_pub.get_subscription_count() == 0) \
+            and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    n_samples = int(duration * rate)
+    print(f'demo: {n_samples} deck samples at {rate:g} Hz ({duration:g} s); objects: '
+          f'{", ".join(names)}; recording to {out}')
+    start = time.monotonic()
+    try:
+        for k in range(n_samples + 1):
+            t = k / rate
+            f_x, f_y, f_z = deck_motion(t)
+            msg = Imu()
+            msg.header.stamp = seconds_to_stamp(START_STAMP + t)
+            msg.header.frame_id = 'imu_link'
+            msg.linear_acceleration.x, msg.linear_acceleration.y = f_x, f_y
+            msg.linear_acceleration.z = f_z
+            pub.publish(msg)
+            rerun_log.log_deck(rec, t, f_x, f_y, f_z - 9.80665)
+            while time.monotonic() < start + (k + 1) / rate:
+                executor.spin_once(timeout_sec=max(0.0, start + (k + 1) / rate -
+                                                   time.monotonic()))
+            if k % int(rate) == 0 and latest:
+                line = '  '.join(
+                    f'{m.object_name}: mode={m.mode} risk={m.risk_level} '
+                    f'theta/psi={m.theta_norm:+.3f} slide={m.net_slide:+.3f} m'
+                    for m in latest.values())
+                print(f't={t:5.1f} s  {line}', flush=True)
+        for _ in range(20):
+            executor.spin_once(timeout_sec=0.02)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        diag = node.diagnostics()
+        executor.shutdown()
+        node.destroy_node()
+        deck.destroy_node()
+        listener.destroy_node()
+        rclpy.try_shutdown()
+        rec.flush()
+    print('summary:')
+    for name in names:
+        m = latest.get(name)
+        if m is not None:
+            print(f'  {name}: impacts={m.impact_count} max|theta/psi|={m.max_theta_norm:.3f} '
+                  f'max E/Ecrit={m.max_energy_ratio:.3f} slide={m.net_slide:+.3f} m '
+                  f'risk={m.risk_level}')
+    for kv in diag.status[0].values:
+        if kv.key in ('accepted', 'latency_p99_ms', 'latency_max_ms'):
+            print(f'  {kv.key}: {kv.value}')
+    print(f'outputs in {out}:\n  {mcap_path.name} (MCAP: deck input and every output)\n'
+          f'  {rrd_path.name} (Rerun recording: open with `rerun {rrd_path}`)')
+    return 0

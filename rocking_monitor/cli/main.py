@@ -1,0 +1,121 @@
+"""``rocking-monitor``: one command, several subcommands. ``rocking-monitor --help``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def _node(args: argparse.Namespace, rest: list[str]) -> int:
+    from rocking_monitor.ros.node import main
+    ros_args = rest
+    if args.params_file:
+        ros_args = ['--ros-args', '--params-file', args.params_file] + rest
+    return main(ros_args)
+
+
+def _demo(args: argparse.Namespace, rest: list[str]) -> int:
+    from rocking_monitor.cli.demo import run_demo
+    return run_demo(duration=args.duration, out_dir=args.out, params_file=args.params_file,
+                    rate=args.rate)
+
+
+def _simulate(args: argparse.Namespace, rest: list[str]) -> int:
+    import json
+
+    import numpy as np
+
+    from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
+    try:
+        block = Block(args.width, args.height, mu_s=args.mu_s, mu_k=args.mu_k)
+        exc = Harmonic.paper(block, A_h=args.A_h, Omega=args.Omega, A_v=args.A_v)
+        run = simulate(block, exc, args.tau_end / block.p,
+                       ModelOptions(rocking_impact=args.impact_law))
+    except ValueError as err:
+        print(f'rocking-monitor simulate: {err}', file=sys.stderr)
+        return 2
+    f = run.final
+    summary = {'mode': f.mode.name, 'impacts': f.impacts, 'max_theta_norm': f.max_theta_norm,
+               'net_slide_m': f.net_slide, 'overturned': run.overturned}
+    if args.json:
+        out = {'summary': summary, 'tau': run.tau.tolist(), 'theta_norm': run.theta_norm.tolist(),
+               'u': run.u.tolist(), 'mode': run.mode.tolist(),
+               'events': {'t': run.events.t.tolist(), 'kind': run.events.kind.tolist()},
+               'poincare': {'theta_norm': run.strobe_theta_norm.tolist(),
+                            'theta_norm_dot': run.strobe_theta_norm_dot.tolist()}}
+        json.dump(out, sys.stdout)
+    else:
+        for k, v in summary.items():
+            print(f'{k:>16}: {v}')
+        print(f'{"poincare points":>16}: {np.size(run.strobe_t)}')
+    return 0
+
+
+def _params(args: argparse.Namespace, rest: list[str]) -> int:
+    from rocking_monitor.io import params as table
+    try:
+        node, objects, _ = table.load_config(args.file)
+    except table.ConfigError as err:
+        print(f'rocking-monitor params: {err}', file=sys.stderr)
+        return 2
+    print(f'{args.file}: OK, {len(objects)} object(s)')
+    for o in objects:
+        b = o.block
+        print(f'  {o.name}: B={b.width} m H={b.height} m mu_s={b.mu_s} mu_k={b.mu_k} '
+              f'psi={b.psi:.4f} rad yaw={o.yaw:.4f} rad clearance={o.clearance} m')
+    return 0
+
+
+def _make_msgs_pkg(args: argparse.Namespace, rest: list[str]) -> int:
+    from rocking_monitor.io.msgs_pkg import write_package
+    print(write_package(args.dest))
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog='rocking-monitor', description=(
+        'Rock/slide monitoring of free-standing objects on a moving deck.'))
+    sub = p.add_subparsers(dest='command', required=True)
+    node = sub.add_parser('node', help='run the ROS 2 monitor node',
+                          description='Run the node; extra arguments go to ROS (--ros-args ...).')
+    node.add_argument('--params-file', help='ROS 2 parameters YAML (see config/)')
+    node.set_defaults(func=_node)
+    demo = sub.add_parser('demo', help='the node on synthetic harmonic deck motion')
+    demo.add_argument('--duration', type=float, default=20.0, help='deck time to run [s]')
+    demo.add_argument('--rate', type=float, default=100.0, help='deck IMU rate [Hz]')
+    demo.add_argument('--out', default='demo_output', help='folder for the recordings')
+    demo.add_argument('--params-file', default=None, help='parameters YAML (default: built-in)')
+    demo.set_defaults(func=_demo)
+    sim = sub.add_parser('simulate', help='one harmonic case in the paper\'s units')
+    sim.add_argument('--width', type=float, default=1.0, help='B [m]')
+    sim.add_argument('--height', type=float, default=4.0, help='H [m]')
+    sim.add_argument('--mu-s', type=float, default=0.35)
+    sim.add_argument('--mu-k', type=float, default=0.3)
+    sim.add_argument('--A-h', type=float, default=3.0, help='horizontal amplitude [psi g]')
+    sim.add_argument('--A-v', type=float, default=2.5, help='vertical amplitude [psi g]')
+    sim.add_argument('--Omega', type=float, default=10.0, help='frequency ratio omega/p')
+    sim.add_argument('--tau-end', type=float, default=200.0, help='normalized duration')
+    sim.add_argument('--impact-law', default='auto',
+                     choices=('auto', 'housner', 'undamped', 'paper'))
+    sim.add_argument('--json', action='store_true', help='print series, events and summary')
+    sim.set_defaults(func=_simulate)
+    prm = sub.add_parser('params', help='check a parameters file')
+    prm.add_argument('file')
+    prm.set_defaults(func=_params)
+    mk = sub.add_parser('make-msgs-pkg', help='write rocking_monitor_msgs for colcon')
+    mk.add_argument('dest', help='folder (e.g. <workspace>/src)')
+    mk.set_defaults(func=_make_msgs_pkg)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == 'node':
+        known, rest = parser().parse_known_args(argv)
+    else:
+        known, rest = parser().parse_args(argv), []
+    return int(known.func(known, rest) or 0)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

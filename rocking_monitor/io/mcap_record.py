@@ -1,0 +1,159 @@
+"""rosbag2-compatible MCAP recording: profile ``ros2``, ``ros2msg`` schemas with their full
+dependency closure, ``cdr`` messages, zstd chunks, the configuration as metadata.
+
+Messages arrive already CDR-serialized (``rclpy.serialization.serialize_message``), so this
+module needs no ROS runtime. A write error (full disk, unwritable path) is caught, remembered
+in :attr:`Recorder.error` and stops the recording; the caller keeps monitoring.
+"""
+
+from __future__ import annotations
+
+import pathlib
+import re
+import sys
+
+from mcap.writer import CompressionType, Writer
+
+from rocking_monitor.io.msgs_pkg import PACKAGE, message_texts
+
+_BUILTIN = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
+            'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
+SENSOR_QOS = ('- history: keep_last\n  depth: 50\n  reliability: best_effort\n'
+              '  durability: volatile\n')
+RELIABLE_QOS = ('- history: keep_last\n  depth: 10\n  reliability: reliable\n'
+                '  durability: volatile\n')
+
+
+def _msg_text(pkg: str, name: str) -> str:
+    if pkg == PACKAGE:
+        return message_texts()[name]
+    for root in [pathlib.Path(sys.prefix) / 'share'] + [pathlib.Path(p) / 'share'
+                                                       for p in sys.path if p]:
+        path = root / pkg / 'msg' / f'{name}.msg'
+        if path.is_file():
+            return path.read_text()
+    raise FileNotFoundError(f'no definition found for {pkg}/msg/{name}')
+
+
+def _dependencies(pkg: str, text: str) -> list[str]:
+    deps = []
+    for line in text.splitlines():
+        line = line.split('#', 1)[0].strip()
+        if not line or '=' in line.split()[0]:
+            continue
+        parts = line.split()
+        if len(parts) < 2:
+            continue
+        base = re.sub(r'\[.*\]$', '', parts[0])
+        base = re.sub(r'<=\d+$', '', base)
+        if base in _BUILTIN or re.match(r'^(w?string)<=\d+$', parts[0]):
+            continue
+        if base == 'Header':
+            base = 'std_msgs/Header'
+        if '/' not in base:
+            base = f'{pkg}/{base}'
+        deps.append(base)
+    return deps
+
+
+def schema_text(datatype: str) -> str:
+    """``ros2msg`` schema of ``pkg/msg/Type``: the definition, then each dependency after a
+    line of 80 ``=`` and ``MSG: pkg/Type``, as rosbag2 writes it."""
+    pkg, _, name = datatype.split('/')
+    top = _msg_text(pkg, name)
+    parts = [top.rstrip('\n')]
+    seen: set[str] = set()
+    queue = _dependencies(pkg, top)
+    while queue:
+        dep = queue.pop(0)
+        key = dep.replace('/msg/', '/')
+        if key in seen:
+            continue
+        seen.add(key)
+        dpkg, dname = key.split('/')
+        text = _msg_text(dpkg, dname)
+        parts.append('=' * 80 + f'\nMSG: {dpkg}/{dname}\n' + text.rstrip('\n'))
+        queue.extend(_dependencies(dpkg, text))
+    return '\n'.join(parts) + '\n'
+
+
+class Recorder:
+    """Writes serialized ROS 2 messages to one MCAP file."""
+
+    def __init__(self, path: pathlib.Path | str, metadata: dict[str, str] | None = None,
+                 chunk_size: int = 1 << 20) -> None:
+        self.path = pathlib.Path(path)
+        self.error: str | None = None
+        self.messages = 0
+        self._channels: dict[str, int] = {}
+        self._schemas: dict[str, int] = {}
+        self._stream = None
+        self._writer = None
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._stream = open(self.path, 'wb')
+            self._writer = Writer(self._stream, chunk_size=chunk_size,
+                                  compression=CompressionType.ZSTD)
+            self._writer.start(profile='ros2', library='rocking_monitor')
+            if metadata:
+                self._writer.add_metadata('rocking_monitor', {k: str(v)
+                                                              for k, v in metadata.items()})
+        except OSError as err:
+            self._fail(err)
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+    def _fail(self, err: Exception) -> None:
+        self.error = f'recording to {self.path} failed: {err}'
+        self._writer = None
+
+    def write(self, topic: str, datatype: str, data: bytes, log_time_ns: int,
+              publish_time_ns: int | None = None, qos: str = RELIABLE_QOS) -> bool:
+        """Add one CDR message; False once recording has failed."""
+        if self._writer is None:
+            return False
+        try:
+            channel = self._channels.get(topic)
+            if channel is None:
+                schema = self._schemas.get(datatype)
+                if schema is None:
+                    schema = self._writer.register_schema(
+                        datatype, 'ros2msg', schema_text(datatype).encode())
+                    self._schemas[datatype] = schema
+                channel = self._writer.register_channel(
+                    topic, 'cdr', schema, metadata={'offered_qos_profiles': qos})
+                self._channels[topic] = channel
+            self._writer.add_message(channel, log_time=log_time_ns, data=data,
+                                     publish_time=publish_time_ns or log_time_ns,
+                                     sequence=self.messages)
+            self.messages += 1
+            return True
+        except (OSError, ValueError) as err:
+            self._fail(err)
+            return False
+
+    def flush(self) -> None:
+        """Close the current chunk so everything so far survives a crash."""
+        if self._writer is not None and self._stream is not None:
+            try:
+                self._writer._flush()  # noqa: SLF001 - no public chunk flush in mcap 1.6
+                self._stream.flush()
+            except (OSError, AttributeError) as err:
+                self._fail(err)
+
+    def close(self) -> None:
+        """Finish the file (summary, index) and close it."""
+        if self._writer is not None:
+            try:
+                self._writer.finish()
+            except OSError as err:
+                self._fail(err)
+            self._writer = None
+        if self._stream is not None:
+            try:
+                self._stream.close()
+            except OSError:
+                pass
+            self._stream = None

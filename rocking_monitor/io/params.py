@@ -1,0 +1,235 @@
+"""The parameter table: one declarative list that the ROS node, the YAML files and the
+ROS-free tools (replay) all use.
+
+A parameters file is an ordinary ROS 2 parameters YAML file::
+
+    rocking_monitor:
+      ros__parameters:
+        input_topic: imu/data
+        objects: [generator, container]
+        generator: {width: 1.0, height: 4.0, mu_s: 0.35, mu_k: 0.3}
+
+Per-object parameters live under the object's name. Floats must be written with a decimal
+point (``1.0``, not ``1``): ROS's parser is strict about types.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from dataclasses import dataclass
+
+import yaml
+
+from rocking_monitor.core.block import Block, ModelOptions
+from rocking_monitor.core.monitor import MonitoredObject, MonitorSettings, RiskThresholds
+
+NODE_NAME = 'rocking_monitor'
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter: name, default, unit, accepted values, whether it can change live."""
+
+    name: str
+    default: object
+    unit: str
+    description: str
+    low: float | None = None
+    high: float | None = None
+    choices: tuple[str, ...] = ()
+    read_only: bool = True
+
+    def check(self, value: object, prefix: str = '') -> object:
+        """The value if acceptable; else ValueError naming parameter, value and range."""
+        full = prefix + self.name
+        expected = type(self.default)
+        if expected is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if expected is list:
+            ok = isinstance(value, list) and all(isinstance(v, str) for v in value)
+        else:
+            ok = isinstance(value, expected) and not (expected is not bool and
+                                                      isinstance(value, bool))
+        if not ok:
+            raise ValueError(f'parameter {full}: expected {expected.__name__} '
+                             f'(got {value!r})')
+        if self.choices and value not in self.choices:
+            raise ValueError(f'parameter {full}: must be one of {", ".join(self.choices)} '
+                             f'(got {value!r})')
+        if isinstance(value, float):
+            if math.isnan(value):
+                raise ValueError(f'parameter {full}: must be a number, not NaN')
+            if self.low is not None and value < self.low:
+                raise ValueError(f'parameter {full}: must be >= {self.low} {self.unit} '
+                                 f'(got {value!r})')
+            if self.high is not None and value > self.high:
+                raise ValueError(f'parameter {full}: must be <= {self.high} {self.unit} '
+                                 f'(got {value!r})')
+        return value
+
+
+NODE_PARAMS = (
+    Param('input_type', 'imu', '', 'deck input message: imu (sensor_msgs/Imu) or accel '
+          '(geometry_msgs/AccelStamped)', choices=('imu', 'accel')),
+    Param('input_topic', 'imu/data', '', 'deck acceleration topic (relative names follow '
+          'the node namespace)'),
+    Param('gravity_included', True, '', 'input is specific force including gravity (raw '
+          'accelerometer: +9.81 on z at rest); false for acceleration without gravity'),
+    Param('input_queue_depth', 50, 'samples', 'subscription queue depth (sensor-data QoS)',
+          low=1, high=10000),
+    Param('max_gap', 0.5, 's', 'a longer gap between stamps restarts the objects from rest',
+          low=1e-3, high=3600.0, read_only=False),
+    Param('max_accel', 49.03325, 'm/s^2', 'samples beyond this (any axis, gravity removed) '
+          'are rejected as implausible', low=0.1, high=1e4, read_only=False),
+    Param('publish_every', 1, 'samples', 'publish states every n-th accepted sample',
+          low=1, high=100000, read_only=False),
+    Param('alert_period', 1.0, 's', 'steady re-publication period of risk alerts',
+          low=0.01, high=3600.0, read_only=False),
+    Param('diagnostics_period', 1.0, 's', 'period of /diagnostics', low=0.01, high=3600.0),
+    Param('frame_id', 'deck_link', '', 'frame_id of the published states'),
+    Param('record_path', '', '', 'MCAP file to record inputs and outputs to (empty: off)'),
+    Param('objects', ['object'], '', 'names of the monitored objects; each has its own '
+          'parameters under its name'),
+)
+
+OBJECT_PARAMS = (
+    Param('width', 1.0, 'm', 'block width B', low=1e-6, high=1e3),
+    Param('height', 4.0, 'm', 'block height H', low=1e-6, high=1e3),
+    Param('mu_s', 0.5, '1', 'static friction coefficient (0 < mu_k <= mu_s; inf: never slides; '
+          'use 1000.0 for a practically stuck base)', low=0.0),
+    Param('mu_k', -1.0, '1', 'kinetic friction coefficient (-1: same as mu_s)', low=-1.0),
+    Param('mu_s_impact', -1.0, '1', 'static friction at impact (-1: same as mu_s)', low=-1.0),
+    Param('mu_k_impact', -1.0, '1', 'kinetic friction at impact (-1: same as mu_k)',
+          low=-1.0),
+    Param('restitution', 'auto', '', "'auto' (Housner's impulse law) or a number in [0, 1] "
+          "(theta_dot ratio at impact; 1.0 undamped)"),
+    Param('yaw', 0.0, 'rad', "angle from the deck's x axis to the object's rocking axis",
+          low=-math.pi, high=math.pi),
+    Param('clearance', 1e9, 'm', 'sliding distance to the nearest obstacle', low=1e-6),
+    Param('warning_energy', 0.5, '1', 'energy ratio E/E_crit for WARNING', low=1e-3, high=1.0,
+          read_only=False),
+    Param('critical_energy', 0.9, '1', 'energy ratio E/E_crit for CRITICAL', low=1e-3,
+          high=1.0, read_only=False),
+    Param('warning_theta_norm', 0.5, '1', '|theta/psi| for WARNING', low=1e-3, high=1.0,
+          read_only=False),
+    Param('critical_theta_norm', 0.9, '1', '|theta/psi| for CRITICAL', low=1e-3, high=1.0,
+          read_only=False),
+    Param('rocking_impact', 'auto', '', 'pure-rocking impact law',
+          choices=('auto', 'housner', 'ratio', 'undamped', 'paper')),
+    Param('friction_impact', 'incremental', '', 'impact law with friction',
+          choices=('incremental', 'algebraic', 'none')),
+    Param('overturning', 'psi', '', 'overturning criterion', choices=('psi', 'flat')),
+    Param('step_tau', 0.004, '1', 'RK4 step in normalized time tau = p t', low=1e-5, high=0.5),
+)
+
+NODE_TABLE = {p.name: p for p in NODE_PARAMS}
+OBJECT_TABLE = {p.name: p for p in OBJECT_PARAMS}
+
+
+class ConfigError(ValueError):
+    """A parameters file or value that cannot be used; the message says what and why."""
+
+
+def load_yaml(path: pathlib.Path | str, node_name: str = NODE_NAME) -> dict:
+    """The ``ros__parameters`` of ``node_name`` (or of ``/**``) from a ROS 2 params file."""
+    path = pathlib.Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f'parameters file {path} does not exist') from None
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
+        raise ConfigError(f'parameters file {path} is not readable YAML: {err}') from None
+    if not isinstance(data, dict):
+        raise ConfigError(f'parameters file {path}: expected "{node_name}: ros__parameters: '
+                          '..." at the top level')
+    params: dict = {}
+    for key in ('/**', node_name, '/' + node_name):
+        section = data.get(key)
+        if isinstance(section, dict) and isinstance(section.get('ros__parameters'), dict):
+            params.update(section['ros__parameters'])
+    if not params:
+        raise ConfigError(f'parameters file {path}: no "{node_name}: ros__parameters:" '
+                          f'section (found {", ".join(map(str, data)) or "nothing"})')
+    return params
+
+
+def flatten(params: dict, prefix: str = '') -> dict:
+    """Nested dicts to ROS's dotted names: ``{'a': {'b': 1}} -> {'a.b': 1}``."""
+    flat = {}
+    for key, value in params.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            flat.update(flatten(value, name + '.'))
+        else:
+            flat[name] = value
+    return flat
+
+
+def node_values(flat: dict) -> dict:
+    """Validated node-level values, defaults filled in."""
+    values = {}
+    for p in NODE_PARAMS:
+        values[p.name] = p.check(flat.get(p.name, p.default))
+    names = values['objects']
+    if not names or len(set(names)) != len(names):
+        raise ConfigError(f'parameter objects: must list unique names (got {names!r})')
+    return values
+
+
+def object_values(flat: dict, name: str) -> dict:
+    """Validated parameters of object ``name`` with defaults filled in."""
+    known = {f'{name}.{p}' for p in OBJECT_TABLE}
+    unknown = sorted(k for k in flat if k.startswith(name + '.') and k not in known)
+    if unknown:
+        raise ConfigError(f'unknown parameter {unknown[0]} (accepted: '
+                          f'{", ".join(sorted(OBJECT_TABLE))})')
+    return {p.name: p.check(flat.get(f'{name}.{p.name}', p.default), prefix=name + '.')
+            for p in OBJECT_PARAMS}
+
+
+def build_object(name: str, v: dict) -> MonitoredObject:
+    """A :class:`MonitoredObject` from validated object values (ConfigError if inconsistent)."""
+    mu_s = v['mu_s']
+    mu_k = mu_s if v['mu_k'] < 0 else v['mu_k']
+    restitution: float | str = v['restitution']
+    if restitution != 'auto':
+        try:
+            restitution = float(restitution)
+        except ValueError:
+            raise ConfigError(f"parameter {name}.restitution: must be 'auto' or a number in "
+                              f'[0, 1] (got {restitution!r})') from None
+    try:
+        block = Block(v['width'], v['height'], mu_s=mu_s, mu_k=mu_k,
+                      mu_s_impact=None if v['mu_s_impact'] < 0 else v['mu_s_impact'],
+                      mu_k_impact=None if v['mu_k_impact'] < 0 else v['mu_k_impact'],
+                      restitution=restitution)
+        options = ModelOptions(rocking_impact=v['rocking_impact'],
+                               friction_impact=v['friction_impact'],
+                               overturning=v['overturning'], step_tau=v['step_tau'])
+        thresholds = RiskThresholds(v['warning_energy'], v['critical_energy'],
+                                    v['warning_theta_norm'], v['critical_theta_norm'])
+        return MonitoredObject(name, block, yaw=v['yaw'], clearance=v['clearance'],
+                               options=options, thresholds=thresholds)
+    except ValueError as err:
+        raise ConfigError(f'object {name}: {err}') from None
+
+
+def monitor_config(flat: dict) -> tuple[dict, list[MonitoredObject], MonitorSettings]:
+    """Node values, objects and monitor settings from flat parameters (ConfigError if bad)."""
+    try:
+        node = node_values(flat)
+        objects = [build_object(n, object_values(flat, n)) for n in node['objects']]
+    except ConfigError:
+        raise
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+    settings = MonitorSettings(gravity_included=node['gravity_included'],
+                               max_gap=node['max_gap'], max_accel=node['max_accel'])
+    return node, objects, settings
+
+
+def load_config(path: pathlib.Path | str) -> tuple[dict, list[MonitoredObject],
+                                                   MonitorSettings]:
+    """Everything the monitor needs from a parameters file."""
+    return monitor_config(flatten(load_yaml(path)))

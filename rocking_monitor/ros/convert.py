@@ -1,0 +1,58 @@
+"""Monitor results to ROS messages."""
+
+from __future__ import annotations
+
+from builtin_interfaces.msg import Time
+from rocking_monitor_msgs.msg import RiskAlert, RockingState
+
+from rocking_monitor.core.monitor import MonitoredObject, ObjectStatus
+
+
+def stamp_to_seconds(stamp: Time) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def seconds_to_stamp(t: float) -> Time:
+    ns = int(round(t * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def state_message(s: ObjectStatus, stamp: Time, frame_id: str) -> RockingState:
+    msg = RockingState()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.object_name = s.name
+    msg.mode = int(s.mode)
+    msg.risk_level = int(s.risk)
+    msg.flags = int(s.flags)
+    msg.theta = s.theta
+    msg.theta_dot = s.theta_dot
+    msg.theta_norm = s.theta_norm
+    msg.x = s.x
+    msg.x_dot = s.x_dot
+    msg.net_slide = s.net_slide
+    msg.slip_velocity = s.slip_velocity
+    msg.energy_ratio = s.energy_ratio
+    msg.max_theta_norm = s.max_theta_norm
+    msg.max_energy_ratio = s.max_energy_ratio
+    msg.max_abs_slide = s.max_abs_slide
+    msg.impact_count = s.impacts
+    msg.significant_impact_count = s.significant_impacts
+    return msg
+
+
+def alert_message(s: ObjectStatus, obj: MonitoredObject, previous: int, stamp: Time,
+                  frame_id: str) -> RiskAlert:
+    msg = RiskAlert()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.object_name = s.name
+    msg.level = int(s.risk)
+    msg.previous_level = int(previous)
+    msg.changed = int(previous) != int(s.risk)
+    msg.reason = s.reason
+    msg.energy_ratio = s.energy_ratio
+    msg.theta_norm = s.theta_norm
+    msg.net_slide = s.net_slide
+    msg.clearance = min(obj.clearance, 1e300)
+    return msg

@@ -1,0 +1,314 @@
+"""The rocking_monitor ROS 2 node: deck acceleration in; per-object state, risk alerts and
+diagnostics out.
+
+Subscribes (sensor-data QoS) to ``sensor_msgs/Imu`` or ``geometry_msgs/AccelStamped``;
+integrates the model over header-stamp differences (never arrival times, so ``use_sim_time``
+and replays behave); publishes ``~/states`` (``rocking_monitor_msgs/RockingState``, one per
+object per accepted sample), ``~/alerts`` (``RiskAlert``, on a change of level and every
+``alert_period``; transient-local) and ``/diagnostics``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import AccelStamped
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.exceptions import ParameterException
+from rclpy.node import Node
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
+                       qos_profile_sensor_data)
+from rclpy.serialization import serialize_message
+from rocking_monitor_msgs.msg import RiskAlert, RockingState
+from sensor_msgs.msg import Imu
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.monitor import Monitor, RiskThresholds
+from rocking_monitor.io import params as table
+from rocking_monitor.io.mcap_record import SENSOR_QOS, Recorder
+from rocking_monitor.ros.convert import (alert_message, seconds_to_stamp, state_message,
+                                         stamp_to_seconds)
+
+DIAG_NAME = 'rocking_monitor'
+
+
+def _descriptor(p: table.Param) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=f'{p.description} [{p.unit}]' if p.unit else
+                            p.description, read_only=p.read_only)
+    if p.choices:
+        d.additional_constraints = 'one of: ' + ', '.join(p.choices)
+    if isinstance(p.default, float) and p.low is not None and p.high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(p.low),
+                                                     to_value=float(p.high), step=0.0)]
+    if isinstance(p.default, int) and not isinstance(p.default, bool) and p.low is not None:
+        d.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high), step=0)]
+    return d
+
+
+class RockingMonitorNode(Node):
+    """See the module docstring. Raises :class:`table.ConfigError` on invalid parameters."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(table.NODE_NAME, **kwargs)
+        for p in table.NODE_PARAMS:
+            self._declare(p.name, p)
+        names = list(self.get_parameter('objects').value)
+        for name in names:
+            for p in table.OBJECT_PARAMS:
+                self._declare(f'{name}.{p.name}', p)
+        self.node_cfg, objects, settings = table.monitor_config(self._flat_parameters())
+        self.monitor = Monitor(objects, settings)
+        self._warm_up()
+
+        self.frame_id = self.node_cfg['frame_id']
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                              history=HistoryPolicy.KEEP_LAST)
+        latched = QoSProfile(depth=max(1, len(objects)), reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.state_pub = self.create_publisher(RockingState, '~/states', reliable)
+        self.alert_pub = self.create_publisher(RiskAlert, '~/alerts', latched)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        sensor_qos = QoSProfile(depth=self.node_cfg['input_queue_depth'],
+                                reliability=qos_profile_sensor_data.reliability,
+                                history=HistoryPolicy.KEEP_LAST,
+                                durability=qos_profile_sensor_data.durability)
+        self.input_type = Imu if self.node_cfg['input_type'] == 'imu' else AccelStamped
+        self.input_topic = self.node_cfg['input_topic']
+        self.sub = self.create_subscription(self.input_type, self.input_topic, self._on_deck,
+                                            sensor_qos, raw=False)
+        self.resolved_input = self.sub.topic_name
+
+        self._levels = {o.name: -1 for o in objects}
+        self._sample_count = 0
+        self._latencies: deque[float] = deque(maxlen=2000)
+        self._max_latency = 0.0
+        self._window_start = time.monotonic()
+        self._window_accepted = 0
+        self._last_reject = ''
+        self._lags: deque[float] = deque(maxlen=200)
+
+        self.recorder: Recorder | None = None
+        if self.node_cfg['record_path']:
+            self.recorder = Recorder(self.node_cfg['record_path'], metadata=self._metadata())
+            if not self.recorder.ok:
+                self.get_logger().error(self.recorder.error)
+        self.create_timer(self.node_cfg['diagnostics_period'], self._publish_diagnostics)
+        self._alert_timer = self.create_timer(self.node_cfg['alert_period'],
+                                              self._publish_alerts_steady)
+        self._flush_timer = self.create_timer(1.0, self._flush_recording)
+        self.add_on_set_parameters_callback(self._validate_change)
+        self.add_post_set_parameters_callback(self._apply_change)
+        self.get_logger().info(
+            f'monitoring {len(objects)} object(s) ({", ".join(o.name for o in objects)}) on '
+            f'{self.resolved_input} [{self.input_type.__name__}, sensor-data QoS, depth '
+            f'{self.node_cfg["input_queue_depth"]}]')
+
+    # --- configuration ---------------------------------------------------------------------
+    def _declare(self, name: str, p: table.Param) -> None:
+        try:
+            self.declare_parameter(name, p.default, _descriptor(p))
+        except (ParameterException, TypeError) as err:
+            accepted = f'one of {", ".join(p.choices)}' if p.choices else (
+                f'{type(p.default).__name__}' + (f' in [{p.low}, {p.high}] {p.unit}'
+                                                 if p.low is not None else ''))
+            raise table.ConfigError(f'parameter {name}: {err} (accepted: {accepted})') from None
+
+    def _flat_parameters(self, overrides: dict | None = None) -> dict:
+        flat = {name: param.value for name, param in self._parameters.items()}
+        flat.update(overrides or {})
+        return flat
+
+    def _metadata(self) -> dict[str, str]:
+        flat = self._flat_parameters()
+        return {k: repr(v) for k, v in sorted(flat.items()) if k != 'use_sim_time'}
+
+    def _warm_up(self) -> None:
+        """Compile (or load from cache) the kernels before the first real sample."""
+        probe = Monitor(self.monitor.objects, self.monitor.settings)
+        g = self.monitor.settings.g if self.monitor.settings.gravity_included else 0.0
+        probe.process(0.0, 0.0, 0.0, g)
+        probe.process(0.01, 0.0, 0.0, g)
+
+    def _validate_change(self, changes) -> SetParametersResult:
+        overrides = {p.name: p.value for p in changes}
+        try:
+            table.monitor_config(self._flat_parameters(overrides))
+        except ValueError as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    def _apply_change(self, changes) -> None:
+        node_cfg, objects, settings = table.monitor_config(self._flat_parameters())
+        self.node_cfg = node_cfg
+        self.monitor.settings = settings
+        self.monitor.objects = [
+            old.__class__(old.name, old.block, old.yaw, old.clearance, old.options,
+                          RiskThresholds(**vars(new.thresholds)))
+            for old, new in zip(self.monitor.objects, objects)]
+        if any(p.name == 'alert_period' for p in changes):
+            self._alert_timer.cancel()
+            self._alert_timer = self.create_timer(node_cfg['alert_period'],
+                                                  self._publish_alerts_steady)
+        self.get_logger().info('parameters changed: ' +
+                               ', '.join(f'{p.name}={p.value!r}' for p in changes))
+
+    # --- input -----------------------------------------------------------------------------
+    def _on_deck(self, msg) -> None:
+        received = time.perf_counter()
+        if isinstance(msg, Imu):
+            v = msg.linear_acceleration
+            if msg.linear_acceleration_covariance[0] == -1.0:
+                self._reject('linear_acceleration marked as not reported (covariance[0] = -1)')
+                return
+        else:
+            v = msg.accel.linear
+        t = stamp_to_seconds(msg.header.stamp)
+        if self.recorder is not None and self.recorder.ok:
+            now = self.get_clock().now().nanoseconds
+            ok = self.recorder.write(self.resolved_input,
+                                     'sensor_msgs/msg/Imu' if isinstance(msg, Imu)
+                                     else 'geometry_msgs/msg/AccelStamped',
+                                     serialize_message(msg), now or int(t * 1e9),
+                                     qos=SENSOR_QOS)
+            if not ok:
+                self.get_logger().error(self.recorder.error)
+        reason = self.monitor.process(t, v.x, v.y, v.z)
+        if reason is not None:
+            self._reject(reason)
+            return
+        self._window_accepted += 1
+        self._sample_count += 1
+        stamp = msg.header.stamp
+        if self._sample_count % self.node_cfg['publish_every'] == 0:
+            for s in self.monitor.statuses:
+                self._publish(self.state_pub, 'states', RockingState,
+                              state_message(s, stamp, self.frame_id))
+        for s, obj in zip(self.monitor.statuses, self.monitor.objects):
+            if int(s.risk) != self._levels[s.name]:
+                previous = self._levels[s.name]
+                self._levels[s.name] = int(s.risk)
+                self._publish(self.alert_pub, 'alerts', RiskAlert,
+                              alert_message(s, obj, max(previous, 0), stamp, self.frame_id))
+                if previous >= 0 and max(previous, int(s.risk)) >= 3:
+                    self.get_logger().warn(f'{s.name}: risk {previous} -> {int(s.risk)} '
+                                           f'({s.reason})')
+        latency = time.perf_counter() - received
+        self._latencies.append(latency)
+        self._max_latency = max(self._max_latency, latency)
+        now_ns = self.get_clock().now().nanoseconds
+        if now_ns:
+            self._lags.append(now_ns * 1e-9 - t)
+
+    def _publish(self, pub, name: str, cls, msg) -> None:
+        pub.publish(msg)
+        if self.recorder is not None and self.recorder.ok:
+            stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            now = self.get_clock().now().nanoseconds or stamp_ns
+            self.recorder.write(pub.topic_name, f'rocking_monitor_msgs/msg/{cls.__name__}',
+                                serialize_message(msg), now)
+
+    def _reject(self, reason: str) -> None:
+        self._last_reject = reason
+        self.get_logger().warn(f'sample rejected: {reason}', throttle_duration_sec=5.0)
+
+    # --- periodic outputs ------------------------------------------------------------------
+    def _publish_alerts_steady(self) -> None:
+        for s, obj in zip(self.monitor.statuses, self.monitor.objects):
+            level = self._levels[s.name]
+            self._publish(self.alert_pub, 'alerts', RiskAlert,
+                          alert_message(s, obj, level, seconds_to_stamp(s.t), self.frame_id))
+
+    def _flush_recording(self) -> None:
+        if self.recorder is not None and self.recorder.ok:
+            self.recorder.flush()
+
+    def diagnostics(self) -> DiagnosticArray:
+        """The current diagnostics (also published every ``diagnostics_period``)."""
+        now = time.monotonic()
+        span = max(now - self._window_start, 1e-9)
+        rate = self._window_accepted / span
+        self._window_start, self._window_accepted = now, 0
+        lat = sorted(self._latencies)
+        p50 = lat[len(lat) // 2] if lat else math.nan
+        p99 = lat[min(len(lat) - 1, int(0.99 * len(lat)))] if lat else math.nan
+        cnt = self.monitor.counters
+        node = DiagnosticStatus(name=f'{DIAG_NAME}: input', hardware_id=self.resolved_input)
+        values = {
+            'input_topic': self.resolved_input, 'input_rate_hz': f'{rate:.2f}',
+            'accepted': cnt.accepted, 'rejected_nonfinite': cnt.rejected_nonfinite,
+            'rejected_stamp': cnt.rejected_stamp,
+            'rejected_implausible': cnt.rejected_implausible, 'gaps': cnt.gaps,
+            'latency_p50_ms': f'{p50 * 1e3:.3f}', 'latency_p99_ms': f'{p99 * 1e3:.3f}',
+            'latency_max_ms': f'{self._max_latency * 1e3:.3f}',
+            'last_rejection': self._last_reject,
+            'recording': (self.node_cfg['record_path'] or 'off') if self.recorder is None or
+            self.recorder.ok else self.recorder.error,
+        }
+        if self._lags:
+            values['stamp_lag_s'] = f'{self._lags[-1]:.3f}'
+        node.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        if cnt.accepted == 0:
+            node.level, node.message = DiagnosticStatus.ERROR, 'No deck samples received'
+        elif self.recorder is not None and not self.recorder.ok:
+            node.level, node.message = DiagnosticStatus.ERROR, self.recorder.error
+        elif cnt.rejected:
+            node.level, node.message = DiagnosticStatus.WARN, f'{cnt.rejected} samples rejected'
+        else:
+            node.level, node.message = DiagnosticStatus.OK, 'OK'
+        if len(self._lags) > 20 and self._lags[-1] - self._lags[0] > 1.0:
+            node.level = max(node.level, DiagnosticStatus.WARN)
+            node.message = 'falling behind: input backlog growing'
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.status.append(node)
+        for s in self.monitor.statuses:
+            st = DiagnosticStatus(name=f'{DIAG_NAME}: {s.name}', hardware_id=s.name)
+            valid = not (s.flags & c.Flag.LIFTOFF)
+            st.level = DiagnosticStatus.OK if valid and s.risk < 3 else (
+                DiagnosticStatus.WARN if valid and s.risk == 3 else DiagnosticStatus.ERROR)
+            st.message = s.reason if valid else 'model invalid: lift-off'
+            st.values = [KeyValue(key=k, value=str(v)) for k, v in (
+                ('mode', s.mode.name), ('risk', int(s.risk)), ('model_valid', valid),
+                ('energy_ratio', f'{s.energy_ratio:.4f}'),
+                ('theta_norm', f'{s.theta_norm:.4f}'), ('net_slide_m', f'{s.net_slide:.4f}'),
+                ('impacts', s.impacts))]
+            arr.status.append(st)
+        return arr
+
+    def _publish_diagnostics(self) -> None:
+        self.diag_pub.publish(self.diagnostics())
+
+    def destroy_node(self) -> None:
+        if self.recorder is not None:
+            self.recorder.close()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point: ``rocking-monitor node --ros-args --params-file FILE``."""
+    import signal
+    import sys
+
+    from rclpy.executors import ExternalShutdownException
+
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = RockingMonitorNode()
+        signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
+        rclpy.spin(node)
+    except table.ConfigError as err:
+        print(f'rocking_monitor: invalid configuration: {err}', file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

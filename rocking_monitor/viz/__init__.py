@@ -1,0 +1,1 @@
+"""Views: Rerun logging of states and deck motion."""
