@@ -1,0 +1,217 @@
+"""The node over real DDS, launch-free: in-process and across two processes."""
+
+import math
+import os
+import pathlib
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+
+from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from rocking_monitor_msgs.msg import RockingState  # noqa: E402
+from sensor_msgs.msg import Imu  # noqa: E402
+
+from rocking_monitor.core import Block, Harmonic, Sampled, StreamingModel, simulate  # noqa: E402
+from rocking_monitor.core import codes as c  # noqa: E402
+from rocking_monitor.ros.convert import seconds_to_stamp, stamp_to_seconds  # noqa: E402
+from rocking_monitor.ros.node import RockingMonitorNode  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+PARAMS = ROOT / 'config' / 'deck_equipment.yaml'
+G = 9.80665
+RATE = 100.0
+
+
+@pytest.fixture(scope='module')
+def ros():
+    rclpy.init(args=['--ros-args', '--params-file', str(PARAMS)])
+    yield
+    rclpy.shutdown()
+
+
+class Harness:
+    """The node plus a deck publisher and a state listener on one executor."""
+
+    def __init__(self, overrides=()):
+        self.node = RockingMonitorNode(parameter_overrides=list(overrides))
+        self.peer = Node('test_peer')
+        self.pub = self.peer.create_publisher(
+            Imu, self.node.input_topic, QoSProfile(depth=100,
+                                                   reliability=ReliabilityPolicy.RELIABLE))
+        self.states = []
+        self.peer.create_subscription(RockingState, '/rocking_monitor/states',
+                                      self.states.append, 1000)
+        self.ex = SingleThreadedExecutor()
+        self.ex.add_node(self.node)
+        self.ex.add_node(self.peer)
+        self.spin_until(lambda: self.pub.get_subscription_count() > 0 and
+                        self.node.state_pub.get_subscription_count() > 0)
+
+    def spin_until(self, done, timeout=10.0):
+        end = time.monotonic() + timeout
+        while not done() and time.monotonic() < end:
+            self.ex.spin_once(timeout_sec=0.01)
+        return done()
+
+    def send(self, t, f):
+        msg = Imu()
+        msg.header.stamp = seconds_to_stamp(t)
+        msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = f
+        before = self.node.monitor.counters.accepted + self.node.monitor.counters.rejected
+        self.pub.publish(msg)
+        self.spin_until(lambda: self.node.monitor.counters.accepted +
+                        self.node.monitor.counters.rejected > before, timeout=5.0)
+
+    def close(self):
+        self.ex.shutdown()
+        self.node.destroy_node()
+        self.peer.destroy_node()
+
+
+def _deck_record(n, t0=1000.0):
+    block = Block(1.0, 4.0)
+    exc = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5)
+    # Times as the node sees them: header stamps have nanosecond resolution.
+    t = np.array([stamp_to_seconds(seconds_to_stamp(x)) for x in t0 + np.arange(n) / RATE])
+    a_h, a_v = exc(t - t0)
+    # The IMU carries g + a_v; the monitor takes g off again (not exactly a_v in floats).
+    return t, a_h, (G + a_v) - G
+
+
+def test_published_states_match_the_model_sample_for_sample(ros):
+    h = Harness()
+    try:
+        t, a_h, a_v = _deck_record(400)
+        for ti, ah, av in zip(t, a_h, a_v):
+            h.send(ti, (ah, 0.0, G + av))
+        assert h.spin_until(lambda: len(h.states) >= 2 * len(t))
+    finally:
+        h.close()
+    objects = h.node.monitor.objects
+    yaws = [o.yaw for o in objects]
+    model = StreamingModel([o.block for o in objects], [o.options for o in objects])
+    by_name = {o.name: [m for m in h.states if m.object_name == o.name] for o in objects}
+    for k, (ti, ah, av) in enumerate(zip(t, a_h, a_v)):
+        model.update(ti, ah * np.cos(yaws), np.full(2, av))
+        for i, o in enumerate(objects):
+            msg = by_name[o.name][k]
+            assert msg.header.stamp == seconds_to_stamp(ti)
+            assert msg.theta == model.states[i, c.S_THETA]
+            assert msg.net_slide == model.states[i, c.S_U] - model.states[i, c.S_U0]
+    # ... and against the batch model of the same samples.
+    gen = objects[0]
+    batch = simulate(gen.block, Sampled(t, a_h, a_v), t[-1], gen.options, t0=t[0])
+    assert by_name[gen.name][-1].theta == batch.final.theta
+    assert by_name[gen.name][-1].impact_count == batch.final.impacts > 5
+    assert max(m.net_slide for m in by_name['container']) > 0.05
+
+
+def test_bad_samples_are_rejected_counted_and_do_not_corrupt_state(ros):
+    h = Harness([Parameter('max_gap', Parameter.Type.DOUBLE, 0.2)])
+    try:
+        t, a_h, a_v = _deck_record(50)
+        for ti, ah, av in zip(t[:30], a_h[:30], a_v[:30]):
+            h.send(ti, (ah, 0.0, G + av))
+        before = h.node.monitor.model.states.copy()
+        h.send(t[30], (math.nan, 0.0, G))           # NaN
+        h.send(t[29], (0.0, 0.0, G))                # stamp goes backwards
+        h.send(t[29], (0.0, 0.0, G))                # repeats
+        h.send(t[30], (500.0, 0.0, G))              # implausible
+        np.testing.assert_array_equal(h.node.monitor.model.states, before)
+        counters = h.node.monitor.counters
+        assert (counters.rejected_nonfinite, counters.rejected_stamp,
+                counters.rejected_implausible) == (1, 2, 1)
+        h.send(t[30] + 5.0, (0.0, 0.0, G))          # a gap longer than max_gap
+        assert counters.gaps == 1
+        assert h.node.monitor.statuses[0].mode == c.Mode.REST
+        diag = {kv.key: kv.value for kv in h.node.diagnostics().status[0].values}
+        assert diag['rejected_stamp'] == '2' and diag['gaps'] == '1'
+        assert h.node.diagnostics().status[0].level == DiagnosticStatus.WARN
+    finally:
+        h.close()
+
+
+def test_runtime_parameter_changes_are_validated(ros):
+    h = Harness()
+    try:
+        ok = h.node.set_parameters([Parameter('generator.warning_energy',
+                                              Parameter.Type.DOUBLE, 0.3)])[0]
+        assert ok.successful
+        assert h.node.monitor.objects[0].thresholds.warning_energy == 0.3
+        bad = h.node.set_parameters([Parameter('generator.warning_energy',
+                                               Parameter.Type.DOUBLE, 0.95)])[0]
+        assert not bad.successful and 'critical_energy' in bad.reason
+        ro = h.node.set_parameters([Parameter('generator.width', Parameter.Type.DOUBLE, 2.0)])[0]
+        assert not ro.successful and 'read-only' in ro.reason
+    finally:
+        h.close()
+
+
+def _run_cli(args, **kw):
+    env = dict(os.environ)
+    return subprocess.run([sys.executable, '-m', 'rocking_monitor.cli.main', *args],
+                          capture_output=True, text=True, env=env, timeout=120, **kw)
+
+
+def test_invalid_parameter_file_stops_with_a_clear_message(tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(PARAMS.read_text().replace('mu_k: 0.3', 'mu_k: 0.9'))
+    res = _run_cli(['node', '--params-file', str(bad)])
+    assert res.returncode == 2
+    assert 'mu_k' in res.stderr and '0.9' in res.stderr and 'Traceback' not in res.stderr
+    typo = tmp_path / 'typo.yaml'
+    typo.write_text(PARAMS.read_text().replace('width: 1.0', 'width: 1'))
+    res = _run_cli(['node', '--params-file', str(typo)])
+    assert res.returncode == 2 and 'width' in res.stderr and 'Traceback' not in res.stderr
+
+
+def test_node_in_another_process(ros, tmp_path):
+    proc = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
+                             '--params-file', str(PARAMS)], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    peer = Node('test_remote_peer')
+    try:
+        pub = peer.create_publisher(Imu, '/imu/data', QoSProfile(
+            depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        states = []
+        sub = peer.create_subscription(RockingState, '/rocking_monitor/states',
+                                       states.append, 1000)
+        ex = SingleThreadedExecutor()
+        ex.add_node(peer)
+        end = time.monotonic() + 60
+        while (pub.get_subscription_count() == 0 or sub.get_publisher_count() == 0) and \
+                time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+        assert pub.get_subscription_count() > 0, 'node did not come up'
+        t, a_h, a_v = _deck_record(100)
+        for ti, ah, av in zip(t, a_h, a_v):
+            msg = Imu()
+            msg.header.stamp = seconds_to_stamp(ti)
+            msg.linear_acceleration.x, msg.linear_acceleration.z = ah, G + av
+            pub.publish(msg)
+            ex.spin_once(timeout_sec=0.005)
+        end = time.monotonic() + 20
+        while len(states) < 2 * len(t) and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+        gen = [m for m in states if m.object_name == 'generator']
+        model = StreamingModel(Block(1.0, 4.0, mu_s=0.35, mu_k=0.3))
+        for ti, ah, av in zip(t, a_h, a_v):
+            model.update(ti, ah, av)
+        assert len(gen) == len(t)
+        assert gen[-1].theta == model.states[0, c.S_THETA]
+        ex.shutdown()
+    finally:
+        peer.destroy_node()
+        proc.terminate()
+        out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 0, out
+    assert 'Traceback' not in out
