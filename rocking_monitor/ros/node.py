@@ -195,7 +195,7 @@ class RockingMonitorNode(Node):
                 self._publish(self.alert_pub, 'alerts', RiskAlert,
                               alert_message(s, obj, max(previous, 0), stamp, self.frame_id))
                 if previous >= 0 and max(previous, int(s.risk)) >= 3:
-                    self.get_logger().warn(f'{s.name}: risk {previous} -> {int(s.risk)} '
+                    self.get_logger().warning(f'{s.name}: risk {previous} -> {int(s.risk)} '
                                            f'({s.reason})')
         latency = time.perf_counter() - received
         self._latencies.append(latency)
@@ -214,7 +214,7 @@ class RockingMonitorNode(Node):
 
     def _reject(self, reason: str) -> None:
         self._last_reject = reason
-        self.get_logger().warn(f'sample rejected: {reason}', throttle_duration_sec=5.0)
+        self.get_logger().warning(f'sample rejected: {reason}', throttle_duration_sec=5.0)
 
     # --- periodic outputs ------------------------------------------------------------------
     def _publish_alerts_steady(self) -> None:
