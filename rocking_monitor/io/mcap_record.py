@@ -138,9 +138,9 @@ class Recorder:
         """Close the current chunk so everything so far survives a crash."""
         if self._writer is not None and self._stream is not None:
             try:
-                self._writer._flush()  # noqa: SLF001 - no public chunk flush in mcap 1.6
+                self._writer.flush()  # closes the current chunk
                 self._stream.flush()
-            except (OSError, AttributeError) as err:
+            except OSError as err:
                 self._fail(err)
 
     def close(self) -> None:

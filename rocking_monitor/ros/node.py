@@ -17,12 +17,21 @@ from collections import deque
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
-                       qos_profile_sensor_data)
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_sensor_data,
+)
 from rclpy.serialization import serialize_message
 from rocking_monitor_msgs.msg import RiskAlert, RockingState
 from sensor_msgs.msg import Imu
@@ -31,8 +40,12 @@ from rocking_monitor.core import codes as c
 from rocking_monitor.core.monitor import Monitor, RiskThresholds
 from rocking_monitor.io import params as table
 from rocking_monitor.io.mcap_record import SENSOR_QOS, Recorder
-from rocking_monitor.ros.convert import (alert_message, seconds_to_stamp, state_message,
-                                         stamp_to_seconds)
+from rocking_monitor.ros.convert import (
+    alert_message,
+    seconds_to_stamp,
+    stamp_to_seconds,
+    state_message,
+)
 
 DIAG_NAME = 'rocking_monitor'
 

@@ -7,12 +7,11 @@ import pytest
 from scipy.integrate import cumulative_simpson
 from scipy.optimize import brentq
 
-from rocking_monitor.core import Block, Harmonic, ModelOptions, Sampled, simulate
+from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import parameter_vector
 from rocking_monitor.core.dynamics import rock_forces, rock_slide_accels
-from tests.reference import (newton_euler, rock_reference, rock_slide_reference,
-                             slide_reference)
+from tests.reference import newton_euler, rock_reference, rock_slide_reference, slide_reference
 
 
 def test_mode_accelerations_match_newton_euler_at_random_states():
@@ -100,7 +99,7 @@ def test_pure_sliding_matches_closed_form_stick_slip():
         probe = t_start + 1e-6
         while nu * velocity(probe, t_start, 0.0, nu) > 0:
             probe += 0.01
-        t_stop = brentq(lambda s: velocity(s, t_start, 0.0, nu), probe - 0.01, probe)
+        t_stop = brentq(velocity, probe - 0.01, probe, args=(t_start, 0.0, nu))
         u = position(t_stop, t_start, u, 0.0, nu)
         expected.append((t_start, t_stop, u))
         t = t_stop

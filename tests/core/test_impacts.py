@@ -8,8 +8,12 @@ import pytest
 from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import parameter_vector
-from rocking_monitor.core.impact import (delassus, impact_algebraic, impact_incremental,
-                                         impact_no_slip)
+from rocking_monitor.core.impact import (
+    delassus,
+    impact_algebraic,
+    impact_incremental,
+    impact_no_slip,
+)
 
 QUIET = Harmonic(0.0, 1.0)
 

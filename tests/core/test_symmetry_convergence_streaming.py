@@ -5,8 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from rocking_monitor.core import (Block, Harmonic, ModelOptions, Sampled, StreamingModel,
-                                  simulate)
+from rocking_monitor.core import Block, Harmonic, ModelOptions, Sampled, StreamingModel, simulate
 from rocking_monitor.core import codes as c
 
 PAPER_BLOCK = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
