@@ -17,6 +17,10 @@ def seconds_to_stamp(t: float) -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
+_STATE_FIELDS = ('theta', 'theta_dot', 'theta_norm', 'x', 'x_dot', 'net_slide', 'slip_velocity',
+                 'energy_ratio', 'max_theta_norm', 'max_energy_ratio', 'max_abs_slide')
+
+
 def state_message(s: ObjectStatus, stamp: Time, frame_id: str) -> RockingState:
     msg = RockingState()
     msg.header.stamp = stamp
@@ -25,17 +29,8 @@ def state_message(s: ObjectStatus, stamp: Time, frame_id: str) -> RockingState:
     msg.mode = int(s.mode)
     msg.risk_level = int(s.risk)
     msg.flags = int(s.flags)
-    msg.theta = s.theta
-    msg.theta_dot = s.theta_dot
-    msg.theta_norm = s.theta_norm
-    msg.x = s.x
-    msg.x_dot = s.x_dot
-    msg.net_slide = s.net_slide
-    msg.slip_velocity = s.slip_velocity
-    msg.energy_ratio = s.energy_ratio
-    msg.max_theta_norm = s.max_theta_norm
-    msg.max_energy_ratio = s.max_energy_ratio
-    msg.max_abs_slide = s.max_abs_slide
+    for field in _STATE_FIELDS:
+        setattr(msg, field, getattr(s, field))
     msg.impact_count = s.impacts
     msg.significant_impact_count = s.significant_impacts
     return msg
