@@ -210,7 +210,7 @@ class Monitor:
                 self.model.states[i] = kept[i]
             else:
                 fresh = self.model.states[i]
-                fresh[c.S_U] = fresh[c.S_U0] = kept[i, c.S_U]
+                fresh[c.S_U] = kept[i, c.S_U]
                 fresh[c.S_IMPACTS] = kept[i, c.S_IMPACTS]
                 fresh[c.S_SIG_IMPACTS] = kept[i, c.S_SIG_IMPACTS]
                 fresh[c.S_MAX_THETA_NORM] = kept[i, c.S_MAX_THETA_NORM]

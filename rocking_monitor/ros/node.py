@@ -199,13 +199,13 @@ class RockingMonitorNode(Node):
         stamp = msg.header.stamp
         if self._sample_count % self.node_cfg['publish_every'] == 0:
             for s in self.monitor.statuses:
-                self._publish(self.state_pub, 'states', RockingState,
+                self._publish(self.state_pub, RockingState,
                               state_message(s, stamp, self.frame_id))
         for s, obj in zip(self.monitor.statuses, self.monitor.objects):
             if int(s.risk) != self._levels[s.name]:
                 previous = self._levels[s.name]
                 self._levels[s.name] = int(s.risk)
-                self._publish(self.alert_pub, 'alerts', RiskAlert,
+                self._publish(self.alert_pub, RiskAlert,
                               alert_message(s, obj, max(previous, 0), stamp, self.frame_id))
                 if previous >= 0 and max(previous, int(s.risk)) >= 3:
                     self.get_logger().warning(f'{s.name}: risk {previous} -> {int(s.risk)} '
@@ -217,7 +217,7 @@ class RockingMonitorNode(Node):
         if now_ns:
             self._lags.append(now_ns * 1e-9 - t)
 
-    def _publish(self, pub, name: str, cls, msg) -> None:
+    def _publish(self, pub, cls, msg) -> None:
         pub.publish(msg)
         if self.recorder is not None and self.recorder.ok:
             stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
@@ -233,7 +233,7 @@ class RockingMonitorNode(Node):
     def _publish_alerts_steady(self) -> None:
         for s, obj in zip(self.monitor.statuses, self.monitor.objects):
             level = self._levels[s.name]
-            self._publish(self.alert_pub, 'alerts', RiskAlert,
+            self._publish(self.alert_pub, RiskAlert,
                           alert_message(s, obj, level, seconds_to_stamp(s.t), self.frame_id))
 
     def _flush_recording(self) -> None:
