@@ -31,9 +31,8 @@ from enum import IntEnum
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import monitor_kernel as k
 from rocking_monitor.core.block import STANDARD_GRAVITY, Block, ModelOptions, parameter_vector
-from rocking_monitor.core.dynamics import energy_ratio
-from rocking_monitor.core.streaming import StreamingModel
 
 
 class Risk(IntEnum):
@@ -146,8 +145,35 @@ class ObjectStatus:
     significant_impacts: int
 
 
+REASON_TEXT = {
+    k.WHY_REST: 'at rest', k.WHY_ROCKING: 'rocking', k.WHY_SLIDING: 'sliding',
+    k.WHY_WARN_ETA: 'energy ratio {eta:.3f} >= {th.warning_energy}',
+    k.WHY_WARN_THETA: '|theta/psi| {tn:.3f} >= {th.warning_theta_norm}',
+    k.WHY_CLEARANCE: 'slid {slide:.3f} m >= clearance {clearance} m',
+    k.WHY_CRIT_ETA: 'energy ratio {eta:.3f} >= {th.critical_energy}',
+    k.WHY_CRIT_THETA: '|theta/psi| {tn:.3f} >= {th.critical_theta_norm}',
+    k.WHY_LIFTOFF: 'normal force reached zero: lift-off, outside the model',
+    k.WHY_OVERTURNED: 'overturning criterion met',
+}
+
+
+def _object_row(obj: MonitoredObject) -> np.ndarray:
+    row = np.zeros(k.OBJ_COLS)
+    row[k.OBJ_COS], row[k.OBJ_SIN] = math.cos(obj.yaw), math.sin(obj.yaw)
+    th = obj.thresholds
+    row[k.OBJ_WARN_ETA], row[k.OBJ_CRIT_ETA] = th.warning_energy, th.critical_energy
+    row[k.OBJ_WARN_TN], row[k.OBJ_CRIT_TN] = th.warning_theta_norm, th.critical_theta_norm
+    row[k.OBJ_CLEARANCE] = obj.clearance
+    return row
+
+
 class Monitor:
-    """Several objects driven by one stream of deck samples."""
+    """Several objects driven by one stream of deck samples.
+
+    :meth:`process` takes one sample (the live node); :meth:`process_batch` a whole record
+    (replays). Both run :func:`rocking_monitor.core.monitor_kernel.monitor_run`, so they
+    give bit-identical results.
+    """
 
     def __init__(self, objects: Sequence[MonitoredObject],
                  settings: MonitorSettings | None = None) -> None:
@@ -156,112 +182,138 @@ class Monitor:
         names = [o.name for o in objects]
         if len(set(names)) != len(names):
             raise ValueError(f'object names must be unique (got {names})')
-        self.objects = list(objects)
+        self._objects: list[MonitoredObject] = []
+        self.objects = objects
         self.settings = settings or MonitorSettings()
-        self.counters = MonitorCounters()
-        self.model = StreamingModel([o.block for o in objects], [o.options for o in objects])
-        self._cos = np.array([math.cos(o.yaw) for o in objects])
-        self._sin = np.array([math.sin(o.yaw) for o in objects])
-        self._params = [parameter_vector(o.block, o.options) for o in objects]
+        self.params = np.array([parameter_vector(o.block, o.options) for o in objects])
         n = len(objects)
-        self._max_eta = np.zeros(n)
-        self._max_slide = np.zeros(n)
-        self.statuses: list[ObjectStatus] = []
+        self.states = np.zeros((n, c.N_STATE))
+        self._last = np.zeros((n, k.LAST_COLS))
+        self._last[:, k.LAST_T] = math.nan
+        self._counts = np.zeros(k.N_COUNTERS, dtype=np.int64)
+        self._status = np.full((n, k.OUT_COLS), math.nan)
+        self._no_out = np.zeros((0, n, k.OUT_COLS))
+
+    @property
+    def objects(self) -> list[MonitoredObject]:
+        return self._objects
+
+    @objects.setter
+    def objects(self, objects: Sequence[MonitoredObject]) -> None:
+        """Replace the objects' thresholds, yaw or clearance (not their blocks or number)."""
+        if self._objects and [o.block for o in objects] != [o.block for o in self._objects]:
+            raise ValueError('the objects\' blocks cannot change while monitoring')
+        self._objects = list(objects)
+        self._object_rows = np.array([_object_row(o) for o in objects])
+
+    @property
+    def settings(self) -> MonitorSettings:
+        return self._settings
+
+    @settings.setter
+    def settings(self, settings: MonitorSettings) -> None:
+        self._settings = settings
+        row = np.zeros(k.SET_COLS)
+        row[k.SET_GRAVITY_INCLUDED] = 1.0 if settings.gravity_included else 0.0
+        row[k.SET_G] = settings.g
+        row[k.SET_MAX_GAP] = settings.max_gap
+        row[k.SET_MAX_ACCEL] = settings.max_accel
+        self._settings_row = row
+
+    @property
+    def t(self) -> float | None:
+        """Stamp of the last accepted sample [s], or None before the first."""
+        t = self._last[0, k.LAST_T]
+        return None if math.isnan(t) else float(t)
+
+    @property
+    def counters(self) -> MonitorCounters:
+        n = self._counts
+        return MonitorCounters(accepted=int(n[k.CNT_ACCEPTED]),
+                               rejected_nonfinite=int(n[k.CNT_NONFINITE]),
+                               rejected_stamp=int(n[k.CNT_STAMP]),
+                               rejected_implausible=int(n[k.CNT_IMPLAUSIBLE]),
+                               gaps=int(n[k.CNT_GAPS]))
 
     def deck_to_objects(self, f_x: float, f_y: float, f_z: float) -> tuple[np.ndarray,
                                                                              np.ndarray]:
         """Per-object ``(a_h, a_v)`` [m/s^2] from one deck sample (see module docstring)."""
-        a_h = f_x * self._cos + f_y * self._sin
+        a_h = f_x * self._object_rows[:, k.OBJ_COS] + f_y * self._object_rows[:, k.OBJ_SIN]
         a_z = f_z - self.settings.g if self.settings.gravity_included else f_z
         return a_h, np.full(len(self.objects), a_z)
+
+    def process_batch(self, t: np.ndarray, f_x: np.ndarray, f_y: np.ndarray, f_z: np.ndarray,
+                      store: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """Take samples ``t`` [s], ``f_x, f_y, f_z`` [m/s^2] in order.
+
+        Returns ``(verdict, out)``: per sample ``monitor_kernel.ACCEPTED``,
+        ``ACCEPTED_AFTER_GAP`` or a ``REJECT_*`` code, and the statuses ``out`` (m, n,
+        OUT_COLS; ``monitor_kernel.O_*`` columns, NaN rows for rejected samples; zero rows when
+        ``store`` is False).
+        """
+        cols = [np.ascontiguousarray(a, dtype=float) for a in (t, f_x, f_y, f_z)]
+        m = cols[0].shape[0]
+        if any(a.shape != (m,) for a in cols):
+            raise ValueError(f't, f_x, f_y, f_z must be 1-D of one length (got '
+                             f'{[a.shape for a in cols]})')
+        verdict = np.zeros(m, dtype=np.int8)
+        out = np.full((m, len(self.objects), k.OUT_COLS), math.nan) if store else self._no_out
+        k.monitor_run(self.states, self.params, self._object_rows, self._settings_row,
+                      self._last, self._counts, *cols, verdict, out, self._status)
+        return verdict, out
 
     def process(self, t: float, f_x: float, f_y: float, f_z: float) -> str | None:
         """Take one deck sample at time ``t`` [s]. Returns None when accepted, else the
         reason it was rejected (the state is then unchanged)."""
-        values = (t, f_x, f_y, f_z)
-        if not all(math.isfinite(v) for v in values):
-            self.counters.rejected_nonfinite += 1
-            return f'non-finite sample {values!r}'
-        last = self.model.t
-        if last is not None and t <= last:
-            self.counters.rejected_stamp += 1
+        last = self.t
+        verdict, _ = self.process_batch(np.array([t]), np.array([f_x]), np.array([f_y]),
+                                        np.array([f_z]), store=False)
+        v = int(verdict[0])
+        if v == k.REJECT_NONFINITE:
+            return f'non-finite sample {(t, f_x, f_y, f_z)!r}'
+        if v == k.REJECT_STAMP:
             return f'stamp {t!r} s does not increase (last accepted {last!r} s)'
-        a_z = f_z - self.settings.g if self.settings.gravity_included else f_z
-        if max(abs(f_x), abs(f_y), abs(a_z)) > self.settings.max_accel:
-            self.counters.rejected_implausible += 1
+        if v == k.REJECT_IMPLAUSIBLE:
+            a_z = f_z - self.settings.g if self.settings.gravity_included else f_z
             return (f'implausible acceleration ({f_x:.4g}, {f_y:.4g}, {a_z:.4g}) m/s^2 beyond '
                     f'{self.settings.max_accel:.4g} m/s^2')
-        a_h, a_v = self.deck_to_objects(f_x, f_y, f_z)
-        if last is not None and t - last > self.settings.max_gap:
-            self.counters.gaps += 1
-            self._restart_after_gap(t, a_h, a_v)
-        else:
-            self.model.update(t, a_h, a_v)
-        self.counters.accepted += 1
-        self._assess(a_v)
         return None
 
-    def _restart_after_gap(self, t: float, a_h: np.ndarray, a_v: np.ndarray) -> None:
-        kept = self.model.states.copy()
-        self.model.reset(t, a_h, a_v)
-        for i in range(len(self.objects)):
-            if kept[i, c.S_MODE] == c.OVERTURNED or kept[i, c.S_MODE] == c.LIFTOFF:
-                kept[i, c.S_T] = t
-                self.model.states[i] = kept[i]
-            else:
-                fresh = self.model.states[i]
-                fresh[c.S_U] = kept[i, c.S_U]
-                fresh[c.S_IMPACTS] = kept[i, c.S_IMPACTS]
-                fresh[c.S_SIG_IMPACTS] = kept[i, c.S_SIG_IMPACTS]
-                fresh[c.S_MAX_THETA_NORM] = kept[i, c.S_MAX_THETA_NORM]
-                fresh[c.S_FLAGS] = int(fresh[c.S_FLAGS]) | int(kept[i, c.S_FLAGS])
-                fresh[c.S_U0] = kept[i, c.S_U0]
+    @property
+    def statuses(self) -> list[ObjectStatus]:
+        """Each object's status after the last accepted sample (empty before the first)."""
+        if self.t is None:
+            return []
+        return [object_status(obj, row) for obj, row in zip(self.objects, self._status)]
 
-    def _assess(self, a_v: np.ndarray) -> None:
-        statuses = []
-        for i, obj in enumerate(self.objects):
-            s = self.model.state(i)
-            g_eff = obj.block.g + a_v[i]
-            eta = energy_ratio(s.theta, s.theta_dot, g_eff, self._params[i])
-            flags = s.flags
-            if not math.isfinite(eta):
-                flags |= c.Flag.ENERGY_UNDEFINED
-            else:
-                self._max_eta[i] = max(self._max_eta[i], eta)
-            self._max_slide[i] = max(self._max_slide[i], abs(s.net_slide))
-            risk, reason = assess_risk(obj, s.mode, eta, s.theta_norm, s.net_slide)
-            statuses.append(ObjectStatus(
-                name=obj.name, t=s.t, mode=s.mode, risk=risk, reason=reason, flags=flags,
-                theta=s.theta, theta_dot=s.theta_dot, theta_norm=s.theta_norm, x=s.x,
-                x_dot=s.x_dot, net_slide=s.net_slide, slip_velocity=s.u_dot,
-                energy_ratio=eta, max_theta_norm=s.max_theta_norm,
-                max_energy_ratio=float(self._max_eta[i]),
-                max_abs_slide=float(self._max_slide[i]), impacts=s.impacts,
-                significant_impacts=s.significant_impacts))
-        self.statuses = statuses
+
+def object_status(obj: MonitoredObject, row: np.ndarray) -> ObjectStatus:
+    """Name one row of ``monitor_kernel`` output (``O_*`` columns) for object ``obj``."""
+    return ObjectStatus(
+        name=obj.name, t=float(row[k.O_T]), mode=c.Mode(int(row[k.O_MODE])),
+        risk=Risk(int(row[k.O_RISK])), reason=reason_text(obj, row), flags=c.Flag(
+            int(row[k.O_FLAGS])), theta=float(row[k.O_THETA]),
+        theta_dot=float(row[k.O_THETA_DOT]), theta_norm=float(row[k.O_THETA_NORM]),
+        x=float(row[k.O_X]), x_dot=float(row[k.O_X_DOT]), net_slide=float(row[k.O_NET_SLIDE]),
+        slip_velocity=float(row[k.O_SLIP_V]), energy_ratio=float(row[k.O_ETA]),
+        max_theta_norm=float(row[k.O_MAX_THETA_NORM]), max_energy_ratio=float(row[k.O_MAX_ETA]),
+        max_abs_slide=float(row[k.O_MAX_SLIDE]), impacts=int(row[k.O_IMPACTS]),
+        significant_impacts=int(row[k.O_SIG_IMPACTS]))
+
+
+def reason_text(obj: MonitoredObject, row: np.ndarray) -> str:
+    """Why the object is at its risk level, with the measure and the threshold."""
+    return REASON_TEXT[int(row[k.O_REASON])].format(
+        eta=row[k.O_ETA], tn=abs(row[k.O_THETA_NORM]), slide=abs(row[k.O_NET_SLIDE]),
+        clearance=obj.clearance, th=obj.thresholds)
 
 
 def assess_risk(obj: MonitoredObject, mode: c.Mode, eta: float, theta_norm: float,
                 net_slide: float) -> tuple[Risk, str]:
     """Risk level and a reason, from the mode and the spec's measures (§7)."""
-    th = obj.thresholds
-    if mode == c.Mode.OVERTURNED:
-        return Risk.OVERTURNED, 'overturning criterion met'
-    if mode == c.Mode.LIFTOFF:
-        return Risk.CRITICAL, 'normal force reached zero: lift-off, outside the model'
-    tn = abs(theta_norm)
-    if math.isfinite(eta) and eta >= th.critical_energy:
-        return Risk.CRITICAL, f'energy ratio {eta:.3f} >= {th.critical_energy}'
-    if tn >= th.critical_theta_norm:
-        return Risk.CRITICAL, f'|theta/psi| {tn:.3f} >= {th.critical_theta_norm}'
-    if math.isfinite(eta) and eta >= th.warning_energy:
-        return Risk.WARNING, f'energy ratio {eta:.3f} >= {th.warning_energy}'
-    if tn >= th.warning_theta_norm:
-        return Risk.WARNING, f'|theta/psi| {tn:.3f} >= {th.warning_theta_norm}'
-    if abs(net_slide) >= obj.clearance:
-        return Risk.WARNING, f'slid {abs(net_slide):.3f} m >= clearance {obj.clearance} m'
-    if mode in (c.Mode.SLIDE, c.Mode.ROCK_SLIDE):
-        return Risk.SLIDING, 'sliding'
-    if mode == c.Mode.ROCK:
-        return Risk.ROCKING, 'rocking'
-    return Risk.REST, 'at rest'
+    risk, why = k.risk_level(int(mode), float(eta), float(theta_norm), float(net_slide),
+                             _object_row(obj))
+    row = np.zeros(k.OUT_COLS)
+    row[k.O_REASON], row[k.O_ETA], row[k.O_THETA_NORM] = why, eta, theta_norm
+    row[k.O_NET_SLIDE] = net_slide
+    return Risk(risk), reason_text(obj, row)

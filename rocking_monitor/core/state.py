@@ -113,3 +113,15 @@ def cm_position(theta, theta_dot, u, u_dot, sigma, block: Block):
     x = u + sigma * (block.R * np.sin(q) - block.b)
     x_dot = u_dot - block.R * np.cos(q) * theta_dot
     return x, x_dot
+
+
+@kernel
+def rest_state(P, exc, t0):
+    """A state at rest (theta = 0, no slip) at ``t0`` [s], base at u = 0, the mode selected
+    from the excitation ``exc`` at ``t0`` (compiled; the same as :func:`initial_state`)."""
+    st = np.zeros(c.N_STATE)
+    st[c.S_T] = t0
+    st[c.S_EVENT_T] = t0
+    st[c.S_DT_NEXT] = P[c.P_STEP]
+    _initial_mode(st, P, exc)
+    return st

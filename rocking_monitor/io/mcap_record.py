@@ -78,28 +78,55 @@ def schema_text(datatype: str) -> str:
 
 
 class Recorder:
-    """Writes serialized ROS 2 messages to one MCAP file."""
+    """Writes serialized ROS 2 messages to one MCAP file, or to a numbered series of files
+    (``<stem>_0.mcap``, ``<stem>_1.mcap``, ...) when ``split_bytes`` [bytes] or
+    ``split_seconds`` [s of log time] is set: each part is a complete MCAP file with its own
+    schemas, channels and metadata, and a folder of them reads back as one bag."""
 
     def __init__(self, path: pathlib.Path | str, metadata: dict[str, str] | None = None,
-                 chunk_size: int = 1 << 20) -> None:
+                 chunk_size: int = 1 << 20, split_bytes: int = 0,
+                 split_seconds: float = 0.0) -> None:
         self.path = pathlib.Path(path)
         self.error: str | None = None
         self.messages = 0
-        self._channels: dict[str, int] = {}
-        self._schemas: dict[str, int] = {}
+        self.metadata = {k: str(v) for k, v in (metadata or {}).items()}
+        self.chunk_size = chunk_size
+        self.split_bytes = int(split_bytes)
+        self.split_ns = int(split_seconds * 1e9)
+        self.paths: list[pathlib.Path] = []
         self._stream = None
         self._writer = None
+        self._open(self._part_path(0))
+
+    def _part_path(self, index: int) -> pathlib.Path:
+        if not (self.split_bytes or self.split_ns):
+            return self.path
+        return self.path.with_name(f'{self.path.stem}_{index}{self.path.suffix or ".mcap"}')
+
+    def _open(self, path: pathlib.Path) -> None:
+        self._channels: dict[str, int] = {}
+        self._schemas: dict[str, int] = {}
+        self._first_ns: int | None = None
         try:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._stream = open(self.path, 'wb')
-            self._writer = Writer(self._stream, chunk_size=chunk_size,
+            path.parent.mkdir(parents=True, exist_ok=True)
+            self._stream = open(path, 'wb')
+            self.paths.append(path)
+            self._writer = Writer(self._stream, chunk_size=self.chunk_size,
                                   compression=CompressionType.ZSTD)
             self._writer.start(profile='ros2', library='rocking_monitor')
-            if metadata:
-                self._writer.add_metadata('rocking_monitor', {k: str(v)
-                                                              for k, v in metadata.items()})
+            if self.metadata:
+                self._writer.add_metadata('rocking_monitor', self.metadata)
         except OSError as err:
             self._fail(err)
+
+    def _maybe_split(self, log_time_ns: int) -> None:
+        if self._first_ns is None:
+            self._first_ns = log_time_ns
+            return
+        if ((self.split_bytes and self._stream.tell() >= self.split_bytes)
+                or (self.split_ns and log_time_ns - self._first_ns >= self.split_ns)):
+            self.close()
+            self._open(self._part_path(len(self.paths)))
 
     @property
     def ok(self) -> bool:
@@ -115,6 +142,10 @@ class Recorder:
         if self._writer is None:
             return False
         try:
+            if self.split_bytes or self.split_ns:
+                self._maybe_split(log_time_ns)
+                if self._writer is None:
+                    return False
             channel = self._channels.get(topic)
             if channel is None:
                 schema = self._schemas.get(datatype)

@@ -121,17 +121,17 @@ def test_bad_samples_are_rejected_counted_and_do_not_corrupt_state(ros):
         t, a_h, a_v = _deck_record(50)
         for ti, ah, av in zip(t[:30], a_h[:30], a_v[:30]):
             h.send(ti, (ah, 0.0, G + av))
-        before = h.node.monitor.model.states.copy()
+        before = h.node.monitor.states.copy()
         h.send(t[30], (math.nan, 0.0, G))           # NaN
         h.send(t[29], (0.0, 0.0, G))                # stamp goes backwards
         h.send(t[29], (0.0, 0.0, G))                # repeats
         h.send(t[30], (500.0, 0.0, G))              # implausible
-        np.testing.assert_array_equal(h.node.monitor.model.states, before)
+        np.testing.assert_array_equal(h.node.monitor.states, before)
         counters = h.node.monitor.counters
         assert (counters.rejected_nonfinite, counters.rejected_stamp,
                 counters.rejected_implausible) == (1, 2, 1)
         h.send(t[30] + 5.0, (0.0, 0.0, G))          # a gap longer than max_gap
-        assert counters.gaps == 1
+        assert h.node.monitor.counters.gaps == 1
         assert h.node.monitor.statuses[0].mode == c.Mode.REST
         diag = {kv.key: kv.value for kv in h.node.diagnostics().status[0].values}
         assert diag['rejected_stamp'] == '2' and diag['gaps'] == '1'

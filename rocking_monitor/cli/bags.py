@@ -1,0 +1,124 @@
+"""``rocking-monitor replay`` and ``rocking-monitor seastate``: bags in, bags out."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import pathlib
+import sys
+import time
+
+from rocking_monitor.cli.progress import Progress
+
+
+def _fail(command: str, message: str) -> int:
+    print(f'rocking-monitor {command}: {message}', file=sys.stderr)
+    return 2
+
+
+def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
+    from rocking_monitor.io import params as table
+    from rocking_monitor.io.bag_read import BagError, describe, list_topics, read_deck
+    from rocking_monitor.io.replay import replay, summary_lines
+    try:
+        if args.list:
+            topics, problems = list_topics(args.bag)
+            print(f'{args.bag}: {describe(topics)}')
+            for p in problems:
+                print(f'warning: {p}')
+            return 0
+        flat = None
+        if args.params_file:
+            flat = table.flatten(table.load_yaml(args.params_file))
+        if args.republish:
+            return _republish(args, read_deck(args.bag, args.topic, keep_raw=True))
+        progress = Progress('replay', enabled=None if not args.quiet else False)
+        start = time.perf_counter()
+        result = replay(args.bag, args.out, flat, args.topic, args.csv, on_progress=progress)
+        progress.done()
+        wall = time.perf_counter() - start
+    except (BagError, table.ConfigError) as err:
+        return _fail('replay', str(err))
+    except OSError as err:
+        return _fail('replay', f'cannot write the output: {err}')
+    for line in summary_lines(result):
+        print(line)
+    span = float(result.deck.t[-1] - result.deck.t[0]) if len(result.deck) > 1 else 0.0
+    speed = f', {span / wall:.0f}x real time' if wall > 0 and span > 0 else ''
+    print(f'wrote {args.out} ({result.published.size} samples x {len(result.objects)} '
+          f'objects, {result.alerts} alerts) in {wall:.2f} s{speed}')
+    if args.csv:
+        print(f'wrote {args.csv}')
+    if args.rrd:
+        from rocking_monitor.viz.recording import replay_to_rrd
+        replay_to_rrd(result, args.rrd)
+        print(f'wrote {args.rrd}')
+    return 0 if not result.deck.problems else 3
+
+
+def _republish(args: argparse.Namespace, deck) -> int:
+    from rocking_monitor.ros.bag_player import play
+    progress = Progress('republish', enabled=None if not args.quiet else False)
+    sent = play(deck, args.to_topic or deck.topic, speed=args.speed, on_progress=progress)
+    progress.done()
+    print(f'republished {sent} of {len(deck)} messages on {args.to_topic or deck.topic}')
+    return 0
+
+
+def seastate_command(args: argparse.Namespace, rest: list[str]) -> int:
+    from rocking_monitor.analysis.seastate import SeaState, deck_motion
+    from rocking_monitor.io.deck_bag import write_imu_bag
+    try:
+        sea = SeaState(hs=args.hs, tp=args.tp, heading=math.radians(args.heading_deg),
+                       roll_period=args.roll_period, seed=args.seed)
+        motion = deck_motion(sea, args.duration, args.rate, t0=args.start)
+    except ValueError as err:
+        return _fail('seastate', str(err))
+    meta = {'sea_state': repr(sea), 'duration_s': str(args.duration), 'rate_hz': str(args.rate)}
+    progress = Progress('seastate')
+    try:
+        path = write_imu_bag(args.out, motion, topic=args.topic, metadata=meta,
+                             on_progress=lambda x: progress('writing', x))
+    except OSError as err:
+        return _fail('seastate', str(err))
+    progress.done()
+    roll = max(abs(motion.roll.min()), abs(motion.roll.max()))
+    print(f'wrote {path}: {motion.t.size} Imu messages on {args.topic} at {args.rate:g} Hz; '
+          f'max roll {math.degrees(roll):.1f} deg, max |f_x| {abs(motion.f[:, 0]).max():.2f}, '
+          f'max |f_y| {abs(motion.f[:, 1]).max():.2f} m/s^2')
+    return 0
+
+
+def add_parsers(sub) -> None:
+    rp = sub.add_parser('replay', help='run the monitor over a recorded bag',
+                        description='Replay a bag (MCAP file or rosbag2 folder) through the '
+                        'monitor, as fast as possible, or republish its deck topic.')
+    rp.add_argument('bag', type=pathlib.Path)
+    rp.add_argument('--params-file', help='parameters YAML (default: the one recorded in the '
+                    'bag)')
+    rp.add_argument('--topic', help='deck topic (default: the only Imu/AccelStamped topic)')
+    rp.add_argument('--out', default='replay.mcap', help='output MCAP [replay.mcap]')
+    rp.add_argument('--csv', help='also write the states as CSV')
+    rp.add_argument('--rrd', help='also write a Rerun recording')
+    rp.add_argument('--list', action='store_true', help='list the topics and exit')
+    rp.add_argument('--republish', action='store_true',
+                    help='publish the deck topic over ROS 2 at the recorded rate instead')
+    rp.add_argument('--to-topic', help='topic to republish on (default: the recorded one)')
+    rp.add_argument('--speed', type=float, default=1.0, help='republish speed factor')
+    rp.add_argument('--quiet', action='store_true', help='no progress bar')
+    rp.set_defaults(func=replay_command)
+    ss = sub.add_parser('seastate', help='write a deck IMU bag for a sea state',
+                        description='JONSWAP waves through a simple vessel response, as a '
+                        'deck IMU (specific force incl. gravity, roll and pitch) bag.')
+    ss.add_argument('--out', default='seastate.mcap')
+    ss.add_argument('--hs', type=float, default=3.0, help='significant wave height [m]')
+    ss.add_argument('--tp', type=float, default=9.0, help='peak period [s]')
+    ss.add_argument('--heading-deg', type=float, default=60.0,
+                    help='wave direction from the bow [deg] (0 head, 90 beam seas)')
+    ss.add_argument('--roll-period', type=float, default=10.0, help='vessel roll period [s]')
+    ss.add_argument('--duration', type=float, default=600.0, help='[s]')
+    ss.add_argument('--rate', type=float, default=100.0, help='IMU rate [Hz]')
+    ss.add_argument('--start', type=float, default=1_800_000_000.0, help='first stamp [s]')
+    ss.add_argument('--topic', default='/imu/data')
+    ss.add_argument('--seed', type=int, default=1)
+    ss.set_defaults(func=seastate_command)

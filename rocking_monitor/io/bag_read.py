@@ -1,0 +1,323 @@
+"""Reading deck motion from a bag: one MCAP file, or a rosbag2 folder (``metadata.yaml`` with
+its ``relative_file_paths``, or just ``*.mcap`` files, read in name order).
+
+Files are read as a stream of records, so a truncated file (a crash, a kill -9, a copy cut
+short) gives everything up to its last complete record, and the reader says where it stopped.
+Every problem a user can cause raises :class:`BagError` with a message that names the file and
+what is accepted.
+"""
+
+from __future__ import annotations
+
+import io
+import pathlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import lz4.frame
+import numpy as np
+import yaml
+import zstandard
+from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap.records import Channel, Chunk, Schema
+
+from rocking_monitor.io import cdr
+
+MAGIC = b'\x89MCAP0\r\n'
+_SCHEMA, _CHANNEL, _MESSAGE, _CHUNK, _DATA_END, _FOOTER = 0x03, 0x04, 0x05, 0x06, 0x0F, 0x02
+ACCEPTED_TYPES = tuple(cdr.DECK_TYPES)
+
+
+class BagError(Exception):
+    """A bag that cannot be read as asked; the message says why and what is accepted."""
+
+
+@dataclass
+class Topic:
+    name: str
+    datatype: str
+    count: int
+
+
+@dataclass
+class FileWalk:
+    """What a streaming pass over one file found."""
+
+    path: pathlib.Path
+    channels: dict[int, tuple[str, str]] = field(default_factory=dict)  # id -> (topic, type)
+    counts: dict[int, int] = field(default_factory=dict)
+    stopped: str | None = None  # why the file ended early, if it did
+
+
+@dataclass
+class DeckRecord:
+    """Deck samples of one topic, in recorded order.
+
+    ``stamp_sec``/``stamp_nanosec`` the header stamps, ``t`` [s] = sec + nanosec 1e-9 (as the
+    node computes it), ``log_time_ns`` the recording time, ``f`` (m, 3) linear acceleration
+    [m/s^2] in the message's frame, ``omega`` (m, 3) angular velocity [rad/s] (NaN for
+    AccelStamped: it has an angular *acceleration*), ``cov0`` linear_acceleration_covariance[0]
+    (-1: not reported). ``undecodable`` counts messages whose CDR could not be read;
+    ``problems`` lists files that ended early, with where; ``raw`` the messages' CDR bytes
+    when asked for.
+    """
+
+    topic: str
+    datatype: str
+    stamp_sec: np.ndarray
+    stamp_nanosec: np.ndarray
+    t: np.ndarray
+    log_time_ns: np.ndarray
+    f: np.ndarray
+    omega: np.ndarray
+    cov0: np.ndarray
+    undecodable: int
+    problems: list[str]
+    raw: list[bytes] | None = None
+
+    def __len__(self) -> int:
+        return self.t.shape[0]
+
+
+def bag_files(path: str | pathlib.Path) -> list[pathlib.Path]:
+    """The MCAP files of a bag (a file, or a rosbag2 folder)."""
+    path = pathlib.Path(path)
+    if not path.exists():
+        raise BagError(f'{path}: no such file or folder (expected an .mcap file or a rosbag2 '
+                       f'folder)')
+    if path.is_file():
+        files = [path]
+    else:
+        meta = path / 'metadata.yaml'
+        if meta.is_file():
+            try:
+                info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
+                files = [path / p for p in info['relative_file_paths']]
+            except (yaml.YAMLError, KeyError, TypeError) as err:
+                raise BagError(f'{meta}: not a rosbag2 metadata file ({err})') from None
+            if info.get('storage_identifier', 'mcap') != 'mcap':
+                raise BagError(f'{path}: storage {info.get("storage_identifier")!r} is not '
+                               f'supported (only mcap; convert sqlite3 bags with '
+                               f'`ros2 bag convert`)')
+        else:
+            files = sorted(path.glob('*.mcap'))
+        if not files:
+            raise BagError(f'{path}: folder has no metadata.yaml and no .mcap files')
+    for f in files:
+        if not f.is_file():
+            raise BagError(f'{f}: listed in the bag but missing')
+        with open(f, 'rb') as stream:
+            head = stream.read(len(MAGIC))
+        if head != MAGIC:
+            raise BagError(f'{f}: not an MCAP file (it does not start with the MCAP magic '
+                           f'bytes; accepted: MCAP files and rosbag2 folders of them)')
+    return files
+
+
+def _decompress(chunk: Chunk) -> bytes:
+    if chunk.compression == 'zstd':
+        return zstandard.ZstdDecompressor().decompress(chunk.data,
+                                                        max_output_size=chunk.uncompressed_size)
+    if chunk.compression == 'lz4':
+        return lz4.frame.decompress(chunk.data)
+    if chunk.compression == '':
+        return chunk.data
+    raise BagError(f'chunk compression {chunk.compression!r} not supported (zstd, lz4, none)')
+
+
+def walk(path: pathlib.Path,
+         on_messages: Callable[[FileWalk, np.ndarray, np.ndarray], None] | None = None,
+         on_progress: Callable[[int], None] | None = None) -> FileWalk:
+    """Stream through one MCAP file. ``on_messages(walk, buf, rows)`` receives each chunk's
+    decompressed bytes (uint8) and its message rows (``cdr.scan_records``: channel, log
+    time, data start, data length); ``on_progress(bytes_read)`` is called per chunk."""
+    found = FileWalk(path)
+    schemas: dict[int, str] = {}
+    stream = open(path, 'rb')
+    count = 0
+
+    def channel(rec: Channel) -> None:
+        found.channels[rec.id] = (rec.topic, schemas.get(rec.schema_id, ''))
+
+    def messages(buf: np.ndarray, rows: np.ndarray) -> None:
+        nonlocal count
+        ids, n = np.unique(rows[:, 0], return_counts=True)
+        for i, k in zip(ids.tolist(), n.tolist()):
+            found.counts[i] = found.counts.get(i, 0) + k
+        count += rows.shape[0]
+        if on_messages is not None and rows.shape[0]:
+            on_messages(found, buf, rows)
+
+    def chunk(rec: Chunk) -> None:
+        data = _decompress(rec)
+        buf = np.frombuffer(data, dtype=np.uint8)
+        rows, other, end = cdr.scan_records(buf)
+        for opcode, start, length in other.tolist():
+            sub = ReadDataStream(io.BytesIO(data[start:start + length]))
+            if opcode == _SCHEMA:
+                s = Schema.read(sub)
+                schemas[s.id] = s.name
+            elif opcode == _CHANNEL:
+                channel(Channel.read(sub))
+        messages(buf, rows)
+        if end != buf.shape[0]:
+            raise BagError('a chunk ends inside a record')
+
+    try:
+        if stream.read(len(MAGIC)) != MAGIC:
+            raise BagError('not an MCAP file')
+        while True:
+            head = stream.read(9)
+            if len(head) < 9:
+                raise EOFError('file ends without a footer')
+            opcode, length = head[0], int.from_bytes(head[1:], 'little')
+            if opcode in (_DATA_END, _FOOTER):
+                break  # the summary section repeats what the data section had
+            if opcode not in (_SCHEMA, _CHANNEL, _CHUNK, _MESSAGE):
+                stream.seek(length, 1)  # indexes, metadata, attachments: not needed here
+                continue
+            body = stream.read(length)
+            if len(body) < length:
+                raise EOFError(f'record {opcode:#04x} cut short')
+            sub = ReadDataStream(io.BytesIO(body))
+            if opcode == _SCHEMA:
+                rec = Schema.read(sub)
+                schemas[rec.id] = rec.name
+            elif opcode == _CHANNEL:
+                channel(Channel.read(sub))
+            elif opcode == _CHUNK:
+                chunk(Chunk.read(sub))
+                if on_progress is not None:
+                    on_progress(stream.tell())
+            else:
+                buf = np.frombuffer(head + body, dtype=np.uint8)
+                messages(buf, cdr.scan_records(buf)[0])
+    except BagError as err:
+        found.stopped = f'{path}: {err} after {count} messages; read up to there'
+    except (McapError, EOFError, ValueError, KeyError, OSError, zstandard.ZstdError,
+            RuntimeError) as err:
+        what = type(err).__name__ + (f': {err}' if str(err) else '')
+        found.stopped = (f'{path}: file is truncated or corrupt at byte {stream.tell()} '
+                         f'({what}) after {count} complete messages; read up to there')
+    finally:
+        stream.close()
+    return found
+
+
+def _summary_topics(path: pathlib.Path) -> list[Topic] | None:
+    """Topics from a finished file's summary section (None when there is none)."""
+    try:
+        with open(path, 'rb') as stream:
+            summary = make_reader(stream).get_summary()
+    except (McapError, EOFError, ValueError, KeyError, OSError):
+        return None
+    if summary is None or summary.statistics is None:
+        return None
+    counts = summary.statistics.channel_message_counts
+    return [Topic(ch.topic, summary.schemas[ch.schema_id].name if ch.schema_id in
+                  summary.schemas else '', counts.get(cid, 0))
+            for cid, ch in summary.channels.items()]
+
+
+def list_topics(path: str | pathlib.Path) -> tuple[list[Topic], list[str]]:
+    """Every topic of a bag with its type and message count, and the files' problems."""
+    merged: dict[str, Topic] = {}
+    problems = []
+    for f in bag_files(path):
+        topics = _summary_topics(f)
+        if topics is None:
+            found = walk(f)
+            if found.stopped:
+                problems.append(found.stopped)
+            topics = [Topic(t, d, found.counts.get(cid, 0))
+                      for cid, (t, d) in found.channels.items()]
+        for t in topics:
+            if t.name in merged:
+                merged[t.name].count += t.count
+            else:
+                merged[t.name] = Topic(t.name, t.datatype, t.count)
+    return sorted(merged.values(), key=lambda t: t.name), problems
+
+
+def describe(topics: list[Topic]) -> str:
+    return ', '.join(f'{t.name} [{t.datatype}, {t.count} msgs]' for t in topics) or 'none'
+
+
+def pick_deck_topic(topics: list[Topic], topic: str | None) -> Topic:
+    """The deck topic: the one asked for, or the only one of an accepted type."""
+    accepted = ' or '.join(ACCEPTED_TYPES)
+    if topic is not None:
+        match = [t for t in topics if t.name == topic]
+        if not match:
+            raise BagError(f'topic {topic!r} is not in the bag; topics present: '
+                           f'{describe(topics)}')
+        if match[0].datatype not in ACCEPTED_TYPES:
+            raise BagError(f'topic {topic!r} has type {match[0].datatype}; a deck topic must be '
+                           f'{accepted}')
+        chosen = match[0]
+    else:
+        deck = [t for t in topics if t.datatype in ACCEPTED_TYPES]
+        if not deck:
+            raise BagError(f'no deck topic ({accepted}) in the bag; topics present: '
+                           f'{describe(topics)}')
+        if len(deck) > 1:
+            raise BagError(f'several deck topics: {describe(deck)}; choose one with --topic')
+        chosen = deck[0]
+    if chosen.count == 0:
+        raise BagError(f'topic {chosen.name!r} has no messages (empty bag)')
+    return chosen
+
+
+def read_deck(path: str | pathlib.Path, topic: str | None = None,
+              on_progress: Callable[[float], None] | None = None,
+              keep_raw: bool = False) -> DeckRecord:
+    """Read the deck topic of a bag (see :func:`pick_deck_topic`); ``on_progress(fraction)``
+    is called as the files are read."""
+    files = bag_files(path)
+    topics, _ = list_topics(path)
+    chosen = pick_deck_topic(topics, topic)
+    kind = cdr.DECK_TYPES[chosen.datatype]
+    total = sum(f.stat().st_size for f in files)
+    blocks: list[np.ndarray] = []
+    raw: list[bytes] = []
+    done = 0
+    problems = []
+
+    def take(found: FileWalk, buf: np.ndarray, rows: np.ndarray) -> None:
+        wanted = [cid for cid, (t, _) in found.channels.items() if t == chosen.name]
+        sel = rows[np.isin(rows[:, 0], wanted)]
+        if sel.shape[0]:
+            out = np.empty((sel.shape[0], cdr.DECK_COLS + 1))
+            cdr.decode_deck(buf, sel[:, 2].copy(), sel[:, 3].copy(), kind, out, 0)
+            out[:, cdr.DECK_COLS] = sel[:, 1]
+            blocks.append(out)
+            if keep_raw:
+                raw.extend(buf[s:s + n].tobytes() for s, n in sel[:, 2:4].tolist())
+
+    for f in files:
+        base = done
+        found = walk(f, take, None if on_progress is None else
+                     lambda pos, base=base: on_progress((base + pos) / total))
+        done += f.stat().st_size
+        if found.stopped:
+            problems.append(found.stopped)
+    rows = np.concatenate(blocks) if blocks else np.empty((0, cdr.DECK_COLS + 1))
+    ok = rows[:, cdr.D_OK] == 1.0
+    bad = int(np.count_nonzero(~ok))
+    rows = rows[ok]
+    raw = [r for r, good in zip(raw, ok) if good] if keep_raw else None
+    if rows.shape[0] == 0:
+        raise BagError(f'no readable {chosen.datatype} message on {chosen.name!r}'
+                       + (f' ({"; ".join(problems)})' if problems else ''))
+    sec = rows[:, cdr.D_SEC].astype(np.int64)
+    nanosec = rows[:, cdr.D_NANOSEC].astype(np.int64)
+    omega = rows[:, [cdr.D_WX, cdr.D_WY, cdr.D_WZ]]
+    if kind == cdr.ACCEL_STAMPED:
+        omega = np.full_like(omega, np.nan)
+    return DeckRecord(
+        topic=chosen.name, datatype=chosen.datatype, stamp_sec=sec, stamp_nanosec=nanosec,
+        t=sec + nanosec * 1e-9, log_time_ns=rows[:, cdr.DECK_COLS].astype(np.int64),
+        f=rows[:, [cdr.D_FX, cdr.D_FY, cdr.D_FZ]].copy(), omega=omega,
+        cov0=rows[:, cdr.D_COV0].copy(), undecodable=bad, problems=problems, raw=raw)

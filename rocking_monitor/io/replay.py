@@ -1,0 +1,234 @@
+"""Replay a bag's deck motion through the monitor, as fast as the model runs.
+
+The same :class:`~rocking_monitor.core.monitor.Monitor` as the live node, fed the recorded
+samples in recorded order with the node's own rules (a sample whose
+``linear_acceleration_covariance[0]`` is -1 is skipped, as the node skips it; every
+``publish_every``-th accepted sample is published), so replaying a node's recording with the
+configuration stored in it reproduces the states it recorded, bit for bit.
+
+Outputs: an MCAP file with ``/rocking_monitor/states`` and ``/rocking_monitor/alerts`` (on
+each change of level; the node's steady re-publication is a wall-clock timer and is not
+replayed), the configuration as metadata; optionally a CSV table of the states.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import pathlib
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core import monitor_kernel as k
+from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk, reason_text
+from rocking_monitor.io import cdr
+from rocking_monitor.io import params as table
+from rocking_monitor.io.bag_read import BagError, DeckRecord, bag_files, read_deck
+from rocking_monitor.io.mcap_record import Recorder
+
+STATES_TOPIC = f'/{table.NODE_NAME}/states'
+ALERTS_TOPIC = f'/{table.NODE_NAME}/alerts'
+STATE_TYPE = 'rocking_monitor_msgs/msg/RockingState'
+ALERT_TYPE = 'rocking_monitor_msgs/msg/RiskAlert'
+_COLUMNS = {'theta': k.O_THETA, 'theta_dot': k.O_THETA_DOT, 'theta_norm': k.O_THETA_NORM,
+            'x': k.O_X, 'x_dot': k.O_X_DOT, 'net_slide': k.O_NET_SLIDE,
+            'slip_velocity': k.O_SLIP_V, 'energy_ratio': k.O_ETA,
+            'max_theta_norm': k.O_MAX_THETA_NORM, 'max_energy_ratio': k.O_MAX_ETA,
+            'max_abs_slide': k.O_MAX_SLIDE}
+
+
+def recorded_config(path: str | pathlib.Path) -> dict | None:
+    """The node parameters stored in a recording by :class:`Recorder` (flat dotted names),
+    or None when the bag has none."""
+    for f in bag_files(path):
+        try:
+            with open(f, 'rb') as stream:
+                for meta in make_reader(stream).iter_metadata():
+                    if meta.name == 'rocking_monitor':
+                        return {key: ast.literal_eval(v) for key, v in meta.metadata.items()
+                                if key != 'source_bag'}
+        except (McapError, EOFError, ValueError, SyntaxError, OSError):
+            continue
+    return None
+
+
+@dataclass
+class ReplayResult:
+    """What a replay did. ``verdict`` per deck sample (``monitor_kernel`` codes; -1 for a
+    sample skipped as 'not reported'); ``accepted`` the indices of the accepted samples and
+    ``rows`` (a, n, OUT_COLS) the objects' statuses after each; ``keep`` marks the published
+    ones (every ``publish_every``-th accepted sample)."""
+
+    deck: DeckRecord
+    verdict: np.ndarray
+    accepted: np.ndarray
+    rows: np.ndarray
+    keep: np.ndarray
+    monitor: Monitor
+    node_cfg: dict
+    flat_params: dict
+    not_reported: int
+    alerts: int = 0
+
+    @property
+    def objects(self) -> list[MonitoredObject]:
+        return self.monitor.objects
+
+    @property
+    def published(self) -> np.ndarray:
+        """Indices (into the deck record) of the published samples."""
+        return self.accepted if self.keep.all() else self.accepted[self.keep]
+
+    @property
+    def out(self) -> np.ndarray:
+        """Statuses at the published samples (p, n, OUT_COLS)."""
+        return self.rows if self.keep.all() else self.rows[self.keep]
+
+
+def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
+               topic: str | None = None,
+               on_progress: Callable[[str, float], None] | None = None) -> ReplayResult:
+    """Read the deck topic of ``bag`` and run the monitor over it. ``flat_params`` are node
+    parameters (dotted names); None uses the configuration recorded in the bag."""
+    deck = read_deck(bag, topic, None if on_progress is None else
+                     lambda x: on_progress('reading', x))
+    if flat_params is None:
+        flat_params = recorded_config(bag)
+        if flat_params is None:
+            raise BagError(f'{bag}: the bag holds no rocking_monitor configuration; give a '
+                           f'parameters file (--params-file)')
+    node_cfg, objects, settings = table.monitor_config(flat_params)
+    monitor = Monitor(objects, settings)
+    reported = deck.cov0 != -1.0
+    verdict = np.full(len(deck), -1, dtype=np.int8)
+    idx = np.flatnonzero(reported)
+    outs = []
+    step = max(1000, len(idx) // 50)
+    for start in range(0, len(idx), step):
+        sel = idx[start:start + step]
+        v, out = monitor.process_batch(deck.t[sel], deck.f[sel, 0], deck.f[sel, 1],
+                                       deck.f[sel, 2])
+        verdict[sel] = v
+        ok = (v == k.ACCEPTED) | (v == k.ACCEPTED_AFTER_GAP)
+        outs.append(out[ok])
+        if on_progress is not None:
+            on_progress('monitoring', (start + sel.size) / len(idx))
+    rows = np.concatenate(outs) if outs else np.empty((0, len(objects), k.OUT_COLS))
+    ok = (verdict == k.ACCEPTED) | (verdict == k.ACCEPTED_AFTER_GAP)
+    accepted = np.flatnonzero(ok)
+    keep = np.arange(1, accepted.size + 1) % node_cfg['publish_every'] == 0
+    return ReplayResult(deck=deck, verdict=verdict, accepted=accepted, rows=rows, keep=keep,
+                        monitor=monitor, node_cfg=node_cfg, flat_params=dict(flat_params),
+                        not_reported=int(np.count_nonzero(~reported)))
+
+
+def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
+           flat_params: dict | None = None, topic: str | None = None,
+           csv_path: str | pathlib.Path | None = None,
+           on_progress: Callable[[str, float], None] | None = None) -> ReplayResult:
+    """:func:`run_replay`, then write the states and alerts to ``out_path`` (MCAP) and, when
+    given, the states to ``csv_path``."""
+    result = run_replay(bag, flat_params, topic, on_progress)
+    metadata = {key: repr(v) for key, v in sorted(result.flat_params.items())}
+    metadata['source_bag'] = str(bag)
+    rec = Recorder(out_path, metadata=metadata, chunk_size=4 << 20)
+    if not rec.ok:
+        raise BagError(rec.error)
+    frame = result.node_cfg['frame_id']
+    deck = result.deck
+    published = result.published
+    out = result.out
+    sec, nsec = deck.stamp_sec[published], deck.stamp_nanosec[published]
+    log_ns = deck.log_time_ns[published].tolist()
+    states = [_state_bytes(frame, obj.name, out[:, i], sec, nsec)
+              for i, obj in enumerate(result.objects)]
+    write = rec.write
+    for j in range(published.size):
+        for msgs in states:
+            write(STATES_TOPIC, STATE_TYPE, msgs[j].tobytes(), log_ns[j])
+        if on_progress is not None and j % 20000 == 0:
+            on_progress('writing', j / published.size)
+    result.alerts = _write_alerts(rec, result, frame)
+    rec.close()
+    if not rec.ok:
+        raise BagError(rec.error)
+    if csv_path is not None:
+        write_csv(csv_path, result)
+    if on_progress is not None:
+        on_progress('writing', 1.0)
+    return result
+
+
+def _state_bytes(frame: str, name: str, rows: np.ndarray, sec: np.ndarray,
+                 nsec: np.ndarray) -> np.ndarray:
+    template, off = cdr.state_layout(frame, name)
+    cols = {'sec': sec, 'nanosec': nsec, 'mode': rows[:, k.O_MODE],
+            'risk_level': rows[:, k.O_RISK], 'flags': rows[:, k.O_FLAGS],
+            'impact_count': rows[:, k.O_IMPACTS],
+            'significant_impact_count': rows[:, k.O_SIG_IMPACTS]}
+    for field, col in _COLUMNS.items():
+        cols[field] = rows[:, col]
+    return cdr.fill_states(template, off, cols)
+
+
+def _write_alerts(rec: Recorder, result: ReplayResult, frame: str) -> int:
+    """A RiskAlert at each change of level (and at the first sample), as the node sends."""
+    deck, rows, accepted = result.deck, result.rows, result.accepted
+    count = 0
+    for i, obj in enumerate(result.objects):
+        risk = rows[:, i, k.O_RISK]
+        change = np.flatnonzero(np.diff(risk, prepend=-1.0) != 0.0)
+        for j in change:
+            previous = int(risk[j - 1]) if j > 0 else 0
+            row = rows[j, i]
+            s = accepted[j]
+            data = cdr.encode_alert(int(deck.stamp_sec[s]), int(deck.stamp_nanosec[s]), frame,
+                                    obj.name, int(row[k.O_RISK]), previous,
+                                    previous != int(row[k.O_RISK]), reason_text(obj, row),
+                                    float(row[k.O_ETA]), float(row[k.O_THETA_NORM]),
+                                    float(row[k.O_NET_SLIDE]), min(obj.clearance, 1e300))
+            rec.write(ALERTS_TOPIC, ALERT_TYPE, data, int(deck.log_time_ns[s]))
+            count += 1
+    return count
+
+
+def write_csv(path: str | pathlib.Path, result: ReplayResult) -> None:
+    """One row per published sample and object: stamp [s], object, mode, risk, the state."""
+    path = pathlib.Path(path)
+    fields = list(_COLUMNS)
+    t = result.deck.t[result.published]
+    with open(path, 'w') as f:
+        f.write('t_s,object,mode,risk,' + ','.join(fields) + ',impacts\n')
+        for j in range(result.published.size):
+            for i, obj in enumerate(result.objects):
+                row = result.out[j, i]
+                f.write(f'{t[j]:.9f},{obj.name},{c.Mode(int(row[k.O_MODE])).name},'
+                        f'{Risk(int(row[k.O_RISK])).name},'
+                        + ','.join(f'{row[_COLUMNS[x]]:.9g}' for x in fields)
+                        + f',{int(row[k.O_IMPACTS])}\n')
+
+
+def summary_lines(result: ReplayResult) -> list[str]:
+    """A short human-readable account of a replay."""
+    deck = result.deck
+    span = deck.t[-1] - deck.t[0] if len(deck) > 1 else 0.0
+    cnt = result.monitor.counters
+    lines = [f'deck topic {deck.topic} [{deck.datatype}]: {len(deck)} samples over '
+             f'{span:.1f} s',
+             f'accepted {cnt.accepted}, rejected {cnt.rejected} (non-finite '
+             f'{cnt.rejected_nonfinite}, stamp {cnt.rejected_stamp}, implausible '
+             f'{cnt.rejected_implausible}), not reported {result.not_reported}, gaps '
+             f'{cnt.gaps}, undecodable {deck.undecodable}']
+    lines += [f'warning: {p}' for p in deck.problems]
+    for s in result.monitor.statuses:
+        lines.append(f'{s.name:>14}: {s.mode.name:<10} risk {s.risk.name:<10} max|theta/psi| '
+                     f'{s.max_theta_norm:.3f}  max E/Ecrit {s.max_energy_ratio:.3f}  max slide '
+                     f'{s.max_abs_slide:.3f} m  impacts {s.impacts}')
+    if not math.isfinite(span):
+        lines.append('warning: stamps are not finite')
+    return lines
