@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 import pathlib
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -81,6 +82,11 @@ class DeckRecord:
         return self.t.shape[0]
 
 
+def _natural(path: pathlib.Path) -> list:
+    """Sort key that puts run_2.mcap before run_10.mcap."""
+    return [int(p) if p.isdigit() else p for p in re.split(r'(\d+)', path.name)]
+
+
 def bag_files(path: str | pathlib.Path) -> list[pathlib.Path]:
     """The MCAP files of a bag (a file, or a rosbag2 folder)."""
     path = pathlib.Path(path)
@@ -102,7 +108,7 @@ def bag_files(path: str | pathlib.Path) -> list[pathlib.Path]:
                                f'supported (only mcap; convert sqlite3 bags with '
                                f'`ros2 bag convert`)')
         else:
-            files = sorted(path.glob('*.mcap'))
+            files = sorted(path.glob('*.mcap'), key=_natural)
         if not files:
             raise BagError(f'{path}: folder has no metadata.yaml and no .mcap files')
     for f in files:

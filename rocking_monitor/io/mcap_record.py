@@ -165,6 +165,29 @@ class Recorder:
             self._fail(err)
             return False
 
+    def write_many(self, topic: str, datatype: str, payloads: list[bytes],
+                   log_times_ns: list[int], qos: str = RELIABLE_QOS) -> bool:
+        """Add many CDR messages of one topic (the replay's bulk path; no splitting check
+        between them). False once recording has failed."""
+        if not payloads:
+            return self.ok
+        if self.split_bytes or self.split_ns:
+            return all(self.write(topic, datatype, d, t, qos=qos)
+                       for d, t in zip(payloads, log_times_ns))
+        if not self.write(topic, datatype, payloads[0], log_times_ns[0], qos=qos):
+            return False
+        channel = self._channels[topic]
+        add = self._writer.add_message
+        seq = self.messages
+        try:
+            for data, t in zip(payloads[1:], log_times_ns[1:]):
+                add(channel, log_time=t, data=data, publish_time=t, sequence=seq)
+                seq += 1
+        except (OSError, ValueError) as err:
+            self._fail(err)
+        self.messages = seq
+        return self.ok
+
     def flush(self) -> None:
         """Close the current chunk so everything so far survives a crash."""
         if self._writer is not None and self._stream is not None:

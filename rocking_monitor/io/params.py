@@ -89,6 +89,10 @@ NODE_PARAMS = (
     Param('diagnostics_period', 1.0, 's', 'period of /diagnostics', low=0.01, high=3600.0),
     Param('frame_id', 'deck_link', '', 'frame_id of the published states'),
     Param('record_path', '', '', 'MCAP file to record inputs and outputs to (empty: off)'),
+    Param('record_split_seconds', 0.0, 's', 'start a new numbered file after this much '
+          'recording time (0: never)', low=0.0, high=1e7),
+    Param('record_split_megabytes', 0.0, 'MB', 'start a new numbered file after this size '
+          '(0: never)', low=0.0, high=1e6),
     Param('objects', ['object'], '', 'names of the monitored objects; each has its own '
           'parameters under its name'),
 )

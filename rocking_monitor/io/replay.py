@@ -147,12 +147,15 @@ def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
     log_ns = deck.log_time_ns[published].tolist()
     states = [_state_bytes(frame, obj.name, out[:, i], sec, nsec)
               for i, obj in enumerate(result.objects)]
-    write = rec.write
-    for j in range(published.size):
+    # one object after the other, in blocks, so each block is one bulk write
+    for start in range(0, published.size, 20000):
+        stop = min(start + 20000, published.size)
+        times = log_ns[start:stop]
         for msgs in states:
-            write(STATES_TOPIC, STATE_TYPE, msgs[j].tobytes(), log_ns[j])
-        if on_progress is not None and j % 20000 == 0:
-            on_progress('writing', j / published.size)
+            rec.write_many(STATES_TOPIC, STATE_TYPE,
+                           [row.tobytes() for row in msgs[start:stop]], times)
+        if on_progress is not None:
+            on_progress('writing', stop / published.size)
     result.alerts = _write_alerts(rec, result, frame)
     rec.close()
     if not rec.ok:

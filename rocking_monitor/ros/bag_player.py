@@ -19,9 +19,13 @@ _TYPES = {'sensor_msgs/msg/Imu': Imu, 'geometry_msgs/msg/AccelStamped': AccelSta
 
 def play(deck: DeckRecord, topic: str, speed: float = 1.0,
          on_progress: Callable[[str, float], None] | None = None,
-         wait_for_subscriber: float = 2.0) -> int:
+         wait_for_subscriber: float = 5.0, settle: float = 0.5) -> int:
     """Publish ``deck.raw`` on ``topic`` spaced as recorded (log times / ``speed``).
-    Returns the number of messages sent; stops cleanly on Ctrl-C."""
+
+    Waits up to ``wait_for_subscriber`` [s] for a subscriber, then ``settle`` [s] more, since
+    DDS discovery completes on the subscriber's side a little after the publisher sees it
+    (messages sent before are lost, as with ``ros2 bag play``). Returns the number of
+    messages sent; stops cleanly on Ctrl-C."""
     if not speed > 0.0:
         raise ValueError(f'speed must be > 0 (got {speed!r})')
     if deck.raw is None:
@@ -36,6 +40,8 @@ def play(deck: DeckRecord, topic: str, speed: float = 1.0,
         deadline = time.monotonic() + wait_for_subscriber
         while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
             time.sleep(0.02)
+        if pub.get_subscription_count():
+            time.sleep(settle)
         t0_log = int(deck.log_time_ns[0])
         t0_wall = time.monotonic()
         for i, data in enumerate(deck.raw):

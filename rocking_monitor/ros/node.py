@@ -107,7 +107,10 @@ class RockingMonitorNode(Node):
 
         self.recorder: Recorder | None = None
         if self.node_cfg['record_path']:
-            self.recorder = Recorder(self.node_cfg['record_path'], metadata=self._metadata())
+            self.recorder = Recorder(
+                self.node_cfg['record_path'], metadata=self._metadata(),
+                split_seconds=self.node_cfg['record_split_seconds'],
+                split_bytes=int(self.node_cfg['record_split_megabytes'] * 1e6))
             if not self.recorder.ok:
                 self.get_logger().error(self.recorder.error)
         self.create_timer(self.node_cfg['diagnostics_period'], self._publish_diagnostics)

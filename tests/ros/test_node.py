@@ -2,7 +2,6 @@
 
 import math
 import os
-import pathlib
 import subprocess
 import sys
 import time
@@ -20,77 +19,16 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rocking_monitor_msgs.msg import RockingState  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 
-from rocking_monitor.core import Block, Harmonic, Sampled, StreamingModel, simulate  # noqa: E402
+from rocking_monitor.core import Block, Sampled, StreamingModel, simulate  # noqa: E402
 from rocking_monitor.core import codes as c  # noqa: E402
-from rocking_monitor.ros.convert import seconds_to_stamp, stamp_to_seconds  # noqa: E402
-from rocking_monitor.ros.node import RockingMonitorNode  # noqa: E402
-
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-PARAMS = ROOT / 'config' / 'deck_equipment.yaml'
-G = 9.80665
-RATE = 100.0
-
-
-@pytest.fixture(scope='module')
-def ros():
-    rclpy.init(args=['--ros-args', '--params-file', str(PARAMS)])
-    yield
-    rclpy.shutdown()
-
-
-class Harness:
-    """The node plus a deck publisher and a state listener on one executor."""
-
-    def __init__(self, overrides=()):
-        self.node = RockingMonitorNode(parameter_overrides=list(overrides))
-        self.peer = Node('test_peer')
-        self.pub = self.peer.create_publisher(
-            Imu, self.node.input_topic, QoSProfile(depth=100,
-                                                   reliability=ReliabilityPolicy.RELIABLE))
-        self.states = []
-        self.peer.create_subscription(RockingState, '/rocking_monitor/states',
-                                      self.states.append, 1000)
-        self.ex = SingleThreadedExecutor()
-        self.ex.add_node(self.node)
-        self.ex.add_node(self.peer)
-        self.spin_until(lambda: self.pub.get_subscription_count() > 0 and
-                        self.node.state_pub.get_subscription_count() > 0)
-
-    def spin_until(self, done, timeout=10.0):
-        end = time.monotonic() + timeout
-        while not done() and time.monotonic() < end:
-            self.ex.spin_once(timeout_sec=0.01)
-        return done()
-
-    def send(self, t, f):
-        msg = Imu()
-        msg.header.stamp = seconds_to_stamp(t)
-        msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = f
-        before = self.node.monitor.counters.accepted + self.node.monitor.counters.rejected
-        self.pub.publish(msg)
-        self.spin_until(lambda: self.node.monitor.counters.accepted +
-                        self.node.monitor.counters.rejected > before, timeout=5.0)
-
-    def close(self):
-        self.ex.shutdown()
-        self.node.destroy_node()
-        self.peer.destroy_node()
-
-
-def _deck_record(n, t0=1000.0):
-    block = Block(1.0, 4.0)
-    exc = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5)
-    # Times as the node sees them: header stamps have nanosecond resolution.
-    t = np.array([stamp_to_seconds(seconds_to_stamp(x)) for x in t0 + np.arange(n) / RATE])
-    a_h, a_v = exc(t - t0)
-    # The IMU carries g + a_v; the monitor takes g off again (not exactly a_v in floats).
-    return t, a_h, (G + a_v) - G
+from rocking_monitor.ros.convert import seconds_to_stamp  # noqa: E402
+from tests.ros.helpers import PARAMS, G, Harness, deck_record  # noqa: E402
 
 
 def test_published_states_match_the_model_sample_for_sample(ros):
     h = Harness()
     try:
-        t, a_h, a_v = _deck_record(400)
+        t, a_h, a_v = deck_record(400)
         for ti, ah, av in zip(t, a_h, a_v):
             h.send(ti, (ah, 0.0, G + av))
         assert h.spin_until(lambda: len(h.states) >= 2 * len(t))
@@ -118,7 +56,7 @@ def test_published_states_match_the_model_sample_for_sample(ros):
 def test_bad_samples_are_rejected_counted_and_do_not_corrupt_state(ros):
     h = Harness([Parameter('max_gap', Parameter.Type.DOUBLE, 0.2)])
     try:
-        t, a_h, a_v = _deck_record(50)
+        t, a_h, a_v = deck_record(50)
         for ti, ah, av in zip(t[:30], a_h[:30], a_v[:30]):
             h.send(ti, (ah, 0.0, G + av))
         before = h.node.monitor.states.copy()
@@ -192,7 +130,7 @@ def test_node_in_another_process(ros, tmp_path):
                 time.monotonic() < end:
             ex.spin_once(timeout_sec=0.05)
         assert pub.get_subscription_count() > 0, 'node did not come up'
-        t, a_h, a_v = _deck_record(100)
+        t, a_h, a_v = deck_record(100)
         for ti, ah, av in zip(t, a_h, a_v):
             msg = Imu()
             msg.header.stamp = seconds_to_stamp(ti)

@@ -1,0 +1,103 @@
+"""The streaming monitor: one sample at a time and a whole record in one call agree bit for
+bit, rules included; risk levels follow the thresholds."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rocking_monitor.core import Block, Harmonic, StreamingModel
+from rocking_monitor.core import monitor_kernel as k
+from rocking_monitor.core.codes import Mode
+from rocking_monitor.core.monitor import (
+    Monitor,
+    MonitoredObject,
+    MonitorSettings,
+    Risk,
+    RiskThresholds,
+    assess_risk,
+)
+
+G = 9.80665
+
+
+def _objects():
+    return [MonitoredObject('tall', Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)),
+            MonitoredObject('box', Block(1.5, 2.0, mu_s=0.5, mu_k=0.4), yaw=0.5, clearance=0.2)]
+
+
+def _record(n=600, rate=100.0):
+    block = Block(1.0, 4.0)
+    exc = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5)
+    t = 50.0 + np.arange(n) / rate
+    a_h, a_v = exc(t - t[0])
+    fx, fy, fz = a_h, 0.3 * a_h, G + a_v
+    # bad samples in the middle: NaN, repeat, backwards, implausible, then a long gap
+    t = t.copy()
+    fx[100] = math.nan
+    t[200] = t[199]
+    t[300] = t[298]
+    fz[400] = 100.0
+    t[500:] += 2.0
+    return t, fx, fy, fz
+
+
+def test_sample_by_sample_equals_batch_including_every_rule():
+    t, fx, fy, fz = _record()
+    one, many = Monitor(_objects()), Monitor(_objects())
+    reasons = [one.process(*s) for s in zip(t, fx, fy, fz)]
+    verdict, out = many.process_batch(t, fx, fy, fz)
+    np.testing.assert_array_equal(one.states, many.states)
+    assert one.counters == many.counters
+    c = many.counters
+    assert (c.rejected_nonfinite, c.rejected_stamp, c.rejected_implausible, c.gaps) == (
+        1, 2, 1, 1)
+    assert [r is None for r in reasons] == [v in (k.ACCEPTED, k.ACCEPTED_AFTER_GAP)
+                                            for v in verdict]
+    assert 'non-finite' in reasons[100] and 'does not increase' in reasons[200]
+    assert 'implausible' in reasons[400]
+    assert one.statuses == [s for s in many.statuses]
+    assert np.isnan(out[100]).all() and out[599, 0, k.O_T] == t[599]
+
+
+def test_monitor_states_equal_the_streaming_model():
+    t, fx, fy, fz = _record()
+    ok = slice(0, 99)
+    mon = Monitor(_objects())
+    mon.process_batch(t[ok], fx[ok], fy[ok], fz[ok])
+    model = StreamingModel([o.block for o in _objects()])
+    yaw = np.array([0.0, 0.5])
+    for s in zip(t[ok], fx[ok], fy[ok], fz[ok]):
+        model.update(s[0], s[1] * np.cos(yaw) + s[2] * np.sin(yaw), s[3] - G)
+    np.testing.assert_array_equal(mon.states, model.states)
+
+
+def test_gravity_excluded_input_gives_the_same_state():
+    t, fx, fy, fz = (a[:99] for a in _record())
+    a = Monitor(_objects())
+    b = Monitor(_objects(), MonitorSettings(gravity_included=False))
+    a.process_batch(t, fx, fy, fz)
+    b.process_batch(t, fx, fy, fz - G)
+    np.testing.assert_array_equal(a.states, b.states)
+
+
+def test_risk_levels_follow_the_thresholds():
+    obj = MonitoredObject('o', Block(1.0, 4.0), clearance=0.5,
+                          thresholds=RiskThresholds(0.4, 0.8, 0.3, 0.7))
+    assert assess_risk(obj, Mode.REST, 0.0, 0.0, 0.0)[0] == Risk.REST
+    assert assess_risk(obj, Mode.ROCK, 0.1, 0.1, 0.0)[0] == Risk.ROCKING
+    assert assess_risk(obj, Mode.SLIDE, 0.0, 0.0, 0.1)[0] == Risk.SLIDING
+    assert assess_risk(obj, Mode.ROCK, 0.41, 0.1, 0.0) == (Risk.WARNING,
+                                                           'energy ratio 0.410 >= 0.4')
+    assert assess_risk(obj, Mode.ROCK, 0.1, -0.31, 0.0)[0] == Risk.WARNING
+    assert assess_risk(obj, Mode.SLIDE, 0.0, 0.0, -0.5)[0] == Risk.WARNING
+    assert assess_risk(obj, Mode.ROCK, 0.81, 0.1, 0.0)[0] == Risk.CRITICAL
+    assert assess_risk(obj, Mode.ROCK, math.nan, 0.71, 0.0)[0] == Risk.CRITICAL
+    assert assess_risk(obj, Mode.LIFTOFF, 0.0, 0.0, 0.0)[0] == Risk.CRITICAL
+    assert assess_risk(obj, Mode.OVERTURNED, 0.0, 0.0, 0.0)[0] == Risk.OVERTURNED
+
+
+def test_objects_blocks_cannot_change():
+    mon = Monitor(_objects())
+    with pytest.raises(ValueError, match='blocks'):
+        mon.objects = [MonitoredObject('tall', Block(2.0, 4.0)), _objects()[1]]

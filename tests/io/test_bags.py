@@ -1,0 +1,162 @@
+"""Bags: CDR codecs against rclpy, the streaming reader (salvage, split, folders), and the
+replay command's answers to bad input, with real files (ours and one written by rosbag2)."""
+
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+
+from geometry_msgs.msg import AccelStamped  # noqa: E402
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
+from rocking_monitor_msgs.msg import RiskAlert, RockingState  # noqa: E402
+from sensor_msgs.msg import Imu  # noqa: E402
+
+from rocking_monitor.io import cdr  # noqa: E402
+from rocking_monitor.io.bag_read import BagError, bag_files, list_topics, read_deck  # noqa: E402
+from rocking_monitor.io.mcap_record import Recorder  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+TALKER = ROOT / 'tests' / 'data' / 'rosbag2'
+PARAMS = ROOT / 'config' / 'deck_equipment.yaml'
+
+
+def _imu(k, frame='imu_link'):
+    m = Imu()
+    m.header.stamp.sec, m.header.stamp.nanosec = 100 + k, 1000 * k
+    m.header.frame_id = frame
+    m.linear_acceleration.x, m.linear_acceleration.y = 0.01 * k, -0.02 * k
+    m.linear_acceleration.z = 9.8 + 0.001 * k
+    m.angular_velocity.x = 0.5 * k
+    return m
+
+
+def _write(path, n, frame='imu_link', topic='/imu/data', **kw):
+    rec = Recorder(path, **kw)
+    for k in range(n):
+        rec.write(topic, 'sensor_msgs/msg/Imu', serialize_message(_imu(k, frame)),
+                  k * 10 ** 7)
+    return rec
+
+
+def test_deck_decoder_matches_rclpy_for_any_frame_id_length(tmp_path):
+    for frame in ('', 'a', 'abc', 'abcdefg', 'deck_link_with_a_long_name'):
+        path = tmp_path / f'f{len(frame)}.mcap'
+        _write(path, 20, frame).close()
+        deck = read_deck(path)
+        assert len(deck) == 20 and deck.undecodable == 0
+        for k in range(20):
+            m = _imu(k, frame)
+            assert deck.t[k] == m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+            assert tuple(deck.f[k]) == (m.linear_acceleration.x, m.linear_acceleration.y,
+                                        m.linear_acceleration.z)
+            assert deck.omega[k, 0] == m.angular_velocity.x
+            assert deck.cov0[k] == m.linear_acceleration_covariance[0]
+
+
+def test_accel_stamped_is_read(tmp_path):
+    rec = Recorder(tmp_path / 'a.mcap')
+    for k in range(5):
+        m = AccelStamped()
+        m.header.stamp.sec = k
+        m.accel.linear.x, m.accel.linear.z = 0.1 * k, 9.0
+        rec.write('/deck/accel', 'geometry_msgs/msg/AccelStamped', serialize_message(m), k)
+    rec.close()
+    deck = read_deck(tmp_path / 'a.mcap')
+    assert deck.datatype == 'geometry_msgs/msg/AccelStamped'
+    assert deck.f[:, 0].tolist() == [0.1 * k for k in range(5)]
+    assert np.all(deck.f[:, 2] == 9.0) and np.all(np.isnan(deck.omega))
+
+
+def test_our_encoders_give_what_rclpy_decodes():
+    raw = cdr.encode_imu(5, 6, 'imu_link', (1.0, 2.0, 3.0), (0.1, 0.2, 0.3))
+    m = deserialize_message(raw, Imu)
+    assert (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id) == (5, 6, 'imu_link')
+    assert (m.linear_acceleration.z, m.angular_velocity.y) == (3.0, 0.2)
+    assert m.orientation_covariance[0] == -1.0
+    template, off = cdr.state_layout('deck', 'generator')
+    cols = {'sec': [7], 'nanosec': [8], 'mode': [3], 'risk_level': [4], 'flags': [65],
+            'impact_count': [11], 'significant_impact_count': [2]}
+    cols.update({f: [0.125 * (i + 1)] for i, f in enumerate(cdr.STATE_FLOATS)})
+    s = deserialize_message(cdr.fill_states(template, off, cols)[0].tobytes(), RockingState)
+    assert (s.header.stamp.sec, s.header.frame_id, s.object_name) == (7, 'deck', 'generator')
+    assert (s.mode, s.risk_level, s.flags, s.impact_count, s.significant_impact_count) == (
+        3, 4, 65, 11, 2)
+    assert [getattr(s, f) for f in cdr.STATE_FLOATS] == [0.125 * (i + 1) for i in range(11)]
+    a = deserialize_message(cdr.encode_alert(1, 2, 'deck', 'box', 4, 3, True, 'energy high',
+                                             0.95, 0.4, 0.1, 1e300), RiskAlert)
+    assert (a.object_name, a.level, a.previous_level, a.changed, a.reason) == (
+        'box', 4, 3, True, 'energy high')
+    assert (a.energy_ratio, a.theta_norm, a.net_slide, a.clearance) == (0.95, 0.4, 0.1, 1e300)
+
+
+def test_truncated_file_gives_what_it_has_and_says_where_it_stops(tmp_path):
+    path = tmp_path / 'full.mcap'
+    rec = _write(path, 3000, chunk_size=16 * 1024)
+    rec.close()
+    data = path.read_bytes()
+    cut = tmp_path / 'cut.mcap'
+    cut.write_bytes(data[:len(data) // 2])
+    deck = read_deck(cut)
+    assert 0 < len(deck) < 3000
+    assert deck.problems and 'truncated' in deck.problems[0] and 'byte' in deck.problems[0]
+    full = read_deck(path)
+    np.testing.assert_array_equal(deck.t, full.t[:len(deck)])
+
+
+def test_split_recording_reads_back_as_one_bag_in_order(tmp_path):
+    rec = _write(tmp_path / 'bag' / 'run.mcap', 1200, split_seconds=1.0)
+    rec.close()
+    assert len(rec.paths) == 12 and all(p.exists() for p in rec.paths)
+    assert [p.name for p in bag_files(tmp_path / 'bag')][:3] == ['run_0.mcap', 'run_1.mcap',
+                                                                 'run_2.mcap']
+    deck = read_deck(tmp_path / 'bag')
+    assert len(deck) == 1200 and np.all(np.diff(deck.t) > 0)
+
+
+def test_rosbag2_recording_topics_are_listed():
+    topics, problems = list_topics(TALKER)
+    assert {t.name: (t.datatype, t.count) for t in topics} == {
+        '/topic': ('std_msgs/msg/String', 10), '/rosout': ('rcl_interfaces/msg/Log', 10),
+        '/parameter_events': ('rcl_interfaces/msg/ParameterEvent', 0)}
+    assert problems == []
+    with pytest.raises(BagError, match='no deck topic.*/topic'):
+        read_deck(TALKER)
+
+
+def _replay(*args):
+    return subprocess.run([sys.executable, '-m', 'rocking_monitor.cli.main', 'replay', *args],
+                          capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize('case', ['missing', 'not_mcap', 'talker', 'wrong_type', 'absent',
+                                  'empty', 'bad_params'])
+def test_replay_refuses_bad_input_clearly(tmp_path, case):
+    out = str(tmp_path / 'out.mcap')
+    empty = tmp_path / 'empty.mcap'
+    rec = Recorder(empty)
+    rec.write('/imu/data', 'sensor_msgs/msg/Imu', serialize_message(_imu(0)), 0)
+    rec.close()
+    rec = Recorder(tmp_path / 'none.mcap')
+    rec._writer.register_channel('/imu/data', 'cdr', rec._writer.register_schema(
+        'sensor_msgs/msg/Imu', 'ros2msg', b''))
+    rec.close()
+    bad_params = tmp_path / 'bad.yaml'
+    bad_params.write_text(PARAMS.read_text().replace('mu_k: 0.3', 'mu_k: 0.9'))
+    args, expect = {
+        'missing': ([str(tmp_path / 'nope.mcap')], 'no such file'),
+        'not_mcap': ([str(ROOT / 'README.md')], 'not an MCAP file'),
+        'talker': ([str(TALKER)], 'topics present: /parameter_events'),
+        'wrong_type': ([str(TALKER), '--topic', '/topic'], 'must be sensor_msgs/msg/Imu or'),
+        'absent': ([str(empty), '--topic', '/deck'], "'/deck' is not in the bag; topics "
+                   'present: /imu/data [sensor_msgs/msg/Imu, 1 msgs]'),
+        'empty': ([str(tmp_path / 'none.mcap'), '--params-file', str(PARAMS)],
+                  'no messages'),
+        'bad_params': ([str(empty), '--params-file', str(bad_params)], 'mu_k'),
+    }[case]
+    res = _replay(*args, '--out', out)
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert expect in res.stderr and 'Traceback' not in res.stderr

@@ -1,0 +1,69 @@
+"""Shared pieces of the ROS tests: the in-process node harness and a harmonic deck record."""
+
+import pathlib
+import time
+
+import numpy as np
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rocking_monitor_msgs.msg import RockingState
+from sensor_msgs.msg import Imu
+
+from rocking_monitor.core import Block, Harmonic
+from rocking_monitor.ros.convert import seconds_to_stamp, stamp_to_seconds
+from rocking_monitor.ros.node import RockingMonitorNode
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+PARAMS = ROOT / 'config' / 'deck_equipment.yaml'
+G = 9.80665
+RATE = 100.0
+
+
+class Harness:
+    """The node plus a deck publisher and a state listener on one executor."""
+
+    def __init__(self, overrides=()):
+        self.node = RockingMonitorNode(parameter_overrides=list(overrides))
+        self.peer = Node('test_peer')
+        self.pub = self.peer.create_publisher(
+            Imu, self.node.input_topic, QoSProfile(depth=100,
+                                                   reliability=ReliabilityPolicy.RELIABLE))
+        self.states = []
+        self.peer.create_subscription(RockingState, '/rocking_monitor/states',
+                                      self.states.append, 1000)
+        self.ex = SingleThreadedExecutor()
+        self.ex.add_node(self.node)
+        self.ex.add_node(self.peer)
+        self.spin_until(lambda: self.pub.get_subscription_count() > 0 and
+                        self.node.state_pub.get_subscription_count() > 0)
+
+    def spin_until(self, done, timeout=10.0):
+        end = time.monotonic() + timeout
+        while not done() and time.monotonic() < end:
+            self.ex.spin_once(timeout_sec=0.01)
+        return done()
+
+    def send(self, t, f):
+        msg = Imu()
+        msg.header.stamp = seconds_to_stamp(t)
+        msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = f
+        before = self.node.monitor.counters.accepted + self.node.monitor.counters.rejected
+        self.pub.publish(msg)
+        self.spin_until(lambda: self.node.monitor.counters.accepted +
+                        self.node.monitor.counters.rejected > before, timeout=5.0)
+
+    def close(self):
+        self.ex.shutdown()
+        self.node.destroy_node()
+        self.peer.destroy_node()
+
+
+def deck_record(n, t0=1000.0, rate=RATE):
+    block = Block(1.0, 4.0)
+    exc = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5)
+    # Times as the node sees them: header stamps have nanosecond resolution.
+    t = np.array([stamp_to_seconds(seconds_to_stamp(x)) for x in t0 + np.arange(n) / rate])
+    a_h, a_v = exc(t - t0)
+    # The IMU carries g + a_v; the monitor takes g off again (not exactly a_v in floats).
+    return t, a_h, (G + a_v) - G

@@ -1,0 +1,162 @@
+"""Record with the live node, replay the recording: the same states, bit for bit; a kill -9
+during recording leaves a readable file; the bag player feeds a live node."""
+
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+
+from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
+from mcap.reader import make_reader  # noqa: E402
+from mcap_ros2.decoder import DecoderFactory  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import Imu  # noqa: E402
+
+from rocking_monitor.analysis.seastate import DeckMotion  # noqa: E402
+from rocking_monitor.core import Block, Harmonic  # noqa: E402
+from rocking_monitor.io.bag_read import list_topics, read_deck, walk  # noqa: E402
+from rocking_monitor.io.deck_bag import write_imu_bag  # noqa: E402
+from rocking_monitor.io.replay import STATES_TOPIC, replay  # noqa: E402
+from rocking_monitor.ros.bag_player import play  # noqa: E402
+from rocking_monitor.ros.convert import seconds_to_stamp  # noqa: E402
+from tests.ros.helpers import PARAMS, G, Harness, deck_record  # noqa: E402
+
+FIELDS = ('theta', 'theta_dot', 'theta_norm', 'x', 'x_dot', 'net_slide', 'slip_velocity',
+          'max_theta_norm', 'max_energy_ratio', 'max_abs_slide', 'mode', 'risk_level', 'flags',
+          'impact_count', 'significant_impact_count')
+
+
+def _decoded(path, topic):
+    with open(path, 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        return [d.decoded_message for d in reader.iter_decoded_messages(topics=[topic])]
+
+
+def _key(m):
+    return (m.object_name, m.header.stamp.sec, m.header.stamp.nanosec) + tuple(
+        getattr(m, f) for f in FIELDS) + (np.float64(m.energy_ratio).tobytes(),)
+
+
+def _record_run(tmp_path, n=400, overrides=()):
+    path = tmp_path / 'live.mcap'
+    h = Harness([Parameter('record_path', Parameter.Type.STRING, str(path)), *overrides])
+    try:
+        t, a_h, a_v = deck_record(n)
+        for k, (ti, ah, av) in enumerate(zip(t, a_h, a_v)):
+            h.send(ti, (ah, 0.0, G + av))
+            if k == 150:
+                h.send(ti, (ah, 0.0, G + av))        # a repeated stamp: rejected
+                h.send(ti + 0.001, (np.nan, 0.0, G))  # a NaN: rejected
+        h.spin_until(lambda: len(h.states) >= 2 * n)
+    finally:
+        h.close()
+    return path
+
+
+def test_replay_of_a_node_recording_reproduces_its_states(ros, tmp_path):
+    live = _record_run(tmp_path, overrides=[Parameter('publish_every', Parameter.Type.INTEGER,
+                                                      3)])
+    recorded = _decoded(live, STATES_TOPIC)
+    assert len(recorded) == 2 * (400 // 3)
+    out = tmp_path / 'replay.mcap'
+    result = replay(live, out, csv_path=tmp_path / 'states.csv')  # config from the recording
+    assert result.monitor.counters.rejected == 2
+    replayed = _decoded(out, STATES_TOPIC)
+    assert [_key(m) for m in replayed] == [_key(m) for m in recorded]
+    assert max(m.impact_count for m in replayed) > 5
+    alerts_live = [(a.object_name, a.header.stamp.sec, a.header.stamp.nanosec, a.level,
+                    a.previous_level) for a in _decoded(live, '/rocking_monitor/alerts')
+                   if a.changed]
+    alerts_replay = [(a.object_name, a.header.stamp.sec, a.header.stamp.nanosec, a.level,
+                      a.previous_level) for a in _decoded(out, '/rocking_monitor/alerts')
+                     if a.changed]
+    assert alerts_live and sorted(alerts_replay) == sorted(alerts_live)
+    lines = (tmp_path / 'states.csv').read_text().splitlines()
+    assert len(lines) == 1 + len(recorded) and lines[0].startswith('t_s,object,mode,risk')
+
+
+def test_kill_9_while_recording_leaves_everything_up_to_the_last_chunk(ros, tmp_path):
+    path = tmp_path / 'killed.mcap'
+    proc = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
+                             '--params-file', str(PARAMS), '--ros-args', '-p',
+                             f'record_path:={path}'], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    peer = Node('test_kill_peer')
+    try:
+        pub = peer.create_publisher(Imu, '/imu/data', QoSProfile(
+            depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        end = time.monotonic() + 60
+        while pub.get_subscription_count() == 0 and time.monotonic() < end:
+            time.sleep(0.05)
+        assert pub.get_subscription_count() > 0, 'node did not come up'
+        t, a_h, a_v = deck_record(300)
+        for ti, ah, av in zip(t, a_h, a_v):  # 3 s at 100 Hz: the node flushes every second
+            msg = Imu()
+            msg.header.stamp = seconds_to_stamp(ti)
+            msg.linear_acceleration.x, msg.linear_acceleration.z = ah, G + av
+            pub.publish(msg)
+            time.sleep(0.01)
+        time.sleep(0.3)
+    finally:
+        proc.kill()
+        proc.communicate(timeout=30)
+        peer.destroy_node()
+    assert proc.returncode == -9
+    deck = read_deck(path)
+    assert len(deck) >= 100
+    np.testing.assert_array_equal(deck.t, t[:len(deck)])
+    assert deck.problems and 'truncated' in deck.problems[0]
+    topics = {tp.name: tp.count for tp in list_topics(path)[0]}
+    assert topics[STATES_TOPIC] >= 2 * 100
+    assert walk(path).stopped is not None
+
+
+def test_bag_player_feeds_a_live_node_which_agrees_with_the_replay(ros, tmp_path):
+    block = Block(1.0, 4.0)
+    exc = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5)
+    t = 1000.0 + np.arange(200) / 100.0
+    a_h, a_v = exc(t - t[0])
+    motion = DeckMotion(t=t, f=np.stack([a_h, 0 * t, G + a_v], axis=1),
+                        omega=np.zeros((t.size, 3)), roll=0 * t, pitch=0 * t, heave=0 * t)
+    bag = write_imu_bag(tmp_path / 'deck.mcap', motion)  # log times = stamps: 100 Hz
+    deck = read_deck(bag, keep_raw=True)
+    live = tmp_path / 'live.mcap'
+    h = Harness([Parameter('record_path', Parameter.Type.STRING, str(live))])
+    try:
+        flat = h.node._flat_parameters()
+        player = threading.Thread(target=play, args=(deck, '/imu/data'))
+        player.start()
+        while player.is_alive():
+            h.ex.spin_once(timeout_sec=0.005)
+        h.spin_until(lambda: h.node.monitor.counters.accepted >= len(deck), timeout=5.0)
+        accepted = h.node.monitor.counters.accepted
+    finally:
+        h.close()
+    assert accepted == 200
+    replayed = replay(bag, tmp_path / 'replay.mcap', flat)
+    assert replayed.published.size == 200
+    assert [_key(m) for m in _decoded(tmp_path / 'replay.mcap', STATES_TOPIC)] == [
+        _key(m) for m in _decoded(live, STATES_TOPIC)]
+
+
+def test_full_disk_is_reported_and_monitoring_goes_on(ros):
+    h = Harness([Parameter('record_path', Parameter.Type.STRING, '/dev/full')])
+    try:
+        t, a_h, a_v = deck_record(50)
+        for ti, ah, av in zip(t, a_h, a_v):
+            h.send(ti, (ah, 0.0, G + av))
+        h.node._flush_recording()  # what the node's 1 s timer does
+        h.send(t[-1] + 0.01, (0.0, 0.0, G))
+        assert h.spin_until(lambda: len(h.states) >= 2 * 51)
+        status = h.node.diagnostics().status[0]
+    finally:
+        h.close()
+    assert h.node.monitor.counters.accepted == 51
+    assert status.level == DiagnosticStatus.ERROR and 'No space left' in status.message
