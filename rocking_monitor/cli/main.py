@@ -102,8 +102,9 @@ def parser() -> argparse.ArgumentParser:
     prm = sub.add_parser('params', help='check a parameters file')
     prm.add_argument('file')
     prm.set_defaults(func=_params)
-    from rocking_monitor.cli.bags import add_parsers
-    add_parsers(sub)
+    from rocking_monitor.cli import analyze, bags
+    bags.add_parsers(sub)
+    analyze.add_parsers(sub)
     mk = sub.add_parser('make-msgs-pkg', help='write rocking_monitor_msgs for colcon')
     mk.add_argument('dest', help='folder (e.g. <workspace>/src)')
     mk.set_defaults(func=_make_msgs_pkg)

@@ -57,8 +57,8 @@ class SimulationResult:
     ``t`` [s], ``theta`` [rad], ``theta_dot`` [rad/s], ``x``/``x_dot`` centre of mass [m,
     m/s], ``u``/``u_dot`` base position and slip velocity [m, m/s], ``mode`` (``Mode``
     values). ``strobe_*`` are the states at ``t0 + k T`` for harmonic excitation (Poincare
-    section). Normalized views: ``tau = p t``, ``theta_norm = theta / psi``,
-    ``theta_norm_dot = dTheta/dtau``.
+    section; ``strobe_u_dot`` the slip velocity there). Normalized views: ``tau = p t``,
+    ``theta_norm = theta / psi``, ``theta_norm_dot = dTheta/dtau``.
     """
 
     block: Block
@@ -75,6 +75,7 @@ class SimulationResult:
     strobe_theta: np.ndarray
     strobe_theta_dot: np.ndarray
     strobe_u: np.ndarray
+    strobe_u_dot: np.ndarray
     final: BlockState
 
     @property
@@ -187,7 +188,8 @@ def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
         mode=rows[:, 5].astype(np.int8), sigma=rows[:, 6].copy(),
         events=Events.from_rows(evlog[:counters[1]]), strobe_t=strobe[:, 0].copy(),
         strobe_theta=strobe[:, 1].copy(), strobe_theta_dot=strobe[:, 2].copy(),
-        strobe_u=strobe[:, 3].copy(), final=BlockState.from_vector(st, block))
+        strobe_u=strobe[:, 3].copy(), strobe_u_dot=strobe[:, 4].copy(),
+        final=BlockState.from_vector(st, block))
 
 
 def _grow(buf: np.ndarray) -> np.ndarray:

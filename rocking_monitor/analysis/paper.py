@@ -1,0 +1,560 @@
+"""Reproduce the paper's figures 2, 3 and 5-16 and set its findings beside ours.
+
+Each figure is run with the spec's default impact law (``housner``: the impulse law at the
+new corner, exact e_H) and with the paper-literal one (``paper``, spec D2b); the undamped
+figures (e = 1) use ``undamped`` only, where the two coincide in intent. Every stated finding
+is checked by a rule written out beside it, and the report says which law reproduces it.
+Figure 4 (the overturning twin of Fig. 3) is run too, since the paper's point about
+sensitivity is made by the pair.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rocking_monitor.analysis import plots
+from rocking_monitor.analysis.case import Case, run
+from rocking_monitor.analysis.lyapunov import LyapunovResult, rocking_lyapunov
+from rocking_monitor.analysis.poincare import APERIODIC, CHAOTIC, PERIODIC, classify, section
+from rocking_monitor.analysis.spectrum import response_psd
+from rocking_monitor.analysis.sweep import RunLengths, SweepResult, bifurcation
+
+SLIDING = dict(mu_s=0.35, mu_k=0.3)
+LAWS_DAMPED = ('housner', 'paper')
+LAWS_UNDAMPED = ('undamped',)
+
+
+@dataclass(frozen=True)
+class Statement:
+    """A finding of the paper and the rule that checks it on our results."""
+
+    text: str
+    check: Callable[[dict], tuple[bool | None, str]]
+
+
+@dataclass(frozen=True)
+class Figure:
+    number: str
+    title: str
+    base: Case
+    laws: tuple[str, ...]
+    parameter: str | None = None      # swept parameter (bifurcation figures)
+    values: tuple[float, float, float] | None = None  # start, stop, step
+    statements: tuple[Statement, ...] = ()
+    needs: tuple[str, ...] = ()       # other results the checks compare with ("8b/paper")
+
+
+@dataclass
+class CaseRun:
+    """What a single-case figure computes."""
+
+    section: object
+    classification: object
+    lyapunov: LyapunovResult
+    max_theta_norm: float
+    net_slide_min: float
+    net_slide_final: float
+    overturned: bool
+    spectral_flatness: float
+
+
+@dataclass
+class Outcome:
+    figure: Figure
+    law: str
+    result: SweepResult | CaseRun
+    png: pathlib.Path
+    checks: list[tuple[str, bool | None, str]] = field(default_factory=list)
+
+
+# --- rules used by the statements -------------------------------------------------------
+def _labels(res: SweepResult) -> np.ndarray:
+    return res.labels()
+
+
+def _values(res: SweepResult) -> np.ndarray:
+    return next(iter(res.axes.values()))
+
+
+def _first(res: SweepResult, mask: np.ndarray) -> float:
+    v = _values(res)[mask]
+    return float(v[0]) if v.size else math.nan
+
+
+def _modes(res: SweepResult) -> str:
+    labels = _labels(res)
+    kinds, counts = np.unique(labels, return_counts=True)
+    return ', '.join(f'{k} x{n}' for k, n in zip(kinds, counts))
+
+
+def _only_periodic(ctx):
+    res = ctx['self']
+    kinds = set(res.kind) - {'rest'}
+    ok = kinds <= {PERIODIC}
+    return ok, f'response types found: {_modes(res)}'
+
+
+def _no_periodic(ctx):
+    res = ctx['self']
+    n = int(np.count_nonzero(res.kind == PERIODIC))
+    return n == 0, f'{n} of {res.kind.size} points periodic; {_modes(res)}'
+
+
+def _modes_include(*wanted):
+    def check(ctx):
+        res = ctx['self']
+        found = {(int(n), int(m)) for k, n, m in zip(res.kind, res.n, res.m) if k == PERIODIC}
+        missing = [w for w in wanted if w not in found]
+        return not missing, (f'periodic modes found: {sorted(found)}'
+                             + (f'; missing {missing}' if missing else ''))
+    return check
+
+
+def _small_below(limit_value, amplitude):
+    def check(ctx):
+        res = ctx['self']
+        v = _values(res)
+        sel = v < limit_value
+        amp = float(np.nanmax(np.abs(res.theta_norm[sel]))) if sel.any() else math.nan
+        return amp < amplitude, f'max |Theta| at the Poincare samples below {limit_value}: ' \
+                                f'{amp:.3f}'
+    return check
+
+
+def _overturn_summary(res: SweepResult) -> str:
+    v = _values(res)
+    if not res.overturned.any():
+        return 'no overturning in the range'
+    return (f'overturns at {int(res.overturned.sum())} of {v.size} points, first at '
+            f'{v[res.overturned][0]:g}')
+
+
+def _overturns_above(threshold):
+    def check(ctx):
+        res = ctx['self']
+        v = _values(res)
+        sel = v >= threshold - 1e-9
+        frac = float(res.overturned[sel].mean()) if sel.any() else math.nan
+        return frac == 1.0, f'overturned fraction for >= {threshold}: {frac:.2f}; ' + \
+            _overturn_summary(res)
+    return check
+
+
+def _overturns_somewhere(expected):
+    def check(ctx):
+        res = ctx['self']
+        got = bool(res.overturned.any())
+        return got == expected, _overturn_summary(res)
+    return check
+
+
+def _grows_with_parameter(ctx):
+    res = ctx['self']
+    v = _values(res)
+    mid = 0.5 * (v[0] + v[-1])
+    lo, hi = v < mid, v >= mid
+    amp = lambda sel: float(np.nanmax(np.abs(res.theta_norm[sel])))  # noqa: E731
+    ok = amp(hi) > amp(lo) and res.overturned[hi].mean() >= res.overturned[lo].mean()
+    return ok, (f'max |Theta| {amp(lo):.3f} below {mid:g}, {amp(hi):.3f} above; '
+                f'overturned fraction {res.overturned[lo].mean():.2f} / '
+                f'{res.overturned[hi].mean():.2f}; ' + _overturn_summary(res))
+
+
+def _first_change(expected, tolerance):
+    """Where the (1,1) response first changes (the 'initiation of bifurcation')."""
+    def check(ctx):
+        res = ctx['self']
+        lab = _labels(res)
+        first = _first(res, (lab != 'periodic (1,1)') & (lab != 'rest'))
+        return abs(first - expected) <= tolerance, f'first departure from (1,1) at {first:g}'
+    return check
+
+
+def _first_aperiodic(expected, tolerance):
+    def check(ctx):
+        res = ctx['self']
+        first = _first(res, np.isin(res.kind, [APERIODIC, CHAOTIC, 'quasi-periodic']))
+        return abs(first - expected) <= tolerance, f'first aperiodic response at {first:g}'
+    return check
+
+
+def _has_mode_sequence(ctx):
+    res = ctx['self']
+    lab = _labels(res)
+    v = _values(res)
+    seq = []
+    for x, label in zip(v, lab):
+        if not seq or seq[-1][1] != label:
+            seq.append((x, label))
+    wanted = ['periodic (1,1)', 'periodic (1,2)']
+    idx = [label for _, label in seq]
+    ok = all(w in idx for w in wanted) and idx.index('periodic (1,1)') < idx.index(
+        'periodic (1,2)') and any(k in ''.join(idx[idx.index('periodic (1,2)'):])
+                                  for k in ('aperiodic', 'chaotic', 'quasi'))
+    text = ' -> '.join(f'{label} ({x:g})' for x, label in seq[:8])
+    return ok, f'sequence: {text}' + (' ...' if len(seq) > 8 else '')
+
+
+def _aperiodic_somewhere(ctx):
+    res = ctx['self']
+    n = int(np.count_nonzero(np.isin(res.kind, [APERIODIC, CHAOTIC])))
+    return n >= 2, f'{n} aperiodic/chaotic points; {_modes(res)}'
+
+
+def _no_mode_in(mode, lo, hi):
+    def check(ctx):
+        res = ctx['self']
+        v = _values(res)
+        sel = (v >= lo) & (v <= hi)
+        hits = [x for x, k, n, m in zip(v[sel], res.kind[sel], res.n[sel], res.m[sel])
+                if k == PERIODIC and (n, m) == mode]
+        return not hits, f'{mode} points in [{lo}, {hi}]: {len(hits)}'
+    return check
+
+
+def _smaller_than(other_key, factor=1.0):
+    def check(ctx):
+        res, other = ctx['self'], ctx.get(other_key)
+        if other is None:
+            return None, f'needs {other_key}'
+        a = float(np.nanmax(np.abs(res.theta_norm))) if isinstance(res, SweepResult) else \
+            res.max_theta_norm
+        b = float(np.nanmax(np.abs(other.theta_norm))) if isinstance(other, SweepResult) \
+            else other.max_theta_norm
+        return a < factor * b, f'max |Theta| {a:.3f} here vs {b:.3f} in {other_key}'
+    return check
+
+
+def _chaotic(ctx):
+    r = ctx['self']
+    lam = r.lyapunov.per_period
+    return (r.classification.kind != PERIODIC and not r.overturned and lam > 0.01,
+            f'{r.classification.label}; lambda_1 = {lam:.3f} +- '
+            f'{r.lyapunov.stderr * ctx["period"]:.3f} per period '
+            f'({r.lyapunov.per_time:.3f} per unit tau)')
+
+
+def _overturns(ctx):
+    r = ctx['self']
+    return r.overturned, ('overturned' if r.overturned else
+                          f'no overturning; {r.classification.label}')
+
+
+def _lyapunov_is(value):
+    def check(ctx):
+        r = ctx['self']
+        lt, lp = r.lyapunov.per_time, r.lyapunov.per_period
+        err = 2.0 * r.lyapunov.stderr
+        ok = abs(lt - value) <= max(err, 0.1 * value) or \
+            abs(lp - value) <= max(err * ctx['period'], 0.1 * value)
+        return ok, f'ours {lt:.3f} per unit tau, {lp:.3f} per period (paper: {value}, unit ' \
+                   f'not stated)'
+    return check
+
+
+def _mode_is(n, m):
+    def check(ctx):
+        r = ctx['self']
+        c = r.classification
+        return (c.kind == PERIODIC and (c.n, c.m) == (n, m)), c.label
+    return check
+
+
+def _amplitude_about(value, rel):
+    def check(ctx):
+        r = ctx['self']
+        a = float(np.max(np.abs(r.section.theta_norm))) if r.section.theta_norm.size else \
+            math.nan
+        return abs(a - value) <= rel * value, f'max |Theta| at the Poincare samples {a:.3f}'
+    return check
+
+
+def _slides_one_way(ctx):
+    r = ctx['self']
+    ok = r.net_slide_final > 0 and r.net_slide_min > -0.02 * abs(r.net_slide_final)
+    return ok, f'net slide u/R: final {r.net_slide_final:.3f}, minimum {r.net_slide_min:.4f}'
+
+
+def _no_slide_is(key, n, m):
+    def check(ctx):
+        other = ctx.get(key)
+        if other is None:
+            return None, f'needs {key}'
+        c = other.classification
+        return (c.kind == PERIODIC and (c.n, c.m) == (n, m)), f'without sliding: {c.label}'
+    return check
+
+
+def _r(start, stop, step):
+    return (start, stop, step)
+
+
+FIGURES: tuple[Figure, ...] = (
+    Figure('2', 'undamped, horizontal only', Case(Omega=15.708), LAWS_UNDAMPED, 'A_h',
+           _r(1.0, 10.0, 0.05), (
+               Statement('no stable periodic response; only quasi-periodic, chaotic and '
+                         'overturning', _no_periodic),
+               Statement('for A_h below about 3.8 the response amplitude is below 0.1',
+                         _small_below(3.8, 0.1)),
+               Statement('the maximum amplitude grows with A_h and overturning becomes more '
+                         'likely (likely beyond A_h = 10)', _grows_with_parameter),
+           )),
+    Figure('3', 'undamped chaotic, horizontal only', Case(A_h=3.958, Omega=15.708),
+           LAWS_UNDAMPED, statements=(
+               Statement('chaotic response', _chaotic),
+               Statement('rocking amplitude restricted to around 0.1', _amplitude_about(
+                   0.1, 0.5)),
+           )),
+    Figure('4', 'undamped overturning twin of Fig. 3', Case(A_h=3.957, Omega=15.708),
+           LAWS_UNDAMPED, statements=(
+               Statement('overturns (A_h differs from Fig. 3 in the fifth significant '
+                         'figure)', _overturns),
+           )),
+    Figure('5', 'undamped, vertical excitation added (caption: Omega 15.807, read as the '
+           'text\'s 15.708)', Case(A_h=3.0, Omega=15.708),
+           LAWS_UNDAMPED, 'A_v', _r(0.0, 3.0, 0.02), (
+               Statement('A_v = 2 or higher overturns in all cases', _overturns_above(2.0)),
+           )),
+    Figure('6', 'undamped, stable chaotic, horizontal + vertical',
+           Case(A_h=2.0, A_v=0.15, Omega=15.708), LAWS_UNDAMPED, statements=(
+               Statement('stable chaotic response (strange attractor)', _chaotic),
+               Statement('largest Lyapunov exponent 1.1', _lyapunov_is(1.1)),
+           )),
+    Figure('7', 'undamped, overturning, horizontal + vertical',
+           Case(A_h=2.0, A_v=0.35, Omega=15.708), LAWS_UNDAMPED, statements=(
+               Statement('diverges, leading to overturning', _overturns),
+               Statement('largest Lyapunov exponent 0.31', _lyapunov_is(0.31)),
+           )),
+    Figure('8a', 'damped, horizontal only, Omega = 15.708', Case(Omega=15.708), LAWS_DAMPED,
+           'A_h', _r(1.0, 10.0, 0.05), (
+               Statement('periodic responses only (harmonic, 1/3 and 1/4 subharmonics)',
+                         _only_periodic),
+               Statement('(1,1), (1,3) and (1,4) modes occur', _modes_include(
+                   (1, 1), (1, 3), (1, 4))),
+           )),
+    Figure('8b', 'damped, horizontal only, Omega = 10', Case(Omega=10.0), LAWS_DAMPED, 'A_h',
+           _r(1.0, 10.0, 0.05), (
+               Statement('periodic responses only', _only_periodic),
+               Statement('(1,1), (1,3) and (1,4) modes occur', _modes_include(
+                   (1, 1), (1, 3), (1, 4))),
+           )),
+    Figure('9a', 'damped, A_h = 3, vertical swept, Omega = 15.708', Case(Omega=15.708),
+           LAWS_DAMPED, 'A_v', _r(0.0, 3.0, 0.02), (
+               Statement('(1,1) -> (1,2) -> quasi-periodic -> chaotic as A_v grows',
+                         _has_mode_sequence),
+               Statement('no overturning at Omega = 15.708', _overturns_somewhere(False)),
+           )),
+    Figure('9b', 'damped, A_h = 3, vertical swept, Omega = 10', Case(Omega=10.0), LAWS_DAMPED,
+           'A_v', _r(0.0, 3.0, 0.02), (
+               Statement('(1,1) -> (1,2) -> quasi-periodic -> chaotic as A_v grows',
+                         _has_mode_sequence),
+               Statement('overturning occurs at Omega = 10', _overturns_somewhere(True)),
+               Statement('bifurcation starts at A_v = 1.7', _first_change(1.7, 0.05)),
+               Statement('1/2 subharmonic turns chaotic at A_v about 2.3',
+                         _first_aperiodic(2.3, 0.1)),
+           )),
+    Figure('10', 'damped chaotic, horizontal + vertical, no sliding',
+           Case(A_h=3.0, A_v=2.5, Omega=10.0), LAWS_DAMPED, statements=(
+               Statement('chaotic response', _chaotic),
+               Statement('largest Lyapunov exponent 1.04', _lyapunov_is(1.04)),
+           )),
+    Figure('11', 'sliding, horizontal only, Omega = 10', Case(Omega=10.0, **SLIDING),
+           LAWS_DAMPED, 'A_h', _r(1.0, 10.0, 0.05), (
+               Statement('chaotic for several A_h once sliding is allowed',
+                         _aperiodic_somewhere),
+               Statement('between A_h 3.5 and 7.7 no (1,3) mode (sliding suppresses it)',
+                         _no_mode_in((1, 3), 3.5, 7.7)),
+           )),
+    Figure('12', 'sliding, A_h = 5.2, Omega = 10', Case(A_h=5.2, Omega=10.0, **SLIDING),
+           LAWS_DAMPED, statements=(
+               Statement('chaotic with sliding', _chaotic),
+               Statement('without sliding the same case is a 1/3 subharmonic (1,3)',
+                         _no_slide_is('12-no-sliding', 1, 3)),
+           ), needs=('12-no-sliding',)),
+    Figure('13', 'sliding, mu_s = 0.4, mu_k = 0.35, A_h = 5.2',
+           Case(A_h=5.2, Omega=10.0, mu_s=0.4, mu_k=0.35), LAWS_DAMPED, statements=(
+               Statement('a 1/3 subharmonic (1,3) with these friction coefficients',
+                         _mode_is(1, 3)),
+           )),
+    Figure('14', 'sliding, A_h = 3, vertical swept, Omega = 10', Case(Omega=10.0, **SLIDING),
+           LAWS_DAMPED, 'A_v', _r(0.0, 3.0, 0.02), (
+               Statement('bifurcation starts at A_v = 1.7 (as without sliding)',
+                         _first_change(1.7, 0.05)),
+               Statement('the 1/2 -> chaotic transition starts near A_v = 2.0',
+                         _first_aperiodic(2.0, 0.1)),
+               Statement('no overturning', _overturns_somewhere(False)),
+               Statement('smaller amplitudes than without sliding (Fig. 9b)',
+                         _smaller_than('9b')),
+           ), needs=('9b',)),
+    Figure('15', 'sliding, A_h = 3, A_v = 2.0, Omega = 10',
+           Case(A_h=3.0, A_v=2.0, Omega=10.0, **SLIDING), LAWS_DAMPED, statements=(
+               Statement('chaotic (a 1/2 subharmonic without sliding)', _chaotic),
+               Statement('sliding always positive (one direction)', _slides_one_way),
+           )),
+    Figure('16', 'sliding, A_h = 3, A_v = 2.5, Omega = 10 (Fig. 10 with sliding)',
+           Case(A_h=3.0, A_v=2.5, Omega=10.0, **SLIDING), LAWS_DAMPED, statements=(
+               Statement('chaotic response', _chaotic),
+               Statement('largest Lyapunov exponent 1.76 (up from 1.04 without sliding)',
+                         _lyapunov_is(1.76)),
+               Statement('sliding occurs in one direction only', _slides_one_way),
+               Statement('rocking amplitude reduced significantly compared with Fig. 10',
+                         _smaller_than('10', 0.8)),
+           ), needs=('10',)),
+)
+HELPERS = {'12-no-sliding': Figure('12-no-sliding', 'Fig. 12 without sliding',
+                                   Case(A_h=5.2, Omega=10.0), LAWS_DAMPED)}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Run lengths: bifurcation points, single cases (the PSD window is the paper's)."""
+
+    sweep: RunLengths = RunLengths(300, 100)
+    step_scale: int = 1          # take every n-th swept value (1: the paper's resolution)
+    tau_end: float = 7096.0
+    psd_start: float = 3000.0
+    lyapunov_periods: int = 3000
+    workers: int | None = None
+
+
+def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Outcome:
+    case = fig.base.with_(rocking_impact=law)
+    res = run(case, settings.tau_end + 1e-6)
+    spec = response_psd(res, case.Omega, settings.psd_start, settings.tau_end)
+    T = case.period_tau
+    n_tr = int(settings.psd_start / T)
+    sec = section(case, n_tr, max(int((settings.tau_end - settings.psd_start) / T), 1))
+    lyap = rocking_lyapunov(case, settings.lyapunov_periods, n_transient=n_tr)
+    cls = classify(sec, lyap.per_period if not sec.overturned else None)
+    net = (res.u - res.u[0]) / res.block.R
+    run_ = CaseRun(section=sec, classification=cls, lyapunov=lyap,
+                   max_theta_norm=float(np.max(np.abs(sec.theta_norm))) if sec.theta_norm.size
+                   else math.nan, net_slide_min=float(net.min()),
+                   net_slide_final=float(net[-1]), overturned=res.overturned,
+                   spectral_flatness=spec.spectral_flatness())
+    png = plots.case_figure(res, spec, sec, lyap, out / f'fig{fig.number}_{law}.png',
+                            title=f'Fig. {fig.number} ({law} impact law): {fig.title}; '
+                                  f'{cls.label}', period=T, slide=math.isfinite(case.mu_s))
+    return Outcome(fig, law, run_, png)
+
+
+def run_sweep(fig: Figure, law: str, settings: Settings, out: pathlib.Path,
+              on_progress=None) -> Outcome:
+    start, stop, step = fig.values
+    values = np.round(np.arange(start, stop + 1e-9, step * settings.step_scale), 10)
+    res = bifurcation(fig.base.with_(rocking_impact=law), fig.parameter, values,
+                      settings.sweep, workers=settings.workers, on_progress=on_progress)
+    res.save(out / f'fig{fig.number}_{law}.npz')
+    png = plots.bifurcation(res, out / f'fig{fig.number}_{law}.png',
+                            title=f'Fig. {fig.number} ({law} impact law): {fig.title}')
+    return Outcome(fig, law, res, png)
+
+
+def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
+              only: tuple[str, ...] | None = None,
+              on_progress: Callable[[str, float], None] | None = None) -> pathlib.Path:
+    """Run every figure (or those in ``only``), write PNGs, NPZ files and ``report.md``."""
+    settings = settings or Settings()
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    figures = [f for f in FIGURES if only is None or f.number in only]
+    wanted = {n for f in figures for n in f.needs}
+    extra = [HELPERS[n] if n in HELPERS else next(f for f in FIGURES if f.number == n)
+             for n in sorted(wanted) if n not in {f.number for f in figures}]
+    outcomes: dict[tuple[str, str], Outcome] = {}
+    jobs = [(f, law) for f in extra + figures for law in f.laws]
+    for k, (fig, law) in enumerate(jobs):
+        label = f'fig {fig.number} {law}'
+        if on_progress is not None:
+            on_progress(label, k / len(jobs))
+        if fig.parameter is None:
+            outcomes[(fig.number, law)] = run_case(fig, law, settings, out)
+        else:
+            outcomes[(fig.number, law)] = run_sweep(fig, law, settings, out)
+    for (_number, law), o in outcomes.items():
+        ctx = {'self': o.result, 'period': o.figure.base.period_tau}
+        for need in o.figure.needs:
+            other = outcomes.get((need, law))
+            if other is not None:
+                ctx[need] = other.result
+        o.checks = [(s.text, *s.check(ctx)) for s in o.figure.statements]
+    if on_progress is not None:
+        on_progress('report', 1.0)
+    return write_report(out / 'report.md', figures, outcomes, settings)
+
+
+REASONS = """\
+## Why our results can differ from the paper's
+
+* **Impact law.** The paper's printed impact equations (eqs. 21-31) contain typos; the spec
+  corrects them (spec section 8). Its figures appear to have been computed with its literal
+  law, in which e from eq. 26 enters eq. 24 so that pure rocking loses 1 - e_H^4 of its
+  energy per impact instead of Housner's 1 - e_H^2 (spec D2b). We therefore run every damped
+  figure with both laws and say which one reproduces each finding.
+* **Sensitivity.** Near-critical and chaotic responses change with the fourth digit of the
+  restitution and with the initial state (the paper's Figs. 3 and 4 differ in the fifth
+  significant figure of A_h). The paper does not give its initial conditions; we start every
+  run at rest at tau = 0 with the excitation phase 0.
+* **Transients.** Long chaotic transients that end on a periodic orbit are common here; the
+  paper's PSD window (tau 3000-7096) and our Poincare samples (taken in the same window for
+  single cases) classify what is left after them.
+* **Events.** We locate every impact, slip reversal and threshold crossing to 1e-12 and
+  restart the integration there (spec D10); the paper reduced its step by factors of ten
+  down to |Theta| <= 1e-6. Chatter settles by the spec's Zeno rule (D5).
+* **Lyapunov units.** The paper does not say whether its exponents are per unit normalized
+  time or per excitation period; we give both and accept a match to either.
+"""
+
+
+def _fmt(ok: bool | None) -> str:
+    return {True: 'yes', False: 'no', None: 'n/a'}[ok]
+
+
+def write_report(path: pathlib.Path, figures: list[Figure],
+                 outcomes: dict[tuple[str, str], Outcome], settings: Settings) -> pathlib.Path:
+    lines = ['# The paper reproduced', '',
+             'Each finding the paper states beside what we compute, with the spec\'s default '
+             'impact law (`housner`) and the paper-literal one (`paper`); undamped figures '
+             '(e = 1) use `undamped`. "yes" means our result satisfies the rule quoted after '
+             'the finding; every rule is in `rocking_monitor/analysis/paper.py`.', '',
+             f'Run lengths: sweeps {settings.sweep.n_transient} transient + '
+             f'{settings.sweep.n_sampled} sampled periods per point, every '
+             f'{settings.step_scale}. swept value of the paper\'s grid; single cases to tau = '
+             f'{settings.tau_end:g}, PSD and Poincare samples over tau {settings.psd_start:g}-'
+             f'{settings.tau_end:g}, Lyapunov over {settings.lyapunov_periods} periods from tau '
+             f'{settings.psd_start:g} on.',
+             '']
+    summary = {law: [0, 0] for law in ('housner', 'paper', 'undamped')}
+    for fig in figures:
+        lines += [f'## Fig. {fig.number}: {fig.title}', '']
+        lines += ['| finding (paper) | ' + ' | '.join(f'{law}' for law in fig.laws) + ' |',
+                  '|---|' + '---|' * len(fig.laws)]
+        for i, st in enumerate(fig.statements):
+            cells = []
+            for law in fig.laws:
+                o = outcomes.get((fig.number, law))
+                if o is None:
+                    cells.append('not run')
+                    continue
+                _, ok, text = o.checks[i]
+                if ok is not None:
+                    summary[law][0] += bool(ok)
+                    summary[law][1] += 1
+                cells.append(f'**{_fmt(ok)}**: {text}')
+            lines.append(f'| {st.text} | ' + ' | '.join(cells) + ' |')
+        lines.append('')
+        lines += [f'![Fig. {fig.number} {law}]({outcomes[(fig.number, law)].png.name})'
+                  for law in fig.laws if (fig.number, law) in outcomes]
+        lines.append('')
+    lines += ['## Summary', '']
+    for law, (ok, n) in summary.items():
+        if n:
+            lines.append(f'* `{law}`: {ok} of {n} checked findings reproduced.')
+    lines += ['', REASONS]
+    path.write_text('\n'.join(lines) + '\n')
+    return path

@@ -1,0 +1,121 @@
+"""Poincare sections (stroboscopic samples) and the classification of a response.
+
+Classification rule (also in ``docs/model.md``), applied to the samples after the transient,
+in the normalized state ``(Theta, dTheta/dtau, dU/dtau)`` with ``U = u / R`` (the slip
+velocity, so a block that slides steadily is not taken for one at rest):
+
+* ``overturned``: the block overturned (at any time);
+* ``rest``: every sample has ``|Theta| < 1e-9`` and no rotation rate and no slip;
+* ``periodic``: the smallest ``m <= max_period`` with ``|P[k+m] - P[k]| <= tol`` for every
+  sample, a ``(n, m)`` mode: a response period of ``m`` excitation periods with ``n`` rocking
+  cycles in it (``n`` = significant impacts, pre-impact ``|dTheta/dtau| >= 0.01``, per
+  response period / 2, rounded; the paper's (1, 1) harmonic and (1, 3) one-third
+  subharmonic);
+* otherwise ``chaotic`` when the largest Lyapunov exponent (if given) exceeds
+  ``chaos_threshold`` per excitation period, else ``quasi-periodic``; without an exponent,
+  ``aperiodic``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rocking_monitor.analysis.case import Case, run
+
+REST, PERIODIC, QUASI_PERIODIC, CHAOTIC, APERIODIC, OVERTURNED = (
+    'rest', 'periodic', 'quasi-periodic', 'chaotic', 'aperiodic', 'overturned')
+RESPONSE_TYPES = (REST, PERIODIC, QUASI_PERIODIC, CHAOTIC, APERIODIC, OVERTURNED)
+CHAOS_THRESHOLD = 0.01  # per excitation period
+
+
+@dataclass
+class Section:
+    """Stroboscopic samples after the transient: ``tau`` and the normalized state
+    ``theta_norm``, ``theta_norm_dot`` (``dTheta/dtau``) and ``slip_norm_dot``
+    (``d(u/R)/dtau``); ``impacts`` in the sampled window; ``overturned`` and when
+    (``tau_overturn``, NaN if not). ``impacts`` counts the significant ones only."""
+
+    case: Case
+    tau: np.ndarray
+    theta_norm: np.ndarray
+    theta_norm_dot: np.ndarray
+    slip_norm_dot: np.ndarray
+    impacts: int
+    overturned: bool
+    tau_overturn: float
+    max_theta_norm: float
+    net_slide_norm: float
+
+    @property
+    def points(self) -> np.ndarray:
+        return np.stack([self.theta_norm, self.theta_norm_dot, self.slip_norm_dot], axis=1)
+
+
+def section(case: Case, n_transient: int, n_sampled: int) -> Section:
+    """Run ``n_transient + n_sampled`` excitation periods from the case's initial state and
+    keep the last ``n_sampled`` stroboscopic samples."""
+    for name, value in (('n_transient', n_transient), ('n_sampled', n_sampled)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+            raise ValueError(f'{name} must be an integer >= 0 (got {value!r})')
+    if n_sampled < 1:
+        raise ValueError(f'n_sampled must be >= 1 (got {n_sampled!r})')
+    T = case.period_tau
+    res = run(case, (n_transient + n_sampled + 0.5) * T, record_every=10 ** 9)
+    block = case.block()
+    keep = slice(n_transient, n_transient + n_sampled)  # strobe k is at (k + 1) T
+    tau = res.strobe_t[keep] * block.p
+    ev_tau = res.events.t * block.p
+    significant = np.abs(res.events.omega_pre) / (block.p * block.psi) >= \
+        case.options().significant_impact
+    in_window = (ev_tau > n_transient * T) & (ev_tau <= (n_transient + n_sampled) * T) & \
+        res.events.impacts & significant
+    overturned = res.overturned
+    t_over = float(res.final.t * block.p) if overturned else math.nan
+    if overturned:
+        ok = tau < t_over
+        tau = tau[ok]
+        sl = np.flatnonzero(ok)
+    else:
+        sl = slice(None)
+    strobe = lambda a: a[keep][sl]  # noqa: E731
+    return Section(
+        case=case, tau=tau, theta_norm=strobe(res.strobe_theta_norm),
+        theta_norm_dot=strobe(res.strobe_theta_norm_dot),
+        slip_norm_dot=strobe(res.strobe_u_dot) / (block.p * block.R),
+        impacts=int(np.count_nonzero(in_window)), overturned=overturned,
+        tau_overturn=t_over, max_theta_norm=res.final.max_theta_norm,
+        net_slide_norm=res.final.net_slide / block.R)
+
+
+@dataclass(frozen=True)
+class Classification:
+    kind: str
+    n: int = 0          # rocking cycles per response period (periodic only)
+    m: int = 0          # response period in excitation periods (periodic only)
+
+    @property
+    def label(self) -> str:
+        return f'periodic ({self.n},{self.m})' if self.kind == PERIODIC else self.kind
+
+
+def classify(sec: Section, lyapunov_per_period: float | None = None, max_period: int = 16,
+             tol: float = 1e-5) -> Classification:
+    """Response type of a section (see the module docstring for the rule)."""
+    if sec.overturned:
+        return Classification(OVERTURNED)
+    p = sec.points
+    if np.all(np.abs(p) < 1e-9):
+        return Classification(REST)
+    k = p.shape[0]
+    for m in range(1, min(max_period, k // 2) + 1):
+        if np.max(np.abs(p[m:] - p[:-m])) <= tol:
+            cycles = sec.impacts / 2.0 / (k / m) if k else 0.0
+            return Classification(PERIODIC, n=max(int(round(cycles)), 0), m=m)
+    if lyapunov_per_period is None or not math.isfinite(lyapunov_per_period):
+        return Classification(APERIODIC)
+    if lyapunov_per_period > CHAOS_THRESHOLD:
+        return Classification(CHAOTIC)
+    return Classification(QUASI_PERIODIC)

@@ -1,0 +1,226 @@
+"""``rocking-monitor analyze ...``: the offline analysis tools from the command line."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+from rocking_monitor.cli.progress import Progress
+
+CASE_FIELDS = (('width', float, 1.0, 'block width B [m]'),
+               ('height', float, 4.0, 'block height H [m]'),
+               ('mu_s', float, math.inf, 'static friction (inf: no sliding)'),
+               ('mu_k', float, None, 'kinetic friction (default mu_s)'),
+               ('A_h', float, 3.0, 'horizontal amplitude [multiples of psi g]'),
+               ('A_v', float, 0.0, 'vertical amplitude [multiples of psi g]'),
+               ('Omega', float, 10.0, 'frequency ratio omega / p'),
+               ('Phi', float, 0.0, 'phase [rad]'),
+               ('restitution', str, 'auto', "'auto' or a number in [0, 1]"),
+               ('rocking_impact', str, 'auto', 'auto | housner | ratio | undamped | paper'),
+               ('friction_impact', str, 'incremental', 'incremental | algebraic | none'),
+               ('step_tau', float, 0.004, 'RK4 step in tau'),
+               ('theta_norm0', float, 0.0, 'initial Theta'),
+               ('theta_norm_dot0', float, 0.0, 'initial dTheta/dtau'))
+
+
+def _add_case(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group('case (the paper\'s normalized units)')
+    for name, kind, default, text in CASE_FIELDS:
+        g.add_argument('--' + name.replace('_', '-'), dest=name, type=kind, default=default,
+                       help=f'{text} [{default}]')
+
+
+def _case(args: argparse.Namespace):
+    from rocking_monitor.analysis.case import Case
+    values = {name: getattr(args, name) for name, *_ in CASE_FIELDS}
+    if values['restitution'] != 'auto':
+        try:
+            values['restitution'] = float(values['restitution'])
+        except ValueError:
+            raise ValueError(f"restitution must be 'auto' or a number in [0, 1] (got "
+                             f"{values['restitution']!r})") from None
+    return Case(**values)
+
+
+def _range(text: str) -> np.ndarray:
+    try:
+        start, stop, step = (float(x) for x in text.split(':'))
+    except ValueError:
+        raise ValueError(f'a range is start:stop:step (got {text!r})') from None
+    if not step > 0 or stop < start:
+        raise ValueError(f'range {text!r}: need step > 0 and stop >= start')
+    return np.round(np.arange(start, stop + 1e-9, step), 10)
+
+
+def _history(args, case):
+    from rocking_monitor.analysis import plots
+    from rocking_monitor.analysis.case import run, write_history_csv
+    res = run(case, args.tau_end)
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_history_csv(res, out / 'history.csv')
+    plots.time_history(res, out / 'history.png', title=_title(case),
+                       slide=math.isfinite(case.mu_s))
+    plots.phase_portrait(res, out / 'phase.png', title=_title(case))
+    f = res.final
+    print(f'final {f.mode.name}, max |Theta| {f.max_theta_norm:.4f}, impacts {f.impacts}, '
+          f'net slide {f.net_slide:.4f} m; wrote {out}/history.csv, history.png, phase.png')
+    return res
+
+
+def _psd(args, case):
+    from rocking_monitor.analysis import plots
+    from rocking_monitor.analysis.spectrum import case_psd
+    _, spec = case_psd(case, args.tau_start, args.tau_stop)
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    plots.psd(spec, out / 'psd.png', title=_title(case))
+    np.savetxt(out / 'psd.csv', np.column_stack([spec.frequency, spec.psd]), delimiter=',',
+               header='frequency_per_tau,psd', comments='')
+    print(f'peak at {spec.peak_frequency():.4f} cycles/tau (excitation '
+          f'{spec.f_excitation:.4f}); spectral flatness {spec.spectral_flatness():.3g}; wrote '
+          f'{out}/psd.png, psd.csv')
+
+
+def _poincare(args, case):
+    from rocking_monitor.analysis import plots
+    from rocking_monitor.analysis.lyapunov import rocking_lyapunov
+    from rocking_monitor.analysis.poincare import classify, section
+    sec = section(case, args.transient, args.sampled)
+    lam = None
+    if args.lyapunov:
+        lam = rocking_lyapunov(case, args.lyapunov, args.transient).per_period
+    cls = classify(sec, lam)
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    plots.poincare(sec, out / 'poincare.png', title=f'{_title(case)}: {cls.label}')
+    np.savetxt(out / 'poincare.csv', np.column_stack([sec.tau, sec.theta_norm,
+                                                      sec.theta_norm_dot]),
+               delimiter=',', header='tau,theta_norm,theta_norm_dot', comments='')
+    print(f'{cls.label}' + (f' (lambda_1 {lam:.4f} per period)' if lam is not None else '')
+          + f'; {sec.theta_norm.size} points; wrote {out}/poincare.png, poincare.csv')
+    return sec
+
+
+def _lyapunov(args, case):
+    from rocking_monitor.analysis import plots
+    from rocking_monitor.analysis.lyapunov import rocking_lyapunov
+    res = rocking_lyapunov(case, args.periods, args.transient, args.d0)
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    plots.lyapunov(res, out / 'lyapunov.png', title=_title(case), period=case.period_tau)
+    print(f'lambda_1 = {res.per_time:.4f} +- {res.stderr:.4f} per unit tau = '
+          f'{res.per_period:.4f} per excitation period ({res.running.size} renormalizations, '
+          f'{res.skipped} skipped); wrote {out}/lyapunov.png')
+
+
+def _sweep(args, case):
+    from rocking_monitor.analysis import plots
+    from rocking_monitor.analysis.sweep import RunLengths, sweep
+    axes = {args.param: _range(args.values)}
+    if args.command == 'map':
+        axes[args.param2] = _range(args.values2)
+    lengths = RunLengths(args.transient, args.sampled, args.lyapunov)
+    progress = Progress(args.command, enabled=None if not args.quiet else False)
+    start = time.perf_counter()
+    res = sweep(case, axes, lengths, workers=args.workers, scheduler=args.scheduler,
+                checkpoint=args.checkpoint, on_progress=progress)
+    progress.done()
+    out = pathlib.Path(args.out)
+    npz = res.save(out / f'{args.command}.npz')
+    png = (plots.bifurcation if args.command == 'bifurcation' else plots.response_map)(
+        res, out / f'{args.command}.png', title=_title(case))
+    kinds, counts = np.unique(res.labels(), return_counts=True)
+    print(f'{res.kind.size} points in {time.perf_counter() - start:.1f} s: ' +
+          ', '.join(f'{k} x{n}' for k, n in zip(kinds, counts)) + f'; wrote {npz}, {png}')
+
+
+def _reproduce(args, case):
+    from rocking_monitor.analysis.paper import Settings, reproduce
+    from rocking_monitor.analysis.sweep import RunLengths
+    settings = Settings(sweep=RunLengths(500, 300) if args.full else RunLengths(300, 100),
+                        step_scale=1 if args.full else args.step_scale,
+                        lyapunov_periods=10000 if args.full else 3000, workers=args.workers)
+    progress = Progress('reproduce', enabled=None if not args.quiet else False)
+    report = reproduce(args.out, settings, tuple(args.only) if args.only else None,
+                       on_progress=progress)
+    progress.done()
+    print(f'wrote {report} and the figures beside it')
+
+
+def _title(case) -> str:
+    law = case.rocking_impact
+    slide = '' if not math.isfinite(case.mu_s) else f', mu_s {case.mu_s}, mu_k {case.mu_k}'
+    return (f'B {case.width} m, H {case.height} m, A_h {case.A_h}, A_v {case.A_v}, Omega '
+            f'{case.Omega}{slide}, impact law {law}')
+
+
+RUNNERS = {'history': _history, 'psd': _psd, 'poincare': _poincare, 'lyapunov': _lyapunov,
+           'bifurcation': _sweep, 'map': _sweep, 'reproduce': _reproduce}
+
+
+def analyze_command(args: argparse.Namespace, rest: list[str]) -> int:
+    try:
+        case = _case(args) if args.command != 'reproduce' else None
+        RUNNERS[args.command](args, case)
+    except ValueError as err:
+        print(f'rocking-monitor analyze {args.command}: {err}', file=sys.stderr)
+        return 2
+    except OSError as err:
+        print(f'rocking-monitor analyze {args.command}: cannot write: {err}', file=sys.stderr)
+        return 2
+    return 0
+
+
+def add_parsers(sub) -> None:
+    an = sub.add_parser('analyze', help='offline analysis: histories, spectra, Poincare, '
+                        'Lyapunov, sweeps, the paper\'s figures')
+    tools = an.add_subparsers(dest='command', required=True)
+    p = tools.add_parser('history', help='time history of one case (CSV and plots)')
+    _add_case(p)
+    p.add_argument('--tau-end', type=float, default=200.0)
+    p = tools.add_parser('psd', help='power spectral density (Welch) of Theta')
+    _add_case(p)
+    p.add_argument('--tau-start', type=float, default=3000.0)
+    p.add_argument('--tau-stop', type=float, default=7096.0)
+    p = tools.add_parser('poincare', help='stroboscopic Poincare section and classification')
+    _add_case(p)
+    p.add_argument('--transient', type=int, default=500, help='periods dropped')
+    p.add_argument('--sampled', type=int, default=1000, help='periods sampled')
+    p.add_argument('--lyapunov', type=int, default=0, help='periods for the exponent (0: no)')
+    p = tools.add_parser('lyapunov', help='largest Lyapunov exponent, with convergence plot')
+    _add_case(p)
+    p.add_argument('--periods', type=int, default=5000)
+    p.add_argument('--transient', type=int, default=500)
+    p.add_argument('--d0', type=float, default=1e-8, help='renormalized separation')
+    for name, text in (('bifurcation', 'bifurcation diagram over one parameter'),
+                       ('map', 'response-type map over two parameters')):
+        p = tools.add_parser(name, help=text)
+        _add_case(p)
+        p.add_argument('--param', default='A_h', help='swept case field [A_h]')
+        p.add_argument('--values', default='1:10:0.05', help='start:stop:step')
+        if name == 'map':
+            p.add_argument('--param2', default='Omega')
+            p.add_argument('--values2', default='5:15:1')
+        p.add_argument('--transient', type=int, default=300)
+        p.add_argument('--sampled', type=int, default=100)
+        p.add_argument('--lyapunov', type=int, default=0 if name == 'bifurcation' else 300,
+                       help='periods for each point\'s exponent (0: none)')
+        p.add_argument('--workers', type=int, default=None, help='local processes [all cores]')
+        p.add_argument('--scheduler', default=None, help='Dask scheduler address instead')
+        p.add_argument('--checkpoint', default=None, help='resume file (JSON lines)')
+        p.add_argument('--quiet', action='store_true')
+    p = tools.add_parser('reproduce', help='the paper\'s figures 2-16 and a report')
+    p.add_argument('--full', action='store_true', help='paper resolution, longer runs')
+    p.add_argument('--step-scale', type=int, default=1, help='use every n-th swept value')
+    p.add_argument('--only', nargs='*', help='figure numbers, e.g. 8b 16')
+    p.add_argument('--workers', type=int, default=None)
+    p.add_argument('--quiet', action='store_true')
+    for parser_ in tools.choices.values():
+        parser_.add_argument('--out', default='analysis_output', help='output folder')
+    an.set_defaults(func=analyze_command)
