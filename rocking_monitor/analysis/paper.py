@@ -105,12 +105,14 @@ def _no_periodic(ctx):
     return n == 0, f'{n} of {res.kind.size} points periodic; {_modes(res)}'
 
 
-def _modes_include(*wanted):
+def _modes_include(*periods):
+    """The paper's (1, m) modes are m-subharmonics: match on the period m only (our label's
+    first number counts rocking cycles per response period, see poincare.py)."""
     def check(ctx):
         res = ctx['self']
-        found = {(int(n), int(m)) for k, n, m in zip(res.kind, res.n, res.m) if k == PERIODIC}
-        missing = [w for w in wanted if w not in found]
-        return not missing, (f'periodic modes found: {sorted(found)}'
+        found = sorted({int(m) for k, m in zip(res.kind, res.m) if k == PERIODIC})
+        missing = [m for m in periods if m not in found]
+        return not missing, (f'periods found (in excitation periods): {found}'
                              + (f'; missing {missing}' if missing else ''))
     return check
 
@@ -185,18 +187,17 @@ def _first_aperiodic(expected, tolerance):
 
 def _has_mode_sequence(ctx):
     res = ctx['self']
-    lab = _labels(res)
     v = _values(res)
+    period = np.where(res.kind == PERIODIC, res.m, 0)
     seq = []
-    for x, label in zip(v, lab):
+    for x, label, m in zip(v, _labels(res), period):
         if not seq or seq[-1][1] != label:
-            seq.append((x, label))
-    wanted = ['periodic (1,1)', 'periodic (1,2)']
-    idx = [label for _, label in seq]
-    ok = all(w in idx for w in wanted) and idx.index('periodic (1,1)') < idx.index(
-        'periodic (1,2)') and any(k in ''.join(idx[idx.index('periodic (1,2)'):])
-                                  for k in ('aperiodic', 'chaotic', 'quasi'))
-    text = ' -> '.join(f'{label} ({x:g})' for x, label in seq[:8])
+            seq.append((x, label, m))
+    ms = [m for _, _, m in seq]
+    ok = bool(ms) and ms[0] == 1 and 2 in ms and any(
+        label.startswith(('aperiodic', 'chaotic', 'quasi'))
+        for _, label, _ in seq[ms.index(2):])
+    text = ' -> '.join(f'{label} ({x:g})' for x, label, _ in seq[:8])
     return ok, f'sequence: {text}' + (' ...' if len(seq) > 8 else '')
 
 
@@ -206,14 +207,14 @@ def _aperiodic_somewhere(ctx):
     return n >= 2, f'{n} aperiodic/chaotic points; {_modes(res)}'
 
 
-def _no_mode_in(mode, lo, hi):
+def _no_period_in(period, lo, hi):
     def check(ctx):
         res = ctx['self']
         v = _values(res)
         sel = (v >= lo) & (v <= hi)
-        hits = [x for x, k, n, m in zip(v[sel], res.kind[sel], res.n[sel], res.m[sel])
-                if k == PERIODIC and (n, m) == mode]
-        return not hits, f'{mode} points in [{lo}, {hi}]: {len(hits)}'
+        hits = [x for x, k, m in zip(v[sel], res.kind[sel], res.m[sel])
+                if k == PERIODIC and m == period]
+        return not hits, f'period-{period} points in [{lo}, {hi}]: {len(hits)}'
     return check
 
 
@@ -252,16 +253,18 @@ def _lyapunov_is(value):
         err = 2.0 * r.lyapunov.stderr
         ok = abs(lt - value) <= max(err, 0.1 * value) or \
             abs(lp - value) <= max(err * ctx['period'], 0.1 * value)
+        if not math.isfinite(lt):
+            return False, 'not defined: the block overturns'
         return ok, f'ours {lt:.3f} per unit tau, {lp:.3f} per period (paper: {value}, unit ' \
                    f'not stated)'
     return check
 
 
-def _mode_is(n, m):
+def _period_is(m):
     def check(ctx):
         r = ctx['self']
         c = r.classification
-        return (c.kind == PERIODIC and (c.n, c.m) == (n, m)), c.label
+        return (c.kind == PERIODIC and c.m == m), c.label
     return check
 
 
@@ -280,13 +283,13 @@ def _slides_one_way(ctx):
     return ok, f'net slide u/R: final {r.net_slide_final:.3f}, minimum {r.net_slide_min:.4f}'
 
 
-def _no_slide_is(key, n, m):
+def _no_slide_period(key, m):
     def check(ctx):
         other = ctx.get(key)
         if other is None:
             return None, f'needs {key}'
         c = other.classification
-        return (c.kind == PERIODIC and (c.n, c.m) == (n, m)), f'without sliding: {c.label}'
+        return (c.kind == PERIODIC and c.m == m), f'without sliding: {c.label}'
     return check
 
 
@@ -334,14 +337,12 @@ FIGURES: tuple[Figure, ...] = (
            'A_h', _r(1.0, 10.0, 0.05), (
                Statement('periodic responses only (harmonic, 1/3 and 1/4 subharmonics)',
                          _only_periodic),
-               Statement('(1,1), (1,3) and (1,4) modes occur', _modes_include(
-                   (1, 1), (1, 3), (1, 4))),
+               Statement('(1,1), (1,3) and (1,4) modes occur', _modes_include(1, 3, 4)),
            )),
     Figure('8b', 'damped, horizontal only, Omega = 10', Case(Omega=10.0), LAWS_DAMPED, 'A_h',
            _r(1.0, 10.0, 0.05), (
                Statement('periodic responses only', _only_periodic),
-               Statement('(1,1), (1,3) and (1,4) modes occur', _modes_include(
-                   (1, 1), (1, 3), (1, 4))),
+               Statement('(1,1), (1,3) and (1,4) modes occur', _modes_include(1, 3, 4)),
            )),
     Figure('9a', 'damped, A_h = 3, vertical swept, Omega = 15.708', Case(Omega=15.708),
            LAWS_DAMPED, 'A_v', _r(0.0, 3.0, 0.02), (
@@ -368,18 +369,18 @@ FIGURES: tuple[Figure, ...] = (
                Statement('chaotic for several A_h once sliding is allowed',
                          _aperiodic_somewhere),
                Statement('between A_h 3.5 and 7.7 no (1,3) mode (sliding suppresses it)',
-                         _no_mode_in((1, 3), 3.5, 7.7)),
+                         _no_period_in(3, 3.5, 7.7)),
            )),
     Figure('12', 'sliding, A_h = 5.2, Omega = 10', Case(A_h=5.2, Omega=10.0, **SLIDING),
            LAWS_DAMPED, statements=(
                Statement('chaotic with sliding', _chaotic),
                Statement('without sliding the same case is a 1/3 subharmonic (1,3)',
-                         _no_slide_is('12-no-sliding', 1, 3)),
+                         _no_slide_period('12-no-sliding', 3)),
            ), needs=('12-no-sliding',)),
     Figure('13', 'sliding, mu_s = 0.4, mu_k = 0.35, A_h = 5.2',
            Case(A_h=5.2, Omega=10.0, mu_s=0.4, mu_k=0.35), LAWS_DAMPED, statements=(
                Statement('a 1/3 subharmonic (1,3) with these friction coefficients',
-                         _mode_is(1, 3)),
+                         _period_is(3)),
            )),
     Figure('14', 'sliding, A_h = 3, vertical swept, Omega = 10', Case(Omega=10.0, **SLIDING),
            LAWS_DAMPED, 'A_v', _r(0.0, 3.0, 0.02), (
@@ -425,7 +426,11 @@ class Settings:
 def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Outcome:
     case = fig.base.with_(rocking_impact=law)
     res = run(case, settings.tau_end + 1e-6)
-    spec = response_psd(res, case.Omega, settings.psd_start, settings.tau_end)
+    # an overturned block's series ends there: take the spectrum of what came before
+    end = min(settings.tau_end, float(res.tau[-1]))
+    start = settings.psd_start if end == settings.tau_end else max(
+        0.0, end - (settings.tau_end - settings.psd_start))
+    spec = response_psd(res, case.Omega, start, end)
     T = case.period_tau
     n_tr = int(settings.psd_start / T)
     sec = section(case, n_tr, max(int((settings.tau_end - settings.psd_start) / T), 1))
@@ -506,6 +511,10 @@ REASONS = """\
 * **Events.** We locate every impact, slip reversal and threshold crossing to 1e-12 and
   restart the integration there (spec D10); the paper reduced its step by factors of ten
   down to |Theta| <= 1e-6. Chatter settles by the spec's Zeno rule (D5).
+* **Mode labels.** The paper writes its subharmonics as (1, m); we label a periodic
+  response (n, m) with m its period in excitation periods and n its rocking cycles per
+  response period, so a period-doubled rocking cycle is our (2, 2) and the paper's (1, 2).
+  The checks compare the period m only.
 * **Lyapunov units.** The paper does not say whether its exponents are per unit normalized
   time or per excitation period; we give both and accept a match to either.
 """

@@ -60,6 +60,7 @@ def _range(text: str) -> np.ndarray:
 def _history(args, case):
     from rocking_monitor.analysis import plots
     from rocking_monitor.analysis.case import run, write_history_csv
+    from rocking_monitor.viz import rerun_log
     res = run(case, args.tau_end)
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -67,6 +68,9 @@ def _history(args, case):
     plots.time_history(res, out / 'history.png', title=_title(case),
                        slide=math.isfinite(case.mu_s))
     plots.phase_portrait(res, out / 'phase.png', title=_title(case))
+    if args.rrd:
+        _to_rerun(args.rrd, lambda rec: rerun_log.log_simulation(rec, res, 'block'),
+                  ['block'])
     f = res.final
     print(f'final {f.mode.name}, max |Theta| {f.max_theta_norm:.4f}, impacts {f.impacts}, '
           f'net slide {f.net_slide:.4f} m; wrote {out}/history.csv, history.png, phase.png')
@@ -122,6 +126,7 @@ def _lyapunov(args, case):
 def _sweep(args, case):
     from rocking_monitor.analysis import plots
     from rocking_monitor.analysis.sweep import RunLengths, sweep
+    from rocking_monitor.viz import rerun_log
     axes = {args.param: _range(args.values)}
     if args.command == 'map':
         axes[args.param2] = _range(args.values2)
@@ -135,6 +140,8 @@ def _sweep(args, case):
     npz = res.save(out / f'{args.command}.npz')
     png = (plots.bifurcation if args.command == 'bifurcation' else plots.response_map)(
         res, out / f'{args.command}.png', title=_title(case))
+    if args.rrd and args.command == 'bifurcation':
+        _to_rerun(args.rrd, lambda rec: rerun_log.log_bifurcation(rec, res), [])
     kinds, counts = np.unique(res.labels(), return_counts=True)
     print(f'{res.kind.size} points in {time.perf_counter() - start:.1f} s: ' +
           ', '.join(f'{k} x{n}' for k, n in zip(kinds, counts)) + f'; wrote {npz}, {png}')
@@ -151,6 +158,17 @@ def _reproduce(args, case):
                        on_progress=progress)
     progress.done()
     print(f'wrote {report} and the figures beside it')
+
+
+def _to_rerun(path: str, log, names: list[str]) -> None:
+    import rerun as rr
+
+    from rocking_monitor.viz.rerun_log import blueprint
+    rec = rr.RecordingStream('rocking_monitor_analysis')
+    rec.save(path, default_blueprint=blueprint(names) if names else None)
+    log(rec)
+    rec.flush()
+    print(f'wrote {path}')
 
 
 def _title(case) -> str:
@@ -221,6 +239,8 @@ def add_parsers(sub) -> None:
     p.add_argument('--only', nargs='*', help='figure numbers, e.g. 8b 16')
     p.add_argument('--workers', type=int, default=None)
     p.add_argument('--quiet', action='store_true')
-    for parser_ in tools.choices.values():
+    for name, parser_ in tools.choices.items():
         parser_.add_argument('--out', default='analysis_output', help='output folder')
+        if name in ('history', 'bifurcation'):
+            parser_.add_argument('--rrd', help='also send the result to this Rerun file')
     an.set_defaults(func=analyze_command)

@@ -89,7 +89,38 @@ def seastate_command(args: argparse.Namespace, rest: list[str]) -> int:
     return 0
 
 
+def view_command(args: argparse.Namespace, rest: list[str]) -> int:
+    from rocking_monitor.io import params as table
+    from rocking_monitor.io.bag_read import BagError
+    from rocking_monitor.viz.recording import bag_to_rrd, objects_of
+    try:
+        objects, settings = objects_of(args.bag, args.params_file)
+        path, problems = bag_to_rrd(args.bag, args.out, objects, settings.gravity_included,
+                                    settings.g, deck_bag=args.deck)
+    except (BagError, table.ConfigError) as err:
+        return _fail('view', str(err))
+    except OSError as err:
+        return _fail('view', f'cannot write {args.out}: {err}')
+    for p in problems:
+        print(f'warning: {p}')
+    print(f'wrote {path}: open it with `rerun {path}`')
+    if args.spawn:
+        import subprocess
+        subprocess.Popen([sys.executable, '-m', 'rerun', str(path)])
+    return 0
+
+
 def add_parsers(sub) -> None:
+    vw = sub.add_parser('view', help='turn a recording into the Rerun views',
+                        description='Read the RockingState messages of a recording (the '
+                        'node\'s or a replay\'s output) and write the default Rerun views.')
+    vw.add_argument('bag', type=pathlib.Path)
+    vw.add_argument('--out', default='view.rrd', help='.rrd file to write [view.rrd]')
+    vw.add_argument('--params-file', help='parameters YAML (default: the one in the bag)')
+    vw.add_argument('--deck', help='bag with the deck topic, when the recording has none '
+                    '(a replay\'s output: give the replayed bag)')
+    vw.add_argument('--spawn', action='store_true', help='open a Rerun viewer on the file')
+    vw.set_defaults(func=view_command)
     rp = sub.add_parser('replay', help='run the monitor over a recorded bag',
                         description='Replay a bag (MCAP file or rosbag2 folder) through the '
                         'monitor, as fast as possible, or republish its deck topic.')

@@ -2,7 +2,7 @@
 
 The deck moves harmonically as in the paper's case with sliding (Omega = 10, A_h = 3,
 A_v = 2.5 for the B = 1 m, H = 4 m block; the same deck motion reaches every object). The
-node records its input and outputs to MCAP; the demo logs the states to a Rerun recording.
+node records its input and outputs to MCAP and logs its views to a Rerun recording.
 """
 
 from __future__ import annotations
@@ -31,7 +31,6 @@ def deck_motion(t: float) -> tuple[float, float, float]:
 def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
              params_file: str | None = None, rate: float = 100.0) -> int:
     import rclpy
-    import rerun as rr
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
@@ -42,7 +41,6 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     from rocking_monitor.io import params as table
     from rocking_monitor.ros.convert import seconds_to_stamp
     from rocking_monitor.ros.node import RockingMonitorNode
-    from rocking_monitor.viz import rerun_log
 
     out = pathlib.Path(out_dir).resolve()
     try:
@@ -56,29 +54,22 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     rclpy.init(args=['--ros-args', '--params-file', str(params)])
     try:
         node = RockingMonitorNode(parameter_overrides=[
-            Parameter('record_path', Parameter.Type.STRING, str(mcap_path))])
+            Parameter('record_path', Parameter.Type.STRING, str(mcap_path)),
+            Parameter('rerun_mode', Parameter.Type.STRING, 'save'),
+            Parameter('rerun_path', Parameter.Type.STRING, str(rrd_path))])
     except table.ConfigError as err:
         print(f'rocking-monitor demo: invalid configuration: {err}', file=sys.stderr)
         rclpy.try_shutdown()
         return 2
     names = [o.name for o in node.monitor.objects]
-    rec = rr.RecordingStream('rocking_monitor_demo')
-    rec.save(str(rrd_path), default_blueprint=rerun_log.blueprint(names))
-    rerun_log.log_styles(rec, names)
 
     deck = Node('demo_deck_imu')
     pub = deck.create_publisher(Imu, node.input_topic, 10)
     listener = Node('demo_listener')
     latest: dict[str, RockingState] = {}
-    last_logged: dict[str, float] = {}
 
     def on_state(msg: RockingState) -> None:
         latest[msg.object_name] = msg
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - START_STAMP
-        if t - last_logged.get(msg.object_name, -1.0) >= 0.02:  # decimate to 50 Hz
-            last_logged[msg.object_name] = t
-            rerun_log.log_state(rec, t, msg.object_name, msg.theta_norm, msg.net_slide,
-                                msg.mode, msg.risk_level)
 
     listener.create_subscription(RockingState, '/rocking_monitor/states', on_state,
                                  qos_profile_sensor_data)
@@ -104,7 +95,6 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
             msg.linear_acceleration.x, msg.linear_acceleration.y = f_x, f_y
             msg.linear_acceleration.z = f_z
             pub.publish(msg)
-            rerun_log.log_deck(rec, t, f_x, f_y, f_z - 9.80665)
             while time.monotonic() < start + (k + 1) / rate:
                 executor.spin_once(timeout_sec=max(0.0, start + (k + 1) / rate -
                                                    time.monotonic()))
@@ -125,7 +115,6 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
         deck.destroy_node()
         listener.destroy_node()
         rclpy.try_shutdown()
-        rec.flush()
     print('summary:')
     for name in names:
         m = latest.get(name)

@@ -280,6 +280,11 @@ class Monitor:
         return None
 
     @property
+    def status_rows(self) -> np.ndarray:
+        """A copy of each object's status after the last accepted sample (n, OUT_COLS)."""
+        return self._status.copy()
+
+    @property
     def statuses(self) -> list[ObjectStatus]:
         """Each object's status after the last accepted sample (empty before the first)."""
         if self.t is None:

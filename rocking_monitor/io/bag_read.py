@@ -327,3 +327,71 @@ def read_deck(path: str | pathlib.Path, topic: str | None = None,
         t=sec + nanosec * 1e-9, log_time_ns=rows[:, cdr.DECK_COLS].astype(np.int64),
         f=rows[:, [cdr.D_FX, cdr.D_FY, cdr.D_FZ]].copy(), omega=omega,
         cov0=rows[:, cdr.D_COV0].copy(), undecodable=bad, problems=problems, raw=raw)
+
+
+STATE_TYPE = 'rocking_monitor_msgs/msg/RockingState'
+
+
+@dataclass
+class ObjectStates:
+    """One object's published states, in recorded order: ``t`` [s] (header stamps),
+    ``mode``, ``risk``, ``flags``, ``impacts`` and every float field of RockingState by
+    name in ``fields`` (SI units, as in the message)."""
+
+    name: str
+    t: np.ndarray
+    mode: np.ndarray
+    risk: np.ndarray
+    flags: np.ndarray
+    impacts: np.ndarray
+    fields: dict[str, np.ndarray]
+
+
+def read_states(path: str | pathlib.Path, topic: str | None = None
+                ) -> tuple[dict[str, ObjectStates], list[str]]:
+    """The RockingState messages of a bag, per object (the topic defaults to the only one of
+    that type), and the files' problems."""
+    files = bag_files(path)
+    topics, _ = list_topics(path)
+    states = [t for t in topics if t.datatype == STATE_TYPE and (topic is None or
+                                                                  t.name == topic)]
+    if not states:
+        raise BagError(f'no {STATE_TYPE} topic' + (f' named {topic!r}' if topic else '') +
+                       f' in the bag; topics present: {describe(topics)}')
+    if len(states) > 1:
+        raise BagError(f'several state topics: {describe(states)}; choose one')
+    chosen = states[0].name
+    blocks: list[np.ndarray] = []
+    names: list[bytes] = []
+    problems = []
+
+    def take(found: FileWalk, buf: np.ndarray, rows: np.ndarray) -> None:
+        wanted = [cid for cid, (t, _) in found.channels.items() if t == chosen]
+        sel = rows[np.isin(rows[:, 0], wanted)]
+        if sel.shape[0]:
+            out = np.empty((sel.shape[0], cdr.STATE_COLS))
+            cdr.decode_states(buf, sel[:, 2].copy(), sel[:, 3].copy(), out)
+            ok = out[:, cdr.S_OK] == 1.0
+            out = out[ok]
+            names.extend(buf[int(a):int(a) + int(n)].tobytes() for a, n in
+                         out[:, [cdr.S_NAME_START, cdr.S_NAME_LEN]].tolist())
+            blocks.append(out)
+
+    for f in files:
+        found = walk(f, take)
+        if found.stopped:
+            problems.append(found.stopped)
+    if not blocks:
+        raise BagError(f'no readable state messages on {chosen!r}')
+    rows = np.concatenate(blocks)
+    labels = np.array(names, dtype=object)
+    result = {}
+    for raw in dict.fromkeys(names):
+        sel = rows[labels == raw]
+        result[raw.decode()] = ObjectStates(
+            name=raw.decode(), t=sel[:, cdr.S_SEC] + sel[:, cdr.S_NANOSEC] * 1e-9,
+            mode=sel[:, cdr.S_MODE].astype(np.int8), risk=sel[:, cdr.S_RISK].astype(np.int8),
+            flags=sel[:, cdr.S_FLAGS].astype(np.int64),
+            impacts=sel[:, cdr.S_IMPACTS].astype(np.int64),
+            fields={f: sel[:, cdr.S_FLOATS + j] for j, f in enumerate(cdr.STATE_FLOATS)})
+    return result, problems

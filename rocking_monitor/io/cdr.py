@@ -214,3 +214,55 @@ def encode_alert(sec: int, nanosec: int, frame_id: str, object_name: str, level:
     pad = b'\x00' * ((-pos) % 8)
     return (b'\x00\x01\x00\x00' + struct.pack('<iI', sec, nanosec) + frame + name + small + why
             + pad + struct.pack('<4d', energy_ratio, theta_norm, net_slide, clearance))
+
+
+# Columns of decode_states' output (RockingState).
+(S_SEC, S_NANOSEC, S_NAME_START, S_NAME_LEN, S_MODE, S_RISK, S_FLAGS, S_FLOATS) = range(8)
+S_IMPACTS = S_FLOATS + len(STATE_FLOATS)
+S_SIG_IMPACTS = S_IMPACTS + 1
+S_OK = S_SIG_IMPACTS + 1
+STATE_COLS = S_OK + 1
+
+
+@_jit
+def decode_states(buf, starts, lengths, out):
+    """Decode RockingState messages into ``out`` (STATE_COLS); the object name is left in
+    ``buf`` at ``S_NAME_START`` (absolute offset) with ``S_NAME_LEN`` bytes (no NUL)."""
+    for k in range(starts.shape[0]):
+        r = out[k]
+        r[:] = np.nan
+        r[S_OK] = 0.0
+        s = starts[k]
+        n = lengths[k]
+        if n < 24 or buf[s] != 0 or buf[s + 1] != 1:
+            continue
+        b = s + 4
+        pos = 8
+        frame_len = np.int64(_u32(buf, b + pos))
+        pos += 4 + frame_len
+        pos = (pos + 3) // 4 * 4
+        if 4 + pos + 4 > n:
+            continue
+        name_len = np.int64(_u32(buf, b + pos))
+        name_start = b + pos + 4
+        pos += 4 + name_len
+        mode_pos = pos
+        pos += 2
+        pos = (pos + 3) // 4 * 4
+        flags_pos = pos
+        pos += 4
+        pos = (pos + 7) // 8 * 8
+        if 4 + pos + 11 * 8 + 8 > n:
+            continue
+        r[S_SEC] = np.int32(_u32(buf, b))
+        r[S_NANOSEC] = _u32(buf, b + 4)
+        r[S_NAME_START] = name_start
+        r[S_NAME_LEN] = max(name_len - 1, 0)
+        r[S_MODE] = buf[b + mode_pos]
+        r[S_RISK] = buf[b + mode_pos + 1]
+        r[S_FLAGS] = _u32(buf, b + flags_pos)
+        for j in range(11):
+            r[S_FLOATS + j] = _f64(buf, b + pos + 8 * j)
+        r[S_IMPACTS] = _u32(buf, b + pos + 88)
+        r[S_SIG_IMPACTS] = _u32(buf, b + pos + 92)
+        r[S_OK] = 1.0

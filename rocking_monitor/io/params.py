@@ -93,6 +93,12 @@ NODE_PARAMS = (
           'recording time (0: never)', low=0.0, high=1e7),
     Param('record_split_megabytes', 0.0, 'MB', 'start a new numbered file after this size '
           '(0: never)', low=0.0, high=1e6),
+    Param('rerun_mode', 'off', '', 'live Rerun views: off, save (to rerun_path), spawn (a '
+          'viewer) or serve (gRPC, for a viewer that connects)',
+          choices=('off', 'save', 'spawn', 'serve')),
+    Param('rerun_path', 'rocking_monitor.rrd', '', '.rrd file for rerun_mode save'),
+    Param('rerun_draw_rate', 20.0, 'Hz', 'how often the block and phase trail are drawn',
+          low=0.1, high=1000.0),
     Param('objects', ['object'], '', 'names of the monitored objects; each has its own '
           'parameters under its name'),
 )
@@ -100,8 +106,8 @@ NODE_PARAMS = (
 OBJECT_PARAMS = (
     Param('width', 1.0, 'm', 'block width B', low=1e-6, high=1e3),
     Param('height', 4.0, 'm', 'block height H', low=1e-6, high=1e3),
-    Param('mu_s', 0.5, '1', 'static friction coefficient (0 < mu_k <= mu_s; inf: never slides; '
-          'use 1000.0 for a practically stuck base)', low=0.0),
+    Param('mu_s', 0.5, '1', 'static friction coefficient (0 <= mu_k <= mu_s, mu_k < 4/3; '
+          '.inf in YAML: the base never slides)', low=0.0),
     Param('mu_k', -1.0, '1', 'kinetic friction coefficient (-1: same as mu_s)', low=-1.0),
     Param('mu_s_impact', -1.0, '1', 'static friction at impact (-1: same as mu_s)', low=-1.0),
     Param('mu_k_impact', -1.0, '1', 'kinetic friction at impact (-1: same as mu_k)',

@@ -42,6 +42,14 @@ _COLUMNS = {'theta': k.O_THETA, 'theta_dot': k.O_THETA_DOT, 'theta_norm': k.O_TH
             'max_abs_slide': k.O_MAX_SLIDE}
 
 
+def _value(text: str) -> object:
+    """A parameter value from its repr (``inf`` and ``nan`` are not literals)."""
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return float(text)
+
+
 def recorded_config(path: str | pathlib.Path) -> dict | None:
     """The node parameters stored in a recording by :class:`Recorder` (flat dotted names),
     or None when the bag has none."""
@@ -50,7 +58,7 @@ def recorded_config(path: str | pathlib.Path) -> dict | None:
             with open(f, 'rb') as stream:
                 for meta in make_reader(stream).iter_metadata():
                     if meta.name == 'rocking_monitor':
-                        return {key: ast.literal_eval(v) for key, v in meta.metadata.items()
+                        return {key: _value(v) for key, v in meta.metadata.items()
                                 if key != 'source_bag'}
         except (McapError, EOFError, ValueError, SyntaxError, OSError):
             continue

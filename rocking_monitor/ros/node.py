@@ -11,6 +11,7 @@ object per accepted sample), ``~/alerts`` (``RiskAlert``, on a change of level a
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections import deque
 
@@ -48,6 +49,49 @@ from rocking_monitor.ros.convert import (
 )
 
 DIAG_NAME = 'rocking_monitor'
+
+
+class RerunFeed:
+    """Live Rerun views fed from the deck callback without slowing it: the callback only
+    queues the statuses; a thread logs them five times a second."""
+
+    def __init__(self, objects, mode: str, path: str, draw_rate: float) -> None:
+        from rocking_monitor.viz.recording import open_stream
+        from rocking_monitor.viz.rerun_log import StreamLogger
+        names = [o.name for o in objects]
+        self.rec, self.target = open_stream('rocking_monitor', names, mode, path)
+        self._logger = StreamLogger(self.rec, names, [o.block for o in objects],
+                                    draw_rate=draw_rate)
+        self._queue: deque = deque()
+        self._t0: float | None = None
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name='rerun_feed', daemon=True)
+        self._thread.start()
+
+    def add(self, t: float, rows) -> None:
+        self._queue.append((t, rows))
+
+    def _drain(self) -> None:
+        n = len(self._queue)
+        if not n:
+            return
+        for _ in range(n):
+            t, rows = self._queue.popleft()
+            if self._t0 is None:
+                self._t0 = t
+                self._logger.t0 = t
+            self._logger.add(t, rows)
+        self._logger.flush()
+
+    def _run(self) -> None:
+        while not self._stop.wait(0.2):
+            self._drain()
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=5.0)
+        self._drain()
+        self.rec.flush()
 
 
 def _descriptor(p: table.Param) -> ParameterDescriptor:
@@ -113,6 +157,12 @@ class RockingMonitorNode(Node):
                 split_bytes=int(self.node_cfg['record_split_megabytes'] * 1e6))
             if not self.recorder.ok:
                 self.get_logger().error(self.recorder.error)
+        self.rerun: RerunFeed | None = None
+        if self.node_cfg['rerun_mode'] != 'off':
+            self.rerun = RerunFeed(objects, self.node_cfg['rerun_mode'],
+                                   self.node_cfg['rerun_path'],
+                                   self.node_cfg['rerun_draw_rate'])
+            self.get_logger().info(f'Rerun views: {self.rerun.target}')
         self.create_timer(self.node_cfg['diagnostics_period'], self._publish_diagnostics)
         self._alert_timer = self.create_timer(self.node_cfg['alert_period'],
                                               self._publish_alerts_steady)
@@ -213,6 +263,8 @@ class RockingMonitorNode(Node):
                 if previous >= 0 and max(previous, int(s.risk)) >= 3:
                     self.get_logger().warning(f'{s.name}: risk {previous} -> {int(s.risk)} '
                                            f'({s.reason})')
+        if self.rerun is not None:
+            self.rerun.add(t, self.monitor.status_rows)
         latency = time.perf_counter() - received
         self._latencies.append(latency)
         self._max_latency = max(self._max_latency, latency)
@@ -302,6 +354,8 @@ class RockingMonitorNode(Node):
     def destroy_node(self) -> None:
         if self.recorder is not None:
             self.recorder.close()
+        if self.rerun is not None:
+            self.rerun.close()
         super().destroy_node()
 
 

@@ -1,46 +1,281 @@
-"""Rerun logging of monitor outputs: time histories per object on the ``deck_time`` timeline.
+"""Rerun views of the monitor and of simulations: time histories, Poincare section, phase
+portrait, the block itself, and impacts and transitions as events.
 
-One ``log_*`` function per visual element; styling logged once as static data; an explicit
-``RecordingStream`` is passed in.
+Entities per object ``<name>`` (timeline ``deck_time``, seconds from the first sample)::
+
+    <name>/theta_norm        Scalars   theta/psi [1]
+    <name>/net_slide         Scalars   [m]
+    <name>/mode_risk         Scalars   [mode, risk level]
+    <name>/deck              Scalars   [a_h, a_v] in the object's plane [m/s^2]
+    <name>/block             LineStrips2D  the block on the deck, coloured by risk
+    <name>/phase/path        Points2D  one point per sample in (Theta, dTheta/dtau)
+    <name>/phase/recent      LineStrips2D  the last seconds of it, highlighted
+    <name>/phase/now         Points2D  the present state
+    <name>/poincare          Points2D  one point per Poincare crossing
+    <name>/events            TextLog   impacts and mode transitions
+
+2-D views in Rerun have y pointing down, so every 2-D entity is logged with its y negated
+(``Y_UP = -1``): up is up on screen. The Poincare rule (``docs/model.md``): a point at each
+upward zero crossing of the object's horizontal deck acceleration, with the state linearly
+interpolated to the crossing; for harmonic excitation with phase 0 these are exactly the
+stroboscopic samples at ``t = k T``. Simulations log the model's own stroboscopic samples.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
+import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from rocking_monitor.core import codes as c
+from rocking_monitor.core import monitor_kernel as k
+from rocking_monitor.core.block import Block
+from rocking_monitor.viz.block_shape import outline
+
 TIMELINE = 'deck_time'
+Y_UP = -1.0
+RISK_COLOURS = {0: (150, 150, 150), 1: (60, 140, 220), 2: (60, 180, 120), 3: (240, 180, 40),
+                4: (230, 90, 30), 5: (200, 20, 20)}
+MODE_NAMES = {m.value: m.name for m in c.Mode}
 
 
-def blueprint(names: list[str]) -> rrb.Blueprint:
-    """Default layout: per object, the normalized rotation, the slide and the risk level."""
-    views = []
+_UP_TO_NOW = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
+                                  end=rrb.TimeRangeBoundary.cursor_relative())
+
+
+def blueprint(names: Sequence[str]) -> rrb.Blueprint:
+    """Default layout: one tab per object with its histories, the block, the phase portrait
+    and Poincare section, and its events."""
+    tabs = []
     for name in names:
-        views.append(rrb.Vertical(
-            rrb.TimeSeriesView(origin=f'/{name}/theta_norm', name=f'{name}: theta/psi'),
-            rrb.TimeSeriesView(origin=f'/{name}/net_slide', name=f'{name}: slide [m]'),
-            rrb.TimeSeriesView(origin=f'/{name}/risk', name=f'{name}: mode and risk'),
-            name=name))
-    views.append(rrb.TimeSeriesView(origin='/deck', name='deck acceleration [m/s^2]'))
-    return rrb.Blueprint(rrb.Horizontal(*views), collapse_panels=True)
+        tabs.append(rrb.Horizontal(
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin=f'/{name}/theta_norm', name='theta/psi'),
+                rrb.TimeSeriesView(origin=f'/{name}/net_slide', name='net slide [m]'),
+                rrb.TimeSeriesView(origin=f'/{name}/deck', name='deck a_h, a_v [m/s^2]'),
+                rrb.TimeSeriesView(origin=f'/{name}/mode_risk', name='mode, risk level'),
+            ),
+            rrb.Vertical(
+                rrb.Spatial2DView(origin=f'/{name}/block', name='block on the deck'),
+                rrb.Horizontal(
+                    rrb.Spatial2DView(origin=f'/{name}/phase', time_ranges=[_UP_TO_NOW],
+                                      name='phase portrait (Theta, dTheta/dtau)'),
+                    rrb.Spatial2DView(origin=f'/{name}/poincare', time_ranges=[_UP_TO_NOW],
+                                      name='Poincare section (Theta, dTheta/dtau)')),
+                rrb.TextLogView(origin=f'/{name}/events', name='impacts and transitions'),
+            ),
+            column_shares=[3, 2], name=name))
+    return rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=True)
 
 
-def log_styles(rec: rr.RecordingStream, names: list[str]) -> None:
+def log_styles(rec: rr.RecordingStream, names: Sequence[str]) -> None:
     for name in names:
         rec.log(f'{name}/theta_norm', rr.SeriesLines(names='theta/psi'), static=True)
         rec.log(f'{name}/net_slide', rr.SeriesLines(names='net slide [m]'), static=True)
-        rec.log(f'{name}/risk', rr.SeriesLines(names=['mode', 'risk']), static=True)
-    rec.log('deck', rr.SeriesLines(names=['a_x', 'a_y', 'a_z - g']), static=True)
+        rec.log(f'{name}/mode_risk', rr.SeriesLines(names=['mode', 'risk']), static=True)
+        rec.log(f'{name}/deck', rr.SeriesLines(names=['a_h', 'a_v']), static=True)
+        rec.log(f'{name}/legend', rr.TextDocument(
+            'mode: ' + ', '.join(f'{v} {n}' for v, n in MODE_NAMES.items()) +
+            '\n\nrisk: 0 rest, 1 rocking, 2 sliding, 3 warning, 4 critical, 5 overturned'),
+            static=True)
 
 
-def log_state(rec: rr.RecordingStream, t: float, name: str, theta_norm: float,
-              net_slide: float, mode: int, risk: int) -> None:
-    rec.set_time(TIMELINE, duration=t)
-    rec.log(f'{name}/theta_norm', rr.Scalars(theta_norm))
-    rec.log(f'{name}/net_slide', rr.Scalars(net_slide))
-    rec.log(f'{name}/risk', rr.Scalars([float(mode), float(risk)]))
+def upward_crossings(t: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Indices ``i`` with ``a[i] < 0 <= a[i+1]`` and the fraction of the way to the zero."""
+    i = np.flatnonzero((a[:-1] < 0.0) & (a[1:] >= 0.0))
+    frac = -a[i] / (a[i + 1] - a[i])
+    return i, frac
 
 
-def log_deck(rec: rr.RecordingStream, t: float, a_x: float, a_y: float, a_z: float) -> None:
-    rec.set_time(TIMELINE, duration=t)
-    rec.log('deck', rr.Scalars([a_x, a_y, a_z]))
+class StreamLogger:
+    """Logs monitor outputs (rows of ``monitor_kernel.OUT_COLS`` per object) to Rerun.
+
+    ``add(t, rows)`` buffers one sample (cheap: the node calls it on its hot path);
+    ``flush()`` logs what was buffered: every sample as time series and as a point of the
+    phase portrait, Poincare points at upward zero crossings of ``a_h``, impacts and mode
+    changes as events, and, at most ``draw_rate`` [Hz], the block and the highlighted last
+    ``trail_seconds`` of the trajectory. ``add_many`` + ``flush`` serves replays.
+    """
+
+    def __init__(self, rec: rr.RecordingStream, names: Sequence[str], blocks: Sequence[Block],
+                 t0: float = 0.0, draw_rate: float = 20.0, trail_seconds: float = 5.0) -> None:
+        self.rec = rec
+        self.names = list(names)
+        self.blocks = list(blocks)
+        self.t0 = t0
+        self.draw_dt = 1.0 / draw_rate
+        self.trail_seconds = trail_seconds
+        self._t: list[float] = []
+        self._rows: list[np.ndarray] = []
+        self._carry_t = np.empty(0)                       # the tail kept between flushes
+        self._carry = np.empty((0, len(self.names), k.OUT_COLS))
+        self._last_draw = -math.inf
+        log_styles(rec, self.names)
+
+    def add(self, t: float, rows: np.ndarray) -> None:
+        self._t.append(t)
+        self._rows.append(np.array(rows, copy=True))
+
+    def add_many(self, t: np.ndarray, rows: np.ndarray) -> None:
+        self._t.extend(np.asarray(t, dtype=float).tolist())
+        self._rows.extend(np.asarray(rows))
+
+    def flush(self) -> None:
+        if not self._t:
+            return
+        t = np.asarray(self._t) - self.t0
+        rows = np.stack(self._rows)             # (m, n, OUT_COLS)
+        self._t, self._rows = [], []
+        tt = np.concatenate([self._carry_t, t])
+        rr_ = np.concatenate([self._carry, rows])
+        new = slice(self._carry_t.size, None)    # the samples not logged before
+        draw = self._draw_indices(tt, self._carry_t.size)
+        for i, name in enumerate(self.names):
+            r = rr_[:, i]
+            scale = self.blocks[i].p * self.blocks[i].psi
+            x, y = r[:, k.O_THETA_NORM], r[:, k.O_THETA_DOT] / scale
+            self._series(name, t, rows[:, i], x[new], y[new])
+            self._events(name, tt, r, self._carry_t.size)
+            self._poincare_points(name, tt, r, x, y)
+            self._drawings(i, name, tt, r, x, y, draw)
+        keep = tt >= tt[-1] - self.trail_seconds
+        keep[-1] = True
+        self._carry_t, self._carry = tt[keep], rr_[keep]
+
+    def _draw_indices(self, t: np.ndarray, first_new: int) -> list[int]:
+        out = []
+        for j in range(first_new, t.size):
+            if t[j] >= self._last_draw + self.draw_dt:
+                out.append(j)
+                self._last_draw = t[j]
+        return out
+
+    def _series(self, name: str, t: np.ndarray, r: np.ndarray, x: np.ndarray,
+                y: np.ndarray) -> None:
+        times = [rr.TimeColumn(TIMELINE, duration=t)]
+        self.rec.send_columns(f'{name}/theta_norm', indexes=times,
+                              columns=rr.Scalars.columns(scalars=r[:, k.O_THETA_NORM]))
+        self.rec.send_columns(f'{name}/net_slide', indexes=times,
+                              columns=rr.Scalars.columns(scalars=r[:, k.O_NET_SLIDE]))
+        self.rec.send_columns(f'{name}/mode_risk', indexes=times, columns=rr.Scalars.columns(
+            scalars=r[:, [k.O_MODE, k.O_RISK]]).partition([2] * t.size))
+        self.rec.send_columns(f'{name}/deck', indexes=times, columns=rr.Scalars.columns(
+            scalars=r[:, [k.O_A_H, k.O_A_V]]).partition([2] * t.size))
+        self.rec.send_columns(f'{name}/phase/path', indexes=times, columns=rr.Points2D.columns(
+            positions=np.stack([x, Y_UP * y], axis=1)))
+
+    def _events(self, name: str, t: np.ndarray, r: np.ndarray, first_new: int) -> None:
+        mode, impacts = r[:, k.O_MODE], r[:, k.O_IMPACTS]
+        j0 = max(first_new, 1)
+        changed = np.flatnonzero((mode[j0:] != mode[j0 - 1:-1]) |
+                                 (impacts[j0:] > impacts[j0 - 1:-1])) + j0
+        for j in changed:
+            parts = []
+            n = int(impacts[j] - impacts[j - 1])
+            if n > 0:
+                parts.append(f'{n} impact{"s" if n > 1 else ""} (total {int(impacts[j])})')
+            if mode[j] != mode[j - 1]:
+                parts.append(f'{MODE_NAMES[int(mode[j - 1])]} -> {MODE_NAMES[int(mode[j])]}')
+            level = 'WARN' if mode[j] in (c.OVERTURNED, c.LIFTOFF) else 'INFO'
+            self.rec.set_time(TIMELINE, duration=float(t[j]))
+            self.rec.log(f'{name}/events', rr.TextLog('; '.join(parts), level=level))
+
+    def _poincare_points(self, name: str, t: np.ndarray, r: np.ndarray, x: np.ndarray,
+                         y: np.ndarray) -> None:
+        first_new = self._carry_t.size
+        lo = max(first_new - 1, 0)
+        idx, frac = upward_crossings(t[lo:], r[lo:, k.O_A_H])
+        if idx.size == 0:
+            return
+        idx = idx + lo
+        tc = t[idx] + frac * (t[idx + 1] - t[idx])
+        xc = x[idx] + frac * (x[idx + 1] - x[idx])
+        yc = y[idx] + frac * (y[idx + 1] - y[idx])
+        self.rec.send_columns(f'{name}/poincare', indexes=[rr.TimeColumn(TIMELINE,
+                                                                        duration=tc)],
+                              columns=rr.Points2D.columns(positions=np.stack(
+                                  [xc, Y_UP * yc], axis=1)))
+
+    def _drawings(self, i: int, name: str, t: np.ndarray, r: np.ndarray, x: np.ndarray,
+                  y: np.ndarray, draw: list[int]) -> None:
+        block = self.blocks[i]
+        for j in draw:
+            row = r[j]
+            self.rec.set_time(TIMELINE, duration=float(t[j]))
+            sigma = -1.0 if row[k.O_THETA] < 0 else 1.0
+            shape = outline(row[k.O_THETA], sigma, row[k.O_NET_SLIDE], block.width,
+                            block.height)
+            colour = RISK_COLOURS[int(row[k.O_RISK])]
+            floor = np.array([[row[k.O_NET_SLIDE] - 2 * block.width, 0.0],
+                              [row[k.O_NET_SLIDE] + 2 * block.width, 0.0]])
+            self.rec.log(f'{name}/block', rr.LineStrips2D(
+                [shape * [1.0, Y_UP], floor], colors=[colour, (90, 90, 90)],
+                radii=rr.Radius.ui_points([2.5, 1.0]),
+                labels=[f'{MODE_NAMES[int(row[k.O_MODE])]}, risk {int(row[k.O_RISK])}',
+                        'deck']))
+            start = np.searchsorted(t, t[j] - self.trail_seconds)
+            if j - start >= 1:
+                self.rec.log(f'{name}/phase/recent', rr.LineStrips2D(
+                    [np.stack([x[start:j + 1], Y_UP * y[start:j + 1]], axis=1)],
+                    colors=[colour], radii=rr.Radius.ui_points(2.0)))
+            self.rec.log(f'{name}/phase/now', rr.Points2D(
+                [(x[j], Y_UP * y[j])], colors=[colour], radii=rr.Radius.ui_points(5.0)))
+
+
+def log_simulation(rec: rr.RecordingStream, result, name: str = 'block',
+                   draw_rate_tau: float = 10.0) -> None:
+    """A batch simulation (``core.SimulationResult``) on the ``deck_time`` timeline: the
+    series, the events from the event log, the model's stroboscopic samples as the Poincare
+    section, and the block drawn ``draw_rate_tau`` times per unit tau."""
+    block = result.block
+    log_styles(rec, [name])
+    times = [rr.TimeColumn(TIMELINE, duration=result.t)]
+    rec.send_columns(f'{name}/theta_norm', indexes=times,
+                     columns=rr.Scalars.columns(scalars=result.theta_norm))
+    rec.send_columns(f'{name}/net_slide', indexes=times,
+                     columns=rr.Scalars.columns(scalars=result.u - result.u[0]))
+    rec.send_columns(f'{name}/mode_risk', indexes=times, columns=rr.Scalars.columns(
+        scalars=np.stack([result.mode.astype(float), np.zeros(result.t.size)], axis=1)
+    ).partition([2] * result.t.size))
+    ev = result.events
+    for j in range(ev.t.size):
+        rec.set_time(TIMELINE, duration=float(ev.t[j]))
+        text = (f'impact: dTheta/dtau {ev.omega_pre[j] / (block.p * block.psi):+.4f} -> '
+                f'{ev.omega_post[j] / (block.p * block.psi):+.4f}' if ev.kind[j] !=
+                c.EVENT_TRANSITION else
+                f'{MODE_NAMES[int(ev.mode_from[j])]} -> {MODE_NAMES[int(ev.mode_to[j])]}')
+        rec.log(f'{name}/events', rr.TextLog(text))
+    x, y = result.strobe_theta_norm, result.strobe_theta_norm_dot
+    rec.send_columns(f'{name}/phase/path', indexes=times, columns=rr.Points2D.columns(
+        positions=np.stack([result.theta_norm, Y_UP * result.theta_norm_dot], axis=1)))
+    rec.send_columns(f'{name}/poincare', indexes=[rr.TimeColumn(TIMELINE,
+                                                                duration=result.strobe_t)],
+                     columns=rr.Points2D.columns(positions=np.stack([x, Y_UP * y], axis=1)))
+    step = max(1, int(round(1.0 / (draw_rate_tau * block.p) /
+                            max(np.median(np.diff(result.t)), 1e-12))))
+    for j in range(0, result.t.size, step):
+        rec.set_time(TIMELINE, duration=float(result.t[j]))
+        shape = outline(result.theta[j], result.sigma[j], result.u[j] - result.u[0],
+                        block.width, block.height)
+        rec.log(f'{name}/block', rr.LineStrips2D([shape * [1.0, Y_UP]]))
+        rec.log(f'{name}/phase/now', rr.Points2D([(result.theta_norm[j],
+                                                   Y_UP * result.theta_norm_dot[j])]))
+
+
+def log_bifurcation(rec: rr.RecordingStream, sweep, name: str = 'bifurcation') -> None:
+    """A one-parameter sweep as points (parameter, Theta) in a 2-D view."""
+    (param, values), = sweep.axes.items()
+    k_ = sweep.theta_norm.shape[1]
+    x = np.repeat(values, k_)
+    y = sweep.theta_norm.ravel()
+    ok = np.isfinite(y)
+    rec.log(f'{name}/points', rr.Points2D(np.stack([x[ok], Y_UP * y[ok]], axis=1),
+                                          radii=rr.Radius.ui_points(1.0)), static=True)
+    rec.log(f'{name}/overturned', rr.Points2D(
+        np.stack([values[sweep.overturned], np.zeros(int(sweep.overturned.sum()))], axis=1),
+        colors=(200, 20, 20), labels='overturned'), static=True)
+    rec.log(f'{name}/axes', rr.TextDocument(f'x: {param}; y: Theta at the Poincare samples '
+                                            f'(negated on screen: y down in 2-D)'), static=True)

@@ -1,0 +1,142 @@
+"""Rerun recordings from the node's outputs: live streams, replays and recorded bags.
+
+``open_stream`` starts a recording that is saved to an ``.rrd`` file, sent to a viewer it
+spawns, or served over gRPC for a viewer that connects, always with the default blueprint.
+``replay_to_rrd`` and ``bag_to_rrd`` turn a replay's result or any recording with
+RockingState messages (ours, or a replay's output) into the same views as the live node.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+from collections.abc import Sequence
+
+import numpy as np
+import rerun as rr
+
+from rocking_monitor.core import monitor_kernel as k
+from rocking_monitor.core.monitor import MonitoredObject
+from rocking_monitor.io import params as table
+from rocking_monitor.io.bag_read import BagError, read_deck, read_states
+from rocking_monitor.viz.rerun_log import StreamLogger, blueprint
+
+MODES = ('save', 'spawn', 'serve')
+
+
+def open_stream(app_id: str, names: Sequence[str], mode: str = 'save',
+                path: str | pathlib.Path | None = None) -> tuple[rr.RecordingStream, str]:
+    """A recording with the default blueprint; returns it and where it goes (a path or a
+    gRPC address)."""
+    rec = rr.RecordingStream(app_id)
+    bp = blueprint(names)
+    if mode == 'save':
+        if not path:
+            raise ValueError('rerun save mode needs a path')
+        pathlib.Path(path).parent.mkdir(parents=True, exist_ok=True)
+        rec.save(str(path), default_blueprint=bp)
+        return rec, str(path)
+    if mode == 'spawn':
+        rec.spawn(default_blueprint=bp)
+        return rec, 'spawned viewer'
+    if mode == 'serve':
+        return rec, rec.serve_grpc(default_blueprint=bp)
+    raise ValueError(f'rerun mode must be one of {", ".join(MODES)} (got {mode!r})')
+
+
+def replay_to_rrd(result, path: str | pathlib.Path, draw_rate: float = 2.0) -> pathlib.Path:
+    """A replay's statuses (every accepted sample) as a Rerun recording."""
+    names = [o.name for o in result.objects]
+    rec, _ = open_stream('rocking_monitor_replay', names, 'save', path)
+    t = result.deck.t[result.accepted]
+    logger = StreamLogger(rec, names, [o.block for o in result.objects],
+                          t0=float(t[0]) if t.size else 0.0, draw_rate=draw_rate)
+    for start in range(0, t.size, 20000):
+        logger.add_many(t[start:start + 20000], result.rows[start:start + 20000])
+        logger.flush()
+    rec.flush()
+    return pathlib.Path(path)
+
+
+_FIELD_COLUMNS = {'theta': k.O_THETA, 'theta_dot': k.O_THETA_DOT,
+                  'theta_norm': k.O_THETA_NORM, 'x': k.O_X, 'x_dot': k.O_X_DOT,
+                  'net_slide': k.O_NET_SLIDE, 'slip_velocity': k.O_SLIP_V,
+                  'energy_ratio': k.O_ETA, 'max_theta_norm': k.O_MAX_THETA_NORM,
+                  'max_energy_ratio': k.O_MAX_ETA, 'max_abs_slide': k.O_MAX_SLIDE}
+
+
+def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
+               objects: Sequence[MonitoredObject], gravity_included: bool = True,
+               g: float = 9.80665, deck_bag: str | pathlib.Path | None = None,
+               draw_rate: float = 5.0) -> tuple[pathlib.Path, list[str]]:
+    """The RockingState messages of ``bag`` as the monitor's views. The deck acceleration
+    (and so the Poincare section) comes from the deck topic of ``deck_bag`` (default: the
+    same bag), matched to the states by header stamp; without one, those views stay empty.
+    Returns the path and the problems met (truncated files, missing deck)."""
+    states, problems = read_states(bag)
+    names = [o.name for o in objects if o.name in states]
+    if not names:
+        raise BagError(f'{bag}: no states of the configured objects '
+                       f'({", ".join(o.name for o in objects)}); the bag has '
+                       f'{", ".join(states)}')
+    by_name = {o.name: o for o in objects}
+    t = np.unique(np.concatenate([states[n].t for n in names]))
+    rows = np.full((t.size, len(names), k.OUT_COLS), math.nan)
+    for i, n in enumerate(names):
+        s = states[n]
+        j = np.searchsorted(t, s.t)
+        rows[j, i, k.O_T] = s.t
+        rows[j, i, k.O_MODE] = s.mode
+        rows[j, i, k.O_RISK] = s.risk
+        rows[j, i, k.O_FLAGS] = s.flags
+        rows[j, i, k.O_IMPACTS] = s.impacts
+        for field, col in _FIELD_COLUMNS.items():
+            rows[j, i, col] = s.fields[field]
+    rows = _fill_forward(rows)
+    try:
+        deck = read_deck(deck_bag or bag)
+        problems += deck.problems
+        d = np.searchsorted(deck.t, t).clip(0, len(deck) - 1)
+        match = deck.t[d] == t
+        if not match.all():
+            problems.append(f'{int((~match).sum())} states have no deck sample with their '
+                            f'stamp')
+        f = deck.f[d]
+        a_v = (f[:, 2] - g) if gravity_included else f[:, 2]
+        for i, n in enumerate(names):
+            o = by_name[n]
+            a_h = f[:, 0] * math.cos(o.yaw) + f[:, 1] * math.sin(o.yaw)
+            rows[:, i, k.O_A_H] = np.where(match, a_h, np.nan)
+            rows[:, i, k.O_A_V] = np.where(match, a_v, np.nan)
+    except BagError as err:
+        problems.append(f'no deck acceleration: {err}')
+    rec, _ = open_stream('rocking_monitor_view', names, 'save', path)
+    logger = StreamLogger(rec, names, [by_name[n].block for n in names], t0=float(t[0]),
+                          draw_rate=draw_rate)
+    for start in range(0, t.size, 20000):
+        logger.add_many(t[start:start + 20000], rows[start:start + 20000])
+        logger.flush()
+    rec.flush()
+    return pathlib.Path(path), problems
+
+
+def _fill_forward(rows: np.ndarray) -> np.ndarray:
+    """Objects published at different stamps: hold each one's last state."""
+    for i in range(rows.shape[1]):
+        valid = ~np.isnan(rows[:, i, k.O_T])
+        idx = np.where(valid, np.arange(rows.shape[0]), 0)
+        np.maximum.accumulate(idx, out=idx)
+        rows[:, i] = rows[idx, i]
+    return rows
+
+
+def objects_of(bag: str | pathlib.Path, params_file: str | None = None):
+    """The monitored objects and settings of a recording: from ``params_file``, else from
+    the configuration stored in the bag."""
+    from rocking_monitor.io.replay import recorded_config
+    flat = table.flatten(table.load_yaml(params_file)) if params_file else recorded_config(bag)
+    if flat is None:
+        raise BagError(f'{bag}: no configuration stored in the bag; give --params-file')
+    _, objects, settings = table.monitor_config(flat)
+    return objects, settings
+

@@ -1,0 +1,109 @@
+"""Rerun views written to .rrd and read back with Rerun's own reader: every view's entities,
+their sample counts and values, the Poincare section against the model's stroboscopic
+samples, and the block's geometry."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rocking_monitor.analysis.seastate import DeckMotion
+from rocking_monitor.core import Block, Harmonic, simulate
+from rocking_monitor.core.state import cm_position
+from rocking_monitor.io.deck_bag import write_imu_bag
+from rocking_monitor.io.replay import run_replay
+from rocking_monitor.viz.block_shape import centre_of_mass, outline
+from rocking_monitor.viz.recording import open_stream, replay_to_rrd
+from rocking_monitor.viz.rerun_log import Y_UP, log_simulation
+from tests.viz.rrd import components, points, scalars
+
+G = 9.80665
+
+
+@pytest.mark.parametrize('theta, sigma', [(0.2, 1.0), (-0.15, -1.0), (0.0, 1.0)])
+def test_block_outline_is_the_rotated_rectangle_about_its_pivot(theta, sigma):
+    block = Block(1.0, 4.0)
+    shape = outline(theta, sigma, 0.3, block.width, block.height)
+    sides = np.linalg.norm(np.diff(shape, axis=0), axis=1)
+    np.testing.assert_allclose(sides, [1.0, 4.0, 1.0, 4.0], atol=1e-12)
+    assert shape[0].tolist() == [0.3 - sigma * 0.5, 0.0]    # the pivot stays on the deck
+    assert np.all(shape[:, 1] >= -1e-12)                     # nothing below the deck
+    x, _ = cm_position(theta, 0.0, 0.3, 0.0, sigma, block)
+    assert centre_of_mass(theta, sigma, 0.3, 1.0, 4.0)[0] == pytest.approx(x, abs=1e-12)
+    if theta > 0:  # theta > 0 leans to -x
+        assert shape[2:4, 0].mean() < 0.3
+
+
+def _harmonic_bag(tmp_path, rate=500.0, seconds=30.0):
+    block = Block(1.0, 4.0)
+    exc = Harmonic.paper(block, A_h=3.0, Omega=15.708)
+    t = 1000.0 + np.arange(int(seconds * rate) + 1) / rate
+    a_h, _ = exc(t - t[0])
+    motion = DeckMotion(t=t, f=np.stack([a_h, 0 * t, G + 0 * t], axis=1),
+                        omega=np.zeros((t.size, 3)), roll=0 * t, pitch=0 * t, heave=0 * t)
+    return block, exc, write_imu_bag(tmp_path / 'deck.mcap', motion)
+
+
+def _flat(name='tall'):
+    return {'objects': [name], f'{name}.width': 1.0, f'{name}.height': 4.0,
+            f'{name}.mu_s': math.inf}
+
+
+def test_replay_views_have_every_entity_and_the_poincare_section_of_the_model(tmp_path):
+    block, exc, bag = _harmonic_bag(tmp_path)
+    result = run_replay(bag, _flat())
+    rrd = replay_to_rrd(result, tmp_path / 'replay.rrd', draw_rate=5.0)
+    got = components(rrd)
+    n = result.accepted.size
+    for entity in ('theta_norm', 'net_slide', 'mode_risk', 'deck', 'phase/path'):
+        assert len(got[f'/tall/{entity}']['deck_time']) == n, entity
+    np.testing.assert_array_equal(scalars(got['/tall/theta_norm'])[:, 0] if scalars(
+        got['/tall/theta_norm']).ndim > 1 else scalars(got['/tall/theta_norm']),
+        result.rows[:, 0, 1 + 6])  # O_THETA_NORM
+    assert 140 <= len(got['/tall/block']['deck_time']) <= 151   # 30 s at 5 Hz
+    events = got['/tall/events']['TextLog:text']
+    assert any('impact' in str(e) for e in events) and any('->' in str(e) for e in events)
+    # Poincare: one point per period at the upward zero crossings of a_h, i.e. the model's
+    # stroboscopic samples t = k T for this phase-0 harmonic deck
+    pts = points(got['/tall/poincare']) * [1.0, Y_UP]
+    ref = simulate(block, exc, 30.0, strobe_period=exc.period)
+    k = min(len(pts), ref.strobe_t.size)
+    assert abs(len(pts) - ref.strobe_t.size) <= 1
+    np.testing.assert_allclose(pts[-10:, 0], ref.strobe_theta_norm[k - 10:k], atol=2e-4)
+    np.testing.assert_allclose(pts[-10:, 1], ref.strobe_theta_norm_dot[k - 10:k], atol=2e-3)
+
+
+def test_simulation_views_hold_the_model_strobe_samples_exactly(tmp_path):
+    block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
+    exc = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5)
+    res = simulate(block, exc, 60.0, strobe_period=exc.period)
+    rec, _ = open_stream('test', ['block'], 'save', tmp_path / 'sim.rrd')
+    log_simulation(rec, res)
+    rec.flush()
+    del rec
+    got = components(tmp_path / 'sim.rrd')
+    pts = points(got['/block/poincare'])  # Rerun stores 2-D positions as float32
+    np.testing.assert_array_equal(pts[:, 0], res.strobe_theta_norm.astype(np.float32))
+    np.testing.assert_array_equal(pts[:, 1], (Y_UP * res.strobe_theta_norm_dot).astype(
+        np.float32))
+    impacts = [e for e in got['/block/events']['TextLog:text'] if 'impact' in str(e)]
+    assert len(impacts) == int(np.count_nonzero(res.events.impacts))
+    assert len(got['/block/theta_norm']['deck_time']) == res.t.size
+
+
+def test_view_command_turns_a_node_recording_into_the_views(tmp_path):
+    from rocking_monitor.io.replay import replay
+    block, exc, bag = _harmonic_bag(tmp_path, rate=100.0, seconds=10.0)
+    replay(bag, tmp_path / 'out.mcap', _flat('box'))
+    res = subprocess.run([sys.executable, '-m', 'rocking_monitor.cli.main', 'view',
+                          str(tmp_path / 'out.mcap'), '--deck', str(bag), '--out',
+                          str(tmp_path / 'view.rrd')], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0, res.stderr
+    got = components(tmp_path / 'view.rrd')
+    assert len(got['/box/theta_norm']['deck_time']) == 1001
+    assert len(got['/box/poincare']['deck_time']) == pytest.approx(
+        10.0 / exc.period, abs=1.5)
+    assert math.isfinite(scalars(got['/box/deck']).max())
