@@ -123,7 +123,8 @@ class RockingMonitorNode(Node):
         self._warm_up()
 
         self.frame_id = self.node_cfg['frame_id']
-        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+        # a consumer that lags for a moment must not lose states: keep 100 per object
+        reliable = QoSProfile(depth=100 * len(objects), reliability=ReliabilityPolicy.RELIABLE,
                               history=HistoryPolicy.KEEP_LAST)
         latched = QoSProfile(depth=max(1, len(objects)), reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -23,15 +23,15 @@ RATE = 100.0
 class Harness:
     """The node plus a deck publisher and a state listener on one executor."""
 
-    def __init__(self, overrides=()):
+    def __init__(self, overrides=(), input_msg=Imu):
         self.node = RockingMonitorNode(parameter_overrides=list(overrides))
         self.peer = Node('test_peer')
         self.pub = self.peer.create_publisher(
-            Imu, self.node.input_topic, QoSProfile(depth=100,
-                                                   reliability=ReliabilityPolicy.RELIABLE))
+            input_msg, self.node.input_topic, QoSProfile(
+                depth=100, reliability=ReliabilityPolicy.RELIABLE))
         self.states = []
         self.peer.create_subscription(RockingState, '/rocking_monitor/states',
-                                      self.states.append, 1000)
+                                      self.states.append, 100000)
         self.ex = SingleThreadedExecutor()
         self.ex.add_node(self.node)
         self.ex.add_node(self.peer)
