@@ -27,7 +27,8 @@ def deck_accel(exc, t):
     segment between two samples (used for streaming and sampled records).
     """
     if exc[0] == 0.0:
-        return exc[1] * math.sin(exc[2] * t + exc[3]), exc[4] * math.sin(exc[5] * t + exc[6])
+        a_v = exc[4] * math.sin(exc[5] * t + exc[6]) if exc[4] != 0.0 else 0.0
+        return exc[1] * math.sin(exc[2] * t + exc[3]), a_v
     span = exc[4] - exc[1]
     w = (t - exc[1]) / span if span > 0.0 else 1.0
     return exc[2] + w * (exc[5] - exc[2]), exc[3] + w * (exc[6] - exc[3])
@@ -73,14 +74,21 @@ def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, P):
 
 @kernel
 def rhs(mode, sigma, nu, theta, omega, v, t, exc, P):
-    """Time derivatives of ``(theta, omega, u, v)`` and the mode's two force margins.
+    """Time derivatives of ``(theta, omega, u, v)`` and the mode's two force margins at time
+    ``t`` under excitation ``exc`` (see :func:`rhs_deck`)."""
+    a_h, a_v = deck_accel(exc, t)
+    return rhs_deck(mode, sigma, nu, theta, omega, v, a_h, P[c.P_G] + a_v, P)
+
+
+@kernel
+def rhs_deck(mode, sigma, nu, theta, omega, v, a_h, g_eff, P):
+    """Time derivatives of ``(theta, omega, u, v)`` and the mode's two force margins, for the
+    deck acceleration ``a_h`` and effective gravity ``g_eff = g + a_v`` [m/s^2].
 
     Margins (m/s^2, positive while admissible): REST ``min(b/h, mu_s) g' - |a_h|`` (moving
     threshold) and ``g'``; SLIDE ``inf`` and ``g'``; ROCK ``mu_s f_y - |f_x|`` and ``f_y``;
     ROCK_SLIDE ``inf`` and ``g' - R c omega^2``.
     """
-    a_h, a_v = deck_accel(exc, t)
-    g_eff = P[c.P_G] + a_v
     if mode == c.ROCK:
         alpha, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, P)
         mu_s = P[c.P_MU_S]

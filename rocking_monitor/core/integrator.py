@@ -15,8 +15,10 @@ root at ``dt = 0`` and finds the return even when it lies deep inside one step (
 
 import math
 
+import numpy as np
+
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.dynamics import geometric_events, rhs
+from rocking_monitor.core.dynamics import geometric_events, rhs, rhs_deck
 from rocking_monitor.core.impact import apply_impact
 from rocking_monitor.core.jit import kernel
 from rocking_monitor.core.steppers import step
@@ -35,9 +37,17 @@ def _events_at(mode, sigma, nu, th, om, v, t, exc, P):
 
 
 @kernel
+def _events_deck(mode, sigma, nu, th, om, v, a_h, g_eff, P):
+    """Derivatives and the five event values at a state, for a known deck acceleration."""
+    dth, dom, du, dv, ea, eb = rhs_deck(mode, sigma, nu, th, om, v, a_h, g_eff, P)
+    gi, go, gs = geometric_events(mode, sigma, nu, th, v, P)
+    return dth, dom, du, dv, gi, go, gs, ea, eb
+
+
+@kernel
 def _event_value(j, mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
     r = step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
-    e = _events_at(mode, sigma, nu, r[0], r[1], r[3], t + dt, exc, P)
+    e = _events_deck(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], P)
     if j == 0:
         return e[4]
     if j == 1:
@@ -185,10 +195,13 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
 
     if mode == c.OVERTURNED or mode == c.LIFTOFF:
         t = max(t, t_target)
-    fresh = [False, False, False, False, False]
-    ev0 = [0.0, 0.0, 0.0, 0.0, 0.0]
-    ev1 = [0.0, 0.0, 0.0, 0.0, 0.0]
-    emid = [0.0, 0.0, 0.0, 0.0, 0.0]
+    fresh = np.zeros(5, dtype=np.bool_)
+    ev0 = np.zeros(5)
+    ev1 = np.zeros(5)
+    emid = np.zeros(5)
+    tols = np.empty(5)
+    for j in range(5):
+        tols[j] = _tolerance(j, P)
     restart = True
     burst_t = st[c.S_BURST_T]
     burst_n = int(st[c.S_BURST_N])
@@ -200,7 +213,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             k1th, k1om, k1u, k1v = e[0], e[1], e[2], e[3]
             for j in range(5):
                 ev0[j] = e[4 + j]
-                fresh[j] = abs(ev0[j]) <= _tolerance(j, P)
+                fresh[j] = abs(ev0[j]) <= tols[j]
             restart = False
         if recording and counters[0] + 2 * max_impacts + 8 > out.shape[0]:
             status = 1
@@ -222,7 +235,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 continue
             dt_next = dt * min(5.0, 0.9 * err ** -0.2) if err > 0.0 else 5.0 * dt
         t1 = t_target if dt == remaining else t + dt
-        e1 = _events_at(mode, sigma, nu, r[0], r[1], r[3], t1, exc, P)
+        e1 = _events_deck(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], P)
         for j in range(5):
             ev1[j] = e1[4 + j]
             emid[j] = r[5 + j]
@@ -233,9 +246,8 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             if ev1[j] == math.inf and emid[j] == math.inf:
                 continue
             if fresh[j]:
-                tol = _tolerance(j, P)
-                hit_end = ev1[j] < -tol
-                hit_mid = emid[j] < -tol
+                hit_end = ev1[j] < -tols[j]
+                hit_mid = emid[j] < -tols[j]
             else:
                 hit_end = ev1[j] <= 0.0
                 hit_mid = emid[j] <= 0.0
@@ -251,7 +263,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 b = 0.5 * dt
                 gb = _event_value(j, mode, sigma, nu, th, om, u, v, t, b, k1th, k1om, k1u,
                                   k1v, exc, P)
-                if gb > (-_tolerance(j, P) if fresh[j] else 0.0):
+                if gb > (-tols[j] if fresh[j] else 0.0):
                     continue
             dt_j = _locate(j, fresh[j], b, gb, mode, sigma, nu, th, om, u, v, t, k1th, k1om,
                            k1u, k1v, ev0[j], exc, P)
@@ -267,8 +279,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             v = r[3]
             k1th, k1om, k1u, k1v = e1[0], e1[1], e1[2], e1[3]
             for j in range(5):
-                tol = _tolerance(j, P)
-                fresh[j] = fresh[j] and abs(ev1[j]) <= tol
+                fresh[j] = fresh[j] and abs(ev1[j]) <= tols[j]
                 ev0[j] = ev1[j]
             steps += 1
             tn = abs(th) / psi

@@ -9,14 +9,20 @@ margin A and force margin B (see :func:`rocking_monitor.core.dynamics.rhs`).
 import math
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.dynamics import geometric_events, rhs
+from rocking_monitor.core.dynamics import deck_accel, geometric_events, rhs_deck
 from rocking_monitor.core.jit import kernel
 
 
 @kernel
-def _stage(mode, sigma, nu, th, om, v, t, exc, P):
+def _deck(exc, t, P):
+    a_h, a_v = deck_accel(exc, t)
+    return a_h, P[c.P_G] + a_v
+
+
+@kernel
+def _stage(mode, sigma, nu, th, om, v, a_h, g_eff, P):
     """Derivatives at a stage plus all five event values there."""
-    dth, dom, du, dv, ea, eb = rhs(mode, sigma, nu, th, om, v, t, exc, P)
+    dth, dom, du, dv, ea, eb = rhs_deck(mode, sigma, nu, th, om, v, a_h, g_eff, P)
     gi, go, gs = geometric_events(mode, sigma, nu, th, v, P)
     return dth, dom, du, dv, gi, go, gs, ea, eb
 
@@ -25,24 +31,25 @@ def _stage(mode, sigma, nu, th, om, v, t, exc, P):
 def rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
     """Classic RK4 step of size ``dt`` from ``(th, om, u, v)`` at ``t`` with ``k1`` known.
 
-    Returns the new state, an error estimate (always 0) and the minimum of each event
-    function over the two midpoint stages.
+    Returns the new state, an error estimate (always 0), the minimum of each event function
+    over the two midpoint stages, and the deck ``(a_h, g_eff)`` at ``t + dt``.
     """
     hh = 0.5 * dt
-    tm = t + hh
+    ah_m, g_m = _deck(exc, t + hh, P)  # both midpoint stages share it
+    ah_1, g_1 = _deck(exc, t + dt, P)
     a_th, a_om, a_u, a_v, gi2, go2, gs2, ea2, eb2 = _stage(
-        mode, sigma, nu, th + hh * k1th, om + hh * k1om, v + hh * k1v, tm, exc, P)
+        mode, sigma, nu, th + hh * k1th, om + hh * k1om, v + hh * k1v, ah_m, g_m, P)
     b_th, b_om, b_u, b_v, gi3, go3, gs3, ea3, eb3 = _stage(
-        mode, sigma, nu, th + hh * a_th, om + hh * a_om, v + hh * a_v, tm, exc, P)
+        mode, sigma, nu, th + hh * a_th, om + hh * a_om, v + hh * a_v, ah_m, g_m, P)
     c_th, c_om, c_u, c_v, _, _, _, _, _ = _stage(
-        mode, sigma, nu, th + dt * b_th, om + dt * b_om, v + dt * b_v, t + dt, exc, P)
+        mode, sigma, nu, th + dt * b_th, om + dt * b_om, v + dt * b_v, ah_1, g_1, P)
     w = dt / 6.0
     th1 = th + w * (k1th + 2.0 * (a_th + b_th) + c_th)
     om1 = om + w * (k1om + 2.0 * (a_om + b_om) + c_om)
     u1 = u + w * (k1u + 2.0 * (a_u + b_u) + c_u)
     v1 = v + w * (k1v + 2.0 * (a_v + b_v) + c_v)
     return (th1, om1, u1, v1, 0.0, min(gi2, gi3), min(go2, go3), min(gs2, gs3),
-            min(ea2, ea3), min(eb2, eb3))
+            min(ea2, ea3), min(eb2, eb3), ah_1, g_1)
 
 
 # Dormand-Prince 5(4) tableau.
@@ -64,29 +71,30 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
     """Dormand-Prince 5(4) step; returns the 5th-order state, the scaled error norm
     (``<= 1`` means accept, with ``P_RTOL``/``P_ATOL``) and the interior event minima."""
     x1, y1, z1, w1 = k1th, k1om, k1u, k1v
+    ah_1, g_1 = _deck(exc, t + dt, P)
     x2, y2, z2, w2, gi2, go2, gs2, ea2, eb2 = _stage(
         mode, sigma, nu, th + dt * _A21 * x1, om + dt * _A21 * y1, v + dt * _A21 * w1,
-        t + _C2 * dt, exc, P)
+        *_deck(exc, t + _C2 * dt, P), P)
     x3, y3, z3, w3, gi3, go3, gs3, ea3, eb3 = _stage(
         mode, sigma, nu, th + dt * (_A31 * x1 + _A32 * x2), om + dt * (_A31 * y1 + _A32 * y2),
-        v + dt * (_A31 * w1 + _A32 * w2), t + _C3 * dt, exc, P)
+        v + dt * (_A31 * w1 + _A32 * w2), *_deck(exc, t + _C3 * dt, P), P)
     x4, y4, z4, w4, gi4, go4, gs4, ea4, eb4 = _stage(
         mode, sigma, nu, th + dt * (_A41 * x1 + _A42 * x2 + _A43 * x3),
         om + dt * (_A41 * y1 + _A42 * y2 + _A43 * y3),
-        v + dt * (_A41 * w1 + _A42 * w2 + _A43 * w3), t + _C4 * dt, exc, P)
+        v + dt * (_A41 * w1 + _A42 * w2 + _A43 * w3), *_deck(exc, t + _C4 * dt, P), P)
     x5, y5, z5, w5, gi5, go5, gs5, ea5, eb5 = _stage(
         mode, sigma, nu, th + dt * (_A51 * x1 + _A52 * x2 + _A53 * x3 + _A54 * x4),
         om + dt * (_A51 * y1 + _A52 * y2 + _A53 * y3 + _A54 * y4),
-        v + dt * (_A51 * w1 + _A52 * w2 + _A53 * w3 + _A54 * w4), t + _C5 * dt, exc, P)
+        v + dt * (_A51 * w1 + _A52 * w2 + _A53 * w3 + _A54 * w4), *_deck(exc, t + _C5 * dt, P), P)
     x6, y6, z6, w6, _, _, _, _, _ = _stage(
         mode, sigma, nu, th + dt * (_A61 * x1 + _A62 * x2 + _A63 * x3 + _A64 * x4 + _A65 * x5),
         om + dt * (_A61 * y1 + _A62 * y2 + _A63 * y3 + _A64 * y4 + _A65 * y5),
-        v + dt * (_A61 * w1 + _A62 * w2 + _A63 * w3 + _A64 * w4 + _A65 * w5), t + dt, exc, P)
+        v + dt * (_A61 * w1 + _A62 * w2 + _A63 * w3 + _A64 * w4 + _A65 * w5), ah_1, g_1, P)
     th1 = th + dt * (_B1 * x1 + _B3 * x3 + _B4 * x4 + _B5 * x5 + _B6 * x6)
     om1 = om + dt * (_B1 * y1 + _B3 * y3 + _B4 * y4 + _B5 * y5 + _B6 * y6)
     u1 = u + dt * (_B1 * z1 + _B3 * z3 + _B4 * z4 + _B5 * z5 + _B6 * z6)
     v1 = v + dt * (_B1 * w1 + _B3 * w3 + _B4 * w4 + _B5 * w5 + _B6 * w6)
-    x7, y7, z7, w7, _, _, _, _, _ = _stage(mode, sigma, nu, th1, om1, v1, t + dt, exc, P)
+    x7, y7, z7, w7, _, _, _, _, _ = _stage(mode, sigma, nu, th1, om1, v1, ah_1, g_1, P)
     rtol = P[c.P_RTOL]
     atol = P[c.P_ATOL]
     err = 0.0
@@ -101,7 +109,8 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
         err += q * q
     err = math.sqrt(err / 4.0)
     return (th1, om1, u1, v1, err, min(gi2, gi3, gi4, gi5), min(go2, go3, go4, go5),
-            min(gs2, gs3, gs4, gs5), min(ea2, ea3, ea4, ea5), min(eb2, eb3, eb4, eb5))
+            min(gs2, gs3, gs4, gs5), min(ea2, ea3, ea4, ea5), min(eb2, eb3, eb4, eb5), ah_1,
+            g_1)
 
 
 @kernel
