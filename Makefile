@@ -31,6 +31,9 @@ lint: setup
 
 bench: setup
 	$(PY) bench/bench_core.py
+	$(PY) bench/bench_replay.py
+	ROS_DOMAIN_ID=$$(( ($$$$ % 100) + 100 )) $(PY) bench/bench_node.py
+	$(PY) bench/bench_sweep.py
 
 clean:
 	rm -rf build .numba_cache demo_output

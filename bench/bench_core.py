@@ -1,9 +1,20 @@
-"""Model-core benchmark: steps per second per mode, cost of one streaming sample, start-up,
-and the scipy reference on the same trajectory (ratio). Prints figures; asserts nothing."""
+"""Model-core benchmark. Prints figures; asserts nothing.
 
+* RK4 steps per second per core in each mode: the bare step (a compiled loop over
+  ``rk4_step`` at a fixed state of that mode), and whole trajectories through the event-
+  locating integrator (ROCK forced, SLIDE, the paper's Fig. 16 case with every mode);
+* the cost of one streaming sample;
+* the same trajectory with the scipy reference (tests/reference.py, DOP853) at equal
+  accuracy, and the ratio;
+* start-up (import + first simulation) with a warm numba cache, and a cold compile.
+"""
+
+import math
+import os
 import pathlib
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -12,62 +23,126 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 from rocking_monitor.core import Block, Harmonic, ModelOptions, StreamingModel, simulate  # noqa: E402
 from rocking_monitor.core import codes as c  # noqa: E402
+from rocking_monitor.core.block import parameter_vector  # noqa: E402
+from rocking_monitor.core.jit import kernel  # noqa: E402
+from rocking_monitor.core.steppers import rk4_step  # noqa: E402
 from tests.reference import rock_reference  # noqa: E402
 
 
-def steps_per_second(block, exc, t_end, **kw):
-    simulate(block, exc, 0.1, **kw)
-    t0 = time.perf_counter()
-    run = simulate(block, exc, t_end, record_every=10 ** 9, **kw)
-    dt = time.perf_counter() - t0
-    steps = int((t_end) / (0.004 / block.p))
-    return steps / dt, run
+@kernel
+def _bare_steps(mode, n, P, exc, dt):
+    th, om, u, v = 0.05 * c.P_PSI * 0 + 0.01, 0.02, 0.0, 0.0
+    if mode == c.SLIDE or mode == c.ROCK_SLIDE:
+        v = 0.3
+    if mode == c.REST or mode == c.SLIDE:
+        th, om = 0.0, 0.0
+    acc = 0.0
+    t = 0.0
+    for _ in range(n):
+        # restart from the same state each step so the mode stays valid; k1 from the last
+        r = rk4_step(mode, 1.0, 1.0, th, om, u, v, t, dt, om, 0.1, v, -0.1, exc, P)
+        acc += r[0] + r[3]
+        t += dt
+    return acc
 
 
-def main():
-    cases = {
-        'ROCK (no sliding, forced)': (Block(1.0, 4.0), dict(A_h=1.5, Omega=3.0)),
-        'paper Fig. 16 (rock, slide, rock-slide)': (Block(1.0, 4.0, mu_s=0.35, mu_k=0.3),
-                                                   dict(A_h=3.0, Omega=10.0, A_v=2.5)),
-    }
-    for name, (block, case) in cases.items():
-        exc = Harmonic.paper(block, **case)
-        rate, run = steps_per_second(block, exc, 2000.0 / block.p)
-        print(f'{name:45s} {rate / 1e6:6.2f} M steps/s  (final mode {run.final.mode.name}, '
-              f'impacts {run.final.impacts})')
+def bare_rates(block):
+    P = parameter_vector(block, ModelOptions())
+    exc = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5).vector()
+    dt = 0.004 / block.p
+    out = {}
+    for name, mode in (('REST', c.REST), ('SLIDE', c.SLIDE), ('ROCK', c.ROCK),
+                       ('ROCK_SLIDE', c.ROCK_SLIDE)):
+        _bare_steps(mode, 10, P, exc, dt)
+        n = 5_000_000
+        t0 = time.perf_counter()
+        _bare_steps(mode, n, P, exc, dt)
+        out[name] = n / (time.perf_counter() - t0)
+    return out
 
-    model = StreamingModel([Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)] * 10)
-    t = np.arange(0, 200.0, 0.01)
-    a = 3.0 * 0.245 * 9.81 * np.sin(10 * 1.89 * t)
-    model.update(t[0], a[0])
-    t0 = time.perf_counter()
-    for ti, ai in zip(t[1:], a[1:]):
-        model.update(ti, ai, 0.0)
-    per = (time.perf_counter() - t0) / (t.size - 1)
-    print(f'streaming: {per * 1e6:.1f} us per 100 Hz sample for 10 objects '
-          f'({per * 1e5:.2f} us per object-sample)')
 
+def trajectory_rate(block, exc, t_end):
+    simulate(block, exc, 0.1)
+    best = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        run = simulate(block, exc, t_end, record_every=10 ** 9)
+        best = min(best, time.perf_counter() - t0)
+    return run.final.steps / best if hasattr(run.final, 'steps') else \
+        (t_end / (0.004 / block.p)) / best, run
+
+
+def scipy_ratio():
     block = Block(1.0, 4.0)
     exc = Harmonic.paper(block, A_h=1.5, Omega=3.0, Phi=0.3)
+    t_end, th0 = 30.0, 0.3 * block.psi
+    truth, _ = rock_reference(block, exc, t_end, th0)
+    simulate(block, exc, 1.0, theta0=th0)
     t0 = time.perf_counter()
-    ref, _ = rock_reference(block, exc, 6.0, 0.3 * block.psi)
-    t_ref = time.perf_counter() - t0
-    simulate(block, exc, 6.0, ModelOptions(step_tau=0.002), theta0=0.3 * block.psi)
-    t0 = time.perf_counter()
-    for _ in range(20):
-        run = simulate(block, exc, 6.0, ModelOptions(step_tau=0.002), theta0=0.3 * block.psi)
-    t_core = (time.perf_counter() - t0) / 20
-    err = np.max(np.abs(run.events.t[run.events.kind == c.EVENT_IMPACT] - ref[:, 0]))
-    print(f'scipy reference (DOP853, rtol 1e-12): {t_ref * 1e3:.1f} ms; compiled core at '
-          f'step 0.002: {t_core * 1e3:.3f} ms; ratio {t_ref / t_core:.0f}x; impact-time '
-          f'difference {err:.1e} s')
+    for _ in range(10):
+        run = simulate(block, exc, t_end, theta0=th0, record_every=10 ** 9)
+    t_core = (time.perf_counter() - t0) / 10
+    core_t = run.events.t[run.events.kind == c.EVENT_IMPACT]
+    n = min(core_t.size, truth.shape[0])
+    err_core = np.max(np.abs(core_t[:n] - truth[:n, 0]))
+    print(f'scipy comparison, {t_end:g} s of forced rocking with {truth.shape[0]} impacts; '
+          f'compiled core (RK4, step 0.004): {t_core * 1e3:.2f} ms, worst impact-time error '
+          f'{err_core:.1e} s against DOP853 at rtol 1e-12')
+    for rtol in (1e-7, 1e-9, 1e-10, 1e-11, 1e-12):
+        t0 = time.perf_counter()
+        ref, _ = rock_reference(block, exc, t_end, th0, rtol=rtol, atol=rtol * 1e-2)
+        t_ref = time.perf_counter() - t0
+        m = min(ref.shape[0], truth.shape[0])
+        err = np.max(np.abs(ref[:m, 0] - truth[:m, 0]))
+        mark = '  <- at least as accurate as the core' if err <= err_core else ''
+        print(f'   scipy DOP853 rtol {rtol:.0e}: {t_ref * 1e3:8.1f} ms, error {err:.1e} s, '
+              f'ratio {t_ref / t_core:6.0f}x{mark}')
 
+
+def startup():
     code = ('import time; t=time.perf_counter(); import rocking_monitor.core as c; '
             'b=c.Block(1.0,4.0); c.simulate(b, c.Harmonic.paper(b, A_h=1.0, Omega=3.0), 0.1); '
             'print(time.perf_counter()-t)')
     warm = float(subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                                 check=True).stdout)
-    print(f'start-up (import + first simulation, warm numba cache): {warm:.2f} s')
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
+        cold = float(subprocess.run([sys.executable, '-c', code], capture_output=True,
+                                    text=True, check=True, env=env).stdout)
+    print(f'start-up (import + first simulation): warm numba cache {warm:.2f} s, cold '
+          f'(compiling every kernel) {cold:.1f} s')
+
+
+def main():
+    block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
+    print('bare RK4 step (compiled loop over rk4_step, state of that mode):')
+    for name, rate in bare_rates(block).items():
+        print(f'   {name:10s} {rate / 1e6:6.2f} M steps/s  (target >= 8 in ROCK_SLIDE)')
+    print('whole trajectories through the event-locating integrator (2000 tau):')
+    cases = {
+        'ROCK (no sliding, forced)': (Block(1.0, 4.0), dict(A_h=1.5, Omega=3.0)),
+        'SLIDE (mu 0.1/0.08)': (Block(1.0, 4.0, mu_s=0.1, mu_k=0.08), dict(A_h=1.0,
+                                                                          Omega=3.0)),
+        'paper Fig. 16 (rock, slide, rock-slide)': (block, dict(A_h=3.0, Omega=10.0,
+                                                                A_v=2.5)),
+    }
+    for name, (b, case) in cases.items():
+        rate, run = trajectory_rate(b, Harmonic.paper(b, **case), 2000.0 / b.p)
+        print(f'   {name:42s} {rate / 1e6:6.2f} M steps/s  (final {run.final.mode.name}, '
+              f'impacts {run.final.impacts})')
+    model = StreamingModel([block] * 10)
+    t = np.arange(0, 200.0, 0.01)
+    a = 3.0 * block.psi * block.g * np.sin(10 * block.p * t)
+    model.update(t[0], a[0])
+    model.update(t[1], a[1])  # loads the kernel
+    t0 = time.perf_counter()
+    for ti, ai in zip(t[2:], a[2:]):
+        model.update(ti, ai, 0.0)
+    per = (time.perf_counter() - t0) / (t.size - 2)
+    print(f'streaming: {per * 1e6:.1f} us per 100 Hz sample for 10 objects '
+          f'({per * 1e5:.2f} us per object-sample)')
+    scipy_ratio()
+    startup()
 
 
 if __name__ == '__main__':

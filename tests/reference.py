@@ -37,7 +37,8 @@ def newton_euler(mode, sigma, nu, theta, omega, a_h, g_eff, block):
     return np.linalg.solve(A, rhs)
 
 
-def rock_reference(block, excitation, t_end, theta0, restitution_ratio=None):
+def rock_reference(block, excitation, t_end, theta0, restitution_ratio=None, rtol=1e-12,
+                   atol=1e-14):
     """Pure rocking with impacts (no sliding), Housner impacts from the W-matrix impulse."""
     t, theta, omega = 0.0, theta0, 0.0
     sigma = 1.0 if theta0 > 0 else -1.0
@@ -53,8 +54,8 @@ def rock_reference(block, excitation, t_end, theta0, restitution_ratio=None):
         def hit(tt, y, sigma=sigma):
             return sigma * y[0]
         hit.terminal, hit.direction = True, -1
-        sol = solve_ivp(f, (t, t_end), [theta, omega], method='DOP853', rtol=1e-12,
-                        atol=1e-14, events=hit, dense_output=True)
+        sol = solve_ivp(f, (t, t_end), [theta, omega], method='DOP853', rtol=rtol,
+                        atol=atol, events=hit, dense_output=True)
         ts.append(sol.t[-1])
         ths.append(sol.y[0, -1])
         if sol.status != 1:
