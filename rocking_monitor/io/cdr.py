@@ -94,6 +94,14 @@ def scan_records(buf):
 
 
 @_jit
+def _payload(buf, out_row, ok_col, s, n, min_len):
+    """Mark the row undecoded; True when the message is long enough and little-endian CDR."""
+    out_row[:] = np.nan
+    out_row[ok_col] = 0.0
+    return n >= min_len and buf[s] == 0 and buf[s + 1] == 1
+
+
+@_jit
 def decode_deck(buf, starts, lengths, kind, out, row0):
     """Decode deck messages (``kind`` IMU or ACCEL_STAMPED) into ``out[row0:]`` (DECK_COLS).
 
@@ -101,11 +109,9 @@ def decode_deck(buf, starts, lengths, kind, out, row0):
     """
     for k in range(starts.shape[0]):
         r = out[row0 + k]
-        r[:] = np.nan
-        r[D_OK] = 0.0
         s = starts[k]
         n = lengths[k]
-        if n < 16 or buf[s] != 0 or buf[s + 1] != 1:
+        if not _payload(buf, r, D_OK, s, n, 16):
             continue
         b = s + 4
         name_len = np.int64(_u32(buf, b + 8))
@@ -230,11 +236,9 @@ def decode_states(buf, starts, lengths, out):
     ``buf`` at ``S_NAME_START`` (absolute offset) with ``S_NAME_LEN`` bytes (no NUL)."""
     for k in range(starts.shape[0]):
         r = out[k]
-        r[:] = np.nan
-        r[S_OK] = 0.0
         s = starts[k]
         n = lengths[k]
-        if n < 24 or buf[s] != 0 or buf[s + 1] != 1:
+        if not _payload(buf, r, S_OK, s, n, 24):
             continue
         b = s + 4
         pos = 8

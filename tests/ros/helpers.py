@@ -67,3 +67,20 @@ def deck_record(n, t0=1000.0, rate=RATE):
     a_h, a_v = exc(t - t0)
     # The IMU carries g + a_v; the monitor takes g off again (not exactly a_v in floats).
     return t, a_h, (G + a_v) - G
+
+
+def start_node_process(*ros_args):
+    """The node as a separate process (``rocking-monitor node``) with the project's params."""
+    import subprocess
+    import sys
+    args = ['--ros-args', *ros_args] if ros_args else []
+    return subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
+                             '--params-file', str(PARAMS), *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def wait_for_subscriber(pub, timeout=60.0):
+    end = time.monotonic() + timeout
+    while pub.get_subscription_count() == 0 and time.monotonic() < end:
+        time.sleep(0.05)
+    assert pub.get_subscription_count() > 0, 'node did not come up'

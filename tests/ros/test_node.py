@@ -22,7 +22,7 @@ from sensor_msgs.msg import Imu  # noqa: E402
 from rocking_monitor.core import Block, Sampled, StreamingModel, simulate  # noqa: E402
 from rocking_monitor.core import codes as c  # noqa: E402
 from rocking_monitor.ros.convert import seconds_to_stamp  # noqa: E402
-from tests.ros.helpers import PARAMS, G, Harness, deck_record  # noqa: E402
+from tests.ros.helpers import PARAMS, G, Harness, deck_record, start_node_process  # noqa: E402
 
 
 def test_published_states_match_the_model_sample_for_sample(ros):
@@ -113,9 +113,7 @@ def test_invalid_parameter_file_stops_with_a_clear_message(tmp_path):
 
 
 def test_node_in_another_process(ros, tmp_path):
-    proc = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
-                             '--params-file', str(PARAMS)], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    proc = start_node_process()
     peer = Node('test_remote_peer')
     try:
         pub = peer.create_publisher(Imu, '/imu/data', QoSProfile(

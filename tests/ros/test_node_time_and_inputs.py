@@ -3,8 +3,6 @@ SIGTERM, over real DDS."""
 
 import math
 import signal
-import subprocess
-import sys
 import time
 
 import numpy as np
@@ -22,7 +20,13 @@ from sensor_msgs.msg import Imu  # noqa: E402
 
 from rocking_monitor.core.monitor import Monitor  # noqa: E402
 from rocking_monitor.ros.convert import seconds_to_stamp  # noqa: E402
-from tests.ros.helpers import PARAMS, G, Harness, deck_record  # noqa: E402
+from tests.ros.helpers import (  # noqa: E402
+    G,
+    Harness,
+    deck_record,
+    start_node_process,
+    wait_for_subscriber,
+)
 
 
 def test_use_sim_time_takes_the_clock_topic_and_keeps_the_states(ros, tmp_path):
@@ -130,16 +134,11 @@ def test_a_growing_backlog_is_reported(ros):
 
 def test_sigterm_shuts_down_cleanly_and_finishes_the_recording(ros, tmp_path):
     path = tmp_path / 'term.mcap'
-    proc = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
-                             '--params-file', str(PARAMS), '--ros-args', '-p',
-                             f'record_path:={path}'], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    proc = start_node_process('-p', f'record_path:={path}')
     peer = Node('test_term_peer')
     try:
         pub = peer.create_publisher(Imu, '/imu/data', 10)
-        end = time.monotonic() + 60
-        while pub.get_subscription_count() == 0 and time.monotonic() < end:
-            time.sleep(0.05)
+        wait_for_subscriber(pub)
         for k in range(50):
             msg = Imu()
             msg.header.stamp = seconds_to_stamp(100.0 + 0.01 * k)

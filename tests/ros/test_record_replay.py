@@ -1,8 +1,6 @@
 """Record with the live node, replay the recording: the same states, bit for bit; a kill -9
 during recording leaves a readable file; the bag player feeds a live node."""
 
-import subprocess
-import sys
 import threading
 import time
 
@@ -26,7 +24,13 @@ from rocking_monitor.io.deck_bag import write_imu_bag  # noqa: E402
 from rocking_monitor.io.replay import STATES_TOPIC, replay  # noqa: E402
 from rocking_monitor.ros.bag_player import play  # noqa: E402
 from rocking_monitor.ros.convert import seconds_to_stamp  # noqa: E402
-from tests.ros.helpers import PARAMS, G, Harness, deck_record  # noqa: E402
+from tests.ros.helpers import (  # noqa: E402
+    G,
+    Harness,
+    deck_record,
+    start_node_process,
+    wait_for_subscriber,
+)
 
 FIELDS = ('theta', 'theta_dot', 'theta_norm', 'x', 'x_dot', 'net_slide', 'slip_velocity',
           'max_theta_norm', 'max_energy_ratio', 'max_abs_slide', 'mode', 'risk_level', 'flags',
@@ -84,18 +88,12 @@ def test_replay_of_a_node_recording_reproduces_its_states(ros, tmp_path):
 
 def test_kill_9_while_recording_leaves_everything_up_to_the_last_chunk(ros, tmp_path):
     path = tmp_path / 'killed.mcap'
-    proc = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
-                             '--params-file', str(PARAMS), '--ros-args', '-p',
-                             f'record_path:={path}'], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    proc = start_node_process('-p', f'record_path:={path}')
     peer = Node('test_kill_peer')
     try:
         pub = peer.create_publisher(Imu, '/imu/data', QoSProfile(
             depth=100, reliability=ReliabilityPolicy.RELIABLE))
-        end = time.monotonic() + 60
-        while pub.get_subscription_count() == 0 and time.monotonic() < end:
-            time.sleep(0.05)
-        assert pub.get_subscription_count() > 0, 'node did not come up'
+        wait_for_subscriber(pub)
         t, a_h, a_v = deck_record(300)
         for ti, ah, av in zip(t, a_h, a_v):  # 3 s at 100 Hz: the node flushes every second
             msg = Imu()
