@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
-.PHONY: setup demo test lint bench clean
+.PHONY: setup demo test lint bench screenshot clean
 
 setup: $(VENV)/.installed
 	@bash tools/build_msgs.sh $(VENV)
@@ -34,6 +34,12 @@ bench: setup
 	$(PY) bench/bench_replay.py
 	ROS_DOMAIN_ID=$$(( ($$$$ % 100) + 100 )) $(PY) bench/bench_node.py
 	$(PY) bench/bench_sweep.py
+
+screenshot: setup
+	@command -v chromium >/dev/null || (apt-get install -y -q chromium >/dev/null || sudo apt-get install -y -q chromium)
+	mkdir -p demo_output
+	ROCKING_SCREENSHOT=$(CURDIR)/demo_output/views.png $(PY) -m pytest -q tests/viz/test_screenshot.py
+	@echo "screenshot of the default views: demo_output/views.png"
 
 clean:
 	rm -rf build .numba_cache demo_output

@@ -77,6 +77,10 @@ def log_styles(rec: rr.RecordingStream, names: Sequence[str]) -> None:
         rec.log(f'{name}/net_slide', rr.SeriesLines(names='net slide [m]'), static=True)
         rec.log(f'{name}/mode_risk', rr.SeriesLines(names=['mode', 'risk']), static=True)
         rec.log(f'{name}/deck', rr.SeriesLines(names=['a_h', 'a_v']), static=True)
+        rec.log(f'{name}/phase/path', rr.Points2D.from_fields(
+            radii=rr.Radius.ui_points(1.0), colors=(150, 150, 170)), static=True)
+        rec.log(f'{name}/poincare', rr.Points2D.from_fields(
+            radii=rr.Radius.ui_points(2.0), colors=(230, 230, 230)), static=True)
         rec.log(f'{name}/legend', rr.TextDocument(
             'mode: ' + ', '.join(f'{v} {n}' for v, n in MODE_NAMES.items()) +
             '\n\nrisk: 0 rest, 1 rocking, 2 sliding, 3 warning, 4 critical, 5 overturned'),
