@@ -4,6 +4,7 @@ Playwright is missing (``make screenshot`` installs both)."""
 
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -40,7 +41,8 @@ def test_default_views_render_in_the_web_viewer(tmp_path):
     web, grpc = _free_port(), _free_port()
     server = subprocess.Popen([sys.executable, '-m', 'rerun', '--serve-web',
                                '--web-viewer-port', str(web), '--port', str(grpc), str(rrd)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)  # the wrapper starts the viewer binary
     shot = tmp_path / 'views.png'
     keep = os.environ.get('ROCKING_SCREENSHOT')  # where to keep a copy for people
     try:
@@ -77,7 +79,7 @@ def test_default_views_render_in_the_web_viewer(tmp_path):
                 previous = img
             browser.close()
     finally:
-        server.terminate()
+        os.killpg(server.pid, signal.SIGTERM)  # the wrapper and the binary it started
         server.wait(timeout=20)
     if keep:
         shutil.copy(shot, keep)
