@@ -160,3 +160,12 @@ def test_replay_refuses_bad_input_clearly(tmp_path, case):
     res = _replay(*args, '--out', out)
     assert res.returncode == 2, res.stdout + res.stderr
     assert expect in res.stderr and 'Traceback' not in res.stderr
+
+
+def test_split_by_size(tmp_path):
+    rec = _write(tmp_path / 'bag' / 'big.mcap', 3000, split_bytes=40_000, chunk_size=8_000)
+    rec.close()
+    assert len(rec.paths) >= 3
+    assert all(p.stat().st_size < 40_000 + 16_000 for p in rec.paths)
+    deck = read_deck(tmp_path / 'bag')
+    assert len(deck) == 3000 and np.all(np.diff(deck.t) > 0)

@@ -107,3 +107,13 @@ def test_view_command_turns_a_node_recording_into_the_views(tmp_path):
     assert len(got['/box/poincare']['deck_time']) == pytest.approx(
         10.0 / exc.period, abs=1.5)
     assert math.isfinite(scalars(got['/box/deck']).max())
+
+
+def test_serve_mode_offers_a_grpc_address():
+    rec, target = open_stream('test_serve', ['box'], 'serve')
+    try:
+        assert target.startswith('rerun+http://') and target.endswith('/proxy')
+    finally:
+        rec.disconnect()
+    with pytest.raises(ValueError, match='rerun mode must be one of save, spawn, serve'):
+        open_stream('x', ['box'], 'stream')
