@@ -169,3 +169,17 @@ def test_split_by_size(tmp_path):
     assert all(p.stat().st_size < 40_000 + 16_000 for p in rec.paths)
     deck = read_deck(tmp_path / 'bag')
     assert len(deck) == 3000 and np.all(np.diff(deck.t) > 0)
+
+
+def test_replay_of_a_truncated_bag_uses_what_it_has_and_says_where_it_stopped(tmp_path):
+    path = tmp_path / 'full.mcap'
+    _write(path, 3000, chunk_size=16 * 1024).close()
+    data = path.read_bytes()
+    cut = tmp_path / 'cut.mcap'
+    cut.write_bytes(data[:len(data) // 2])
+    res = _replay(str(cut), '--params-file', str(PARAMS), '--out', str(tmp_path / 'o.mcap'),
+                  '--csv', str(tmp_path / 'o.csv'))
+    assert res.returncode == 3, res.stderr
+    assert 'truncated or corrupt at byte' in res.stdout and 'Traceback' not in res.stderr
+    rows = (tmp_path / 'o.csv').read_text().splitlines()
+    assert 2 * 100 < len(rows) - 1 < 2 * 3000   # both objects, the readable part only
