@@ -73,30 +73,45 @@ def trajectory_rate(block, exc, t_end):
 
 
 def scipy_ratio():
+    """Impact times of 30 s of forced rocking against a tight DOP853 solution: the compiled
+    core at several steps and the scipy reference at several tolerances; the ratio pairs each
+    core run with the cheapest scipy run that is at least as accurate."""
     block = Block(1.0, 4.0)
     exc = Harmonic.paper(block, A_h=1.5, Omega=3.0, Phi=0.3)
     t_end, th0 = 30.0, 0.3 * block.psi
-    truth, _ = rock_reference(block, exc, t_end, th0)
-    simulate(block, exc, 1.0, theta0=th0)
-    t0 = time.perf_counter()
-    for _ in range(10):
-        run = simulate(block, exc, t_end, theta0=th0, record_every=10 ** 9)
-    t_core = (time.perf_counter() - t0) / 10
-    core_t = run.events.t[run.events.kind == c.EVENT_IMPACT]
-    n = min(core_t.size, truth.shape[0])
-    err_core = np.max(np.abs(core_t[:n] - truth[:n, 0]))
-    print(f'scipy comparison, {t_end:g} s of forced rocking with {truth.shape[0]} impacts; '
-          f'compiled core (RK4, step 0.004): {t_core * 1e3:.2f} ms, worst impact-time error '
-          f'{err_core:.1e} s against DOP853 at rtol 1e-12')
-    for rtol in (1e-7, 1e-9, 1e-10, 1e-11, 1e-12):
+    truth, _ = rock_reference(block, exc, t_end, th0, rtol=1e-13, atol=1e-15)
+
+    def error(times):
+        m = min(times.size, truth.shape[0])
+        return float(np.max(np.abs(times[:m] - truth[:m, 0]))) if m == truth.shape[0] \
+            else math.inf
+
+    scipy_runs = []
+    for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
         t0 = time.perf_counter()
         ref, _ = rock_reference(block, exc, t_end, th0, rtol=rtol, atol=rtol * 1e-2)
-        t_ref = time.perf_counter() - t0
-        m = min(ref.shape[0], truth.shape[0])
-        err = np.max(np.abs(ref[:m, 0] - truth[:m, 0]))
-        mark = '  <- at least as accurate as the core' if err <= err_core else ''
-        print(f'   scipy DOP853 rtol {rtol:.0e}: {t_ref * 1e3:8.1f} ms, error {err:.1e} s, '
-              f'ratio {t_ref / t_core:6.0f}x{mark}')
+        scipy_runs.append((rtol, time.perf_counter() - t0, error(ref[:, 0])))
+    print(f'scipy comparison: {t_end:g} s of forced rocking, {truth.shape[0]} impacts, '
+          f'impact times against DOP853 at rtol 1e-13')
+    for rtol, t_ref, err in scipy_runs:
+        print(f'   scipy DOP853 rtol {rtol:.0e}: {t_ref * 1e3:8.1f} ms, error {err:.1e} s')
+    for step_tau in (0.004, 0.008, 0.016, 0.032):
+        opts = ModelOptions(step_tau=step_tau)
+        simulate(block, exc, 1.0, opts, theta0=th0)
+        t0 = time.perf_counter()
+        for _ in range(10):
+            run = simulate(block, exc, t_end, opts, theta0=th0, record_every=10 ** 9)
+        t_core = (time.perf_counter() - t0) / 10
+        err = error(run.events.t[run.events.kind == c.EVENT_IMPACT])
+        match = [r for r in scipy_runs if r[2] <= err]
+        if match:
+            rtol, t_ref, e_ref = min(match, key=lambda r: r[1])
+            pair = f'ratio {t_ref / t_core:5.0f}x vs scipy rtol {rtol:.0e} ({e_ref:.1e} s)'
+        else:
+            pair = 'more accurate than every scipy run; ratio vs the tightest ' \
+                   f'{scipy_runs[-1][1] / t_core:.0f}x'
+        print(f'   core RK4 step {step_tau:5.3f}: {t_core * 1e3:6.2f} ms, error {err:.1e} s; '
+              f'{pair} (target >= 300x)')
 
 
 def startup():

@@ -365,14 +365,18 @@ def main(args: list[str] | None = None) -> int:
     import signal
     import sys
 
-    from rclpy.executors import ExternalShutdownException
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
     rclpy.init(args=args)
     node = None
     try:
-        node = RockingMonitorNode()
+        # The executor exists before the node: a Ctrl-C while it is being built would leave
+        # a half-made executor whose finalizer complains.
+        executor = SingleThreadedExecutor()
         signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
-        rclpy.spin(node)
+        node = RockingMonitorNode()
+        executor.add_node(node)
+        executor.spin()
     except table.ConfigError as err:
         print(f'rocking_monitor: invalid configuration: {err}', file=sys.stderr)
         return 2
