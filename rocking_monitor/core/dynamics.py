@@ -6,7 +6,7 @@ pivot's slip velocity, ``g_eff = g + a_v`` the effective gravity. The generalize
 are ``(theta, omega, u, v)``: rotation, its rate, the base position u and its rate (the pivot
 slip velocity, spec §0).
 
-Besides the derivatives, :func:`rhs` returns the two force margins of the mode (positive while
+Besides the derivatives, :func:`rhs_deck` returns the two force margins of the mode (positive while
 the mode is admissible), so the integrator can test them at every stage of a step (D10).
 """
 
@@ -70,14 +70,6 @@ def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, P):
     x_ddot = -a_h - nu * mu * f_y
     u_ddot = x_ddot + R * (co * alpha + sigma * s * omega * omega)
     return alpha, u_ddot, f_y, normal
-
-
-@kernel
-def rhs(mode, sigma, nu, theta, omega, v, t, exc, P):
-    """Time derivatives of ``(theta, omega, u, v)`` and the mode's two force margins at time
-    ``t`` under excitation ``exc`` (see :func:`rhs_deck`)."""
-    a_h, a_v = deck_accel(exc, t)
-    return rhs_deck(mode, sigma, nu, theta, omega, v, a_h, P[c.P_G] + a_v, P)
 
 
 @kernel

@@ -18,10 +18,9 @@ import math
 import numpy as np
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.dynamics import geometric_events, rhs, rhs_deck
 from rocking_monitor.core.impact import apply_impact
 from rocking_monitor.core.jit import kernel
-from rocking_monitor.core.steppers import step
+from rocking_monitor.core.steppers import deck, stage, step
 from rocking_monitor.core.transitions import select_flat, select_rock_or_rock_slide, slip_onset
 
 OUT_COLS = 8      # t, theta, omega, u, v, mode, sigma, nu
@@ -30,24 +29,15 @@ EVENT_COLS = 10   # t, kind, mode_from, mode_to, theta, omega_pre, omega_post, v
 
 @kernel
 def _events_at(mode, sigma, nu, th, om, v, t, exc, P):
-    """Derivatives and the five event values at a state."""
-    dth, dom, du, dv, ea, eb = rhs(mode, sigma, nu, th, om, v, t, exc, P)
-    gi, go, gs = geometric_events(mode, sigma, nu, th, v, P)
-    return dth, dom, du, dv, gi, go, gs, ea, eb
-
-
-@kernel
-def _events_deck(mode, sigma, nu, th, om, v, a_h, g_eff, P):
-    """Derivatives and the five event values at a state, for a known deck acceleration."""
-    dth, dom, du, dv, ea, eb = rhs_deck(mode, sigma, nu, th, om, v, a_h, g_eff, P)
-    gi, go, gs = geometric_events(mode, sigma, nu, th, v, P)
-    return dth, dom, du, dv, gi, go, gs, ea, eb
+    """Derivatives and the five event values at a state at time ``t``."""
+    a_h, g_eff = deck(exc, t, P)
+    return stage(mode, sigma, nu, th, om, v, a_h, g_eff, P)
 
 
 @kernel
 def _event_value(j, mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
     r = step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
-    e = _events_deck(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], P)
+    e = stage(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], P)
     if j == 0:
         return e[4]
     if j == 1:
@@ -235,7 +225,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 continue
             dt_next = dt * min(5.0, 0.9 * err ** -0.2) if err > 0.0 else 5.0 * dt
         t1 = t_target if dt == remaining else t + dt
-        e1 = _events_deck(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], P)
+        e1 = stage(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], P)
         for j in range(5):
             ev1[j] = e1[4 + j]
             emid[j] = r[5 + j]

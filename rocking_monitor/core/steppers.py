@@ -3,7 +3,7 @@
 A step also reports the smallest value each event function took at the step's interior
 stages, so a threshold that dips below zero inside a step is not missed (spec D10). The event
 functions are, in order: impact (``sigma theta``), overturning, slip stop (``nu v``), force
-margin A and force margin B (see :func:`rocking_monitor.core.dynamics.rhs`).
+margin A and force margin B (see :func:`rocking_monitor.core.dynamics.rhs_deck`).
 """
 
 import math
@@ -14,13 +14,14 @@ from rocking_monitor.core.jit import kernel
 
 
 @kernel
-def _deck(exc, t, P):
+def deck(exc, t, P):
+    """Deck ``(a_h, g_eff)`` [m/s^2] at time ``t`` [s]."""
     a_h, a_v = deck_accel(exc, t)
     return a_h, P[c.P_G] + a_v
 
 
 @kernel
-def _stage(mode, sigma, nu, th, om, v, a_h, g_eff, P):
+def stage(mode, sigma, nu, th, om, v, a_h, g_eff, P):
     """Derivatives at a stage plus all five event values there."""
     dth, dom, du, dv, ea, eb = rhs_deck(mode, sigma, nu, th, om, v, a_h, g_eff, P)
     gi, go, gs = geometric_events(mode, sigma, nu, th, v, P)
@@ -35,13 +36,13 @@ def rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
     over the two midpoint stages, and the deck ``(a_h, g_eff)`` at ``t + dt``.
     """
     hh = 0.5 * dt
-    ah_m, g_m = _deck(exc, t + hh, P)  # both midpoint stages share it
-    ah_1, g_1 = _deck(exc, t + dt, P)
-    a_th, a_om, a_u, a_v, gi2, go2, gs2, ea2, eb2 = _stage(
+    ah_m, g_m = deck(exc, t + hh, P)  # both midpoint stages share it
+    ah_1, g_1 = deck(exc, t + dt, P)
+    a_th, a_om, a_u, a_v, gi2, go2, gs2, ea2, eb2 = stage(
         mode, sigma, nu, th + hh * k1th, om + hh * k1om, v + hh * k1v, ah_m, g_m, P)
-    b_th, b_om, b_u, b_v, gi3, go3, gs3, ea3, eb3 = _stage(
+    b_th, b_om, b_u, b_v, gi3, go3, gs3, ea3, eb3 = stage(
         mode, sigma, nu, th + hh * a_th, om + hh * a_om, v + hh * a_v, ah_m, g_m, P)
-    c_th, c_om, c_u, c_v, _, _, _, _, _ = _stage(
+    c_th, c_om, c_u, c_v, _, _, _, _, _ = stage(
         mode, sigma, nu, th + dt * b_th, om + dt * b_om, v + dt * b_v, ah_1, g_1, P)
     w = dt / 6.0
     th1 = th + w * (k1th + 2.0 * (a_th + b_th) + c_th)
@@ -71,22 +72,22 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
     """Dormand-Prince 5(4) step; returns the 5th-order state, the scaled error norm
     (``<= 1`` means accept, with ``P_RTOL``/``P_ATOL``) and the interior event minima."""
     x1, y1, z1, w1 = k1th, k1om, k1u, k1v
-    ah_1, g_1 = _deck(exc, t + dt, P)
-    x2, y2, z2, w2, gi2, go2, gs2, ea2, eb2 = _stage(
+    ah_1, g_1 = deck(exc, t + dt, P)
+    x2, y2, z2, w2, gi2, go2, gs2, ea2, eb2 = stage(
         mode, sigma, nu, th + dt * _A21 * x1, om + dt * _A21 * y1, v + dt * _A21 * w1,
-        *_deck(exc, t + _C2 * dt, P), P)
-    x3, y3, z3, w3, gi3, go3, gs3, ea3, eb3 = _stage(
+        *deck(exc, t + _C2 * dt, P), P)
+    x3, y3, z3, w3, gi3, go3, gs3, ea3, eb3 = stage(
         mode, sigma, nu, th + dt * (_A31 * x1 + _A32 * x2), om + dt * (_A31 * y1 + _A32 * y2),
-        v + dt * (_A31 * w1 + _A32 * w2), *_deck(exc, t + _C3 * dt, P), P)
-    x4, y4, z4, w4, gi4, go4, gs4, ea4, eb4 = _stage(
+        v + dt * (_A31 * w1 + _A32 * w2), *deck(exc, t + _C3 * dt, P), P)
+    x4, y4, z4, w4, gi4, go4, gs4, ea4, eb4 = stage(
         mode, sigma, nu, th + dt * (_A41 * x1 + _A42 * x2 + _A43 * x3),
         om + dt * (_A41 * y1 + _A42 * y2 + _A43 * y3),
-        v + dt * (_A41 * w1 + _A42 * w2 + _A43 * w3), *_deck(exc, t + _C4 * dt, P), P)
-    x5, y5, z5, w5, gi5, go5, gs5, ea5, eb5 = _stage(
+        v + dt * (_A41 * w1 + _A42 * w2 + _A43 * w3), *deck(exc, t + _C4 * dt, P), P)
+    x5, y5, z5, w5, gi5, go5, gs5, ea5, eb5 = stage(
         mode, sigma, nu, th + dt * (_A51 * x1 + _A52 * x2 + _A53 * x3 + _A54 * x4),
         om + dt * (_A51 * y1 + _A52 * y2 + _A53 * y3 + _A54 * y4),
-        v + dt * (_A51 * w1 + _A52 * w2 + _A53 * w3 + _A54 * w4), *_deck(exc, t + _C5 * dt, P), P)
-    x6, y6, z6, w6, _, _, _, _, _ = _stage(
+        v + dt * (_A51 * w1 + _A52 * w2 + _A53 * w3 + _A54 * w4), *deck(exc, t + _C5 * dt, P), P)
+    x6, y6, z6, w6, _, _, _, _, _ = stage(
         mode, sigma, nu, th + dt * (_A61 * x1 + _A62 * x2 + _A63 * x3 + _A64 * x4 + _A65 * x5),
         om + dt * (_A61 * y1 + _A62 * y2 + _A63 * y3 + _A64 * y4 + _A65 * y5),
         v + dt * (_A61 * w1 + _A62 * w2 + _A63 * w3 + _A64 * w4 + _A65 * w5), ah_1, g_1, P)
@@ -94,7 +95,7 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
     om1 = om + dt * (_B1 * y1 + _B3 * y3 + _B4 * y4 + _B5 * y5 + _B6 * y6)
     u1 = u + dt * (_B1 * z1 + _B3 * z3 + _B4 * z4 + _B5 * z5 + _B6 * z6)
     v1 = v + dt * (_B1 * w1 + _B3 * w3 + _B4 * w4 + _B5 * w5 + _B6 * w6)
-    x7, y7, z7, w7, _, _, _, _, _ = _stage(mode, sigma, nu, th1, om1, v1, ah_1, g_1, P)
+    x7, y7, z7, w7, _, _, _, _, _ = stage(mode, sigma, nu, th1, om1, v1, ah_1, g_1, P)
     rtol = P[c.P_RTOL]
     atol = P[c.P_ATOL]
     err = 0.0
