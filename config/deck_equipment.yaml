@@ -5,6 +5,8 @@ rocking_monitor:
     input_type: imu            # imu (sensor_msgs/Imu) | accel (geometry_msgs/AccelStamped)
     input_topic: imu/data
     gravity_included: true     # raw accelerometer specific force (+9.81 on z at rest)
+    deck_rotation: 'off'       # off | gyro (Imu angular_velocity) | angular_accel: Euler moment
+    rotation_filter: 0.05      # [s] low-pass on the deck's angular acceleration
     input_queue_depth: 50
     max_gap: 0.5               # [s] longer gaps restart the objects from rest
     max_accel: 49.03325        # [m/s^2] implausible beyond this (gravity removed)

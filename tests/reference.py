@@ -12,11 +12,15 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 
-def newton_euler(mode, sigma, nu, theta, omega, a_h, g_eff, block):
+def newton_euler(mode, sigma, nu, theta, omega, a_h, g_eff, block, phi_dd=0.0):
     """Solve for (x_ddot, y_ddot, theta_ddot, f_x, f_y) per unit mass in ROCK or ROCK_SLIDE.
 
     Unknowns z = [x'', y'', th'', fx, fy]. Equations: x'' + a_h = fx; y'' + g' = fy;
-    (R^2/3) th'' = (r x f) with r = (-sigma R s, -R c); the corner stays on the deck
+    (R^2/3) (th'' + phi_dd) = (r x f) with r = (-sigma R s, -R c) and phi_dd the deck's
+    angular acceleration (th'' is relative to the deck). In ROCK the Euler force field
+    -phi_dd x (x - pivot) also has a resultant, phi_dd (R c, -sigma R s) per unit mass, added
+    to the translation equations; in ROCK_SLIDE it is taken about the CM (spec §9). The
+    corner stays on the deck
     (y'' = R(sigma s th'' - c w^2)); and either the corner is stuck (u'' = 0) or slips with
     kinetic friction (fx = -nu mu_k fy).
     """
@@ -28,6 +32,10 @@ def newton_euler(mode, sigma, nu, theta, omega, a_h, g_eff, block):
     A[0, 0], A[0, 3], rhs[0] = 1.0, -1.0, -a_h
     A[1, 1], A[1, 4], rhs[1] = 1.0, -1.0, -g_eff
     A[2, 2], A[2, 3], A[2, 4] = R * R / 3.0, -R * co, sigma * R * s
+    rhs[2] = -R * R / 3.0 * phi_dd
+    if mode == 'rock':
+        rhs[0] += R * co * phi_dd
+        rhs[1] -= sigma * R * s * phi_dd
     A[3, 1], A[3, 2], rhs[3] = 1.0, -R * sigma * s, -R * co * omega ** 2
     if mode == 'rock':
         # u'' = x'' + R (c th'' + sigma s w^2) = 0

@@ -9,6 +9,7 @@ sample by sample give bit-identical states.
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core.dynamics import EXC_LEN
 from rocking_monitor.core.integrator import advance
 from rocking_monitor.core.jit import kernel
 
@@ -42,9 +43,10 @@ def run_strobed(st, P, exc, t_end, period, t_ref, strobe, out, evlog, counters, 
 
 
 @kernel
-def segment(t0, a_h0, a_v0, t1, a_h1, a_v1):
-    """Excitation vector of the linear segment between two deck samples."""
-    exc = np.empty(7)
+def segment(t0, a_h0, a_v0, t1, a_h1, a_v1, r0=0.0, r1=0.0):
+    """Excitation vector of the linear segment between two deck samples (``r``: the deck's
+    angular acceleration [rad/s^2], see :func:`rocking_monitor.core.dynamics.deck_accel`)."""
+    exc = np.zeros(EXC_LEN)
     exc[0] = 1.0
     exc[1] = t0
     exc[2] = a_h0
@@ -52,11 +54,13 @@ def segment(t0, a_h0, a_v0, t1, a_h1, a_v1):
     exc[4] = t1
     exc[5] = a_h1
     exc[6] = a_v1
+    exc[7] = r0
+    exc[8] = r1
     return exc
 
 
 @kernel
-def run_sampled(st, P, ts, a_hs, a_vs, t_end, out, evlog, counters, rec_every):
+def run_sampled(st, P, ts, a_hs, a_vs, rs, t_end, out, evlog, counters, rec_every):
     """Integrate through a sampled record segment by segment up to ``t_end`` [s].
 
     Outside the record the deck acceleration is zero. Returns 0 when done, 1 when a buffer
@@ -73,7 +77,8 @@ def run_sampled(st, P, ts, a_hs, a_vs, t_end, out, evlog, counters, rec_every):
             target = t_end
         else:
             i = np.searchsorted(ts, t, side='right') - 1
-            exc = segment(ts[i], a_hs[i], a_vs[i], ts[i + 1], a_hs[i + 1], a_vs[i + 1])
+            exc = segment(ts[i], a_hs[i], a_vs[i], ts[i + 1], a_hs[i + 1], a_vs[i + 1],
+                          rs[i], rs[i + 1])
             target = min(ts[i + 1], t_end)
         if advance(st, P, exc, target, out, evlog, counters, rec_every) != 0:
             return 1
@@ -81,15 +86,15 @@ def run_sampled(st, P, ts, a_hs, a_vs, t_end, out, evlog, counters, rec_every):
 
 
 @kernel
-def stream_batch(states, params, t0, a_h0, a_v0, t1, a_h1, a_v1):
+def stream_batch(states, params, t0, a_h0, a_v0, t1, a_h1, a_v1, r0, r1):
     """Advance every object from deck sample ``(t0, a_h0, a_v0)`` to ``(t1, a_h1, a_v1)``.
 
     ``states`` (n, N_STATE) and ``params`` (n, N_PARAM); the accelerations are per object
-    (arrays of n). Records nothing.
+    (arrays of n), as are the deck's angular accelerations ``r0``, ``r1``. Records nothing.
     """
     out = np.zeros((0, 8))
     evlog = np.zeros((0, 10))
     counters = np.zeros(3, dtype=np.int64)
     for i in range(states.shape[0]):
-        exc = segment(t0, a_h0[i], a_v0[i], t1, a_h1[i], a_v1[i])
+        exc = segment(t0, a_h0[i], a_v0[i], t1, a_h1[i], a_v1[i], r0[i], r1[i])
         advance(states[i], params[i], exc, t1, out, evlog, counters, 1)

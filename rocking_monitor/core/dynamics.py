@@ -15,47 +15,61 @@ import math
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.jit import kernel
 
+EXC_LEN = 10  # length of an excitation vector (see deck_accel)
 INF = math.inf
 
 
 @kernel
 def deck_accel(exc, t):
-    """Deck acceleration ``(a_h, a_v)`` [m/s^2] at time ``t`` [s].
+    """Deck motion ``(a_h, a_v, phi_dd)`` at time ``t`` [s]: horizontal and vertical
+    acceleration [m/s^2] and the deck's angular acceleration about the axis normal to the
+    rocking plane, in the sense of theta [rad/s^2] (spec §9; zero unless given).
 
-    ``exc`` is an excitation vector: ``[0, A_h, w_h, phi_h, A_v, w_v, phi_v]`` for harmonic
-    motion ``a = A sin(w t + phi)``, or ``[1, t0, a_h0, a_v0, t1, a_h1, a_v1]`` for a linear
-    segment between two samples (used for streaming and sampled records).
+    ``exc`` is an excitation vector of ``EXC_LEN``: ``[0, A_h, w_h, phi_h, A_v, w_v, phi_v,
+    A_r, w_r, phi_r]`` for harmonic motion ``a = A sin(w t + phi)``, or ``[1, t0, a_h0, a_v0,
+    t1, a_h1, a_v1, r0, r1, 0]`` for a linear segment between two samples (streaming and
+    sampled records).
     """
     if exc[0] == 0.0:
         a_v = exc[4] * math.sin(exc[5] * t + exc[6]) if exc[4] != 0.0 else 0.0
-        return exc[1] * math.sin(exc[2] * t + exc[3]), a_v
+        phi_dd = exc[7] * math.sin(exc[8] * t + exc[9]) if exc[7] != 0.0 else 0.0
+        return exc[1] * math.sin(exc[2] * t + exc[3]), a_v, phi_dd
     span = exc[4] - exc[1]
     w = (t - exc[1]) / span if span > 0.0 else 1.0
-    return exc[2] + w * (exc[5] - exc[2]), exc[3] + w * (exc[6] - exc[3])
+    return (exc[2] + w * (exc[5] - exc[2]), exc[3] + w * (exc[6] - exc[3]),
+            exc[7] + w * (exc[8] - exc[7]))
 
 
 @kernel
-def rock_forces(sigma, theta, omega, a_h, g_eff, P):
+def rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P):
     """ROCK (pivot stuck): angular acceleration and contact force per unit mass (§3.3).
 
-    Returns ``(alpha, f_x, f_y)`` with alpha in rad/s^2 and forces in m/s^2.
+    ``phi_dd`` [rad/s^2] is the deck's angular acceleration (theta's sense). Its Euler force
+    field is taken about the pivot (spec §9: ``-I_o phi_dd`` in the moment equation), so the
+    contact force also carries its resultant ``-phi_dd x (r_cm - r_pivot)``. Returns
+    ``(alpha, f_x, f_y)`` with alpha in rad/s^2 (relative to the deck) and forces in m/s^2.
     """
     R = P[c.P_R]
     q = P[c.P_PSI] - sigma * theta
     s = math.sin(q)
     co = math.cos(q)
-    alpha = -0.75 / R * (sigma * g_eff * s - a_h * co)
+    alpha = -0.75 / R * (sigma * g_eff * s - a_h * co) - phi_dd
     f_x = a_h - R * (co * alpha + sigma * s * omega * omega)
     f_y = g_eff + R * (sigma * s * alpha - co * omega * omega)
+    if phi_dd != 0.0:
+        f_x -= R * co * phi_dd
+        f_y += R * sigma * s * phi_dd
     return alpha, f_x, f_y
 
 
 @kernel
-def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, P):
+def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd, P):
     """ROCK_SLIDE (pivot slipping in direction nu, kinetic friction): §3.4.
 
-    Returns ``(alpha, u_ddot, f_y, normal_margin)``: angular acceleration [rad/s^2], base
-    acceleration [m/s^2], normal force per unit mass [m/s^2], and ``g_eff - R c omega^2``
+    With the Euler moment of §9 the centre-of-mass moment equation reads ``I_cm (theta'' +
+    phi_dd) = -R f_y (sigma s + nu mu c)``, which gives ``f_y = (g' - R c omega^2 - R sigma
+    s phi_dd) / D``. Returns ``(alpha, u_ddot, f_y, normal_margin)``: angular acceleration
+    [rad/s^2], base acceleration [m/s^2], normal force per unit mass [m/s^2], and ``D f_y``
     whose sign decides lift-off.
     """
     R = P[c.P_R]
@@ -63,39 +77,52 @@ def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, P):
     q = P[c.P_PSI] - sigma * theta
     s = math.sin(q)
     co = math.cos(q)
-    normal = g_eff - R * co * omega * omega
+    normal = g_eff - R * co * omega * omega - R * sigma * s * phi_dd
     den = 1.0 + 3.0 * s * s + 3.0 * sigma * nu * mu * s * co
     f_y = normal / den
-    alpha = -3.0 / R * sigma * (s + sigma * nu * mu * co) * f_y
+    alpha = -3.0 / R * sigma * (s + sigma * nu * mu * co) * f_y - phi_dd
     x_ddot = -a_h - nu * mu * f_y
     u_ddot = x_ddot + R * (co * alpha + sigma * s * omega * omega)
     return alpha, u_ddot, f_y, normal
 
 
 @kernel
-def rhs_deck(mode, sigma, nu, theta, omega, v, a_h, g_eff, P):
+def rhs_deck(mode, sigma, nu, theta, omega, v, a_h, g_eff, phi_dd, P):
     """Time derivatives of ``(theta, omega, u, v)`` and the mode's two force margins, for the
-    deck acceleration ``a_h`` and effective gravity ``g_eff = g + a_v`` [m/s^2].
+    deck acceleration ``a_h``, effective gravity ``g_eff = g + a_v`` [m/s^2] and deck angular
+    acceleration ``phi_dd`` [rad/s^2].
 
-    Margins (m/s^2, positive while admissible): REST ``min(b/h, mu_s) g' - |a_h|`` (moving
-    threshold) and ``g'``; SLIDE ``inf`` and ``g'``; ROCK ``mu_s f_y - |f_x|`` and ``f_y``;
-    ROCK_SLIDE ``inf`` and ``g' - R c omega^2``.
+    Margins (m/s^2, positive while admissible): REST ``min(b/h g' - |a_tip|, mu_s g' - |a_h|)``
+    with the tipping acceleration ``a_tip = a_h - 4 R phi_dd / (3 cos psi)`` (the Euler moment
+    moves the rocking threshold, not the sliding one) and ``g'``; SLIDE ``inf`` and ``g'``;
+    ROCK ``mu_s f_y - |f_x|`` and ``f_y``; ROCK_SLIDE ``inf`` and ``D f_y``.
     """
     if mode == c.ROCK:
-        alpha, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, P)
+        alpha, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P)
         mu_s = P[c.P_MU_S]
         friction = INF if mu_s == INF else mu_s * f_y - abs(f_x)
         return omega, alpha, 0.0, 0.0, friction, f_y
     if mode == c.ROCK_SLIDE:
-        alpha, u_ddot, f_y, normal = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, P)
+        alpha, u_ddot, f_y, normal = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff,
+                                                       phi_dd, P)
         return omega, alpha, v, u_ddot, INF, normal
     if mode == c.SLIDE:
         return 0.0, 0.0, v, -a_h - nu * P[c.P_MU_K] * g_eff, INF, g_eff
     if mode == c.REST:
         k = P[c.P_B] / P[c.P_H]
-        lim = min(k, P[c.P_MU_S])
-        return 0.0, 0.0, 0.0, 0.0, lim * g_eff - abs(a_h), g_eff
+        a_tip = tipping_accel(a_h, phi_dd, P)
+        return 0.0, 0.0, 0.0, 0.0, min(k * g_eff - abs(a_tip),
+                                       P[c.P_MU_S] * g_eff - abs(a_h)), g_eff
     return 0.0, 0.0, 0.0, 0.0, INF, INF
+
+
+@kernel
+def tipping_accel(a_h, phi_dd, P):
+    """Horizontal deck acceleration that tips a block in full contact like ``a_h`` and the
+    deck's angular acceleration together: ``a_h - 4 R phi_dd / (3 cos psi)`` [m/s^2]."""
+    if phi_dd == 0.0:
+        return a_h
+    return a_h - 4.0 * P[c.P_R] * phi_dd / (3.0 * math.cos(P[c.P_PSI]))
 
 
 @kernel

@@ -21,6 +21,9 @@ class Harmonic:
 
     Amplitudes in m/s^2, angular frequencies in rad/s (``omega_v`` defaults to ``omega_h``),
     phases in rad. ``a_v`` is upward deck acceleration (effective gravity ``g + a_v``).
+    Optionally the deck's angular acceleration about the axis normal to the rocking plane,
+    in the sense of theta: ``phi_dd = phi_dd_amp sin(omega_phi t + phase_phi)`` [rad/s^2]
+    (the Euler moment of spec §9; ``omega_phi`` defaults to ``omega_h``).
     """
 
     a_h_amp: float
@@ -29,17 +32,23 @@ class Harmonic:
     a_v_amp: float = 0.0
     omega_v: float | None = None
     phase_v: float = 0.0
+    phi_dd_amp: float = 0.0
+    omega_phi: float | None = None
+    phase_phi: float = 0.0
 
     def __post_init__(self) -> None:
         if self.omega_v is None:
             object.__setattr__(self, 'omega_v', self.omega_h)
-        for name in ('a_h_amp', 'omega_h', 'phase_h', 'a_v_amp', 'omega_v', 'phase_v'):
+        if self.omega_phi is None:
+            object.__setattr__(self, 'omega_phi', self.omega_h)
+        for name in ('a_h_amp', 'omega_h', 'phase_h', 'a_v_amp', 'omega_v', 'phase_v',
+                     'phi_dd_amp', 'omega_phi', 'phase_phi'):
             value = getattr(self, name)
             if not math.isfinite(float(value)):
                 raise ValueError(f'{name} must be finite (got {value!r})')
-        if self.omega_h <= 0.0 or self.omega_v <= 0.0:
-            raise ValueError(f'omega_h and omega_v must be > 0 rad/s (got {self.omega_h!r}, '
-                             f'{self.omega_v!r})')
+        if self.omega_h <= 0.0 or self.omega_v <= 0.0 or self.omega_phi <= 0.0:
+            raise ValueError(f'omega_h, omega_v and omega_phi must be > 0 rad/s (got '
+                             f'{self.omega_h!r}, {self.omega_v!r}, {self.omega_phi!r})')
 
     @classmethod
     def paper(cls, block: Block, A_h: float, Omega: float, A_v: float = 0.0,  # noqa: N803
@@ -60,7 +69,8 @@ class Harmonic:
     def vector(self) -> np.ndarray:
         """Kernel excitation vector (see :func:`rocking_monitor.core.dynamics.deck_accel`)."""
         return np.array([0.0, self.a_h_amp, self.omega_h, self.phase_h, self.a_v_amp,
-                         self.omega_v, self.phase_v])
+                         self.omega_v, self.phase_v, self.phi_dd_amp, self.omega_phi,
+                         self.phase_phi])
 
     def __call__(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """Deck acceleration ``(a_h, a_v)`` [m/s^2] at times ``t`` [s]."""
@@ -71,25 +81,31 @@ class Harmonic:
     def sampled(self, t: np.ndarray) -> Sampled:
         """This motion sampled at times ``t`` [s] (linear interpolation in between)."""
         a_h, a_v = self(t)
-        return Sampled(t, a_h, a_v)
+        phi_dd = self.phi_dd_amp * np.sin(self.omega_phi * np.asarray(t, dtype=float) +
+                                          self.phase_phi)
+        return Sampled(t, a_h, a_v, phi_dd)
 
 
 class Sampled:
     """A sampled deck acceleration record, linearly interpolated; zero outside (D11).
 
-    ``t`` [s] strictly increasing; ``a_h``, ``a_v`` [m/s^2], finite, same length.
+    ``t`` [s] strictly increasing; ``a_h``, ``a_v`` [m/s^2] and optionally the deck's angular
+    acceleration ``phi_dd`` [rad/s^2] (theta's sense, spec §9), finite, same length.
     """
 
-    def __init__(self, t: np.ndarray, a_h: np.ndarray, a_v: np.ndarray | None = None) -> None:
+    def __init__(self, t: np.ndarray, a_h: np.ndarray, a_v: np.ndarray | None = None,
+                 phi_dd: np.ndarray | None = None) -> None:
         t = np.ascontiguousarray(t, dtype=float)
         a_h = np.ascontiguousarray(a_h, dtype=float)
         a_v = np.zeros_like(a_h) if a_v is None else np.ascontiguousarray(a_v, dtype=float)
+        phi_dd = np.zeros_like(a_h) if phi_dd is None else np.ascontiguousarray(phi_dd,
+                                                                                 dtype=float)
         if t.ndim != 1 or t.size < 2:
             raise ValueError(f't must be a 1-D array of at least 2 samples (got shape {t.shape})')
-        if a_h.shape != t.shape or a_v.shape != t.shape:
-            raise ValueError(f'a_h and a_v must have the shape of t {t.shape} '
-                             f'(got {a_h.shape} and {a_v.shape})')
-        for name, arr in (('t', t), ('a_h', a_h), ('a_v', a_v)):
+        if a_h.shape != t.shape or a_v.shape != t.shape or phi_dd.shape != t.shape:
+            raise ValueError(f'a_h, a_v and phi_dd must have the shape of t {t.shape} '
+                             f'(got {a_h.shape}, {a_v.shape} and {phi_dd.shape})')
+        for name, arr in (('t', t), ('a_h', a_h), ('a_v', a_v), ('phi_dd', phi_dd)):
             bad = np.flatnonzero(~np.isfinite(arr))
             if bad.size:
                 raise ValueError(f'{name} must be finite; sample {bad[0]} is {arr[bad[0]]!r}')
@@ -101,6 +117,7 @@ class Sampled:
         self.t = t
         self.a_h = a_h
         self.a_v = a_v
+        self.phi_dd = phi_dd
 
     def __call__(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """Deck acceleration ``(a_h, a_v)`` [m/s^2] at times ``t`` [s]."""
@@ -109,4 +126,4 @@ class Sampled:
 
     def mirrored(self) -> Sampled:
         """The same record with the horizontal acceleration reversed."""
-        return Sampled(self.t, -self.a_h, self.a_v)
+        return Sampled(self.t, -self.a_h, self.a_v, -self.phi_dd)

@@ -30,14 +30,14 @@ EVENT_COLS = 10   # t, kind, mode_from, mode_to, theta, omega_pre, omega_post, v
 @kernel
 def _events_at(mode, sigma, nu, th, om, v, t, exc, P):
     """Derivatives and the five event values at a state at time ``t``."""
-    a_h, g_eff = deck(exc, t, P)
-    return stage(mode, sigma, nu, th, om, v, a_h, g_eff, P)
+    a_h, g_eff, phi_dd = deck(exc, t, P)
+    return stage(mode, sigma, nu, th, om, v, a_h, g_eff, phi_dd, P)
 
 
 @kernel
 def _event_value(j, mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
     r = step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
-    e = stage(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], P)
+    e = stage(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], r[12], P)
     if j == 0:
         return e[4]
     if j == 1:
@@ -225,7 +225,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 continue
             dt_next = dt * min(5.0, 0.9 * err ** -0.2) if err > 0.0 else 5.0 * dt
         t1 = t_target if dt == remaining else t + dt
-        e1 = stage(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], P)
+        e1 = stage(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], r[12], P)
         for j in range(5):
             ev1[j] = e1[4 + j]
             emid[j] = r[5 + j]

@@ -34,6 +34,8 @@ from rocking_monitor.core import codes as c
 from rocking_monitor.core import monitor_kernel as k
 from rocking_monitor.core.block import STANDARD_GRAVITY, Block, ModelOptions, parameter_vector
 
+ROTATION_MODES = ('off', 'gyro', 'angular_accel')  # index = monitor_kernel.ROTATION_*
+
 
 class Risk(IntEnum):
     """Risk level of an object (mirrored in ``msg/RockingState.msg``)."""
@@ -97,8 +99,17 @@ class MonitorSettings:
     g: float = STANDARD_GRAVITY    # [m/s^2] used to remove gravity from specific force
     max_gap: float = 0.5           # [s]
     max_accel: float = 5.0 * STANDARD_GRAVITY  # [m/s^2] plausibility limit, gravity removed
+    # the deck's rotation (spec §9, D15): 'off'; 'gyro': angular velocity [rad/s] given,
+    # differentiated between samples; 'angular_accel': angular acceleration [rad/s^2] given
+    deck_rotation: str = 'off'
+    rotation_filter: float = 0.05  # [s] time constant of the low-pass on the angular accel.
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.rotation_filter) and self.rotation_filter >= 0.0):
+            raise ValueError(f'rotation_filter must be >= 0 s (got {self.rotation_filter!r})')
+        if self.deck_rotation not in ROTATION_MODES:
+            raise ValueError(f'deck_rotation must be one of {", ".join(ROTATION_MODES)} '
+                             f'(got {self.deck_rotation!r})')
         if not self.max_gap > 0.0:
             raise ValueError(f'max_gap must be > 0 s (got {self.max_gap!r})')
         if not self.max_accel > 0.0:
@@ -218,6 +229,8 @@ class Monitor:
         row[k.SET_G] = settings.g
         row[k.SET_MAX_GAP] = settings.max_gap
         row[k.SET_MAX_ACCEL] = settings.max_accel
+        row[k.SET_ROTATION] = ROTATION_MODES.index(settings.deck_rotation)
+        row[k.SET_ROT_TAU] = settings.rotation_filter
         self._settings_row = row
 
     @property
@@ -243,18 +256,23 @@ class Monitor:
         return a_h, np.full(len(self.objects), a_z)
 
     def process_batch(self, t: np.ndarray, f_x: np.ndarray, f_y: np.ndarray, f_z: np.ndarray,
+                      w_x: np.ndarray | None = None, w_y: np.ndarray | None = None,
                       store: bool = True) -> tuple[np.ndarray, np.ndarray]:
-        """Take samples ``t`` [s], ``f_x, f_y, f_z`` [m/s^2] in order.
+        """Take samples ``t`` [s], ``f_x, f_y, f_z`` [m/s^2] in order, with the deck's
+        angular velocity or acceleration ``w_x, w_y`` about its x and y axes when
+        ``settings.deck_rotation`` asks for it (zeros otherwise).
 
         Returns ``(verdict, out)``: per sample ``monitor_kernel.ACCEPTED``,
         ``ACCEPTED_AFTER_GAP`` or a ``REJECT_*`` code, and the statuses ``out`` (m, n,
         OUT_COLS; ``monitor_kernel.O_*`` columns, NaN rows for rejected samples; zero rows when
         ``store`` is False).
         """
-        cols = [np.ascontiguousarray(a, dtype=float) for a in (t, f_x, f_y, f_z)]
+        zeros = np.zeros(np.shape(t))
+        cols = [np.ascontiguousarray(a, dtype=float) for a in (
+            t, f_x, f_y, f_z, zeros if w_x is None else w_x, zeros if w_y is None else w_y)]
         m = cols[0].shape[0]
         if any(a.shape != (m,) for a in cols):
-            raise ValueError(f't, f_x, f_y, f_z must be 1-D of one length (got '
+            raise ValueError(f't, f_x, f_y, f_z, w_x, w_y must be 1-D of one length (got '
                              f'{[a.shape for a in cols]})')
         verdict = np.zeros(m, dtype=np.int8)
         out = np.full((m, len(self.objects), k.OUT_COLS), math.nan) if store else self._no_out
@@ -262,15 +280,17 @@ class Monitor:
                       self._last, self._counts, *cols, verdict, out, self._status)
         return verdict, out
 
-    def process(self, t: float, f_x: float, f_y: float, f_z: float) -> str | None:
+    def process(self, t: float, f_x: float, f_y: float, f_z: float, w_x: float = 0.0,
+                w_y: float = 0.0) -> str | None:
         """Take one deck sample at time ``t`` [s]. Returns None when accepted, else the
         reason it was rejected (the state is then unchanged)."""
         last = self.t
         verdict, _ = self.process_batch(np.array([t]), np.array([f_x]), np.array([f_y]),
-                                        np.array([f_z]), store=False)
+                                        np.array([f_z]), np.array([w_x]), np.array([w_y]),
+                                        store=False)
         v = int(verdict[0])
         if v == k.REJECT_NONFINITE:
-            return f'non-finite sample {(t, f_x, f_y, f_z)!r}'
+            return f'non-finite sample {(t, f_x, f_y, f_z, w_x, w_y)!r}'
         if v == k.REJECT_STAMP:
             return f'stamp {t!r} s does not increase (last accepted {last!r} s)'
         if v == k.REJECT_IMPLAUSIBLE:

@@ -15,7 +15,8 @@ Arrays (all float64 unless said otherwise; ``n`` objects, ``m`` samples):
   first) and the running maxima of the energy ratio and the slide;
 * ``counters`` int64 (N_COUNTERS,): ``CNT_*``;
 * ``ts``, ``fx``, ``fy``, ``fz`` (m,): the samples (time [s], deck-axis acceleration or specific
-  force [m/s^2]);
+  force [m/s^2]); ``wx``, ``wy`` (m,): the deck's angular velocity about x and y [rad/s] (gyro)
+  or its angular acceleration [rad/s^2], as ``SET_ROTATION`` says, or zeros;
 * ``verdict`` int8 (m,): ``ACCEPTED`` or the ``REJECT_*`` reason, per sample;
 * ``out`` (m or 0, n, OUT_COLS): each object's status after each accepted sample (``O_*``);
   rows of rejected samples are left as they are. With zero rows nothing is stored.
@@ -34,10 +35,11 @@ from rocking_monitor.core.state import rest_state
 
 OBJ_COS, OBJ_SIN, OBJ_WARN_ETA, OBJ_CRIT_ETA, OBJ_WARN_TN, OBJ_CRIT_TN, OBJ_CLEARANCE = range(7)
 OBJ_COLS = 7
-SET_GRAVITY_INCLUDED, SET_G, SET_MAX_GAP, SET_MAX_ACCEL = range(4)
-SET_COLS = 4
-LAST_T, LAST_A_H, LAST_A_V, LAST_MAX_ETA, LAST_MAX_SLIDE = range(5)
-LAST_COLS = 5
+SET_GRAVITY_INCLUDED, SET_G, SET_MAX_GAP, SET_MAX_ACCEL, SET_ROTATION, SET_ROT_TAU = range(6)
+SET_COLS = 6
+ROTATION_OFF, ROTATION_RATE, ROTATION_ACCEL = 0, 1, 2  # SET_ROTATION: the w columns are ...
+(LAST_T, LAST_A_H, LAST_A_V, LAST_MAX_ETA, LAST_MAX_SLIDE, LAST_RATE, LAST_PHI_DD) = range(7)
+LAST_COLS = 7
 CNT_ACCEPTED, CNT_NONFINITE, CNT_STAMP, CNT_IMPLAUSIBLE, CNT_GAPS = range(5)
 N_COUNTERS = 5
 
@@ -85,12 +87,12 @@ def risk_level(mode, eta, theta_norm, net_slide, obj):
 
 
 @kernel
-def _restart(st, P, t, a_h, a_v):
+def _restart(st, P, t, a_h, a_v, r):
     """Restart one object from rest at ``t`` after a gap, keeping its history."""
     if st[c.S_MODE] == c.OVERTURNED or st[c.S_MODE] == c.LIFTOFF:
         st[c.S_T] = t
         return
-    fresh = rest_state(P, segment(t, a_h, a_v, t + 1.0, a_h, a_v), t)
+    fresh = rest_state(P, segment(t, a_h, a_v, t + 1.0, a_h, a_v, r, r), t)
     for k in (c.S_U, c.S_IMPACTS, c.S_SIG_IMPACTS, c.S_MAX_THETA_NORM, c.S_U0):
         fresh[k] = st[k]
     fresh[c.S_FLAGS] = float(int(fresh[c.S_FLAGS]) | int(st[c.S_FLAGS]))
@@ -137,8 +139,8 @@ def _store(row, st, P, obj, last, a_h, a_v):
 
 
 @kernel
-def monitor_run(states, params, objects, settings, last, counters, ts, fx, fy, fz, verdict,
-                out, status):
+def monitor_run(states, params, objects, settings, last, counters, ts, fx, fy, fz, wx, wy,
+                verdict, out, status):
     """Apply the monitor to samples ``ts, fx, fy, fz`` in order (see the module docstring).
 
     ``status`` (n, OUT_COLS) always receives the statuses after the last accepted sample.
@@ -151,11 +153,14 @@ def monitor_run(states, params, objects, settings, last, counters, ts, fx, fy, f
     no_count = np.zeros(3, dtype=np.int64)
     g = settings[SET_G]
     gravity = settings[SET_GRAVITY_INCLUDED] != 0.0
+    rotation = int(settings[SET_ROTATION])
+    tau = settings[SET_ROT_TAU]
     accepted = 0
     for k in range(ts.shape[0]):
         t = ts[k]
         if not (math.isfinite(t) and math.isfinite(fx[k]) and math.isfinite(fy[k])
-                and math.isfinite(fz[k])):
+                and math.isfinite(fz[k]) and (rotation == ROTATION_OFF or (
+                    math.isfinite(wx[k]) and math.isfinite(wy[k])))):
             counters[CNT_NONFINITE] += 1
             verdict[k] = REJECT_NONFINITE
             continue
@@ -177,17 +182,32 @@ def monitor_run(states, params, objects, settings, last, counters, ts, fx, fy, f
         for i in range(n):
             obj = objects[i]
             a_h = fx[k] * obj[OBJ_COS] + fy[k] * obj[OBJ_SIN]
+            # rotation about the object's lateral axis (-sin yaw, cos yaw, 0); theta's sense
+            # is the opposite of a right-handed turn about it (theta > 0 leans to -x)
+            w = -(wy[k] * obj[OBJ_COS] - wx[k] * obj[OBJ_SIN])
+            r = 0.0
+            if rotation == ROTATION_ACCEL:
+                r = w
+            elif rotation == ROTATION_RATE and started and not gap:
+                r = (w - last[i, LAST_RATE]) / (t - t_last)  # backward difference
+            if rotation != ROTATION_OFF and started and not gap and tau > 0.0:
+                # first-order low-pass: a differentiated gyro is noisy
+                r = last[i, LAST_PHI_DD] + (t - t_last) / (tau + t - t_last) * (
+                    r - last[i, LAST_PHI_DD])
             st = states[i]
             if not started:
-                st[:] = rest_state(params[i], segment(t, a_h, a_z, t + 1.0, a_h, a_z), t)
+                st[:] = rest_state(params[i], segment(t, a_h, a_z, t + 1.0, a_h, a_z, r, r), t)
             elif gap:
-                _restart(st, params[i], t, a_h, a_z)
+                _restart(st, params[i], t, a_h, a_z, r)
             else:
-                exc = segment(t_last, last[i, LAST_A_H], last[i, LAST_A_V], t, a_h, a_z)
+                exc = segment(t_last, last[i, LAST_A_H], last[i, LAST_A_V], t, a_h, a_z,
+                              last[i, LAST_PHI_DD], r)
                 advance(st, params[i], exc, t, no_out, no_log, no_count, 1)
             last[i, LAST_T] = t
             last[i, LAST_A_H] = a_h
             last[i, LAST_A_V] = a_z
+            last[i, LAST_RATE] = w
+            last[i, LAST_PHI_DD] = r
             _store(status[i], st, params[i], obj, last[i], a_h, a_z)
             if storing:
                 out[k, i, :] = status[i]

@@ -9,7 +9,7 @@ import numpy as np
 
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import Block, ModelOptions, parameter_vector
-from rocking_monitor.core.drivers import STROBE_COLS, run_sampled, run_strobed
+from rocking_monitor.core.drivers import STROBE_COLS, run_sampled, run_strobed, segment
 from rocking_monitor.core.dynamics import energy_ratio
 from rocking_monitor.core.excitation import Harmonic, Sampled
 from rocking_monitor.core.integrator import EVENT_COLS, OUT_COLS
@@ -149,10 +149,12 @@ def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
                        excitation.t.size - 2))
         inside = excitation.t[0] <= t0 < excitation.t[-1]
         a_h0, a_v0 = excitation(t0)
-        first = np.array([1.0, t0, float(a_h0), float(a_v0), t0 + 1.0, float(a_h0),
-                          float(a_v0)]) if not inside else np.array(
-            [1.0, excitation.t[i], excitation.a_h[i], excitation.a_v[i], excitation.t[i + 1],
-             excitation.a_h[i + 1], excitation.a_v[i + 1]])
+        r0 = float(np.interp(t0, excitation.t, excitation.phi_dd, left=0.0, right=0.0))
+        first = segment(t0, float(a_h0), float(a_v0), t0 + 1.0, float(a_h0), float(a_v0), r0,
+                        r0) if not inside else segment(
+            excitation.t[i], excitation.a_h[i], excitation.a_v[i], excitation.t[i + 1],
+            excitation.a_h[i + 1], excitation.a_v[i + 1], excitation.phi_dd[i],
+            excitation.phi_dd[i + 1])
     else:
         raise ValueError(f'excitation must be Harmonic or Sampled (got {type(excitation)!r})')
 
@@ -171,7 +173,8 @@ def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
             status = run_strobed(st, P, exc, t_end, period, t0, strobe, out, evlog, counters,
                                  record_every)
         else:
-            status = run_sampled(st, P, excitation.t, excitation.a_h, excitation.a_v, t_end,
+            status = run_sampled(st, P, excitation.t, excitation.a_h, excitation.a_v,
+                                 excitation.phi_dd, t_end,
                                  out, evlog, counters, record_every)
         if status == 0:
             break

@@ -15,15 +15,15 @@ from rocking_monitor.core.jit import kernel
 
 @kernel
 def deck(exc, t, P):
-    """Deck ``(a_h, g_eff)`` [m/s^2] at time ``t`` [s]."""
-    a_h, a_v = deck_accel(exc, t)
-    return a_h, P[c.P_G] + a_v
+    """Deck ``(a_h, g_eff, phi_dd)`` at time ``t`` [s] (m/s^2, m/s^2, rad/s^2)."""
+    a_h, a_v, phi_dd = deck_accel(exc, t)
+    return a_h, P[c.P_G] + a_v, phi_dd
 
 
 @kernel
-def stage(mode, sigma, nu, th, om, v, a_h, g_eff, P):
+def stage(mode, sigma, nu, th, om, v, a_h, g_eff, phi_dd, P):
     """Derivatives at a stage plus all five event values there."""
-    dth, dom, du, dv, ea, eb = rhs_deck(mode, sigma, nu, th, om, v, a_h, g_eff, P)
+    dth, dom, du, dv, ea, eb = rhs_deck(mode, sigma, nu, th, om, v, a_h, g_eff, phi_dd, P)
     gi, go, gs = geometric_events(mode, sigma, nu, th, v, P)
     return dth, dom, du, dv, gi, go, gs, ea, eb
 
@@ -36,21 +36,21 @@ def rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
     over the two midpoint stages, and the deck ``(a_h, g_eff)`` at ``t + dt``.
     """
     hh = 0.5 * dt
-    ah_m, g_m = deck(exc, t + hh, P)  # both midpoint stages share it
-    ah_1, g_1 = deck(exc, t + dt, P)
+    ah_m, g_m, r_m = deck(exc, t + hh, P)  # both midpoint stages share it
+    ah_1, g_1, r_1 = deck(exc, t + dt, P)
     a_th, a_om, a_u, a_v, gi2, go2, gs2, ea2, eb2 = stage(
-        mode, sigma, nu, th + hh * k1th, om + hh * k1om, v + hh * k1v, ah_m, g_m, P)
+        mode, sigma, nu, th + hh * k1th, om + hh * k1om, v + hh * k1v, ah_m, g_m, r_m, P)
     b_th, b_om, b_u, b_v, gi3, go3, gs3, ea3, eb3 = stage(
-        mode, sigma, nu, th + hh * a_th, om + hh * a_om, v + hh * a_v, ah_m, g_m, P)
+        mode, sigma, nu, th + hh * a_th, om + hh * a_om, v + hh * a_v, ah_m, g_m, r_m, P)
     c_th, c_om, c_u, c_v, _, _, _, _, _ = stage(
-        mode, sigma, nu, th + dt * b_th, om + dt * b_om, v + dt * b_v, ah_1, g_1, P)
+        mode, sigma, nu, th + dt * b_th, om + dt * b_om, v + dt * b_v, ah_1, g_1, r_1, P)
     w = dt / 6.0
     th1 = th + w * (k1th + 2.0 * (a_th + b_th) + c_th)
     om1 = om + w * (k1om + 2.0 * (a_om + b_om) + c_om)
     u1 = u + w * (k1u + 2.0 * (a_u + b_u) + c_u)
     v1 = v + w * (k1v + 2.0 * (a_v + b_v) + c_v)
     return (th1, om1, u1, v1, 0.0, min(gi2, gi3), min(go2, go3), min(gs2, gs3),
-            min(ea2, ea3), min(eb2, eb3), ah_1, g_1)
+            min(ea2, ea3), min(eb2, eb3), ah_1, g_1, r_1)
 
 
 # Dormand-Prince 5(4) tableau.
@@ -72,7 +72,7 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
     """Dormand-Prince 5(4) step; returns the 5th-order state, the scaled error norm
     (``<= 1`` means accept, with ``P_RTOL``/``P_ATOL``) and the interior event minima."""
     x1, y1, z1, w1 = k1th, k1om, k1u, k1v
-    ah_1, g_1 = deck(exc, t + dt, P)
+    ah_1, g_1, r_1 = deck(exc, t + dt, P)
     x2, y2, z2, w2, gi2, go2, gs2, ea2, eb2 = stage(
         mode, sigma, nu, th + dt * _A21 * x1, om + dt * _A21 * y1, v + dt * _A21 * w1,
         *deck(exc, t + _C2 * dt, P), P)
@@ -90,12 +90,12 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
     x6, y6, z6, w6, _, _, _, _, _ = stage(
         mode, sigma, nu, th + dt * (_A61 * x1 + _A62 * x2 + _A63 * x3 + _A64 * x4 + _A65 * x5),
         om + dt * (_A61 * y1 + _A62 * y2 + _A63 * y3 + _A64 * y4 + _A65 * y5),
-        v + dt * (_A61 * w1 + _A62 * w2 + _A63 * w3 + _A64 * w4 + _A65 * w5), ah_1, g_1, P)
+        v + dt * (_A61 * w1 + _A62 * w2 + _A63 * w3 + _A64 * w4 + _A65 * w5), ah_1, g_1, r_1, P)
     th1 = th + dt * (_B1 * x1 + _B3 * x3 + _B4 * x4 + _B5 * x5 + _B6 * x6)
     om1 = om + dt * (_B1 * y1 + _B3 * y3 + _B4 * y4 + _B5 * y5 + _B6 * y6)
     u1 = u + dt * (_B1 * z1 + _B3 * z3 + _B4 * z4 + _B5 * z5 + _B6 * z6)
     v1 = v + dt * (_B1 * w1 + _B3 * w3 + _B4 * w4 + _B5 * w5 + _B6 * w6)
-    x7, y7, z7, w7, _, _, _, _, _ = stage(mode, sigma, nu, th1, om1, v1, ah_1, g_1, P)
+    x7, y7, z7, w7, _, _, _, _, _ = stage(mode, sigma, nu, th1, om1, v1, ah_1, g_1, r_1, P)
     rtol = P[c.P_RTOL]
     atol = P[c.P_ATOL]
     err = 0.0
@@ -111,7 +111,7 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
     err = math.sqrt(err / 4.0)
     return (th1, om1, u1, v1, err, min(gi2, gi3, gi4, gi5), min(go2, go3, go4, go5),
             min(gs2, gs3, gs4, gs5), min(ea2, ea3, ea4, ea5), min(eb2, eb3, eb4, eb5), ah_1,
-            g_1)
+            g_1, r_1)
 
 
 @kernel

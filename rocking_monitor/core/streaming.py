@@ -42,7 +42,7 @@ class StreamingModel:
         self.params = np.array([parameter_vector(b, o)
                                 for b, o in zip(self.blocks, self.options)])
         self.states = np.zeros((len(self.blocks), c.N_STATE))
-        self._last: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._last: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @property
     def started(self) -> bool:
@@ -59,32 +59,37 @@ class StreamingModel:
             raise ValueError(f'{name} must be finite (got {value!r})')
         return np.ascontiguousarray(arr)
 
-    def reset(self, t: float, a_h: float | np.ndarray, a_v: float | np.ndarray = 0.0) -> None:
-        """Start (again) at rest from the sample ``(t, a_h, a_v)``."""
+    def reset(self, t: float, a_h: float | np.ndarray, a_v: float | np.ndarray = 0.0,
+              phi_dd: float | np.ndarray = 0.0) -> None:
+        """Start (again) at rest from the sample ``(t, a_h, a_v, phi_dd)``."""
         a_h = self._per_object('a_h', a_h)
         a_v = self._per_object('a_v', a_v)
+        phi_dd = self._per_object('phi_dd', phi_dd)
         for i, P in enumerate(self.params):
-            exc = segment(t, a_h[i], a_v[i], t + 1.0, a_h[i], a_v[i])
+            exc = segment(t, a_h[i], a_v[i], t + 1.0, a_h[i], a_v[i], phi_dd[i], phi_dd[i])
             self.states[i] = initial_state(P, exc, t0=t)
-        self._last = (float(t), a_h, a_v)
+        self._last = (float(t), a_h, a_v, phi_dd)
 
-    def update(self, t: float, a_h: float | np.ndarray,
-               a_v: float | np.ndarray = 0.0) -> np.ndarray:
-        """Advance to the sample ``(t, a_h, a_v)``; returns the state array (n, N_STATE).
+    def update(self, t: float, a_h: float | np.ndarray, a_v: float | np.ndarray = 0.0,
+               phi_dd: float | np.ndarray = 0.0) -> np.ndarray:
+        """Advance to the sample ``(t, a_h, a_v, phi_dd)`` (deck accelerations [m/s^2] and the
+        deck's angular acceleration [rad/s^2], theta's sense); returns the state array (n,
+        N_STATE).
 
         ``t`` must be later than the previous sample (the caller decides what to do with
         stamps that repeat or go backwards; see :mod:`rocking_monitor.core.timebase`).
         """
         if self._last is None:
-            self.reset(t, a_h, a_v)
+            self.reset(t, a_h, a_v, phi_dd)
             return self.states
-        t0, a_h0, a_v0 = self._last
+        t0, a_h0, a_v0, r0 = self._last
         if not t > t0:
             raise ValueError(f'sample time must increase: got t={t!r} after t={t0!r}')
         a_h = self._per_object('a_h', a_h)
         a_v = self._per_object('a_v', a_v)
-        stream_batch(self.states, self.params, t0, a_h0, a_v0, float(t), a_h, a_v)
-        self._last = (float(t), a_h, a_v)
+        phi_dd = self._per_object('phi_dd', phi_dd)
+        stream_batch(self.states, self.params, t0, a_h0, a_v0, float(t), a_h, a_v, r0, phi_dd)
+        self._last = (float(t), a_h, a_v, phi_dd)
         return self.states
 
     def state(self, i: int) -> BlockState:

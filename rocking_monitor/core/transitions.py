@@ -7,7 +7,12 @@ Each function takes the state at an event (already located) and returns the new
 import math
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.dynamics import deck_accel, rock_forces, rock_slide_accels
+from rocking_monitor.core.dynamics import (
+    deck_accel,
+    rock_forces,
+    rock_slide_accels,
+    tipping_accel,
+)
 from rocking_monitor.core.jit import kernel
 
 
@@ -23,11 +28,11 @@ def slip_onset(sigma, theta, omega, t, exc, P):
     Returns ``(nu, flags)``; flags ``F_SLIP_DIRECTION`` when the resulting slip acceleration
     points against ``nu`` (§4, slip-direction consistency).
     """
-    a_h, a_v = deck_accel(exc, t)
+    a_h, a_v, phi_dd = deck_accel(exc, t)
     g_eff = P[c.P_G] + a_v
-    _, f_x, _ = rock_forces(sigma, theta, omega, a_h, g_eff, P)
+    _, f_x, _ = rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P)
     nu = -_sign(f_x)
-    _, u_ddot, _, _ = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, P)
+    _, u_ddot, _, _ = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd, P)
     return nu, (c.F_SLIP_DIRECTION if u_ddot * nu < 0.0 else 0)
 
 
@@ -37,9 +42,9 @@ def select_rock_or_rock_slide(sigma, theta, omega, t, exc, P):
 
     Returns ``(mode, nu, flags)``.
     """
-    a_h, a_v = deck_accel(exc, t)
+    a_h, a_v, phi_dd = deck_accel(exc, t)
     g_eff = P[c.P_G] + a_v
-    _, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, P)
+    _, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P)
     if f_y <= 0.0:
         return c.LIFTOFF, 0.0, c.F_LIFTOFF
     if P[c.P_MU_S] == math.inf or abs(f_x) <= P[c.P_MU_S] * f_y:
@@ -52,10 +57,11 @@ def select_rock_or_rock_slide(sigma, theta, omega, t, exc, P):
 def select_flat(v, t, exc, P):
     """Mode of a block in full contact (theta = omega = 0) with base velocity ``v`` (§4).
 
-    Uses the ramp rule (D7) when both thresholds are exceeded. Returns
-    ``(mode, sigma, nu, flags)``.
+    Uses the ramp rule (D7) when both thresholds are exceeded. The rocking threshold is on
+    the tipping acceleration (the deck's angular acceleration included, §9), the sliding one
+    on ``a_h``. Returns ``(mode, sigma, nu, flags)``.
     """
-    a_h, a_v = deck_accel(exc, t)
+    a_h, a_v, phi_dd = deck_accel(exc, t)
     g_eff = P[c.P_G] + a_v
     if g_eff <= 0.0:
         return c.LIFTOFF, 1.0, 0.0, c.F_LIFTOFF
@@ -66,10 +72,13 @@ def select_flat(v, t, exc, P):
         if P[c.P_MU_K] <= k:
             return c.SLIDE, 1.0, nu, 0
         return c.ROCK_SLIDE, -nu, nu, 0
-    if abs(a_h) < min(k, mu_s) * g_eff:
+    a_tip = tipping_accel(a_h, phi_dd, P)
+    tips = abs(a_tip) >= k * g_eff
+    slides = abs(a_h) >= mu_s * g_eff
+    if not (tips or slides):
         return c.REST, 1.0, 0.0, 0
-    if k <= mu_s:
-        sigma = _sign(a_h)
+    if tips and (k <= mu_s or not slides):
+        sigma = _sign(a_tip)
         mode, nu, flags = select_rock_or_rock_slide(sigma, 0.0, 0.0, t, exc, P)
         return mode, sigma, nu, flags
     nu = -_sign(a_h)

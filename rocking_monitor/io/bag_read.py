@@ -58,8 +58,9 @@ class DeckRecord:
 
     ``stamp_sec``/``stamp_nanosec`` the header stamps, ``t`` [s] = sec + nanosec 1e-9 (as the
     node computes it), ``log_time_ns`` the recording time, ``f`` (m, 3) linear acceleration
-    [m/s^2] in the message's frame, ``omega`` (m, 3) angular velocity [rad/s] (NaN for
-    AccelStamped: it has an angular *acceleration*), ``cov0`` linear_acceleration_covariance[0]
+    [m/s^2] in the message's frame, ``omega`` (m, 3) the angular part: angular velocity
+    [rad/s] for Imu, angular acceleration [rad/s^2] for AccelStamped, ``cov0``
+    linear_acceleration_covariance[0]
     (-1: not reported). ``undecodable`` counts messages whose CDR could not be read;
     ``problems`` lists files that ended early, with where; ``raw`` the messages' CDR bytes
     when asked for.
@@ -320,8 +321,6 @@ def read_deck(path: str | pathlib.Path, topic: str | None = None,
     sec = rows[:, cdr.D_SEC].astype(np.int64)
     nanosec = rows[:, cdr.D_NANOSEC].astype(np.int64)
     omega = rows[:, [cdr.D_WX, cdr.D_WY, cdr.D_WZ]]
-    if kind == cdr.ACCEL_STAMPED:
-        omega = np.full_like(omega, np.nan)
     return DeckRecord(
         topic=chosen.name, datatype=chosen.datatype, stamp_sec=sec, stamp_nanosec=nanosec,
         t=sec + nanosec * 1e-9, log_time_ns=rows[:, cdr.DECK_COLS].astype(np.int64),

@@ -76,6 +76,12 @@ NODE_PARAMS = (
           'the node namespace)'),
     Param('gravity_included', True, '', 'input is specific force including gravity (raw '
           'accelerometer: +9.81 on z at rest); false for acceleration without gravity'),
+    Param('deck_rotation', 'off', '', "the deck's angular acceleration in the rocking "
+          "equations (spec §9 Euler moment): off, gyro (Imu angular_velocity, differentiated "
+          "between samples) or angular_accel (AccelStamped accel.angular)",
+          choices=('off', 'gyro', 'angular_accel')),
+    Param('rotation_filter', 0.05, 's', "time constant of the low-pass filter on the deck's "
+          'angular acceleration (0: none)', low=0.0, high=10.0),
     Param('input_queue_depth', 50, 'samples', 'subscription queue depth (sensor-data QoS)',
           low=1, high=10000),
     Param('max_gap', 0.5, 's', 'a longer gap between stamps restarts the objects from rest',
@@ -235,7 +241,9 @@ def monitor_config(flat: dict) -> tuple[dict, list[MonitoredObject], MonitorSett
     except ValueError as err:
         raise ConfigError(str(err)) from None
     settings = MonitorSettings(gravity_included=node['gravity_included'],
-                               max_gap=node['max_gap'], max_accel=node['max_accel'])
+                               max_gap=node['max_gap'], max_accel=node['max_accel'],
+                               deck_rotation=node['deck_rotation'],
+                               rotation_filter=node['rotation_filter'])
     return node, objects, settings
 
 

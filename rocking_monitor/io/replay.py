@@ -119,8 +119,9 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
     step = max(1000, len(idx) // 50)
     for start in range(0, len(idx), step):
         sel = idx[start:start + step]
+        rot = deck.omega[sel] if settings.deck_rotation != 'off' else np.zeros((sel.size, 3))
         v, out = monitor.process_batch(deck.t[sel], deck.f[sel, 0], deck.f[sel, 1],
-                                       deck.f[sel, 2])
+                                       deck.f[sel, 2], rot[:, 0], rot[:, 1])
         verdict[sel] = v
         ok = (v == k.ACCEPTED) | (v == k.ACCEPTED_AFTER_GAP)
         outs.append(out[ok])

@@ -229,11 +229,13 @@ class RockingMonitorNode(Node):
         received = time.perf_counter()
         if isinstance(msg, Imu):
             v = msg.linear_acceleration
+            w = msg.angular_velocity
             if msg.linear_acceleration_covariance[0] == -1.0:
                 self._reject('linear_acceleration marked as not reported (covariance[0] = -1)')
                 return
         else:
             v = msg.accel.linear
+            w = msg.accel.angular
         t = stamp_to_seconds(msg.header.stamp)
         if self.recorder is not None and self.recorder.ok:
             now = self.get_clock().now().nanoseconds
@@ -244,7 +246,7 @@ class RockingMonitorNode(Node):
                                      qos=SENSOR_QOS)
             if not ok:
                 self.get_logger().error(self.recorder.error)
-        reason = self.monitor.process(t, v.x, v.y, v.z)
+        reason = self.monitor.process(t, v.x, v.y, v.z, w.x, w.y)
         if reason is not None:
             self._reject(reason)
             return

@@ -24,11 +24,13 @@ def test_mode_accelerations_match_newton_euler_at_random_states():
         theta = sigma * rng.uniform(0.0, 0.5 * math.pi)
         omega = rng.normal(0.0, 2.0)
         a_h, g_eff = rng.normal(0.0, 5.0), block.g + rng.normal(0.0, 3.0)
-        alpha, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, P)
-        z = newton_euler('rock', sigma, 0.0, theta, omega, a_h, g_eff, block)
+        phi_dd = rng.choice([0.0, rng.normal(0.0, 1.0)])  # the deck's angular acceleration
+        alpha, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P)
+        z = newton_euler('rock', sigma, 0.0, theta, omega, a_h, g_eff, block, phi_dd)
         np.testing.assert_allclose([alpha, f_x, f_y], z[[2, 3, 4]], rtol=1e-9, atol=1e-9)
-        alpha, u_ddot, f_y, _ = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, P)
-        z = newton_euler('slide', sigma, nu, theta, omega, a_h, g_eff, block)
+        alpha, u_ddot, f_y, _ = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd,
+                                                  P)
+        z = newton_euler('slide', sigma, nu, theta, omega, a_h, g_eff, block, phi_dd)
         np.testing.assert_allclose([alpha, f_y], z[[2, 4]], rtol=1e-9, atol=1e-9)
         q = block.psi - sigma * theta
         u_ref = z[0] + block.R * (math.cos(q) * z[2] + sigma * math.sin(q) * omega ** 2)
@@ -132,7 +134,7 @@ def test_work_energy_identity_along_rock_slide():
     y, y_dot = R * np.cos(q), sigma * R * np.sin(q) * om
     E = 0.5 * (x_dot ** 2 + y_dot ** 2) + R * R / 6.0 * om ** 2 + g * y
     a_h, a_v = exc(t)
-    f_x = np.array([-1.0 * rock_slide_accels(s, 1.0, a, b, ah, g + av, P)[2] * block.mu_k
+    f_x = np.array([-1.0 * rock_slide_accels(s, 1.0, a, b, ah, g + av, 0.0, P)[2] * block.mu_k
                     for s, a, b, ah, av in zip(sigma, th, om, a_h, a_v)])
     power = -a_h * x_dot - a_v * y_dot + f_x * v
     work = cumulative_simpson(power, x=t, initial=0.0)

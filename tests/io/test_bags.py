@@ -63,12 +63,14 @@ def test_accel_stamped_is_read(tmp_path):
         m = AccelStamped()
         m.header.stamp.sec = k
         m.accel.linear.x, m.accel.linear.z = 0.1 * k, 9.0
+        m.accel.angular.y = 0.2 * k
         rec.write('/deck/accel', 'geometry_msgs/msg/AccelStamped', serialize_message(m), k)
     rec.close()
     deck = read_deck(tmp_path / 'a.mcap')
     assert deck.datatype == 'geometry_msgs/msg/AccelStamped'
     assert deck.f[:, 0].tolist() == [0.1 * k for k in range(5)]
-    assert np.all(deck.f[:, 2] == 9.0) and np.all(np.isnan(deck.omega))
+    assert np.all(deck.f[:, 2] == 9.0)
+    assert deck.omega[:, 1].tolist() == [0.2 * k for k in range(5)]  # angular acceleration
 
 
 def test_our_encoders_give_what_rclpy_decodes():

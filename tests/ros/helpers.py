@@ -44,10 +44,11 @@ class Harness:
             self.ex.spin_once(timeout_sec=0.01)
         return done()
 
-    def send(self, t, f):
+    def send(self, t, f, w=(0.0, 0.0, 0.0)):
         msg = Imu()
         msg.header.stamp = seconds_to_stamp(t)
         msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = f
+        msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = w
         before = self.node.monitor.counters.accepted + self.node.monitor.counters.rejected
         self.pub.publish(msg)
         self.spin_until(lambda: self.node.monitor.counters.accepted +

@@ -78,6 +78,25 @@ def test_accel_stamped_input(ros):
     assert h.node.monitor.statuses[0].impacts > 0
 
 
+def test_gyro_rotation_reaches_the_model(ros):
+    h = Harness([Parameter('deck_rotation', Parameter.Type.STRING, 'gyro')])
+    try:
+        t, a_h, a_v = deck_record(200)
+        w_y = 0.05 * np.sin(9.0 * (t - t[0]))  # pitch rate [rad/s]
+        for ti, ah, av, wy in zip(t, a_h, a_v, w_y):
+            h.send(ti, (ah, 0.0, G + av), (0.0, wy, 0.0))
+        settings = h.node.monitor.settings
+    finally:
+        h.close()
+    assert settings.deck_rotation == 'gyro' and settings.rotation_filter == 0.05
+    with_rotation = Monitor(h.node.monitor.objects, settings)
+    with_rotation.process_batch(t, a_h, 0 * t, G + a_v, 0 * t, w_y)
+    np.testing.assert_array_equal(h.node.monitor.states, with_rotation.states)
+    without = Monitor(h.node.monitor.objects)
+    without.process_batch(t, a_h, 0 * t, G + a_v)
+    assert not np.array_equal(without.states, with_rotation.states)
+
+
 def _run(t, a_h, a_v):
     h = Harness()
     try:
