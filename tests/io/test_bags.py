@@ -185,3 +185,22 @@ def test_replay_of_a_truncated_bag_uses_what_it_has_and_says_where_it_stopped(tm
     assert 'truncated or corrupt at byte' in res.stdout and 'Traceback' not in res.stderr
     rows = (tmp_path / 'o.csv').read_text().splitlines()
     assert 2 * 100 < len(rows) - 1 < 2 * 3000   # both objects, the readable part only
+
+
+def test_sea_state_bag_replays_with_the_deck_rotation(tmp_path):
+    import math
+
+    from rocking_monitor.analysis.seastate import SeaState, deck_motion
+    from rocking_monitor.io import params as table
+    from rocking_monitor.io.deck_bag import write_imu_bag
+    from rocking_monitor.io.replay import run_replay
+    motion = deck_motion(SeaState(hs=4.0, heading=0.3), 120.0, 50.0, t0=2000.0)
+    bag = write_imu_bag(tmp_path / 'sea.mcap', motion)
+    deck = read_deck(bag)
+    np.testing.assert_allclose(deck.omega, motion.omega, rtol=0, atol=0)
+    flat = table.flatten(table.load_yaml(PARAMS))
+    off = run_replay(bag, flat)
+    on = run_replay(bag, dict(flat, deck_rotation='gyro'))
+    assert on.monitor.settings.deck_rotation == 'gyro'
+    assert np.all(np.isfinite(on.rows[:, :, 5]))  # theta
+    assert not np.array_equal(on.rows[:, :, 5], off.rows[:, :, 5])
