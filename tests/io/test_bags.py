@@ -188,7 +188,6 @@ def test_replay_of_a_truncated_bag_uses_what_it_has_and_says_where_it_stopped(tm
 
 
 def test_sea_state_bag_replays_with_the_deck_rotation(tmp_path):
-    import math
 
     from rocking_monitor.analysis.seastate import SeaState, deck_motion
     from rocking_monitor.io import params as table
