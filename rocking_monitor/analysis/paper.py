@@ -532,11 +532,12 @@ def write_report(path: pathlib.Path, figures: list[Figure],
              '(e = 1) use `undamped`. "yes" means our result satisfies the rule quoted after '
              'the finding; every rule is in `rocking_monitor/analysis/paper.py`.', '',
              f'Run lengths: sweeps {settings.sweep.n_transient} transient + '
-             f'{settings.sweep.n_sampled} sampled periods per point, every '
-             f'{settings.step_scale}. swept value of the paper\'s grid; single cases to tau = '
-             f'{settings.tau_end:g}, PSD and Poincare samples over tau {settings.psd_start:g}-'
-             f'{settings.tau_end:g}, Lyapunov over {settings.lyapunov_periods} periods from tau '
-             f'{settings.psd_start:g} on.',
+             f'{settings.sweep.n_sampled} sampled periods per point, '
+             + ('the paper\'s grid of swept values' if settings.step_scale == 1 else
+                f'every {settings.step_scale}th value of the paper\'s grid')
+             + f'; single cases to tau = {settings.tau_end:g}, PSD and Poincare samples over tau '
+             f'{settings.psd_start:g}-{settings.tau_end:g}, Lyapunov over '
+             f'{settings.lyapunov_periods} periods from tau {settings.psd_start:g} on.',
              '']
     summary = {law: [0, 0] for law in ('housner', 'paper', 'undamped')}
     for fig in figures:
