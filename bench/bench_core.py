@@ -31,7 +31,7 @@ from tests.reference import rock_reference  # noqa: E402
 
 @kernel
 def _bare_steps(mode, n, P, exc, dt):
-    th, om, u, v = 0.05 * c.P_PSI * 0 + 0.01, 0.02, 0.0, 0.0
+    th, om, u, v = 0.01, 0.02, 0.0, 0.0
     if mode == c.SLIDE or mode == c.ROCK_SLIDE:
         v = 0.3
     if mode == c.REST or mode == c.SLIDE:
@@ -68,8 +68,7 @@ def trajectory_rate(block, exc, t_end):
         t0 = time.perf_counter()
         run = simulate(block, exc, t_end, record_every=10 ** 9)
         best = min(best, time.perf_counter() - t0)
-    return run.final.steps / best if hasattr(run.final, 'steps') else \
-        (t_end / (0.004 / block.p)) / best, run
+    return (t_end / (0.004 / block.p)) / best, run
 
 
 def scipy_ratio():

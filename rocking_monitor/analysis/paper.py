@@ -73,10 +73,6 @@ class Outcome:
 
 
 # --- rules used by the statements -------------------------------------------------------
-def _labels(res: SweepResult) -> np.ndarray:
-    return res.labels()
-
-
 def _values(res: SweepResult) -> np.ndarray:
     return next(iter(res.axes.values()))
 
@@ -87,7 +83,7 @@ def _first(res: SweepResult, mask: np.ndarray) -> float:
 
 
 def _modes(res: SweepResult) -> str:
-    labels = _labels(res)
+    labels = res.labels()
     kinds, counts = np.unique(labels, return_counts=True)
     return ', '.join(f'{k} x{n}' for k, n in zip(kinds, counts))
 
@@ -171,7 +167,7 @@ def _first_change(expected, tolerance):
     """Where the (1,1) response first changes (the 'initiation of bifurcation')."""
     def check(ctx):
         res = ctx['self']
-        lab = _labels(res)
+        lab = res.labels()
         first = _first(res, (lab != 'periodic (1,1)') & (lab != 'rest'))
         return abs(first - expected) <= tolerance, f'first departure from (1,1) at {first:g}'
     return check
@@ -190,7 +186,7 @@ def _has_mode_sequence(ctx):
     v = _values(res)
     period = np.where(res.kind == PERIODIC, res.m, 0)
     seq = []
-    for x, label, m in zip(v, _labels(res), period):
+    for x, label, m in zip(v, res.labels(), period):
         if not seq or seq[-1][1] != label:
             seq.append((x, label, m))
     ms = [m for _, _, m in seq]

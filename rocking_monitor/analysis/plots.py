@@ -59,8 +59,7 @@ def psd(spectrum: Spectrum, path, title: str = '', subharmonics: tuple[int, ...]
     f0 = spectrum.f_excitation
     ax.axvline(f0, color='C3', ls='--', lw=0.8, label=r'$\Omega/2\pi$')
     for k in subharmonics:
-        ax.axvline(f0 / k, color='C1', ls=':', lw=0.8, label=rf'$\Omega/{k}$' if k == 2 else
-                   rf'$\Omega/{k}$')
+        ax.axvline(f0 / k, color='C1', ls=':', lw=0.8, label=rf'$\Omega/{k}$')
     ax.set_xlim(0, 3 * f0)
     ax.set_xlabel(r'frequency [cycles per unit $\tau$]')
     ax.set_ylabel(r'PSD of $\Theta$')

@@ -53,13 +53,11 @@ def rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P):
     q = P[c.P_PSI] - sigma * theta
     s = math.sin(q)
     co = math.cos(q)
-    alpha = -0.75 / R * (sigma * g_eff * s - a_h * co) - phi_dd
-    f_x = a_h - R * (co * alpha + sigma * s * omega * omega)
-    f_y = g_eff + R * (sigma * s * alpha - co * omega * omega)
-    if phi_dd != 0.0:
-        f_x -= R * co * phi_dd
-        f_y += R * sigma * s * phi_dd
-    return alpha, f_x, f_y
+    # the contact force follows the absolute angular acceleration (relative + the deck's)
+    alpha_abs = -0.75 / R * (sigma * g_eff * s - a_h * co)
+    f_x = a_h - R * (co * alpha_abs + sigma * s * omega * omega)
+    f_y = g_eff + R * (sigma * s * alpha_abs - co * omega * omega)
+    return alpha_abs - phi_dd, f_x, f_y
 
 
 @kernel

@@ -248,13 +248,6 @@ class Monitor:
                                rejected_implausible=int(n[k.CNT_IMPLAUSIBLE]),
                                gaps=int(n[k.CNT_GAPS]))
 
-    def deck_to_objects(self, f_x: float, f_y: float, f_z: float) -> tuple[np.ndarray,
-                                                                             np.ndarray]:
-        """Per-object ``(a_h, a_v)`` [m/s^2] from one deck sample (see module docstring)."""
-        a_h = f_x * self._object_rows[:, k.OBJ_COS] + f_y * self._object_rows[:, k.OBJ_SIN]
-        a_z = f_z - self.settings.g if self.settings.gravity_included else f_z
-        return a_h, np.full(len(self.objects), a_z)
-
     def process_batch(self, t: np.ndarray, f_x: np.ndarray, f_y: np.ndarray, f_z: np.ndarray,
                       w_x: np.ndarray | None = None, w_y: np.ndarray | None = None,
                       store: bool = True) -> tuple[np.ndarray, np.ndarray]:

@@ -77,7 +77,7 @@ class StreamingModel:
         N_STATE).
 
         ``t`` must be later than the previous sample (the caller decides what to do with
-        stamps that repeat or go backwards; see :mod:`rocking_monitor.core.timebase`).
+        stamps that repeat or go backwards; see :mod:`rocking_monitor.core.monitor`).
         """
         if self._last is None:
             self.reset(t, a_h, a_v, phi_dd)

@@ -277,6 +277,28 @@ def pick_deck_topic(topics: list[Topic], topic: str | None) -> Topic:
     return chosen
 
 
+def _on_topic(found: FileWalk, rows: np.ndarray, topic: str) -> np.ndarray:
+    """The message rows (``cdr.scan_records``) of a chunk that belong to ``topic``."""
+    wanted = [cid for cid, (t, _) in found.channels.items() if t == topic]
+    return rows[np.isin(rows[:, 0], wanted)]
+
+
+def _walk_files(files: list[pathlib.Path], take, on_progress=None) -> list[str]:
+    """Walk every file with ``take`` (see :func:`walk`); ``on_progress(fraction)`` over all
+    of them. Returns the files' problems."""
+    total = sum(f.stat().st_size for f in files)
+    done = 0
+    problems = []
+    for f in files:
+        base = done
+        found = walk(f, take, None if on_progress is None else
+                     lambda pos, base=base: on_progress((base + pos) / total))
+        done += f.stat().st_size
+        if found.stopped:
+            problems.append(found.stopped)
+    return problems
+
+
 def read_deck(path: str | pathlib.Path, topic: str | None = None,
               on_progress: Callable[[float], None] | None = None,
               keep_raw: bool = False) -> DeckRecord:
@@ -286,30 +308,20 @@ def read_deck(path: str | pathlib.Path, topic: str | None = None,
     topics, _ = list_topics(path)
     chosen = pick_deck_topic(topics, topic)
     kind = cdr.DECK_TYPES[chosen.datatype]
-    total = sum(f.stat().st_size for f in files)
     blocks: list[np.ndarray] = []
     raw: list[bytes] = []
-    done = 0
-    problems = []
 
     def take(found: FileWalk, buf: np.ndarray, rows: np.ndarray) -> None:
-        wanted = [cid for cid, (t, _) in found.channels.items() if t == chosen.name]
-        sel = rows[np.isin(rows[:, 0], wanted)]
+        sel = _on_topic(found, rows, chosen.name)
         if sel.shape[0]:
             out = np.empty((sel.shape[0], cdr.DECK_COLS + 1))
-            cdr.decode_deck(buf, sel[:, 2].copy(), sel[:, 3].copy(), kind, out, 0)
+            cdr.decode_deck(buf, sel[:, 2].copy(), sel[:, 3].copy(), kind, out)
             out[:, cdr.DECK_COLS] = sel[:, 1]
             blocks.append(out)
             if keep_raw:
                 raw.extend(buf[s:s + n].tobytes() for s, n in sel[:, 2:4].tolist())
 
-    for f in files:
-        base = done
-        found = walk(f, take, None if on_progress is None else
-                     lambda pos, base=base: on_progress((base + pos) / total))
-        done += f.stat().st_size
-        if found.stopped:
-            problems.append(found.stopped)
+    problems = _walk_files(files, take, on_progress)
     rows = np.concatenate(blocks) if blocks else np.empty((0, cdr.DECK_COLS + 1))
     ok = rows[:, cdr.D_OK] == 1.0
     bad = int(np.count_nonzero(~ok))
@@ -362,11 +374,9 @@ def read_states(path: str | pathlib.Path, topic: str | None = None
     chosen = states[0].name
     blocks: list[np.ndarray] = []
     names: list[bytes] = []
-    problems = []
 
     def take(found: FileWalk, buf: np.ndarray, rows: np.ndarray) -> None:
-        wanted = [cid for cid, (t, _) in found.channels.items() if t == chosen]
-        sel = rows[np.isin(rows[:, 0], wanted)]
+        sel = _on_topic(found, rows, chosen)
         if sel.shape[0]:
             out = np.empty((sel.shape[0], cdr.STATE_COLS))
             cdr.decode_states(buf, sel[:, 2].copy(), sel[:, 3].copy(), out)
@@ -376,10 +386,7 @@ def read_states(path: str | pathlib.Path, topic: str | None = None
                          out[:, [cdr.S_NAME_START, cdr.S_NAME_LEN]].tolist())
             blocks.append(out)
 
-    for f in files:
-        found = walk(f, take)
-        if found.stopped:
-            problems.append(found.stopped)
+    problems = _walk_files(files, take)
     if not blocks:
         raise BagError(f'no readable state messages on {chosen!r}')
     rows = np.concatenate(blocks)

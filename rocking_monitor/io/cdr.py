@@ -20,6 +20,8 @@ import struct
 import numpy as np
 from numba import njit
 
+from rocking_monitor.core.monitor_kernel import STATUS_FLOATS
+
 MESSAGE_OPCODE = 0x05
 IMU = 0
 ACCEL_STAMPED = 1
@@ -102,13 +104,13 @@ def _payload(buf, out_row, ok_col, s, n, min_len):
 
 
 @_jit
-def decode_deck(buf, starts, lengths, kind, out, row0):
-    """Decode deck messages (``kind`` IMU or ACCEL_STAMPED) into ``out[row0:]`` (DECK_COLS).
+def decode_deck(buf, starts, lengths, kind, out):
+    """Decode deck messages (``kind`` IMU or ACCEL_STAMPED) into ``out`` (DECK_COLS).
 
     A message that is too short, or not little-endian CDR, gets ``D_OK = 0``.
     """
     for k in range(starts.shape[0]):
-        r = out[row0 + k]
+        r = out[k]
         s = starts[k]
         n = lengths[k]
         if not _payload(buf, r, D_OK, s, n, 16):
@@ -165,8 +167,7 @@ def _string(text: str, pos: int) -> tuple[bytes, int]:
     return pad + struct.pack('<I', len(raw)) + raw, pos + len(pad) + 4 + len(raw)
 
 
-STATE_FLOATS = ('theta', 'theta_dot', 'theta_norm', 'x', 'x_dot', 'net_slide', 'slip_velocity',
-                'energy_ratio', 'max_theta_norm', 'max_energy_ratio', 'max_abs_slide')
+STATE_FLOATS = tuple(STATUS_FLOATS)  # RockingState's float64 fields, in order
 
 
 def state_layout(frame_id: str, object_name: str) -> tuple[bytes, dict[str, int]]:

@@ -35,11 +35,7 @@ STATES_TOPIC = f'/{table.NODE_NAME}/states'
 ALERTS_TOPIC = f'/{table.NODE_NAME}/alerts'
 STATE_TYPE = 'rocking_monitor_msgs/msg/RockingState'
 ALERT_TYPE = 'rocking_monitor_msgs/msg/RiskAlert'
-_COLUMNS = {'theta': k.O_THETA, 'theta_dot': k.O_THETA_DOT, 'theta_norm': k.O_THETA_NORM,
-            'x': k.O_X, 'x_dot': k.O_X_DOT, 'net_slide': k.O_NET_SLIDE,
-            'slip_velocity': k.O_SLIP_V, 'energy_ratio': k.O_ETA,
-            'max_theta_norm': k.O_MAX_THETA_NORM, 'max_energy_ratio': k.O_MAX_ETA,
-            'max_abs_slide': k.O_MAX_SLIDE}
+_COLUMNS = k.STATUS_FLOATS
 
 
 def _value(text: str) -> object:
@@ -119,9 +115,9 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
     step = max(1000, len(idx) // 50)
     for start in range(0, len(idx), step):
         sel = idx[start:start + step]
-        rot = deck.omega[sel] if settings.deck_rotation != 'off' else np.zeros((sel.size, 3))
+        # the angular columns count only when settings.deck_rotation asks for them
         v, out = monitor.process_batch(deck.t[sel], deck.f[sel, 0], deck.f[sel, 1],
-                                       deck.f[sel, 2], rot[:, 0], rot[:, 1])
+                                       deck.f[sel, 2], deck.omega[sel, 0], deck.omega[sel, 1])
         verdict[sel] = v
         ok = (v == k.ACCEPTED) | (v == k.ACCEPTED_AFTER_GAP)
         outs.append(out[ok])

@@ -6,6 +6,7 @@ from builtin_interfaces.msg import Time
 from rocking_monitor_msgs.msg import RiskAlert, RockingState
 
 from rocking_monitor.core.monitor import MonitoredObject, ObjectStatus
+from rocking_monitor.core.monitor_kernel import STATUS_FLOATS
 
 
 def stamp_to_seconds(stamp: Time) -> float:
@@ -17,8 +18,7 @@ def seconds_to_stamp(t: float) -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
-_STATE_FIELDS = ('theta', 'theta_dot', 'theta_norm', 'x', 'x_dot', 'net_slide', 'slip_velocity',
-                 'energy_ratio', 'max_theta_norm', 'max_energy_ratio', 'max_abs_slide')
+_STATE_FIELDS = tuple(STATUS_FLOATS)
 
 
 def state_message(s: ObjectStatus, stamp: Time, frame_id: str) -> RockingState:

@@ -253,11 +253,12 @@ class RockingMonitorNode(Node):
         self._window_accepted += 1
         self._sample_count += 1
         stamp = msg.header.stamp
+        statuses = self.monitor.statuses
         if self._sample_count % self.node_cfg['publish_every'] == 0:
-            for s in self.monitor.statuses:
+            for s in statuses:
                 self._publish(self.state_pub, RockingState,
                               state_message(s, stamp, self.frame_id))
-        for s, obj in zip(self.monitor.statuses, self.monitor.objects):
+        for s, obj in zip(statuses, self.monitor.objects):
             if int(s.risk) != self._levels[s.name]:
                 previous = self._levels[s.name]
                 self._levels[s.name] = int(s.risk)

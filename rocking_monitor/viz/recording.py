@@ -46,23 +46,22 @@ def open_stream(app_id: str, names: Sequence[str], mode: str = 'save',
 
 def replay_to_rrd(result, path: str | pathlib.Path, draw_rate: float = 2.0) -> pathlib.Path:
     """A replay's statuses (every accepted sample) as a Rerun recording."""
-    names = [o.name for o in result.objects]
-    rec, _ = open_stream('rocking_monitor_replay', names, 'save', path)
-    t = result.deck.t[result.accepted]
-    logger = StreamLogger(rec, names, [o.block for o in result.objects],
-                          t0=float(t[0]) if t.size else 0.0, draw_rate=draw_rate)
-    for start in range(0, t.size, 20000):
-        logger.add_many(t[start:start + 20000], result.rows[start:start + 20000])
-        logger.flush()
-    rec.flush()
+    _rows_to_rrd('rocking_monitor_replay', path, result.objects,
+                 result.deck.t[result.accepted], result.rows, draw_rate)
     return pathlib.Path(path)
 
 
-_FIELD_COLUMNS = {'theta': k.O_THETA, 'theta_dot': k.O_THETA_DOT,
-                  'theta_norm': k.O_THETA_NORM, 'x': k.O_X, 'x_dot': k.O_X_DOT,
-                  'net_slide': k.O_NET_SLIDE, 'slip_velocity': k.O_SLIP_V,
-                  'energy_ratio': k.O_ETA, 'max_theta_norm': k.O_MAX_THETA_NORM,
-                  'max_energy_ratio': k.O_MAX_ETA, 'max_abs_slide': k.O_MAX_SLIDE}
+def _rows_to_rrd(app_id: str, path, objects: Sequence[MonitoredObject], t: np.ndarray,
+                 rows: np.ndarray, draw_rate: float) -> None:
+    """Statuses ``rows`` (m, n, OUT_COLS) at times ``t`` [s] as the default views."""
+    names = [o.name for o in objects]
+    rec, _ = open_stream(app_id, names, 'save', path)
+    logger = StreamLogger(rec, names, [o.block for o in objects],
+                          t0=float(t[0]) if t.size else 0.0, draw_rate=draw_rate)
+    for start in range(0, t.size, 20000):
+        logger.add_many(t[start:start + 20000], rows[start:start + 20000])
+        logger.flush()
+    rec.flush()
 
 
 def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
@@ -90,7 +89,7 @@ def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
         rows[j, i, k.O_RISK] = s.risk
         rows[j, i, k.O_FLAGS] = s.flags
         rows[j, i, k.O_IMPACTS] = s.impacts
-        for field, col in _FIELD_COLUMNS.items():
+        for field, col in k.STATUS_FLOATS.items():
             rows[j, i, col] = s.fields[field]
     rows = _fill_forward(rows)
     try:
@@ -110,13 +109,8 @@ def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
             rows[:, i, k.O_A_V] = np.where(match, a_v, np.nan)
     except BagError as err:
         problems.append(f'no deck acceleration: {err}')
-    rec, _ = open_stream('rocking_monitor_view', names, 'save', path)
-    logger = StreamLogger(rec, names, [by_name[n].block for n in names], t0=float(t[0]),
-                          draw_rate=draw_rate)
-    for start in range(0, t.size, 20000):
-        logger.add_many(t[start:start + 20000], rows[start:start + 20000])
-        logger.flush()
-    rec.flush()
+    _rows_to_rrd('rocking_monitor_view', path, [by_name[n] for n in names], t, rows,
+                 draw_rate)
     return pathlib.Path(path), problems
 
 
