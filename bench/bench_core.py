@@ -5,7 +5,8 @@
   locating integrator (ROCK forced, SLIDE, the paper's Fig. 16 case with every mode);
 * the cost of one streaming sample;
 * the same trajectory with the scipy reference (tests/reference.py, DOP853) at equal
-  accuracy, and the ratio;
+  accuracy, and the ratio, for the core's RK4 at several steps and its own DOP853 at several
+  tolerances;
 * start-up (import + first simulation) with a warm numba cache, and a cold compile.
 """
 
@@ -71,14 +72,40 @@ def trajectory_rate(block, exc, t_end):
     return (t_end / (0.004 / block.p)) / best, run
 
 
+def _best_time(fn, repeats):
+    """Shortest of ``repeats`` wall times of ``fn()`` [s] and its last result (the shortest
+    is the least disturbed by other work on the machine)."""
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        result = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, result
+
+
+def _scipy_time_at(runs, err):
+    """scipy's time [s] for impact-time error ``err``: interpolated in log(error) between the
+    two runs (rtol, time, error) that bracket it; the loosest run's time above them all, None
+    below them all."""
+    if err >= runs[0][2]:
+        return runs[0][1]
+    for (_, t0, e0), (_, t1, e1) in zip(runs, runs[1:]):
+        if e0 >= err >= e1:
+            w = math.log(e0 / err) / math.log(e0 / e1)
+            return t0 + w * (t1 - t0)
+    return None
+
+
 def scipy_ratio():
-    """Impact times of 30 s of forced rocking against a tight DOP853 solution: the compiled
-    core at several steps and the scipy reference at several tolerances; the ratio pairs each
-    core run with the cheapest scipy run that is at least as accurate."""
+    """Impact times of 30 s of forced rocking against a tight DOP853 solution: scipy's
+    solve_ivp on the reference equations (tests/reference.py) at several tolerances, and the
+    compiled core with RK4 at several steps and with its own DOP853 at several tolerances.
+    Each core run is compared with scipy's time at the same error, interpolated between the
+    scipy runs on either side of it."""
     block = Block(1.0, 4.0)
     exc = Harmonic.paper(block, A_h=1.5, Omega=3.0, Phi=0.3)
     t_end, th0 = 30.0, 0.3 * block.psi
-    truth, _ = rock_reference(block, exc, t_end, th0, rtol=1e-13, atol=1e-15)
+    truth, _ = rock_reference(block, exc, t_end, th0, rtol=2.5e-14, atol=1e-16)  # scipy's floor
 
     def error(times):
         m = min(times.size, truth.shape[0])
@@ -86,31 +113,36 @@ def scipy_ratio():
             else math.inf
 
     scipy_runs = []
-    for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
-        t0 = time.perf_counter()
-        ref, _ = rock_reference(block, exc, t_end, th0, rtol=rtol, atol=rtol * 1e-2)
-        scipy_runs.append((rtol, time.perf_counter() - t0, error(ref[:, 0])))
+    for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13):
+        t_ref, (ref, _) = _best_time(
+            lambda rtol=rtol: rock_reference(block, exc, t_end, th0, rtol=rtol,
+                                             atol=rtol * 1e-2), 3)
+        scipy_runs.append((rtol, t_ref, error(ref[:, 0])))
     print(f'scipy comparison: {t_end:g} s of forced rocking, {truth.shape[0]} impacts, '
-          f'impact times against DOP853 at rtol 1e-13')
+          f'impact times against scipy DOP853 at rtol 2.5e-14')
     for rtol, t_ref, err in scipy_runs:
         print(f'   scipy DOP853 rtol {rtol:.0e}: {t_ref * 1e3:8.1f} ms, error {err:.1e} s')
-    for step_tau in (0.004, 0.008, 0.016, 0.032):
-        opts = ModelOptions(step_tau=step_tau)
+    core_runs = [(f'RK4 step {step:5.3f}', ModelOptions(step_tau=step))
+                 for step in (0.004, 0.008, 0.016, 0.032)]
+    core_runs += [(f'DOP853 rtol {rtol:.0e}', ModelOptions(method='dop853', rtol=rtol,
+                                                           atol=rtol * 1e-2, step_tau=0.5))
+                  for rtol in (1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)]
+    ratios = []
+    for name, opts in core_runs:
         simulate(block, exc, 1.0, opts, theta0=th0)
-        t0 = time.perf_counter()
-        for _ in range(10):
-            run = simulate(block, exc, t_end, opts, theta0=th0, record_every=10 ** 9)
-        t_core = (time.perf_counter() - t0) / 10
+        t_core, run = _best_time(lambda opts=opts: simulate(
+            block, exc, t_end, opts, theta0=th0, record_every=10 ** 9), 30)
         err = error(run.events.t[run.events.kind == c.EVENT_IMPACT])
-        match = [r for r in scipy_runs if r[2] <= err]
-        if match:
-            rtol, t_ref, e_ref = min(match, key=lambda r: r[1])
-            pair = f'ratio {t_ref / t_core:5.0f}x vs scipy rtol {rtol:.0e} ({e_ref:.1e} s)'
-        else:
+        t_ref = _scipy_time_at(scipy_runs, err)
+        if t_ref is None:
             pair = 'more accurate than every scipy run; ratio vs the tightest ' \
                    f'{scipy_runs[-1][1] / t_core:.0f}x'
-        print(f'   core RK4 step {step_tau:5.3f}: {t_core * 1e3:6.2f} ms, error {err:.1e} s; '
-              f'{pair} (target >= 300x)')
+        else:
+            ratios.append(t_ref / t_core)
+            pair = f'scipy at that error {t_ref * 1e3:6.1f} ms: ratio {t_ref / t_core:4.0f}x'
+        print(f'   core {name}: {t_core * 1e3:6.3f} ms, error {err:.1e} s; {pair}')
+    print(f'   at equal accuracy the core is {min(ratios):.0f}x to {max(ratios):.0f}x faster '
+          f'(target >= 300x)')
 
 
 def startup():

@@ -63,7 +63,7 @@ def rock_reference(block, excitation, t_end, theta0, restitution_ratio=None, rto
             return sigma * y[0]
         hit.terminal, hit.direction = True, -1
         sol = solve_ivp(f, (t, t_end), [theta, omega], method='DOP853', rtol=rtol,
-                        atol=atol, events=hit, dense_output=True)
+                        atol=atol, events=hit)
         ts.append(sol.t[-1])
         ths.append(sol.y[0, -1])
         if sol.status != 1:

@@ -153,7 +153,7 @@ class Block:
 ROCKING_IMPACT_LAWS = ('auto', 'housner', 'ratio', 'undamped', 'paper')
 FRICTION_IMPACT_LAWS = ('incremental', 'algebraic', 'none')
 OVERTURNING_CRITERIA = ('psi', 'flat')
-METHODS = ('rk4', 'dopri5')
+METHODS = ('rk4', 'dopri5', 'dop853')
 
 
 @dataclass(frozen=True)
@@ -173,8 +173,10 @@ class ModelOptions:
         ``'psi'``: overturned at ``|theta| >= psi`` (D6 default); ``'flat'``: at
         ``|theta| >= pi/2``, or lift-off while ``|theta| > psi``.
     method, step_tau:
-        ``'rk4'`` with fixed normalized step ``step_tau`` (paper: 0.004), or ``'dopri5'``
-        adaptive with ``rtol``/``atol`` and maximum step ``step_tau``.
+        ``'rk4'`` with fixed normalized step ``step_tau`` (paper: 0.004); or adaptive, with
+        ``rtol``/``atol`` (the same meaning as in scipy's ``solve_ivp``) and maximum step
+        ``step_tau``: ``'dopri5'`` (Dormand-Prince 5(4)) or ``'dop853'`` (Hairer's 8(5,3),
+        the one to use for tight tolerances).
     zeno_eps:
         Settle into full contact when ``|dTheta/dtau|`` after an impact is below this (D5,
         at most 1e-5).
@@ -254,7 +256,8 @@ def parameter_vector(block: Block, options: ModelOptions | None = None) -> np.nd
     P[c.P_OVERTURN] = c.OVERTURN_FLAT if options.overturning == 'flat' else c.OVERTURN_PSI
     P[c.P_THETA_OV] = 0.5 * math.pi if options.overturning == 'flat' else block.psi
     P[c.P_STEP] = options.step_tau / block.p
-    P[c.P_METHOD] = c.METHOD_DOPRI5 if options.method == 'dopri5' else c.METHOD_RK4
+    P[c.P_METHOD] = {'rk4': c.METHOD_RK4, 'dopri5': c.METHOD_DOPRI5,
+                     'dop853': c.METHOD_DOP853}[options.method]
     P[c.P_RTOL] = options.rtol
     P[c.P_ATOL] = options.atol
     P[c.P_ZENO] = options.zeno_eps

@@ -72,6 +72,7 @@ OVERTURN_FLAT = 1  # |theta| >= pi/2, or lift-off while |theta| > psi
 
 METHOD_RK4 = 0
 METHOD_DOPRI5 = 1
+METHOD_DOP853 = 2
 
 # State vector layout.
 S_T = 0            # time [s]

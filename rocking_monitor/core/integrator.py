@@ -3,9 +3,10 @@
 :func:`advance` integrates a state vector (layout ``codes.S_*``) from its time to a target
 time under one excitation vector. Steps are fixed (RK4: the interval is cut into equal steps
 no longer than ``P_STEP``, a pure function of the current and target times, so an interrupted
-and resumed run takes the same steps) or adaptive (Dormand-Prince 5(4)). After every step the
-five event functions are checked at the step's end and interior stages; a crossing is located
-by root finding on the step size (modified regula falsi) to the event tolerances, the state is
+and resumed run takes the same steps) or adaptive (Dormand-Prince 5(4) or DOP853). After
+every step the five event functions are checked at the step's end and interior stages; a
+crossing is located by root finding on the step size (Hermite-cubic trials where the event's
+slope is known, modified regula falsi otherwise) to the event tolerances, the state is
 advanced exactly there, the transition is applied and integration restarts from that point.
 
 An event function that is zero at a restart (theta after an impact, the slip velocity after a
@@ -18,9 +19,10 @@ import math
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core.dop853 import dop853_step
 from rocking_monitor.core.impact import apply_impact
 from rocking_monitor.core.jit import kernel
-from rocking_monitor.core.steppers import deck, stage, step
+from rocking_monitor.core.steppers import deck, dopri5_step, rk4_step, stage, step
 from rocking_monitor.core.transitions import select_flat, select_rock_or_rock_slide, slip_onset
 
 OUT_COLS = 8      # t, theta, omega, u, v, mode, sigma, nu
@@ -35,18 +37,26 @@ def _events_at(mode, sigma, nu, th, om, v, t, exc, P):
 
 
 @kernel
-def _event_value(j, mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
+def _slopes(j, sigma, nu, dth, dom, dv):
+    """First and second time derivatives of event function ``j`` from the state derivatives;
+    NaN where the stage does not give them (the force margins, the slip stop's curvature)."""
+    if j == 0:
+        return sigma * dth, sigma * dom
+    if j == 1:
+        return -sigma * dth, -sigma * dom
+    if j == 2:
+        return nu * dv, math.nan
+    return math.nan, math.nan
+
+
+@kernel
+def _probe(j, mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
+    """A real step of size ``dt`` from the step start: event ``j``'s value, first and second
+    derivatives at its end, and the step's result."""
     r = step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
     e = stage(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], r[12], P)
-    if j == 0:
-        return e[4]
-    if j == 1:
-        return e[5]
-    if j == 2:
-        return e[6]
-    if j == 3:
-        return e[7]
-    return e[8]
+    d1, d2 = _slopes(j, sigma, nu, e[0], e[1], e[3])
+    return e[4 + j], d1, d2, r
 
 
 @kernel
@@ -59,15 +69,66 @@ def _tolerance(j, P):
 
 
 @kernel
-def _locate(j, fresh, b, gb, mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u, k1v, g0,
-            exc, P):
-    """Step size in ``(0, b]`` at which event ``j`` crosses zero, on the crossed side.
+def _hermite_root(a, ga, da, ca, b, gb, db, cb, target):
+    """Where the Hermite interpolant of ``g`` on ``[a, b]`` equals ``target``, by safeguarded
+    Newton on the polynomial. Values ``ga > target > gb``, slopes ``da``, ``db``; with the
+    second derivatives ``ca``, ``cb`` the quintic interpolant, without (NaN) the cubic."""
+    w = b - a
+    fa = ga - target
+    fb = gb - target
+    # coefficients of the interpolant in s = (t - a) / w, lowest power first
+    if math.isnan(ca) or math.isnan(cb):
+        k0, k1 = fa, w * da
+        k2 = -3.0 * fa - 2.0 * w * da + 3.0 * fb - w * db
+        k3 = 2.0 * fa + w * da - 2.0 * fb + w * db
+        k4 = k5 = 0.0
+    else:
+        wa = w * da
+        wb = w * db
+        qa = w * w * ca
+        qb = w * w * cb
+        k0, k1, k2 = fa, wa, 0.5 * qa
+        k3 = -10.0 * fa - 6.0 * wa - 1.5 * qa + 10.0 * fb - 4.0 * wb + 0.5 * qb
+        k4 = 15.0 * fa + 8.0 * wa + 1.5 * qa - 15.0 * fb + 7.0 * wb - qb
+        k5 = -6.0 * fa - 3.0 * wa - 0.5 * qa + 6.0 * fb - 3.0 * wb + 0.5 * qb
+    lo = 0.0
+    hi = 1.0
+    s = fa / (fa - fb)
+    for _ in range(40):
+        f = k0 + s * (k1 + s * (k2 + s * (k3 + s * (k4 + s * k5))))
+        if f > 0.0:
+            lo = s
+        else:
+            hi = s
+        d = k1 + s * (2.0 * k2 + s * (3.0 * k3 + s * (4.0 * k4 + s * 5.0 * k5)))
+        s_new = s - f / d if d != 0.0 else -1.0
+        if not (lo < s_new < hi):
+            s_new = 0.5 * (lo + hi)
+        if abs(s_new - s) <= 1e-16:
+            break
+        s = s_new
+    return a + w * s
 
-    ``gb <= 0`` is the event value at ``b``; ``g0 > 0`` its value at 0 (unused when fresh).
+
+@kernel
+def _locate(j, fresh, b, gb, db, cb, rb, mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u,
+            k1v, g0, d0, c0, exc, P):
+    """Step size in ``(0, b]`` at which event ``j`` crosses zero, on the crossed side, and
+    the step's result there.
+
+    ``gb <= 0`` is the event value at ``b``, ``db``, ``cb`` its first and second derivatives
+    and ``rb`` the step to ``b``; ``g0 > 0``, ``d0``, ``c0`` the same at 0 (unused when
+    fresh). Where both slopes are known (impact, overturning, slip stop) each trial is the
+    root of the Hermite interpolant on the bracket (quintic with the curvatures, else cubic),
+    aimed half a tolerance past zero: two real steps usually locate an impact. Otherwise, and
+    for fresh functions, regula falsi (Illinois).
     """
     tol = _tolerance(j, P)
     t_eps = 16.0 * 2.220446049250313e-16 * max(1.0, abs(t))
     a = 0.0
+    da = d0
+    ca = c0
+    hermite = not fresh and not math.isnan(d0)
     if fresh:
         qb = gb / b
         qa = 0.0
@@ -76,6 +137,7 @@ def _locate(j, fresh, b, gb, mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u, 
         qb = gb
         qa = g0
         have_a = True
+    ga = qa
     qb_true = qb
     side = 0
     for _ in range(200):
@@ -88,29 +150,38 @@ def _locate(j, fresh, b, gb, mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u, 
                 break
         elif abs(g_true) <= tol:
             break
-        if have_a and qa != qb:
+        if hermite and not math.isnan(db) and not math.isnan(da):
+            m = _hermite_root(a, ga, da, ca, b, qb_true, db, cb, -0.5 * tol)
+        elif have_a and qa != qb:
             m = b - qb * (b - a) / (qb - qa)
-            if not (a < m < b):
-                m = 0.5 * (a + b)
         else:
             m = 0.5 * (a + b)
-        gm = _event_value(j, mode, sigma, nu, th, om, u, v, t, m, k1th, k1om, k1u, k1v, exc, P)
+        if not (a < m < b):
+            m = 0.5 * (a + b)
+        gm, dm, cm, rm = _probe(j, mode, sigma, nu, th, om, u, v, t, m, k1th, k1om, k1u, k1v,
+                            exc, P)
         qm = gm / m if fresh else gm
         if qm <= 0.0:
             b = m
             qb = qm
             qb_true = qm
+            db = dm
+            cb = cm
+            rb = rm
             if side == -1:
                 qa *= 0.5
             side = -1
         else:
             a = m
             qa = qm
+            ga = gm
+            da = dm
+            ca = cm
             have_a = True
             if side == 1:
                 qb *= 0.5
             side = 1
-    return b
+    return b, rb
 
 
 @kernel
@@ -176,7 +247,11 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     psi = P[c.P_PSI]
     p = P[c.P_P]
     h_max = P[c.P_STEP]
-    adaptive = P[c.P_METHOD] == c.METHOD_DOPRI5
+    adaptive = P[c.P_METHOD] != c.METHOD_RK4
+    # step-size control (Hairer): the exponent is -1/(order of the error estimate + 1)
+    dop853 = P[c.P_METHOD] == c.METHOD_DOP853
+    expo = -1.0 / 8.0 if dop853 else -0.2
+    grow_max = 10.0 if dop853 else 5.0
     recording = out.shape[0] > 0
     logging = evlog.shape[0] > 0
     max_impacts = P[c.P_MAX_IMPACTS_STEP]
@@ -185,14 +260,19 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
 
     if mode == c.OVERTURNED or mode == c.LIFTOFF:
         t = max(t, t_target)
-    fresh = np.zeros(5, dtype=np.bool_)
-    ev0 = np.zeros(5)
-    ev1 = np.zeros(5)
-    emid = np.zeros(5)
-    tols = np.empty(5)
+    # one allocation per call (each costs about 50 ns, a fifth of a short streaming call):
+    # event values at the step start, at its end, their interior minima, the tolerances and
+    # the fresh flags (1.0 = fresh)
+    work = np.zeros((5, 5))
+    ev0 = work[0]
+    ev1 = work[1]
+    emid = work[2]
+    tols = work[3]
+    fresh = work[4]
     for j in range(5):
         tols[j] = _tolerance(j, P)
     restart = True
+    rejected = False
     burst_t = st[c.S_BURST_T]
     burst_n = int(st[c.S_BURST_N])
     k1th = k1om = k1u = k1v = 0.0
@@ -203,7 +283,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             k1th, k1om, k1u, k1v = e[0], e[1], e[2], e[3]
             for j in range(5):
                 ev0[j] = e[4 + j]
-                fresh[j] = abs(ev0[j]) <= tols[j]
+                fresh[j] = 1.0 if abs(ev0[j]) <= tols[j] else 0.0
             restart = False
         if recording and counters[0] + 2 * max_impacts + 8 > out.shape[0]:
             status = 1
@@ -213,17 +293,31 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             break
         remaining = t_target - t
         if adaptive:
-            dt = min(dt_next, h_max, remaining)
+            trial = min(dt_next, h_max)
+            dt = min(trial, remaining)
+            if dop853:
+                r = dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v,
+                                exc, P)
+            else:
+                r = dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v,
+                                exc, P)
+            err = r[4]
+            if err > 1.0:
+                dt_next = dt * max(0.2, 0.9 * err ** expo)
+                rejected = True
+                continue
+            grow = min(grow_max, 0.9 * err ** expo) if err > 0.0 else grow_max
+            dt_next = dt * (min(grow, 1.0) if rejected else grow)  # Hairer: no growth
+            rejected = False                                        # right after a rejection
+            if dt < trial:
+                # cut short by the interval's end (an output or input sample): the short
+                # step's error says nothing against the step that was planned
+                dt_next = max(dt_next, trial)
         else:
             n = math.ceil(remaining / h_max * (1.0 - 1e-12))
             dt = remaining / max(n, 1)
-        r = step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
-        if adaptive:
-            err = r[4]
-            if err > 1.0:
-                dt_next = dt * max(0.2, 0.9 * err ** -0.2)
-                continue
-            dt_next = dt * min(5.0, 0.9 * err ** -0.2) if err > 0.0 else 5.0 * dt
+            # called directly: through the method dispatch of `step` RK4 runs at half speed
+            r = rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
         t1 = t_target if dt == remaining else t + dt
         e1 = stage(mode, sigma, nu, r[0], r[1], r[3], r[10], r[11], r[12], P)
         for j in range(5):
@@ -232,10 +326,11 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
 
         best_j = -1
         best_dt = 2.0 * dt
+        best_r = r
         for j in range(5):
             if ev1[j] == math.inf and emid[j] == math.inf:
                 continue
-            if fresh[j]:
+            if fresh[j] != 0.0:
                 hit_end = ev1[j] < -tols[j]
                 hit_mid = emid[j] < -tols[j]
             else:
@@ -249,17 +344,21 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 continue
             b = dt
             gb = ev1[j]
+            db, cb = _slopes(j, sigma, nu, e1[0], e1[1], e1[3])
+            rb = r
             if not hit_end:
                 b = 0.5 * dt
-                gb = _event_value(j, mode, sigma, nu, th, om, u, v, t, b, k1th, k1om, k1u,
-                                  k1v, exc, P)
-                if gb > (-tols[j] if fresh[j] else 0.0):
+                gb, db, cb, rb = _probe(j, mode, sigma, nu, th, om, u, v, t, b, k1th, k1om, k1u,
+                                    k1v, exc, P)
+                if gb > (-tols[j] if fresh[j] != 0.0 else 0.0):
                     continue
-            dt_j = _locate(j, fresh[j], b, gb, mode, sigma, nu, th, om, u, v, t, k1th, k1om,
-                           k1u, k1v, ev0[j], exc, P)
+            d0, c0 = _slopes(j, sigma, nu, k1th, k1om, k1v)
+            dt_j, r_j = _locate(j, fresh[j] != 0.0, b, gb, db, cb, rb, mode, sigma, nu, th, om,
+                                u, v, t, k1th, k1om, k1u, k1v, ev0[j], d0, c0, exc, P)
             if dt_j < best_dt:
                 best_dt = dt_j
                 best_j = j
+                best_r = r_j
 
         if best_j < 0:
             t = t1
@@ -269,7 +368,8 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             v = r[3]
             k1th, k1om, k1u, k1v = e1[0], e1[1], e1[2], e1[3]
             for j in range(5):
-                fresh[j] = fresh[j] and abs(ev1[j]) <= tols[j]
+                if abs(ev1[j]) > tols[j]:
+                    fresh[j] = 0.0
                 ev0[j] = ev1[j]
             steps += 1
             tn = abs(th) / psi
@@ -279,14 +379,16 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 _record(out, counters, t, th, om, u, v, mode, sigma, nu)
             continue
 
-        # An event at t + best_dt: move there and apply the transition.
+        # An event at t + best_dt: move there (the located step) and apply the transition.
+        # The step that found it was not taken, so it must not grow the next one.
+        if adaptive:
+            dt_next = min(dt_next, dt)
         if best_dt > 0.0:
-            r = step(mode, sigma, nu, th, om, u, v, t, best_dt, k1th, k1om, k1u, k1v, exc, P)
             t = t + best_dt
-            th = r[0]
-            om = r[1]
-            u = r[2]
-            v = r[3]
+            th = best_r[0]
+            om = best_r[1]
+            u = best_r[2]
+            v = best_r[3]
         tn = abs(th) / psi
         if tn > max_tn:
             max_tn = tn

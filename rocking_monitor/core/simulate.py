@@ -160,7 +160,8 @@ def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
 
     st = initial_state(P, first, t0, theta0, theta_dot0, u0, u_dot0)
     n_steps = int((t_end - t0) / P[c.P_STEP]) + 2
-    out = np.empty((n_steps // record_every + 64, OUT_COLS))
+    # every event adds a row too; room for ~1000 of them saves a regrow and a second call
+    out = np.empty((n_steps // record_every + 1024, OUT_COLS))
     evlog = np.empty((256, EVENT_COLS))
     n_strobe = 0 if period is None else int((t_end - t0) / period + 1e-9) + 1
     strobe = np.empty((n_strobe, STROBE_COLS))

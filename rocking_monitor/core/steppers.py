@@ -1,4 +1,4 @@
-"""One integration step of the active mode: classic RK4 and Dormand-Prince 5(4), compiled.
+"""One integration step of the active mode: classic RK4, Dormand-Prince 5(4) and DOP853.
 
 A step also reports the smallest value each event function took at the step's interior
 stages, so a threshold that dips below zero inside a step is not missed (spec D10). The event
@@ -9,23 +9,9 @@ margin A and force margin B (see :func:`rocking_monitor.core.dynamics.rhs_deck`)
 import math
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.dynamics import deck_accel, geometric_events, rhs_deck
+from rocking_monitor.core.dop853 import dop853_step
 from rocking_monitor.core.jit import kernel
-
-
-@kernel
-def deck(exc, t, P):
-    """Deck ``(a_h, g_eff, phi_dd)`` at time ``t`` [s] (m/s^2, m/s^2, rad/s^2)."""
-    a_h, a_v, phi_dd = deck_accel(exc, t)
-    return a_h, P[c.P_G] + a_v, phi_dd
-
-
-@kernel
-def stage(mode, sigma, nu, th, om, v, a_h, g_eff, phi_dd, P):
-    """Derivatives at a stage plus all five event values there."""
-    dth, dom, du, dv, ea, eb = rhs_deck(mode, sigma, nu, th, om, v, a_h, g_eff, phi_dd, P)
-    gi, go, gs = geometric_events(mode, sigma, nu, th, v, P)
-    return dth, dom, du, dv, gi, go, gs, ea, eb
+from rocking_monitor.core.stages import deck, stage
 
 
 @kernel
@@ -117,6 +103,9 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
 @kernel
 def step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
     """One step with the configured method (``P_METHOD``)."""
-    if P[c.P_METHOD] == c.METHOD_DOPRI5:
+    method = P[c.P_METHOD]
+    if method == c.METHOD_DOPRI5:
         return dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
+    if method == c.METHOD_DOP853:
+        return dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
     return rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)

@@ -1,0 +1,135 @@
+"""The adaptive integrators: DOP853's tableau and order, tolerances met against the scipy
+reference, events located inside long steps, and the conservation and closed-form checks of
+the fixed-step tests repeated with long adaptive steps."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.integrate._ivp.dop853_coefficients as hairer
+from scipy.integrate import quad
+
+from rocking_monitor.core import Block, Harmonic, ModelOptions, dop853, simulate
+from rocking_monitor.core import codes as c
+from tests.reference import rock_reference, rock_slide_reference, slide_reference
+
+QUIET = Harmonic(0.0, 1.0)
+TIGHT_DOP853 = ModelOptions(method='dop853', rtol=1e-12, atol=1e-14, step_tau=0.5)
+
+
+def test_dop853_tableau_is_hairers_to_the_last_bit():
+    n = hairer.N_STAGES
+    np.testing.assert_array_equal(dop853._C, hairer.C[:n])
+    np.testing.assert_array_equal(dop853._A, hairer.A[:n, :n])
+    np.testing.assert_array_equal(dop853._B, hairer.B)
+    np.testing.assert_array_equal(dop853._E3, hairer.E3[:n])
+    np.testing.assert_array_equal(dop853._E5, hairer.E5[:n])
+    # consistency of the tableau itself: row sums are the nodes, the weights sum to one
+    np.testing.assert_allclose(dop853._A.sum(axis=1), dop853._C, atol=1e-15)
+    assert dop853._B.sum() == pytest.approx(1.0, abs=1e-15)
+
+
+def test_dop853_error_falls_with_eighth_power_of_step():
+    """Fixed steps (a tolerance no step can fail, each a whole fraction of the run) inside one
+    rocking phase, against scipy."""
+    block = Block(1.0, 4.0)
+    exc = Harmonic.paper(block, A_h=1.0, Omega=2.0, Phi=0.4)
+    theta0, t_end = 0.6 * block.psi, 1.2 / block.p
+    impacts, (t_ref, theta_ref) = rock_reference(block, exc, t_end, theta0, rtol=1e-13,
+                                                 atol=1e-15)
+    assert impacts.size == 0 and t_ref == t_end
+    steps = np.array([0.4, 0.3, 0.2])
+    errors = []
+    for step in steps:
+        run = simulate(block, exc, t_end, ModelOptions(method='dop853', rtol=1e6, atol=1e6,
+                                                       step_tau=step), theta0=theta0)
+        assert run.events.t.size == 0 and run.t.size == round(1.2 / step) + 1
+        errors.append(abs(run.final.theta - theta_ref))
+    orders = np.log(np.array(errors[:-1]) / errors[1:]) / np.log(steps[:-1] / steps[1:])
+    assert errors[-1] > 1e-13  # still well above the reference's own error
+    assert np.all((orders > 7.5) & (orders < 8.5)), (errors, orders)
+
+
+@pytest.mark.parametrize('method,rtol,t_tol', [('dop853', 1e-10, 1e-8), ('dop853', 1e-7, 1e-5),
+                                              ('dopri5', 1e-10, 1e-8)])
+def test_adaptive_impacts_match_reference_to_the_tolerance(method, rtol, t_tol):
+    block = Block(1.0, 4.0)
+    exc = Harmonic.paper(block, A_h=1.5, Omega=3.0, Phi=0.3)
+    theta0, t_end = 0.3 * block.psi, 8.0
+    ref, _ = rock_reference(block, exc, t_end, theta0)
+    run = simulate(block, exc, t_end, ModelOptions(method=method, rtol=rtol, atol=rtol * 1e-2,
+                                                   step_tau=0.5), theta0=theta0)
+    imp = run.events.kind == c.EVENT_IMPACT
+    assert imp.sum() == len(ref) >= 5
+    np.testing.assert_allclose(run.events.t[imp], ref[:, 0], rtol=0, atol=t_tol)
+    np.testing.assert_allclose(run.events.omega_post[imp], ref[:, 2], rtol=100 * t_tol)
+    # the long steps really were long: far fewer than RK4's default
+    assert run.t.size < 0.2 * t_end * block.p / 0.004
+
+
+def _exact_time_to_impact(block, theta0):
+    psi, p = block.psi, block.p
+
+    def f(theta):  # integrand times sqrt(theta0 - theta), smooth on [0, theta0]
+        d = theta0 - theta
+        half = 1.0 if d == 0.0 else math.sin(0.5 * d) / (0.5 * d)
+        return 1.0 / math.sqrt(math.sin(psi - 0.5 * (theta0 + theta)) * half)
+    value, _ = quad(f, 0.0, theta0, weight='alg', wvar=(0.0, -0.5), epsabs=1e-15, epsrel=1e-13)
+    return value / (p * math.sqrt(2.0))
+
+
+@pytest.mark.parametrize('width,height', [(1.0, 4.0), (1.0, 1.2)])
+def test_impact_inside_a_long_step_is_located_exactly(width, height):
+    """Free rocking from rest: one or two DOP853 steps per quarter period, and the first
+    impact still falls on the energy integral's time."""
+    block = Block(width, height)
+    theta0 = 0.6 * block.psi
+    run = simulate(block, QUIET, 3.0, TIGHT_DOP853, theta0=theta0)
+    t_first = run.events.t[run.events.kind == c.EVENT_IMPACT][0]
+    assert np.count_nonzero(run.t < t_first) <= 12
+    assert t_first == pytest.approx(_exact_time_to_impact(block, theta0), rel=1e-10)
+
+
+def test_dop853_conserves_energy_over_100_undamped_impacts():
+    block = Block(1.0, 4.0, restitution=1.0)
+    run = simulate(block, QUIET, 175.0, TIGHT_DOP853, theta0=0.6 * block.psi)
+    assert run.final.impacts >= 100
+    R, g, psi = block.R, block.g, block.psi
+    energy = (2.0 / 3.0) * R ** 2 * run.theta_dot ** 2 + g * R * (
+        np.cos(psi - np.abs(run.theta)) - math.cos(psi))
+    assert np.max(np.abs(energy / energy[0] - 1.0)) < 1e-9
+
+
+@pytest.mark.parametrize('method', ['dop853', 'dopri5'])
+def test_adaptive_runs_are_mirror_symmetric_exactly(method):
+    block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
+    exc = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5)
+    opts = ModelOptions(method=method, rtol=1e-9, atol=1e-11, step_tau=0.2)
+    run = simulate(block, exc, 10.0, opts)
+    mirror = simulate(block, Harmonic.paper(block, A_h=-3.0, Omega=10.0, A_v=2.5), 10.0, opts)
+    assert run.final.impacts > 5 and abs(run.final.net_slide) > 0
+    np.testing.assert_array_equal(mirror.t, run.t)
+    np.testing.assert_array_equal(mirror.theta, -run.theta)
+    np.testing.assert_array_equal(mirror.u, -run.u)
+
+
+def test_dop853_rock_slide_and_slide_phases_match_reference():
+    block = Block(1.0, 4.0, mu_s=0.3, mu_k=0.3)
+    exc = Harmonic.paper(block, A_h=2.0, Omega=6.0, A_v=1.0)
+    sigma, nu, theta0, omega0, v0 = 1.0, 1.0, 0.4 * block.psi, 0.5, 0.8
+    t_ref, th_ref, _, u_ref, _ = rock_slide_reference(block, exc, sigma, nu, theta0, omega0,
+                                                      v0, 3.0)
+    run = simulate(block, exc, 3.0, TIGHT_DOP853, theta0=theta0, theta_dot0=omega0, u_dot0=v0)
+    assert run.mode[0] == c.Mode.ROCK_SLIDE
+    first = run.events.t[0]
+    assert first == pytest.approx(t_ref, abs=1e-9)
+    k = np.searchsorted(run.t, first)
+    np.testing.assert_allclose([run.theta[k], run.u[k]], [th_ref, u_ref], atol=1e-9)
+
+    block = Block(1.0, 2.0, mu_s=0.3, mu_k=0.2)
+    exc = Harmonic(a_h_amp=1.0, omega_h=2.0, a_v_amp=1.0, omega_v=3.0)
+    t_stop, u_ref, _ = slide_reference(block, exc, 0.0, 1.5, 5.0)
+    run = simulate(block, exc, 5.0, TIGHT_DOP853, u_dot0=1.5)
+    stop = run.events.t[run.events.mode_from == c.Mode.SLIDE][0]
+    assert stop == pytest.approx(t_stop, abs=1e-9)
+    assert run.u[np.searchsorted(run.t, stop)] == pytest.approx(u_ref, abs=1e-9)
