@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -120,17 +121,17 @@ class Block:
         """Half height [m]."""
         return 0.5 * self.height
 
-    @property
+    @cached_property  # frozen block: computed once (every simulate reads them many times)
     def R(self) -> float:  # noqa: N802 - the paper's symbol
         """Half diagonal, centre of mass to a corner [m]."""
         return math.hypot(self.b, self.h)
 
-    @property
+    @cached_property
     def psi(self) -> float:
         """Slenderness angle ``arctan(B/H)`` [rad]."""
         return math.atan2(self.width, self.height)
 
-    @property
+    @cached_property
     def p(self) -> float:
         """Frequency parameter ``sqrt(3 g / 4 R)`` [rad/s]; normalized time is ``tau = p t``."""
         return math.sqrt(0.75 * self.g / self.R)

@@ -14,7 +14,8 @@ import numpy as np
 
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.jit import kernel
-from rocking_monitor.core.stages import deck, stage
+from rocking_monitor.core.stages import deck_inlined as deck
+from rocking_monitor.core.stages import stage_inlined as stage
 
 _C = np.array([
     0.0, 0.05260015195876773, 0.0789002279381516, 0.1183503419072274, 0.2816496580927726,

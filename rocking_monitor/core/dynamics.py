@@ -13,13 +13,13 @@ the mode is admissible), so the integrator can test them at every stage of a ste
 import math
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.jit import kernel
+from rocking_monitor.core.jit import inline_kernel, kernel
 
 EXC_LEN = 10  # length of an excitation vector (see deck_accel)
 INF = math.inf
 
 
-@kernel
+@inline_kernel
 def deck_accel(exc, t):
     """Deck motion ``(a_h, a_v, phi_dd)`` at time ``t`` [s]: horizontal and vertical
     acceleration [m/s^2] and the deck's angular acceleration about the axis normal to the
@@ -40,7 +40,7 @@ def deck_accel(exc, t):
             exc[7] + w * (exc[8] - exc[7]))
 
 
-@kernel
+@inline_kernel
 def rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P):
     """ROCK (pivot stuck): angular acceleration and contact force per unit mass (§3.3).
 
@@ -60,7 +60,7 @@ def rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P):
     return alpha_abs - phi_dd, f_x, f_y
 
 
-@kernel
+@inline_kernel
 def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd, P):
     """ROCK_SLIDE (pivot slipping in direction nu, kinetic friction): §3.4.
 
@@ -84,7 +84,7 @@ def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd, P):
     return alpha, u_ddot, f_y, normal
 
 
-@kernel
+@inline_kernel
 def rhs_deck(mode, sigma, nu, theta, omega, v, a_h, g_eff, phi_dd, P):
     """Time derivatives of ``(theta, omega, u, v)`` and the mode's two force margins, for the
     deck acceleration ``a_h``, effective gravity ``g_eff = g + a_v`` [m/s^2] and deck angular
@@ -114,7 +114,7 @@ def rhs_deck(mode, sigma, nu, theta, omega, v, a_h, g_eff, phi_dd, P):
     return 0.0, 0.0, 0.0, 0.0, INF, INF
 
 
-@kernel
+@inline_kernel
 def tipping_accel(a_h, phi_dd, P):
     """Horizontal deck acceleration that tips a block in full contact like ``a_h`` and the
     deck's angular acceleration together: ``a_h - 4 R phi_dd / (3 cos psi)`` [m/s^2]."""
@@ -123,7 +123,7 @@ def tipping_accel(a_h, phi_dd, P):
     return a_h - 4.0 * P[c.P_R] * phi_dd / (3.0 * math.cos(P[c.P_PSI]))
 
 
-@kernel
+@inline_kernel
 def geometric_events(mode, sigma, nu, theta, v, P):
     """Event functions that depend on the state alone (positive while nothing happens).
 

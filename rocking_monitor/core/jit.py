@@ -43,3 +43,7 @@ numba.config.CACHE_DIR = _cache_dir()
 
 kernel = njit(cache=True, fastmath=False, error_model='numpy', nogil=True)
 """Decorator for every compiled function of the model."""
+
+inline_kernel = njit(cache=True, fastmath=False, error_model='numpy', nogil=True, inline='always')
+"""Decorator for the small functions of the per-stage hot path (right-hand side, deck motion):
+inlined at numba's level, so no call, argument passing or reference counting per stage."""

@@ -59,20 +59,24 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
     (``<= 1`` means accept, with ``P_RTOL``/``P_ATOL``) and the interior event minima."""
     x1, y1, z1, w1 = k1th, k1om, k1u, k1v
     ah_1, g_1, r_1 = deck(exc, t + dt, P)
+    ah2, g2, r2 = deck(exc, t + _C2 * dt, P)
+    ah3, g3, r3 = deck(exc, t + _C3 * dt, P)
+    ah4, g4, r4 = deck(exc, t + _C4 * dt, P)
+    ah5, g5, r5 = deck(exc, t + _C5 * dt, P)
     x2, y2, z2, w2, gi2, go2, gs2, ea2, eb2 = stage(
         mode, sigma, nu, th + dt * _A21 * x1, om + dt * _A21 * y1, v + dt * _A21 * w1,
-        *deck(exc, t + _C2 * dt, P), P)
+        ah2, g2, r2, P)
     x3, y3, z3, w3, gi3, go3, gs3, ea3, eb3 = stage(
         mode, sigma, nu, th + dt * (_A31 * x1 + _A32 * x2), om + dt * (_A31 * y1 + _A32 * y2),
-        v + dt * (_A31 * w1 + _A32 * w2), *deck(exc, t + _C3 * dt, P), P)
+        v + dt * (_A31 * w1 + _A32 * w2), ah3, g3, r3, P)
     x4, y4, z4, w4, gi4, go4, gs4, ea4, eb4 = stage(
         mode, sigma, nu, th + dt * (_A41 * x1 + _A42 * x2 + _A43 * x3),
         om + dt * (_A41 * y1 + _A42 * y2 + _A43 * y3),
-        v + dt * (_A41 * w1 + _A42 * w2 + _A43 * w3), *deck(exc, t + _C4 * dt, P), P)
+        v + dt * (_A41 * w1 + _A42 * w2 + _A43 * w3), ah4, g4, r4, P)
     x5, y5, z5, w5, gi5, go5, gs5, ea5, eb5 = stage(
         mode, sigma, nu, th + dt * (_A51 * x1 + _A52 * x2 + _A53 * x3 + _A54 * x4),
         om + dt * (_A51 * y1 + _A52 * y2 + _A53 * y3 + _A54 * y4),
-        v + dt * (_A51 * w1 + _A52 * w2 + _A53 * w3 + _A54 * w4), *deck(exc, t + _C5 * dt, P), P)
+        v + dt * (_A51 * w1 + _A52 * w2 + _A53 * w3 + _A54 * w4), ah5, g5, r5, P)
     x6, y6, z6, w6, _, _, _, _, _ = stage(
         mode, sigma, nu, th + dt * (_A61 * x1 + _A62 * x2 + _A63 * x3 + _A64 * x4 + _A65 * x5),
         om + dt * (_A61 * y1 + _A62 * y2 + _A63 * y3 + _A64 * y4 + _A65 * y5),
