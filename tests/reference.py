@@ -3,13 +3,14 @@
 The mode equations are not the core's closed forms: every acceleration comes from solving the
 Newton-Euler equations of the block (translation, rotation about the CM, the contact
 constraint and the friction law) as a linear system with numpy. Integration is scipy's
-``solve_ivp`` (DOP853, tight tolerances) with terminal events.
+``solve_ivp`` (DOP853, tight tolerances) with terminal events. Closed forms of free rocking
+(the time to the first impact, the energy) are here too.
 """
 
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import quad, solve_ivp
 
 
 def newton_euler(mode, sigma, nu, theta, omega, a_h, g_eff, block, phi_dd=0.0):
@@ -119,3 +120,25 @@ def rock_slide_reference(block, excitation, sigma, nu, theta0, omega0, v0, t_end
     sol = solve_ivp(f, (0.0, t_end), [theta0, omega0, 0.0, v0], method='DOP853', rtol=1e-12,
                     atol=1e-14, events=[stop, hit])
     return (sol.t[-1], *sol.y[:, -1])
+
+
+def exact_time_to_impact(block, theta0):
+    """Free rocking from rest at ``theta0`` [rad]: the time [s] to the first impact, by
+    quadrature of the energy integral ``t = int_0^theta0 dtheta / (p sqrt(2 (cos(psi - theta0)
+    - cos(psi - theta))))``."""
+    psi, p = block.psi, block.p
+
+    def f(theta):  # integrand times sqrt(theta0 - theta), smooth on [0, theta0]
+        d = theta0 - theta
+        half = 1.0 if d == 0.0 else math.sin(0.5 * d) / (0.5 * d)
+        return 1.0 / math.sqrt(math.sin(psi - 0.5 * (theta0 + theta)) * half)
+    value, _ = quad(f, 0.0, theta0, weight='alg', wvar=(0.0, -0.5), epsabs=1e-15, epsrel=1e-13)
+    return value / (p * math.sqrt(2.0))
+
+
+def rocking_energy(block, theta, theta_dot):
+    """Energy per unit mass of rocking about a corner [J/kg], zero at rest:
+    ``(2/3) R^2 theta_dot^2 + g R (cos(psi - |theta|) - cos psi)`` (arrays welcome)."""
+    R, g, psi = block.R, block.g, block.psi
+    return (2.0 / 3.0) * R ** 2 * theta_dot ** 2 + g * R * (
+        np.cos(psi - np.abs(theta)) - math.cos(psi))

@@ -1,17 +1,21 @@
 """The adaptive integrators: DOP853's tableau and order, tolerances met against the scipy
 reference, events located inside long steps, and the conservation and closed-form checks of
-the fixed-step tests repeated with long adaptive steps."""
+the fixed-step tests repeated with long adaptive steps (the energy test is parametrized in
+test_impacts.py)."""
 
-import math
 
 import numpy as np
 import pytest
 import scipy.integrate._ivp.dop853_coefficients as hairer
-from scipy.integrate import quad
 
 from rocking_monitor.core import Block, Harmonic, ModelOptions, dop853, simulate
 from rocking_monitor.core import codes as c
-from tests.reference import rock_reference, rock_slide_reference, slide_reference
+from tests.reference import (
+    exact_time_to_impact,
+    rock_reference,
+    rock_slide_reference,
+    slide_reference,
+)
 
 QUIET = Harmonic(0.0, 1.0)
 TIGHT_DOP853 = ModelOptions(method='dop853', rtol=1e-12, atol=1e-14, step_tau=0.5)
@@ -67,17 +71,6 @@ def test_adaptive_impacts_match_reference_to_the_tolerance(method, rtol, t_tol):
     assert run.t.size < 0.2 * t_end * block.p / 0.004
 
 
-def _exact_time_to_impact(block, theta0):
-    psi, p = block.psi, block.p
-
-    def f(theta):  # integrand times sqrt(theta0 - theta), smooth on [0, theta0]
-        d = theta0 - theta
-        half = 1.0 if d == 0.0 else math.sin(0.5 * d) / (0.5 * d)
-        return 1.0 / math.sqrt(math.sin(psi - 0.5 * (theta0 + theta)) * half)
-    value, _ = quad(f, 0.0, theta0, weight='alg', wvar=(0.0, -0.5), epsabs=1e-15, epsrel=1e-13)
-    return value / (p * math.sqrt(2.0))
-
-
 @pytest.mark.parametrize('width,height', [(1.0, 4.0), (1.0, 1.2)])
 def test_impact_inside_a_long_step_is_located_exactly(width, height):
     """Free rocking from rest: one or two DOP853 steps per quarter period, and the first
@@ -87,17 +80,7 @@ def test_impact_inside_a_long_step_is_located_exactly(width, height):
     run = simulate(block, QUIET, 3.0, TIGHT_DOP853, theta0=theta0)
     t_first = run.events.t[run.events.kind == c.EVENT_IMPACT][0]
     assert np.count_nonzero(run.t < t_first) <= 12
-    assert t_first == pytest.approx(_exact_time_to_impact(block, theta0), rel=1e-10)
-
-
-def test_dop853_conserves_energy_over_100_undamped_impacts():
-    block = Block(1.0, 4.0, restitution=1.0)
-    run = simulate(block, QUIET, 175.0, TIGHT_DOP853, theta0=0.6 * block.psi)
-    assert run.final.impacts >= 100
-    R, g, psi = block.R, block.g, block.psi
-    energy = (2.0 / 3.0) * R ** 2 * run.theta_dot ** 2 + g * R * (
-        np.cos(psi - np.abs(run.theta)) - math.cos(psi))
-    assert np.max(np.abs(energy / energy[0] - 1.0)) < 1e-9
+    assert t_first == pytest.approx(exact_time_to_impact(block, theta0), rel=1e-10)
 
 
 @pytest.mark.parametrize('method', ['dop853', 'dopri5'])

@@ -4,24 +4,12 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import quad
 
 from rocking_monitor.core import Block, Harmonic, ModelOptions, Sampled, simulate
 from rocking_monitor.core import codes as c
+from tests.reference import exact_time_to_impact
 
 QUIET = Harmonic(0.0, 1.0)
-
-
-def _exact_time_to_impact(block, theta0):
-    """t = int_0^theta0 dtheta / (p sqrt(2 (cos(psi - theta0) - cos(psi - theta))))."""
-    psi, p = block.psi, block.p
-
-    def f(theta):  # integrand times sqrt(theta0 - theta), smooth on [0, theta0]
-        d = theta0 - theta
-        half = 1.0 if d == 0.0 else math.sin(0.5 * d) / (0.5 * d)
-        return 1.0 / math.sqrt(math.sin(psi - 0.5 * (theta0 + theta)) * half)
-    value, _ = quad(f, 0.0, theta0, weight='alg', wvar=(0.0, -0.5), epsabs=1e-15, epsrel=1e-13)
-    return value / (p * math.sqrt(2.0))
 
 
 @pytest.mark.parametrize('width,height', [(1.0, 4.0), (1.0, 1.2)])
@@ -31,7 +19,7 @@ def test_time_to_first_impact_matches_energy_integral(width, height, theta0_norm
     theta0 = theta0_norm * block.psi
     run = simulate(block, QUIET, 5.0, theta0=theta0)
     t_first = run.events.t[run.events.kind == c.EVENT_IMPACT][0]
-    assert t_first == pytest.approx(_exact_time_to_impact(block, theta0), rel=1e-7)
+    assert t_first == pytest.approx(exact_time_to_impact(block, theta0), rel=1e-7)
 
 
 def _constant(a_h, a_v=0.0, t_end=2.0):

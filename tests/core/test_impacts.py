@@ -14,6 +14,7 @@ from rocking_monitor.core.impact import (
     impact_incremental,
     impact_no_slip,
 )
+from tests.reference import rocking_energy
 
 QUIET = Harmonic(0.0, 1.0)
 
@@ -139,14 +140,16 @@ def test_delassus_matrix_matches_rigid_body_mobility():
         np.testing.assert_allclose(W, [[w_tt, w_tn], [w_tn, w_nn]], rtol=1e-14)
 
 
-def test_undamped_free_rocking_conserves_energy_over_100_impacts():
+@pytest.mark.parametrize('options,tol', [
+    (None, 1e-8),                                          # RK4 at the default step
+    (ModelOptions(method='dop853', rtol=1e-12, atol=1e-14, step_tau=0.5), 1e-9),  # long steps
+])
+def test_undamped_free_rocking_conserves_energy_over_100_impacts(options, tol):
     block = Block(1.0, 4.0, restitution=1.0)
-    run = simulate(block, QUIET, 175.0, None, theta0=0.6 * block.psi)
+    run = simulate(block, QUIET, 175.0, options, theta0=0.6 * block.psi)
     assert run.final.impacts >= 100
-    R, g, psi = block.R, block.g, block.psi
-    energy = (2.0 / 3.0) * R ** 2 * run.theta_dot ** 2 + g * R * (
-        np.cos(psi - np.abs(run.theta)) - math.cos(psi))
-    assert np.max(np.abs(energy / energy[0] - 1.0)) < 1e-8
+    energy = rocking_energy(block, run.theta, run.theta_dot)
+    assert np.max(np.abs(energy / energy[0] - 1.0)) < tol
 
 
 def _zeno_run(block, **options):
