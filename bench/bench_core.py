@@ -176,17 +176,19 @@ def main():
         rate, run = trajectory_rate(b, Harmonic.paper(b, **case), 2000.0 / b.p)
         print(f'   {name:42s} {rate / 1e6:6.2f} M steps/s  (final {run.final.mode.name}, '
               f'impacts {run.final.impacts})')
-    model = StreamingModel([block] * 10)
-    t = np.arange(0, 200.0, 0.01)
-    a = 3.0 * block.psi * block.g * np.sin(10 * block.p * t)
-    model.update(t[0], a[0])
-    model.update(t[1], a[1])  # loads the kernel
-    t0 = time.perf_counter()
-    for ti, ai in zip(t[2:], a[2:]):
-        model.update(ti, ai, 0.0)
-    per = (time.perf_counter() - t0) / (t.size - 2)
-    print(f'streaming: {per * 1e6:.1f} us per 100 Hz sample for 10 objects '
-          f'({per * 1e5:.2f} us per object-sample)')
+    for n_objects in (1, 10):
+        model = StreamingModel([block] * n_objects)
+        t = np.arange(0, 200.0, 0.01)
+        a = 3.0 * block.psi * block.g * np.sin(10 * block.p * t)
+        model.update(t[0], a[0])
+        model.update(t[1], a[1])  # loads the kernel
+        t0 = time.perf_counter()
+        for ti, ai in zip(t[2:], a[2:]):
+            model.update(ti, ai, 0.0)
+        per = (time.perf_counter() - t0) / (t.size - 2)
+        print(f'streaming (StreamingModel.update from Python): {per * 1e6:.1f} us per 100 Hz '
+              f'sample for {n_objects} object(s) ({per * 1e6 / n_objects:.2f} us per '
+              f'object-sample)')
     scipy_ratio()
     startup()
 

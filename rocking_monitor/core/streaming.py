@@ -9,6 +9,7 @@ bit-identical states.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -54,6 +55,10 @@ class StreamingModel:
         return None if self._last is None else self._last[0]
 
     def _per_object(self, name: str, value: float | np.ndarray) -> np.ndarray:
+        if isinstance(value, (float, int)):  # the common case, without numpy's broadcasting
+            if not math.isfinite(value):
+                raise ValueError(f'{name} must be finite (got {value!r})')
+            return np.full(len(self.blocks), float(value))
         arr = np.broadcast_to(np.asarray(value, dtype=float), (len(self.blocks),))
         if not np.all(np.isfinite(arr)):
             raise ValueError(f'{name} must be finite (got {value!r})')
