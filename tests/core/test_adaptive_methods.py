@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import scipy.integrate._ivp.dop853_coefficients as hairer
 
-from rocking_monitor.core import Block, Harmonic, ModelOptions, dop853, simulate
+from rocking_monitor.core import Block, Harmonic, ModelOptions, StreamingModel, dop853, simulate
 from rocking_monitor.core import codes as c
 from tests.reference import (
     exact_time_to_impact,
@@ -116,3 +116,19 @@ def test_dop853_rock_slide_and_slide_phases_match_reference():
     stop = run.events.t[run.events.mode_from == c.Mode.SLIDE][0]
     assert stop == pytest.approx(t_stop, abs=1e-9)
     assert run.u[np.searchsorted(run.t, stop)] == pytest.approx(u_ref, abs=1e-9)
+
+
+def test_dop853_streaming_equals_batch_bit_for_bit():
+    """The adaptive step size is part of the state, so sample-by-sample equals the batch."""
+    block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
+    opts = ModelOptions(method='dop853', rtol=1e-10, atol=1e-12, step_tau=0.5)
+    record = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5).sampled(
+        np.arange(0.0, 15.0, 0.01))
+    model = StreamingModel([block], opts)
+    for t, a_h, a_v in zip(record.t, record.a_h, record.a_v):
+        model.update(t, a_h, a_v)
+    batch = simulate(block, record, record.t[-1], opts)
+    assert batch.final.impacts > 10
+    assert model.states[0, c.S_T] == batch.final.t
+    assert model.states[0, c.S_THETA] == batch.final.theta
+    assert model.states[0, c.S_U] == batch.final.u
