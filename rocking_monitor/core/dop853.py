@@ -3,9 +3,9 @@
 The tableau is Hairer, Norsett and Wanner's (Solving ODEs I, sec. II.10), the one scipy's
 ``DOP853`` uses, to double precision. The error norm is theirs too: the 5th-order estimate
 scaled by the 3rd-order one, ``|h| e5^2 / sqrt((e5^2 + 0.01 e3^2) n)`` with the per-component
-scale ``atol + rtol max(|y0|, |y1|)``, so a tolerance means the same here as in scipy. The step
-is an 8th-order one; its twelfth stage sits at the step's end (its slope comes again from the
-integrator's end-of-step evaluation, which the next step reuses as its first stage).
+scale ``atol + rtol max(|y0|, |y1|)``, so a tolerance means the same here as in scipy. A step
+costs eleven new stages; the slope at its result is the integrator's end-of-step evaluation,
+which the next step reuses as its first stage (twelve evaluations a step, as in scipy).
 """
 
 import math
@@ -64,8 +64,6 @@ _E5 = np.array([
     1.6643771824549864, -0.35032884874997366, 0.3341791187130175, 0.08192320648511571,
     -0.022355307863886294
 ])
-
-ERROR_EXPONENT = -1.0 / 8.0  # the embedded estimate is 7th order in h (5th-order error times h^2)
 
 
 @kernel

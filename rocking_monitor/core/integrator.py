@@ -248,9 +248,8 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     p = P[c.P_P]
     h_max = P[c.P_STEP]
     adaptive = P[c.P_METHOD] != c.METHOD_RK4
-    # step-size control (Hairer): the exponent is -1/(order of the error estimate + 1)
+    # step-size control (Hairer): the factor is err^(-1/(order of the error estimate + 1))
     dop853 = P[c.P_METHOD] == c.METHOD_DOP853
-    expo = -1.0 / 8.0 if dop853 else -0.2
     grow_max = 10.0 if dop853 else 5.0
     recording = out.shape[0] > 0
     logging = evlog.shape[0] > 0
@@ -302,11 +301,13 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 r = dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v,
                                 exc, P)
             err = r[4]
+            # err^(-1/8) by three square roots: a third of pow's cost, every step
+            fac = 1.0 / math.sqrt(math.sqrt(math.sqrt(err))) if dop853 else err ** -0.2
             if err > 1.0:
-                dt_next = dt * max(0.2, 0.9 * err ** expo)
+                dt_next = dt * max(0.2, 0.9 * fac)
                 rejected = True
                 continue
-            grow = min(grow_max, 0.9 * err ** expo) if err > 0.0 else grow_max
+            grow = min(grow_max, 0.9 * fac) if err > 0.0 else grow_max
             dt_next = dt * (min(grow, 1.0) if rejected else grow)  # Hairer: no growth
             rejected = False                                        # right after a rejection
             if dt < trial:
