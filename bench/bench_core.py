@@ -127,7 +127,7 @@ def scipy_ratio():
     core_runs += [(f'DOP853 rtol {rtol:.0e}', ModelOptions(method='dop853', rtol=rtol,
                                                            atol=rtol * 1e-2, step_tau=0.5))
                   for rtol in (1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)]
-    ratios = []
+    ratios = {}
     for name, opts in core_runs:
         simulate(block, exc, 1.0, opts, theta0=th0)
         t_core, run = _best_time(lambda opts=opts: simulate(
@@ -138,11 +138,12 @@ def scipy_ratio():
             pair = 'more accurate than every scipy run; ratio vs the tightest ' \
                    f'{scipy_runs[-1][1] / t_core:.0f}x'
         else:
-            ratios.append(t_ref / t_core)
+            ratios.setdefault(name.split()[0], []).append(t_ref / t_core)
             pair = f'scipy at that error {t_ref * 1e3:6.1f} ms: ratio {t_ref / t_core:4.0f}x'
         print(f'   core {name}: {t_core * 1e3:6.3f} ms, error {err:.1e} s; {pair}')
-    print(f'   at equal accuracy the core is {min(ratios):.0f}x to {max(ratios):.0f}x faster '
-          f'(target >= 300x)')
+    for method, values in ratios.items():
+        print(f'   at equal accuracy the core with {method} is {min(values):.0f}x to '
+              f'{max(values):.0f}x faster than scipy (target >= 300x)')
 
 
 def startup():
