@@ -96,6 +96,8 @@ def _hermite_root(a, ga, da, ca, b, gb, db, cb, target):
     s = fa / (fa - fb)
     for _ in range(40):
         f = k0 + s * (k1 + s * (k2 + s * (k3 + s * (k4 + s * k5))))
+        if f == 0.0:
+            break
         if f > 0.0:
             lo = s
         else:
@@ -104,7 +106,10 @@ def _hermite_root(a, ga, da, ca, b, gb, db, cb, target):
         s_new = s - f / d if d != 0.0 else -1.0
         if not (lo < s_new < hi):
             s_new = 0.5 * (lo + hi)
-        if abs(s_new - s) <= 1e-16:
+        # 1e-14 of the bracket is far below what a trial needs (the tolerance over the slope)
+        # and above the round-off where Newton would stall and bisect to the end
+        if abs(s_new - s) <= 1e-14 or hi - lo <= 1e-14:
+            s = s_new
             break
         s = s_new
     return a + w * s
