@@ -62,16 +62,6 @@ def bare_rates(block):
     return out
 
 
-def trajectory_rate(block, exc, t_end):
-    simulate(block, exc, 0.1)
-    best = math.inf
-    for _ in range(3):
-        t0 = time.perf_counter()
-        run = simulate(block, exc, t_end, record_every=10 ** 9)
-        best = min(best, time.perf_counter() - t0)
-    return (t_end / (0.004 / block.p)) / best, run
-
-
 def _best_time(fn, repeats):
     """Shortest of ``repeats`` wall times of ``fn()`` [s] and its last result (the shortest
     is the least disturbed by other work on the machine)."""
@@ -81,6 +71,12 @@ def _best_time(fn, repeats):
         result = fn()
         best = min(best, time.perf_counter() - t0)
     return best, result
+
+
+def trajectory_rate(block, exc, t_end):
+    simulate(block, exc, 0.1)
+    best, run = _best_time(lambda: simulate(block, exc, t_end, record_every=10 ** 9), 3)
+    return (t_end / (0.004 / block.p)) / best, run
 
 
 def _scipy_time_at(runs, err):

@@ -5,8 +5,8 @@ time under one excitation vector. Steps are fixed (RK4: the interval is cut into
 no longer than ``P_STEP``, a pure function of the current and target times, so an interrupted
 and resumed run takes the same steps) or adaptive (Dormand-Prince 5(4) or DOP853). After
 every step the five event functions are checked at the step's end and interior stages; a
-crossing is located by root finding on the step size (Hermite-cubic trials where the event's
-slope is known, modified regula falsi otherwise) to the event tolerances, the state is
+crossing is located by root finding on the step size (Hermite-interpolant trials where the
+event's slopes are known, modified regula falsi otherwise) to the event tolerances, the state is
 advanced exactly there, the transition is applied and integration restarts from that point.
 
 An event function that is zero at a restart (theta after an impact, the slip velocity after a
@@ -125,7 +125,7 @@ def _locate(j, fresh, b, gb, db, cb, rb, mode, sigma, nu, th, om, u, v, t, k1th,
     and ``rb`` the step to ``b``; ``g0 > 0``, ``d0``, ``c0`` the same at 0 (unused when
     fresh). Where both slopes are known (impact, overturning, slip stop) each trial is the
     root of the Hermite interpolant on the bracket (quintic with the curvatures, else cubic),
-    aimed half a tolerance past zero: two real steps usually locate an impact. Otherwise, and
+    aimed half a tolerance past zero: one or two real steps locate an impact. Otherwise, and
     for fresh functions, regula falsi (Illinois).
     """
     tol = _tolerance(j, P)
@@ -155,7 +155,7 @@ def _locate(j, fresh, b, gb, db, cb, rb, mode, sigma, nu, th, om, u, v, t, k1th,
                 break
         elif abs(g_true) <= tol:
             break
-        if hermite and not math.isnan(db) and not math.isnan(da):
+        if hermite:  # the slopes' kind depends on j alone, so every trial has them too
             m = _hermite_root(a, ga, da, ca, b, qb_true, db, cb, -0.5 * tol)
         elif have_a and qa != qb:
             m = b - qb * (b - a) / (qb - qa)
@@ -264,15 +264,13 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
 
     if mode == c.OVERTURNED or mode == c.LIFTOFF:
         t = max(t, t_target)
-    # one allocation per call (each costs about 50 ns, a fifth of a short streaming call):
-    # event values at the step start, at its end, their interior minima, the tolerances and
-    # the fresh flags (1.0 = fresh)
-    work = np.zeros((5, 5))
+    # event values at the step start, at its end, their interior minima, the tolerances
+    work = np.zeros((4, 5))
     ev0 = work[0]
     ev1 = work[1]
     emid = work[2]
     tols = work[3]
-    fresh = work[4]
+    fresh = np.zeros(5, dtype=np.bool_)
     for j in range(5):
         tols[j] = _tolerance(j, P)
     restart = True
@@ -287,7 +285,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             k1th, k1om, k1u, k1v = e[0], e[1], e[2], e[3]
             for j in range(5):
                 ev0[j] = e[4 + j]
-                fresh[j] = 1.0 if abs(ev0[j]) <= tols[j] else 0.0
+                fresh[j] = abs(ev0[j]) <= tols[j]
             restart = False
         if recording and counters[0] + 2 * max_impacts + 8 > out.shape[0]:
             status = 1
@@ -299,6 +297,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
         if adaptive:
             trial = min(dt_next, h_max)
             dt = min(trial, remaining)
+            # the steppers called directly, as RK4 below: through `step` DOP853 is 8 % slower
             if dop853:
                 r = dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v,
                                 exc, P)
@@ -336,7 +335,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
         for j in range(5):
             if ev1[j] == math.inf and emid[j] == math.inf:
                 continue
-            if fresh[j] != 0.0:
+            if fresh[j]:
                 hit_end = ev1[j] < -tols[j]
                 hit_mid = emid[j] < -tols[j]
             else:
@@ -356,10 +355,10 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 b = 0.5 * dt
                 gb, db, cb, rb = _probe(j, mode, sigma, nu, th, om, u, v, t, b, k1th, k1om, k1u,
                                     k1v, exc, P)
-                if gb > (-tols[j] if fresh[j] != 0.0 else 0.0):
+                if gb > (-tols[j] if fresh[j] else 0.0):
                     continue
             d0, c0 = _slopes(j, sigma, nu, k1th, k1om, k1v)
-            dt_j, r_j = _locate(j, fresh[j] != 0.0, b, gb, db, cb, rb, mode, sigma, nu, th, om,
+            dt_j, r_j = _locate(j, fresh[j], b, gb, db, cb, rb, mode, sigma, nu, th, om,
                                 u, v, t, k1th, k1om, k1u, k1v, ev0[j], d0, c0, exc, P)
             if dt_j < best_dt:
                 best_dt = dt_j
@@ -374,8 +373,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             v = r[3]
             k1th, k1om, k1u, k1v = e1[0], e1[1], e1[2], e1[3]
             for j in range(5):
-                if abs(ev1[j]) > tols[j]:
-                    fresh[j] = 0.0
+                fresh[j] = fresh[j] and abs(ev1[j]) <= tols[j]
                 ev0[j] = ev1[j]
             steps += 1
             tn = abs(th) / psi

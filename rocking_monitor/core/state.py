@@ -91,10 +91,8 @@ class BlockState:
     @classmethod
     def from_vector(cls, st: np.ndarray, block: Block) -> BlockState:
         """Name the entries of a kernel state vector."""
-        theta, omega = float(st[c.S_THETA]), float(st[c.S_OMEGA])
-        q = block.psi - abs(theta)  # cm_position on scalars, without numpy's per-call cost
-        x = float(st[c.S_U]) + float(st[c.S_SIGMA]) * (block.R * math.sin(q) - block.b)
-        x_dot = float(st[c.S_V]) - block.R * math.cos(q) * omega
+        x, x_dot = cm_position(st[c.S_THETA], st[c.S_OMEGA], st[c.S_U], st[c.S_V],
+                               st[c.S_SIGMA], block)
         return cls(
             t=float(st[c.S_T]), theta=float(st[c.S_THETA]), theta_dot=float(st[c.S_OMEGA]),
             x=float(x), x_dot=float(x_dot), u=float(st[c.S_U]), u_dot=float(st[c.S_V]),

@@ -1,20 +1,17 @@
 """The adaptive integrators: DOP853's tableau and order, tolerances met against the scipy
-reference, events located inside long steps, and the conservation and closed-form checks of
-the fixed-step tests repeated with long adaptive steps (the energy test is parametrized in
-test_impacts.py)."""
+reference, events located inside long steps, mirror symmetry. The energy, slide, rock-slide
+and streaming tests of the fixed-step files are parametrized over DOP853 as well."""
 
 
 import numpy as np
 import pytest
 import scipy.integrate._ivp.dop853_coefficients as hairer
 
-from rocking_monitor.core import Block, Harmonic, ModelOptions, StreamingModel, dop853, simulate
+from rocking_monitor.core import Block, Harmonic, ModelOptions, dop853, simulate
 from rocking_monitor.core import codes as c
 from tests.reference import (
     exact_time_to_impact,
     rock_reference,
-    rock_slide_reference,
-    slide_reference,
 )
 
 QUIET = Harmonic(0.0, 1.0)
@@ -94,41 +91,3 @@ def test_adaptive_runs_are_mirror_symmetric_exactly(method):
     np.testing.assert_array_equal(mirror.t, run.t)
     np.testing.assert_array_equal(mirror.theta, -run.theta)
     np.testing.assert_array_equal(mirror.u, -run.u)
-
-
-def test_dop853_rock_slide_and_slide_phases_match_reference():
-    block = Block(1.0, 4.0, mu_s=0.3, mu_k=0.3)
-    exc = Harmonic.paper(block, A_h=2.0, Omega=6.0, A_v=1.0)
-    sigma, nu, theta0, omega0, v0 = 1.0, 1.0, 0.4 * block.psi, 0.5, 0.8
-    t_ref, th_ref, _, u_ref, _ = rock_slide_reference(block, exc, sigma, nu, theta0, omega0,
-                                                      v0, 3.0)
-    run = simulate(block, exc, 3.0, TIGHT_DOP853, theta0=theta0, theta_dot0=omega0, u_dot0=v0)
-    assert run.mode[0] == c.Mode.ROCK_SLIDE
-    first = run.events.t[0]
-    assert first == pytest.approx(t_ref, abs=1e-9)
-    k = np.searchsorted(run.t, first)
-    np.testing.assert_allclose([run.theta[k], run.u[k]], [th_ref, u_ref], atol=1e-9)
-
-    block = Block(1.0, 2.0, mu_s=0.3, mu_k=0.2)
-    exc = Harmonic(a_h_amp=1.0, omega_h=2.0, a_v_amp=1.0, omega_v=3.0)
-    t_stop, u_ref, _ = slide_reference(block, exc, 0.0, 1.5, 5.0)
-    run = simulate(block, exc, 5.0, TIGHT_DOP853, u_dot0=1.5)
-    stop = run.events.t[run.events.mode_from == c.Mode.SLIDE][0]
-    assert stop == pytest.approx(t_stop, abs=1e-9)
-    assert run.u[np.searchsorted(run.t, stop)] == pytest.approx(u_ref, abs=1e-9)
-
-
-def test_dop853_streaming_equals_batch_bit_for_bit():
-    """The adaptive step size is part of the state, so sample-by-sample equals the batch."""
-    block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
-    opts = ModelOptions(method='dop853', rtol=1e-10, atol=1e-12, step_tau=0.5)
-    record = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5).sampled(
-        np.arange(0.0, 15.0, 0.01))
-    model = StreamingModel([block], opts)
-    for t, a_h, a_v in zip(record.t, record.a_h, record.a_v):
-        model.update(t, a_h, a_v)
-    batch = simulate(block, record, record.t[-1], opts)
-    assert batch.final.impacts > 10
-    assert model.states[0, c.S_T] == batch.final.t
-    assert model.states[0, c.S_THETA] == batch.final.theta
-    assert model.states[0, c.S_U] == batch.final.u

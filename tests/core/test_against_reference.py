@@ -50,25 +50,29 @@ def test_forced_rocking_with_impacts_matches_reference():
     np.testing.assert_allclose(run.events.omega_post[imp], ref_impacts[:, 2], rtol=1e-7)
 
 
-def test_slide_phase_matches_reference():
+TIGHT_DOP853 = ModelOptions(method='dop853', rtol=1e-12, atol=1e-14, step_tau=0.5)  # long steps
+
+
+@pytest.mark.parametrize('options', [None, TIGHT_DOP853])
+def test_slide_phase_matches_reference(options):
     block = Block(1.0, 2.0, mu_s=0.3, mu_k=0.2)
     exc = Harmonic(a_h_amp=1.0, omega_h=2.0, a_v_amp=1.0, omega_v=3.0)
     t_stop, u_ref, _ = slide_reference(block, exc, 0.0, 1.5, 5.0)
-    run = simulate(block, exc, 5.0, u_dot0=1.5)
+    run = simulate(block, exc, 5.0, options, u_dot0=1.5)
     stop = run.events.t[run.events.mode_from == c.Mode.SLIDE][0]
     assert stop == pytest.approx(t_stop, abs=1e-9)
     k = np.searchsorted(run.t, stop)
     assert run.u[k] == pytest.approx(u_ref, abs=1e-9)
 
 
-def test_rock_slide_phase_matches_reference():
+@pytest.mark.parametrize('options', [ModelOptions(step_tau=0.002), TIGHT_DOP853])
+def test_rock_slide_phase_matches_reference(options):
     block = Block(1.0, 4.0, mu_s=0.3, mu_k=0.3)
     exc = Harmonic.paper(block, A_h=2.0, Omega=6.0, A_v=1.0)
     sigma, nu, theta0, omega0, v0 = 1.0, 1.0, 0.4 * block.psi, 0.5, 0.8
     t_ref, th_ref, om_ref, u_ref, v_ref = rock_slide_reference(
         block, exc, sigma, nu, theta0, omega0, v0, 3.0)
-    run = simulate(block, exc, 3.0, ModelOptions(step_tau=0.002), theta0=theta0,
-                   theta_dot0=omega0, u_dot0=v0)
+    run = simulate(block, exc, 3.0, options, theta0=theta0, theta_dot0=omega0, u_dot0=v0)
     assert run.mode[0] == c.Mode.ROCK_SLIDE
     first = run.events.t[0]
     assert first == pytest.approx(t_ref, abs=1e-9)

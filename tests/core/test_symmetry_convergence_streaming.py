@@ -54,14 +54,19 @@ def test_error_falls_with_fourth_power_of_step(mode, kwargs):
     assert np.all((orders > 3.7) & (orders < 4.3)), orders
 
 
-def test_streaming_equals_batch_bit_for_bit():
+@pytest.mark.parametrize('options', [
+    None,
+    # adaptive: the step size is part of the state, so sample by sample still equals batch
+    ModelOptions(method='dop853', rtol=1e-10, atol=1e-12, step_tau=0.5),
+])
+def test_streaming_equals_batch_bit_for_bit(options):
     blocks = [PAPER_BLOCK, Block(1.5, 2.0, mu_s=0.5, mu_k=0.4)]
     record = _record(PAPER_BLOCK, 3.0, 10.0, 2.5, t_end=15.0, rate=100.0)
-    model = StreamingModel(blocks)
+    model = StreamingModel(blocks, options)
     for t, a_h, a_v in zip(record.t, record.a_h, record.a_v):
         model.update(t, a_h, a_v)
     for i, block in enumerate(blocks):
-        batch = simulate(block, record, record.t[-1])
+        batch = simulate(block, record, record.t[-1], options)
         assert model.states[i, c.S_T] == batch.final.t
         assert model.states[i, c.S_THETA] == batch.final.theta
         assert model.states[i, c.S_U] == batch.final.u
