@@ -25,8 +25,8 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 from rocking_monitor.core import Block, Harmonic, ModelOptions, StreamingModel, simulate  # noqa: E402
 from rocking_monitor.core import codes as c  # noqa: E402
 from rocking_monitor.core.block import parameter_vector  # noqa: E402
-from rocking_monitor.core.jit import kernel  # noqa: E402
-from rocking_monitor.core.steppers import rk4_step  # noqa: E402
+from rocking_monitor.core.kernels.jit import kernel  # noqa: E402
+from rocking_monitor.core.kernels.steppers import rk4_step  # noqa: E402
 from tests.reference import rock_reference  # noqa: E402
 
 

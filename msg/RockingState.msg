@@ -11,6 +11,7 @@ uint8 MODE_ROCK=2
 uint8 MODE_ROCK_SLIDE=3
 uint8 MODE_OVERTURNED=4
 uint8 MODE_LIFTOFF=5
+uint8 MODE_STALLED=6
 uint8 mode
 
 # Risk level
@@ -30,6 +31,7 @@ uint32 FLAG_ZENO_SETTLED=8
 uint32 FLAG_ENERGY_UNDEFINED=16
 uint32 FLAG_IMPACT_FALLBACK=32
 uint32 FLAG_LANDED_FLAT=64
+uint32 FLAG_STALLED=128
 uint32 flags
 
 float64 theta               # rotation [rad]; > 0 pivots on the object's -x bottom corner

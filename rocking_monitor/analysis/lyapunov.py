@@ -28,7 +28,7 @@ import numpy as np
 from rocking_monitor.analysis.case import Case
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import parameter_vector
-from rocking_monitor.core.integrator import EVENT_COLS, OUT_COLS, advance
+from rocking_monitor.core.kernels.integrator import EVENT_COLS, OUT_COLS, advance
 from rocking_monitor.core.state import initial_state
 
 

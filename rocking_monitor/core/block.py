@@ -155,6 +155,8 @@ ROCKING_IMPACT_LAWS = ('auto', 'housner', 'ratio', 'undamped', 'paper')
 FRICTION_IMPACT_LAWS = ('incremental', 'algebraic', 'none')
 OVERTURNING_CRITERIA = ('psi', 'flat')
 METHODS = ('rk4', 'dopri5', 'dop853')
+RK4_MAX_STEP_TAU = 0.05  # fixed steps: the longest that still meets the event tests
+ADAPTIVE_MAX_STEP_TAU = 2.0  # adaptive: the largest step allowed (error control does the rest)
 
 
 @dataclass(frozen=True)
@@ -174,17 +176,24 @@ class ModelOptions:
         ``'psi'``: overturned at ``|theta| >= psi`` (D6 default); ``'flat'``: at
         ``|theta| >= pi/2``, or lift-off while ``|theta| > psi``.
     method, step_tau:
-        ``'rk4'`` with fixed normalized step ``step_tau`` (paper: 0.004); or adaptive, with
+        ``'rk4'`` with fixed normalized step ``step_tau`` (paper: 0.004; at most
+        ``RK4_MAX_STEP_TAU``, since a fixed step has no error control); or adaptive, with
         ``rtol``/``atol`` (the same meaning as in scipy's ``solve_ivp``) and maximum step
-        ``step_tau``: ``'dopri5'`` (Dormand-Prince 5(4)) or ``'dop853'`` (Hairer's 8(5,3),
-        the one to use for tight tolerances).
+        ``step_tau`` (at most ``ADAPTIVE_MAX_STEP_TAU``): ``'dopri5'`` (Dormand-Prince 5(4))
+        or ``'dop853'`` (Hairer's 8(5,3), the one to use for tight tolerances).
+    steps_per_period:
+        Under harmonic deck motion no step is longer than this fraction of the fastest
+        component's period, whatever ``step_tau`` says (the events inside a period are then
+        always seen, D10).
     zeno_eps:
         Settle into full contact when ``|dTheta/dtau|`` after an impact is below this (D5,
         at most 1e-5).
     significant_impact:
         Pre-impact ``|dTheta/dtau|`` from which an impact counts as significant.
-    max_impacts_per_step:
-        Settle when more impacts than this fall inside one step.
+    max_burst_impacts, burst_window_tau:
+        Settle when more than ``max_burst_impacts`` impacts fall within
+        ``burst_window_tau`` of normalized time (physical time: the same for every method
+        and step; the default window is the paper's step, D5).
     """
 
     rocking_impact: str = 'auto'
@@ -194,9 +203,11 @@ class ModelOptions:
     step_tau: float = 0.004
     rtol: float = 1e-9
     atol: float = 1e-12
+    steps_per_period: int = 16
     zeno_eps: float = 1e-6
     significant_impact: float = 1e-2
-    max_impacts_per_step: int = 10
+    max_burst_impacts: int = 10
+    burst_window_tau: float = 0.004
 
     def __post_init__(self) -> None:
         _choice('rocking_impact', self.rocking_impact, ROCKING_IMPACT_LAWS)
@@ -204,17 +215,23 @@ class ModelOptions:
         _choice('overturning', self.overturning, OVERTURNING_CRITERIA)
         _choice('method', self.method, METHODS)
         step = _finite_positive('step_tau', self.step_tau)
-        if step > 0.5:
-            raise ValueError(f'step_tau must be in (0, 0.5] (got {step!r})')
+        if self.method == 'rk4' and step > RK4_MAX_STEP_TAU:
+            raise ValueError(f'step_tau must be in (0, {RK4_MAX_STEP_TAU}] with the fixed-step '
+                             f"method 'rk4' (got {step!r}); for longer steps use an adaptive "
+                             "method ('dop853'), where step_tau is the largest step")
+        if step > ADAPTIVE_MAX_STEP_TAU:
+            raise ValueError(f'step_tau must be in (0, {ADAPTIVE_MAX_STEP_TAU}] (got {step!r})')
         for name in ('rtol', 'atol'):
             _finite_positive(name, getattr(self, name))
         zeno = _finite_positive('zeno_eps', self.zeno_eps)
         if zeno > 1e-5:
             raise ValueError(f'zeno_eps must be in (0, 1e-5] (got {zeno!r})')
         _finite_positive('significant_impact', self.significant_impact)
-        n = self.max_impacts_per_step
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-            raise ValueError(f'max_impacts_per_step must be an integer >= 1 (got {n!r})')
+        _finite_positive('burst_window_tau', self.burst_window_tau)
+        for name, low in (('max_burst_impacts', 1), ('steps_per_period', 4)):
+            n = getattr(self, name)
+            if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < low:
+                raise ValueError(f'{name} must be an integer >= {low} (got {n!r})')
 
 
 def rocking_impact_law(block: Block, options: ModelOptions) -> str:
@@ -263,7 +280,9 @@ def parameter_vector(block: Block, options: ModelOptions | None = None) -> np.nd
     P[c.P_ATOL] = options.atol
     P[c.P_ZENO] = options.zeno_eps
     P[c.P_SIG_IMPACT] = options.significant_impact
-    P[c.P_MAX_IMPACTS_STEP] = options.max_impacts_per_step
+    P[c.P_MAX_BURST] = options.max_burst_impacts
+    P[c.P_BURST_WINDOW] = options.burst_window_tau / block.p
+    P[c.P_EXC_STEPS] = options.steps_per_period
     # Event tolerances well inside the spec's |Theta| <= 1e-9 (and its velocity equivalent):
     # regula falsi gets there in a few more iterations, and a residual angle at an impact
     # would otherwise change the potential energy when the pivot switches sides.

@@ -20,6 +20,7 @@ class Mode(IntEnum):
     ROCK_SLIDE = 3  #: rotating about one bottom corner, corner slipping
     OVERTURNED = 4  #: absorbing: the overturning criterion was met
     LIFTOFF = 5     #: absorbing: the normal force would turn negative (outside the model)
+    STALLED = 6     #: frozen: the solver could not advance (see ``S_STALL_REASON``)
 
 
 class Flag(IntFlag):
@@ -33,6 +34,16 @@ class Flag(IntFlag):
     ENERGY_UNDEFINED = 16  #: effective gravity g' <= 0, energy ratio undefined (§7)
     IMPACT_FALLBACK = 32   #: algebraic impact law found no consistent branch; incremental used
     LANDED_FLAT = 64       #: an impact landed flat (old corner could not lift, §5.2, D14)
+    STALLED = 128          #: the solver could not advance; the object was frozen (D16)
+
+
+class StallReason(IntEnum):
+    """Why an object was frozen in ``Mode.STALLED`` (state slot ``S_STALL_REASON``)."""
+
+    NONE = 0
+    SAME_INSTANT = 1  #: more than ``MAX_SAME_INSTANT`` transitions without time advancing
+    STEP_UNDERFLOW = 2  #: the adaptive step fell below round-off of the time
+    NON_FINITE = 3    #: the state or the excitation turned non-finite (NaN or inf)
 
 
 # Flag bits as plain ints, for compiled code.
@@ -43,6 +54,15 @@ F_ZENO_SETTLED = 8
 F_ENERGY_UNDEFINED = 16
 F_IMPACT_FALLBACK = 32
 F_LANDED_FLAT = 64
+F_STALLED = 128
+
+STALL_SAME_INSTANT = 1
+STALL_STEP_UNDERFLOW = 2
+STALL_NON_FINITE = 3
+# No-progress guards (D16): more transitions than this at one instant, or more rejected
+# adaptive steps in a row than this, freeze the object instead of looping.
+MAX_SAME_INSTANT = 16
+MAX_REJECTIONS = 64
 
 # Event kinds in the event log.
 EVENT_IMPACT = 0
@@ -56,6 +76,7 @@ ROCK = 2
 ROCK_SLIDE = 3
 OVERTURNED = 4
 LIFTOFF = 5
+STALLED = 6
 
 # Option codes (spec §10).
 ROCKING_IMPACT_HOUSNER = 0   # D2 default: impulse law at the new corner (Housner for pure rocking)
@@ -93,8 +114,10 @@ S_EVENT_T = 14     # time of the last transition or impact [s]
 S_DT_NEXT = 15     # adaptive integrator: next trial step [s]
 S_STEPS = 16       # integration steps taken
 S_BURST_T = 17     # time of the first impact of the current impact burst [s]
-S_BURST_N = 18     # impacts in the burst (within one step length of S_BURST_T)
-N_STATE = 19
+S_BURST_N = 18     # impacts in the burst (within P_BURST_WINDOW of S_BURST_T)
+S_MAX_SLIDE = 19   # max |u - u0| seen [m]
+S_STALL_REASON = 20  # StallReason of the last stall (0: never stalled)
+N_STATE = 21
 
 # Parameter vector layout (all SI).
 P_B = 0            # half width b [m]
@@ -119,8 +142,47 @@ P_RTOL = 18
 P_ATOL = 19
 P_ZENO = 20        # settle when |Theta'| after an impact is below this
 P_SIG_IMPACT = 21  # pre-impact |Theta'| that makes an impact significant
-P_MAX_IMPACTS_STEP = 22  # settle when more impacts than this fall in one step
+P_MAX_BURST = 22   # settle when more impacts than this fall within P_BURST_WINDOW
 P_THETA_TOL = 23   # event tolerance on theta [rad]
 P_V_TOL = 24       # event tolerance on slip velocity [m/s]
 P_F_TOL = 25       # event tolerance on force margins per unit mass [m/s^2]
-N_PARAM = 26
+P_BURST_WINDOW = 26  # the burst's window [s] (physical time, not the step)
+P_EXC_STEPS = 27   # steps per period of the fastest harmonic excitation (the step bound)
+N_PARAM = 28
+
+# Event functions, in the order the stage returns them (positive while nothing happens).
+EV_IMPACT = 0      # sigma theta
+EV_OVERTURN = 1    # theta_ov - sigma theta
+EV_SLIP_STOP = 2   # nu v
+EV_MARGIN_A = 3    # friction / tipping margin of the mode [m/s^2]
+EV_MARGIN_B = 4    # normal-force margin of the mode [m/s^2]
+N_EVENTS = 5
+
+# What a stage returns: the derivatives of (theta, omega, u, v), then the event values.
+G_DTH = 0
+G_DOM = 1
+G_DU = 2
+G_DV = 3
+G_EV = 4           # G_EV + EV_* is that event's value
+N_STAGE = G_EV + N_EVENTS
+
+# What a step returns: the new state, the error norm, the event minima over the interior
+# stages and where in the step (fraction c of dt) each was taken, and the deck at the end.
+R_TH = 0
+R_OM = 1
+R_U = 2
+R_V = 3
+R_ERR = 4
+R_MIN = 5          # R_MIN + EV_*: the interior minimum
+R_MIN_AT = R_MIN + N_EVENTS  # R_MIN_AT + EV_*: its stage's c in [0, 1]
+R_AH = R_MIN_AT + N_EVENTS
+R_G = R_AH + 1
+R_PHIDD = R_AH + 2
+N_STEP = R_AH + 3
+
+# Rows of the series buffer (``out``) and the event log (``evlog``).
+OUT_T, OUT_THETA, OUT_OMEGA, OUT_U, OUT_V, OUT_MODE, OUT_SIGMA, OUT_NU = range(8)
+OUT_COLS = 8
+(EV_LOG_T, EV_LOG_KIND, EV_LOG_MODE_FROM, EV_LOG_MODE_TO, EV_LOG_THETA, EV_LOG_OMEGA_PRE,
+ EV_LOG_OMEGA_POST, EV_LOG_V_PRE, EV_LOG_V_POST, EV_LOG_SIGMA) = range(10)
+EVENT_COLS = 10

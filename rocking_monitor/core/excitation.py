@@ -67,7 +67,8 @@ class Harmonic:
         return 2.0 * math.pi / self.omega_h
 
     def vector(self) -> np.ndarray:
-        """Kernel excitation vector (see :func:`rocking_monitor.core.dynamics.deck_accel`)."""
+        """Kernel excitation vector (see
+        :func:`rocking_monitor.core.kernels.dynamics.deck_accel`)."""
         return np.array([0.0, self.a_h_amp, self.omega_h, self.phase_h, self.a_v_amp,
                          self.omega_v, self.phase_v, self.phi_dd_amp, self.omega_phi,
                          self.phase_phi])

@@ -31,8 +31,8 @@ from enum import IntEnum
 import numpy as np
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core import monitor_kernel as k
 from rocking_monitor.core.block import STANDARD_GRAVITY, Block, ModelOptions, parameter_vector
+from rocking_monitor.core.kernels import monitor_kernel as k
 
 ROTATION_MODES = ('off', 'gyro', 'angular_accel')  # index = monitor_kernel.ROTATION_*
 
@@ -125,6 +125,7 @@ class MonitorCounters:
     rejected_stamp: int = 0
     rejected_implausible: int = 0
     gaps: int = 0
+    stalls: int = 0  #: objects the solver froze (``Mode.STALLED``) and the monitor restarted
 
     @property
     def rejected(self) -> int:
@@ -165,6 +166,7 @@ REASON_TEXT = {
     k.WHY_CRIT_THETA: '|theta/psi| {tn:.3f} >= {th.critical_theta_norm}',
     k.WHY_LIFTOFF: 'normal force reached zero: lift-off, outside the model',
     k.WHY_OVERTURNED: 'overturning criterion met',
+    k.WHY_STALLED: 'model stalled (solver could not advance); restarting from rest',
 }
 
 
@@ -182,7 +184,7 @@ class Monitor:
     """Several objects driven by one stream of deck samples.
 
     :meth:`process` takes one sample (the live node); :meth:`process_batch` a whole record
-    (replays). Both run :func:`rocking_monitor.core.monitor_kernel.monitor_run`, so they
+    (replays). Both run :func:`rocking_monitor.core.kernels.monitor_kernel.monitor_run`, so they
     give bit-identical results.
     """
 
@@ -246,7 +248,7 @@ class Monitor:
                                rejected_nonfinite=int(n[k.CNT_NONFINITE]),
                                rejected_stamp=int(n[k.CNT_STAMP]),
                                rejected_implausible=int(n[k.CNT_IMPLAUSIBLE]),
-                               gaps=int(n[k.CNT_GAPS]))
+                               gaps=int(n[k.CNT_GAPS]), stalls=int(n[k.CNT_STALLS]))
 
     def process_batch(self, t: np.ndarray, f_x: np.ndarray, f_y: np.ndarray, f_z: np.ndarray,
                       w_x: np.ndarray | None = None, w_y: np.ndarray | None = None,

@@ -9,10 +9,10 @@ import numpy as np
 
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import Block, ModelOptions, parameter_vector
-from rocking_monitor.core.drivers import STROBE_COLS, run_sampled, run_strobed, segment
-from rocking_monitor.core.dynamics import energy_ratio
 from rocking_monitor.core.excitation import Harmonic, Sampled
-from rocking_monitor.core.integrator import EVENT_COLS, OUT_COLS
+from rocking_monitor.core.kernels.drivers import STROBE_COLS, run_sampled, run_strobed, segment
+from rocking_monitor.core.kernels.dynamics import energy_ratio
+from rocking_monitor.core.kernels.integrator import EVENT_COLS, OUT_COLS
 from rocking_monitor.core.state import BlockState, cm_position, initial_state
 
 
@@ -179,7 +179,7 @@ def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
                                  out, evlog, counters, record_every)
         if status == 0:
             break
-        room = 2 * options.max_impacts_per_step + 16
+        room = 2 * options.max_burst_impacts + 16
         if counters[0] + room > out.shape[0]:
             out = _grow(out)
         if counters[1] + room > evlog.shape[0]:

@@ -9,30 +9,9 @@ import numpy as np
 
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import Block
-from rocking_monitor.core.jit import kernel
-from rocking_monitor.core.transitions import select_flat, select_rock_or_rock_slide
+from rocking_monitor.core.kernels.initial import initial_mode, rest_state
 
-
-@kernel
-def _initial_mode(st, P, exc):
-    t = st[c.S_T]
-    th = st[c.S_THETA]
-    om = st[c.S_OMEGA]
-    v = st[c.S_V]
-    if th == 0.0 and om == 0.0:
-        mode, sigma, nu, flags = select_flat(v, t, exc, P)
-    else:
-        sigma = 1.0 if (th > 0.0 or (th == 0.0 and om > 0.0)) else -1.0
-        if v != 0.0:
-            mode = c.ROCK_SLIDE
-            nu = 1.0 if v > 0.0 else -1.0
-            flags = 0
-        else:
-            mode, nu, flags = select_rock_or_rock_slide(sigma, th, om, t, exc, P)
-    st[c.S_MODE] = mode
-    st[c.S_SIGMA] = sigma
-    st[c.S_NU] = nu
-    st[c.S_FLAGS] = flags
+__all__ = ['BlockState', 'cm_position', 'initial_state', 'rest_state']
 
 
 def initial_state(P: np.ndarray, exc: np.ndarray, t0: float = 0.0, theta0: float = 0.0,
@@ -57,7 +36,7 @@ def initial_state(P: np.ndarray, exc: np.ndarray, t0: float = 0.0, theta0: float
     st[c.S_EVENT_T] = t0
     st[c.S_DT_NEXT] = P[c.P_STEP]
     st[c.S_MAX_THETA_NORM] = abs(theta0) / P[c.P_PSI]
-    _initial_mode(st, P, exc)
+    initial_mode(st, P, exc)
     return st
 
 
@@ -67,7 +46,9 @@ class BlockState:
 
     ``theta`` [rad] (> 0 pivots on the left, -x, corner), ``theta_dot`` [rad/s], ``x`` the
     centre-of-mass horizontal position [m] and ``x_dot`` [m/s], ``u`` the base position [m]
-    (``u - u0`` is the net slide), ``u_dot`` the pivot slip velocity [m/s].
+    (``u - u0`` is the net slide), ``u_dot`` the pivot slip velocity [m/s]. The maxima since
+    the start (``max_theta_norm``, ``max_energy_ratio``, ``max_abs_slide`` [m]) are the true
+    peaks, located inside the integrator's steps.
     """
 
     t: float
@@ -83,6 +64,9 @@ class BlockState:
     significant_impacts: int
     flags: c.Flag
     max_theta_norm: float
+    max_energy_ratio: float
+    max_abs_slide: float
+    stall_reason: c.StallReason
     net_slide: float
     theta_norm: float
     theta_norm_dot: float
@@ -99,6 +83,8 @@ class BlockState:
             mode=c.Mode(int(st[c.S_MODE])), sigma=int(st[c.S_SIGMA]),
             impacts=int(st[c.S_IMPACTS]), significant_impacts=int(st[c.S_SIG_IMPACTS]),
             flags=c.Flag(int(st[c.S_FLAGS])), max_theta_norm=float(st[c.S_MAX_THETA_NORM]),
+            max_energy_ratio=float(st[c.S_MAX_ETA]), max_abs_slide=float(st[c.S_MAX_SLIDE]),
+            stall_reason=c.StallReason(int(st[c.S_STALL_REASON])),
             net_slide=float(st[c.S_U] - st[c.S_U0]),
             theta_norm=float(st[c.S_THETA] / block.psi),
             theta_norm_dot=float(st[c.S_OMEGA] / (block.p * block.psi)),
@@ -113,15 +99,3 @@ def cm_position(theta, theta_dot, u, u_dot, sigma, block: Block):
     x = u + sigma * (block.R * np.sin(q) - block.b)
     x_dot = u_dot - block.R * np.cos(q) * theta_dot
     return x, x_dot
-
-
-@kernel
-def rest_state(P, exc, t0):
-    """A state at rest (theta = 0, no slip) at ``t0`` [s], base at u = 0, the mode selected
-    from the excitation ``exc`` at ``t0`` (compiled; the same as :func:`initial_state`)."""
-    st = np.zeros(c.N_STATE)
-    st[c.S_T] = t0
-    st[c.S_EVENT_T] = t0
-    st[c.S_DT_NEXT] = P[c.P_STEP]
-    _initial_mode(st, P, exc)
-    return st

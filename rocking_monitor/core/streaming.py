@@ -16,7 +16,7 @@ import numpy as np
 
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import Block, ModelOptions, parameter_vector
-from rocking_monitor.core.drivers import segment, stream_batch
+from rocking_monitor.core.kernels.drivers import segment, stream_batch
 from rocking_monitor.core.state import BlockState, initial_state
 
 

@@ -20,7 +20,7 @@ import struct
 import numpy as np
 from numba import njit
 
-from rocking_monitor.core.monitor_kernel import STATUS_FLOATS
+from rocking_monitor.core.kernels.monitor_kernel import STATUS_FLOATS
 
 MESSAGE_OPCODE = 0x05
 IMU = 0

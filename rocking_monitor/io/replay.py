@@ -24,7 +24,7 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core import monitor_kernel as k
+from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk, reason_text
 from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table

@@ -5,8 +5,8 @@ from __future__ import annotations
 from builtin_interfaces.msg import Time
 from rocking_monitor_msgs.msg import RiskAlert, RockingState
 
+from rocking_monitor.core.kernels.monitor_kernel import STATUS_FLOATS
 from rocking_monitor.core.monitor import MonitoredObject, ObjectStatus
-from rocking_monitor.core.monitor_kernel import STATUS_FLOATS
 
 
 def stamp_to_seconds(stamp: Time) -> float:

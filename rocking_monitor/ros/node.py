@@ -315,6 +315,7 @@ class RockingMonitorNode(Node):
             'accepted': cnt.accepted, 'rejected_nonfinite': cnt.rejected_nonfinite,
             'rejected_stamp': cnt.rejected_stamp,
             'rejected_implausible': cnt.rejected_implausible, 'gaps': cnt.gaps,
+            'model_stalls': cnt.stalls,
             'latency_p50_ms': f'{p50 * 1e3:.3f}', 'latency_p99_ms': f'{p99 * 1e3:.3f}',
             'latency_max_ms': f'{self._max_latency * 1e3:.3f}',
             'last_rejection': self._last_reject,
@@ -330,6 +331,9 @@ class RockingMonitorNode(Node):
             node.level, node.message = DiagnosticStatus.ERROR, self.recorder.error
         elif cnt.rejected:
             node.level, node.message = DiagnosticStatus.WARN, f'{cnt.rejected} samples rejected'
+        elif cnt.stalls:
+            node.level, node.message = DiagnosticStatus.WARN, (
+                f'model stalled {cnt.stalls} times (objects restarted from rest)')
         else:
             node.level, node.message = DiagnosticStatus.OK, 'OK'
         if len(self._lags) > 20 and self._lags[-1] - self._lags[0] > 1.0:
@@ -340,10 +344,12 @@ class RockingMonitorNode(Node):
         arr.status.append(node)
         for s in self.monitor.statuses:
             st = DiagnosticStatus(name=f'{DIAG_NAME}: {s.name}', hardware_id=s.name)
-            valid = not (s.flags & c.Flag.LIFTOFF)
+            stalled = s.mode == c.Mode.STALLED
+            valid = not (s.flags & c.Flag.LIFTOFF) and not stalled
             st.level = DiagnosticStatus.OK if valid and s.risk < 3 else (
-                DiagnosticStatus.WARN if valid and s.risk == 3 else DiagnosticStatus.ERROR)
-            st.message = s.reason if valid else 'model invalid: lift-off'
+                DiagnosticStatus.WARN if (valid or stalled) and s.risk == 3 else
+                DiagnosticStatus.ERROR)
+            st.message = s.reason if valid or stalled else 'model invalid: lift-off'
             st.values = [KeyValue(key=k, value=str(v)) for k, v in (
                 ('mode', s.mode.name), ('risk', int(s.risk)), ('model_valid', valid),
                 ('energy_ratio', f'{s.energy_ratio:.4f}'),

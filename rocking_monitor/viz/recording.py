@@ -15,7 +15,7 @@ from collections.abc import Sequence
 import numpy as np
 import rerun as rr
 
-from rocking_monitor.core import monitor_kernel as k
+from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import MonitoredObject
 from rocking_monitor.io import params as table
 from rocking_monitor.io.bag_read import BagError, read_deck, read_states

@@ -31,8 +31,8 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core import monitor_kernel as k
 from rocking_monitor.core.block import Block
+from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.viz.block_shape import outline
 
 TIMELINE = 'deck_time'

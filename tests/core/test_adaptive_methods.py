@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 import scipy.integrate._ivp.dop853_coefficients as hairer
 
-from rocking_monitor.core import Block, Harmonic, ModelOptions, dop853, simulate
+from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
 from rocking_monitor.core import codes as c
+from rocking_monitor.core.kernels import dop853
 from tests.reference import (
     exact_time_to_impact,
     rock_reference,
@@ -43,7 +44,8 @@ def test_dop853_error_falls_with_eighth_power_of_step():
     errors = []
     for step in steps:
         run = simulate(block, exc, t_end, ModelOptions(method='dop853', rtol=1e6, atol=1e6,
-                                                       step_tau=step), theta0=theta0)
+                                                       step_tau=step, steps_per_period=4),
+                       theta0=theta0)
         assert run.events.t.size == 0 and run.t.size == round(1.2 / step) + 1
         errors.append(abs(run.final.theta - theta_ref))
     orders = np.log(np.array(errors[:-1]) / errors[1:]) / np.log(steps[:-1] / steps[1:])

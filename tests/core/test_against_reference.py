@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import parameter_vector
-from rocking_monitor.core.dynamics import rock_forces, rock_slide_accels
+from rocking_monitor.core.kernels.dynamics import rock_forces, rock_slide_accels
 from tests.reference import newton_euler, rock_reference, rock_slide_reference, slide_reference
 
 

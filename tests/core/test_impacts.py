@@ -8,7 +8,7 @@ import pytest
 from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import parameter_vector
-from rocking_monitor.core.impact import (
+from rocking_monitor.core.kernels.impact import (
     delassus,
     impact_algebraic,
     impact_incremental,
@@ -166,7 +166,7 @@ def _series_end(block, run, k):
 
 def test_zeno_sequence_follows_geometric_series_and_settles_at_the_cutoff():
     block = Block(1.0, 4.0)
-    run = _zeno_run(block, max_impacts_per_step=10 ** 6)
+    run = _zeno_run(block, max_burst_impacts=10 ** 6)
     assert run.final.mode == c.Mode.REST
     assert run.final.flags & c.Flag.ZENO_SETTLED
     imp = run.events.kind != c.EVENT_TRANSITION

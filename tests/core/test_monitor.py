@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from rocking_monitor.core import Block, Harmonic, StreamingModel
-from rocking_monitor.core import monitor_kernel as k
 from rocking_monitor.core.codes import Mode
+from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import (
     Monitor,
     MonitoredObject,

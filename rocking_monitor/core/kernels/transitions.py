@@ -1,19 +1,23 @@
 """Mode selection and the transitions of spec §4, compiled.
 
-Each function takes the state at an event (already located) and returns the new
-``(mode, sigma, nu, theta, omega, v, flags)``.
+Each function takes the state at an event (already located) and returns the new mode with
+its pivot side, slip direction and flags. A mode is admitted by the same margins that its
+event functions watch (:func:`~rocking_monitor.core.kernels.dynamics.rest_margins`,
+:func:`~rocking_monitor.core.kernels.dynamics.rock_margins`): admissible while every margin is
+> 0, left as soon as one is <= 0, so a selector can never pick a mode whose event fires at
+once (the integrator's no-progress guard, D16, catches what is left).
 """
 
-import math
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.dynamics import (
+from rocking_monitor.core.kernels.dynamics import (
     deck_accel,
-    rock_forces,
+    rest_margins,
+    rock_margins,
     rock_slide_accels,
     tipping_accel,
 )
-from rocking_monitor.core.jit import kernel
+from rocking_monitor.core.kernels.jit import kernel
 
 
 @kernel
@@ -30,7 +34,7 @@ def slip_onset(sigma, theta, omega, t, exc, P):
     """
     a_h, a_v, phi_dd = deck_accel(exc, t)
     g_eff = P[c.P_G] + a_v
-    _, f_x, _ = rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P)
+    _, _, f_x, _ = rock_margins(sigma, theta, omega, a_h, g_eff, phi_dd, P)
     nu = -_sign(f_x)
     _, u_ddot, _, _ = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd, P)
     return nu, (c.F_SLIP_DIRECTION if u_ddot * nu < 0.0 else 0)
@@ -44,10 +48,10 @@ def select_rock_or_rock_slide(sigma, theta, omega, t, exc, P):
     """
     a_h, a_v, phi_dd = deck_accel(exc, t)
     g_eff = P[c.P_G] + a_v
-    _, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P)
+    friction, f_y, _, _ = rock_margins(sigma, theta, omega, a_h, g_eff, phi_dd, P)
     if f_y <= 0.0:
         return c.LIFTOFF, 0.0, c.F_LIFTOFF
-    if P[c.P_MU_S] == math.inf or abs(f_x) <= P[c.P_MU_S] * f_y:
+    if friction > 0.0:
         return c.ROCK, 0.0, 0
     nu, flags = slip_onset(sigma, theta, omega, t, exc, P)
     return c.ROCK_SLIDE, nu, flags
@@ -72,13 +76,13 @@ def select_flat(v, t, exc, P):
         if P[c.P_MU_K] <= k:
             return c.SLIDE, 1.0, nu, 0
         return c.ROCK_SLIDE, -nu, nu, 0
-    a_tip = tipping_accel(a_h, phi_dd, P)
-    tips = abs(a_tip) >= k * g_eff
-    slides = abs(a_h) >= mu_s * g_eff
+    tip_margin, slide_margin = rest_margins(a_h, g_eff, phi_dd, P)
+    tips = tip_margin <= 0.0
+    slides = slide_margin <= 0.0
     if not (tips or slides):
         return c.REST, 1.0, 0.0, 0
     if tips and (k <= mu_s or not slides):
-        sigma = _sign(a_tip)
+        sigma = _sign(tipping_accel(a_h, phi_dd, P))
         mode, nu, flags = select_rock_or_rock_slide(sigma, 0.0, 0.0, t, exc, P)
         return mode, sigma, nu, flags
     nu = -_sign(a_h)

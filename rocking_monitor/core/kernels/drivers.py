@@ -9,9 +9,9 @@ sample by sample give bit-identical states.
 import numpy as np
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.dynamics import EXC_LEN
-from rocking_monitor.core.integrator import advance
-from rocking_monitor.core.jit import kernel
+from rocking_monitor.core.kernels.dynamics import EXC_LEN
+from rocking_monitor.core.kernels.integrator import advance
+from rocking_monitor.core.kernels.jit import kernel
 
 STROBE_COLS = 5  # t, theta, omega, u, v
 
@@ -45,7 +45,8 @@ def run_strobed(st, P, exc, t_end, period, t_ref, strobe, out, evlog, counters, 
 @kernel
 def segment(t0, a_h0, a_v0, t1, a_h1, a_v1, r0=0.0, r1=0.0):
     """Excitation vector of the linear segment between two deck samples (``r``: the deck's
-    angular acceleration [rad/s^2], see :func:`rocking_monitor.core.dynamics.deck_accel`)."""
+    angular acceleration [rad/s^2], see
+    :func:`rocking_monitor.core.kernels.dynamics.deck_accel`)."""
     exc = np.zeros(EXC_LEN)
     exc[0] = 1.0
     exc[1] = t0

@@ -27,21 +27,21 @@ import math
 import numpy as np
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.drivers import segment
-from rocking_monitor.core.dynamics import energy_ratio
-from rocking_monitor.core.integrator import advance
-from rocking_monitor.core.jit import kernel
-from rocking_monitor.core.state import rest_state
+from rocking_monitor.core.kernels.drivers import segment
+from rocking_monitor.core.kernels.dynamics import energy_ratio
+from rocking_monitor.core.kernels.initial import rest_state
+from rocking_monitor.core.kernels.integrator import advance
+from rocking_monitor.core.kernels.jit import kernel
 
 OBJ_COS, OBJ_SIN, OBJ_WARN_ETA, OBJ_CRIT_ETA, OBJ_WARN_TN, OBJ_CRIT_TN, OBJ_CLEARANCE = range(7)
 OBJ_COLS = 7
 SET_GRAVITY_INCLUDED, SET_G, SET_MAX_GAP, SET_MAX_ACCEL, SET_ROTATION, SET_ROT_TAU = range(6)
 SET_COLS = 6
 ROTATION_OFF, ROTATION_RATE, ROTATION_ACCEL = 0, 1, 2  # SET_ROTATION: the w columns are ...
-(LAST_T, LAST_A_H, LAST_A_V, LAST_MAX_ETA, LAST_MAX_SLIDE, LAST_RATE, LAST_PHI_DD) = range(7)
-LAST_COLS = 7
-CNT_ACCEPTED, CNT_NONFINITE, CNT_STAMP, CNT_IMPLAUSIBLE, CNT_GAPS = range(5)
-N_COUNTERS = 5
+(LAST_T, LAST_A_H, LAST_A_V, LAST_RATE, LAST_PHI_DD) = range(5)
+LAST_COLS = 5
+CNT_ACCEPTED, CNT_NONFINITE, CNT_STAMP, CNT_IMPLAUSIBLE, CNT_GAPS, CNT_STALLS = range(6)
+N_COUNTERS = 6
 
 ACCEPTED = 0
 REJECT_NONFINITE = 1
@@ -61,7 +61,7 @@ STATUS_FLOATS = {'theta': O_THETA, 'theta_dot': O_THETA_DOT, 'theta_norm': O_THE
 
 # Why an object is at its risk level (Risk value in brackets); see monitor.REASON_TEXT.
 (WHY_REST, WHY_ROCKING, WHY_SLIDING, WHY_WARN_ETA, WHY_WARN_THETA, WHY_CLEARANCE,
- WHY_CRIT_ETA, WHY_CRIT_THETA, WHY_LIFTOFF, WHY_OVERTURNED) = range(10)
+ WHY_CRIT_ETA, WHY_CRIT_THETA, WHY_LIFTOFF, WHY_OVERTURNED, WHY_STALLED) = range(11)
 RISK_REST, RISK_ROCKING, RISK_SLIDING, RISK_WARNING, RISK_CRITICAL, RISK_OVERTURNED = range(6)
 
 
@@ -72,6 +72,8 @@ def risk_level(mode, eta, theta_norm, net_slide, obj):
         return RISK_OVERTURNED, WHY_OVERTURNED
     if mode == c.LIFTOFF:
         return RISK_CRITICAL, WHY_LIFTOFF
+    if mode == c.STALLED:
+        return RISK_WARNING, WHY_STALLED
     tn = abs(theta_norm)
     finite = math.isfinite(eta)
     if finite and eta >= obj[OBJ_CRIT_ETA]:
@@ -93,31 +95,33 @@ def risk_level(mode, eta, theta_norm, net_slide, obj):
 
 @kernel
 def _restart(st, P, t, a_h, a_v, r):
-    """Restart one object from rest at ``t`` after a gap, keeping its history."""
+    """Restart one object from rest at ``t`` after a gap or a stall, keeping its history."""
     if st[c.S_MODE] == c.OVERTURNED or st[c.S_MODE] == c.LIFTOFF:
         st[c.S_T] = t
         return
     fresh = rest_state(P, segment(t, a_h, a_v, t + 1.0, a_h, a_v, r, r), t)
-    for k in (c.S_U, c.S_IMPACTS, c.S_SIG_IMPACTS, c.S_MAX_THETA_NORM, c.S_U0):
+    for k in (c.S_U, c.S_IMPACTS, c.S_SIG_IMPACTS, c.S_MAX_THETA_NORM, c.S_U0, c.S_MAX_ETA,
+              c.S_MAX_SLIDE, c.S_STALL_REASON):
         fresh[k] = st[k]
     fresh[c.S_FLAGS] = float(int(fresh[c.S_FLAGS]) | int(st[c.S_FLAGS]))
     st[:] = fresh
 
 
 @kernel
-def _store(row, st, P, obj, last, a_h, a_v):
+def _store(row, st, P, obj, a_h, a_v):
     """Energy ratio, maxima and risk of one object after a sample, into ``row``
-    (OUT_COLS); updates the running maxima in ``last``."""
+    (OUT_COLS). The maxima are the integrator's, taken inside its steps (exact peaks)."""
     th = st[c.S_THETA]
     om = st[c.S_OMEGA]
     eta = energy_ratio(th, om, P[c.P_G] + a_v, P)
     flags = int(st[c.S_FLAGS])
     if not math.isfinite(eta):
         flags |= c.F_ENERGY_UNDEFINED
-    else:
-        last[LAST_MAX_ETA] = max(last[LAST_MAX_ETA], eta)
+    elif eta > st[c.S_MAX_ETA]:
+        st[c.S_MAX_ETA] = eta
     net = st[c.S_U] - st[c.S_U0]
-    last[LAST_MAX_SLIDE] = max(last[LAST_MAX_SLIDE], abs(net))
+    if abs(net) > st[c.S_MAX_SLIDE]:
+        st[c.S_MAX_SLIDE] = abs(net)
     theta_norm = th / P[c.P_PSI]
     risk, why = risk_level(int(st[c.S_MODE]), eta, theta_norm, net, obj)
     q = P[c.P_PSI] - abs(th)
@@ -135,8 +139,8 @@ def _store(row, st, P, obj, last, a_h, a_v):
     row[O_SLIP_V] = st[c.S_V]
     row[O_ETA] = eta
     row[O_MAX_THETA_NORM] = st[c.S_MAX_THETA_NORM]
-    row[O_MAX_ETA] = last[LAST_MAX_ETA]
-    row[O_MAX_SLIDE] = last[LAST_MAX_SLIDE]
+    row[O_MAX_ETA] = st[c.S_MAX_ETA]
+    row[O_MAX_SLIDE] = st[c.S_MAX_SLIDE]
     row[O_IMPACTS] = st[c.S_IMPACTS]
     row[O_SIG_IMPACTS] = st[c.S_SIG_IMPACTS]
     row[O_A_H] = a_h
@@ -204,6 +208,10 @@ def monitor_run(states, params, objects, settings, last, counters, ts, fx, fy, f
                 st[:] = rest_state(params[i], segment(t, a_h, a_z, t + 1.0, a_h, a_z, r, r), t)
             elif gap:
                 _restart(st, params[i], t, a_h, a_z, r)
+            elif st[c.S_MODE] == c.STALLED:
+                # frozen by the solver's no-progress guard at the last sample: start again
+                counters[CNT_STALLS] += 1
+                _restart(st, params[i], t, a_h, a_z, r)
             else:
                 exc = segment(t_last, last[i, LAST_A_H], last[i, LAST_A_V], t, a_h, a_z,
                               last[i, LAST_PHI_DD], r)
@@ -213,7 +221,7 @@ def monitor_run(states, params, objects, settings, last, counters, ts, fx, fy, f
             last[i, LAST_A_V] = a_z
             last[i, LAST_RATE] = w
             last[i, LAST_PHI_DD] = r
-            _store(status[i], st, params[i], obj, last[i], a_h, a_z)
+            _store(status[i], st, params[i], obj, a_h, a_z)
             if storing:
                 out[k, i, :] = status[i]
         counters[CNT_ACCEPTED] += 1

@@ -3,15 +3,15 @@
 A step also reports the smallest value each event function took at the step's interior
 stages, so a threshold that dips below zero inside a step is not missed (spec D10). The event
 functions are, in order: impact (``sigma theta``), overturning, slip stop (``nu v``), force
-margin A and force margin B (see :func:`rocking_monitor.core.dynamics.rhs_deck`).
+margin A and force margin B (see :func:`rocking_monitor.core.kernels.dynamics.rhs_deck`).
 """
 
 import math
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.dop853 import dop853_step
-from rocking_monitor.core.jit import kernel
-from rocking_monitor.core.stages import deck, stage
+from rocking_monitor.core.kernels.dop853 import dop853_step
+from rocking_monitor.core.kernels.jit import kernel
+from rocking_monitor.core.kernels.stages import deck, stage
 
 
 @kernel
@@ -19,7 +19,7 @@ def rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
     """Classic RK4 step of size ``dt`` from ``(th, om, u, v)`` at ``t`` with ``k1`` known.
 
     Returns the new state, an error estimate (always 0), the minimum of each event function
-    over the two midpoint stages, and the deck ``(a_h, g_eff)`` at ``t + dt``.
+    over the two midpoint stages and where (0.5), and the deck at ``t + dt`` (``codes.R_*``).
     """
     hh = 0.5 * dt
     ah_m, g_m, r_m = deck(exc, t + hh, P)  # both midpoint stages share it
@@ -36,7 +36,7 @@ def rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
     u1 = u + w * (k1u + 2.0 * (a_u + b_u) + c_u)
     v1 = v + w * (k1v + 2.0 * (a_v + b_v) + c_v)
     return (th1, om1, u1, v1, 0.0, min(gi2, gi3), min(go2, go3), min(gs2, gs3),
-            min(ea2, ea3), min(eb2, eb3), ah_1, g_1, r_1)
+            min(ea2, ea3), min(eb2, eb3), 0.5, 0.5, 0.5, 0.5, 0.5, ah_1, g_1, r_1)
 
 
 # Dormand-Prince 5(4) tableau.
@@ -99,9 +99,25 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
         q = dt * e / sc
         err += q * q
     err = math.sqrt(err / 4.0)
-    return (th1, om1, u1, v1, err, min(gi2, gi3, gi4, gi5), min(go2, go3, go4, go5),
-            min(gs2, gs3, gs4, gs5), min(ea2, ea3, ea4, ea5), min(eb2, eb3, eb4, eb5), ah_1,
-            g_1, r_1)
+    mi, ci = _min_at(gi2, gi3, gi4, gi5)
+    mo, co = _min_at(go2, go3, go4, go5)
+    ms, cs = _min_at(gs2, gs3, gs4, gs5)
+    ma, ca = _min_at(ea2, ea3, ea4, ea5)
+    mb, cb = _min_at(eb2, eb3, eb4, eb5)
+    return (th1, om1, u1, v1, err, mi, mo, ms, ma, mb, ci, co, cs, ca, cb, ah_1, g_1, r_1)
+
+
+@kernel
+def _min_at(g2, g3, g4, g5):
+    """The smallest of DOPRI5's four interior stage values and its stage's ``c``."""
+    m, at = g2, _C2
+    if g3 < m:
+        m, at = g3, _C3
+    if g4 < m:
+        m, at = g4, _C4
+    if g5 < m:
+        m, at = g5, _C5
+    return m, at
 
 
 @kernel

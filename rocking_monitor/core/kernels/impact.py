@@ -15,7 +15,7 @@ used instead.
 import math
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.jit import kernel
+from rocking_monitor.core.kernels.jit import kernel
 
 
 @kernel

@@ -8,8 +8,8 @@ in the other steppers.
 """
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.dynamics import deck_accel, geometric_events, rhs_deck
-from rocking_monitor.core.jit import inline_kernel, kernel
+from rocking_monitor.core.kernels.dynamics import deck_accel, geometric_events, rhs_deck
+from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 
 
 def _deck(exc, t, P):

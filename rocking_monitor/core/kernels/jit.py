@@ -7,7 +7,8 @@ lets coverage see kernel bodies.
 
 Numba's cache checks only the source file of each function, while a cached caller embeds the
 compiled code of the kernels it calls from other files. So the cache lives in a folder named
-after a hash of every file of this package: any change to the core starts a fresh cache.
+after a hash of every file of ``core`` (the kernels and the codes they read): any change
+to the core starts a fresh cache.
 The folder is under ``NUMBA_CACHE_DIR`` if set, else ``~/.cache/rocking_monitor``.
 """
 
@@ -21,10 +22,10 @@ from numba import njit
 
 
 def _cache_dir() -> str:
-    here = pathlib.Path(__file__).resolve().parent
+    core = pathlib.Path(__file__).resolve().parents[1]  # the kernels and the codes they use
     digest = hashlib.sha1()
-    for path in sorted(here.glob('*.py')):
-        digest.update(path.name.encode())
+    for path in sorted(core.rglob('*.py')):
+        digest.update(str(path.relative_to(core)).encode())
         digest.update(path.read_bytes())
     base = os.environ.get('NUMBA_CACHE_DIR') or os.path.join(
         os.path.expanduser('~'), '.cache', 'rocking_monitor')

@@ -13,9 +13,9 @@ import math
 import numpy as np
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.jit import kernel
-from rocking_monitor.core.stages import deck_inlined as deck
-from rocking_monitor.core.stages import stage_inlined as stage
+from rocking_monitor.core.kernels.jit import kernel
+from rocking_monitor.core.kernels.stages import deck_inlined as deck
+from rocking_monitor.core.kernels.stages import stage_inlined as stage
 
 _C = np.array([
     0.0, 0.05260015195876773, 0.0789002279381516, 0.1183503419072274, 0.2816496580927726,
@@ -78,9 +78,10 @@ def _combine(K, coef, k):
 @kernel
 def dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
     """One DOP853 step of size ``dt`` [s] from ``(th, om, u, v)`` at ``t`` with the first
-    slope known. Returns the same 13 values as ``rk4_step``: the new state, the scaled error
-    norm (``<= 1`` means accept), the minimum of each event function over the interior stages
-    and the deck at ``t + dt``."""
+    slope known. Returns the same ``codes.N_STEP`` values as ``rk4_step``: the new state, the
+    scaled error norm (``<= 1`` means accept), the minimum of each event function over the
+    interior stages (the last stage, at the step's end, included) and its stage's ``c``, and
+    the deck at ``t + dt``."""
     K = np.empty((12, 4))
     K[0, 0] = k1th
     K[0, 1] = k1om
@@ -88,6 +89,7 @@ def dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
     K[0, 3] = k1v
     ah_1, g_1, r_1 = deck(exc, t + dt, P)
     gi = go = gs = ea = eb = math.inf
+    ci = co = cs = ca = cb = 0.5
     for i in range(1, 12):
         s0 = s1 = s3 = 0.0
         for j in range(i):
@@ -106,11 +108,17 @@ def dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
         K[i, 1] = y
         K[i, 2] = z
         K[i, 3] = w
-        gi = min(gi, gi_i)
-        go = min(go, go_i)
-        gs = min(gs, gs_i)
-        ea = min(ea, ea_i)
-        eb = min(eb, eb_i)
+        # the minima and where they were taken, so a dip can be probed at its stage
+        if gi_i < gi:
+            gi, ci = gi_i, _C[i]
+        if go_i < go:
+            go, co = go_i, _C[i]
+        if gs_i < gs:
+            gs, cs = gs_i, _C[i]
+        if ea_i < ea:
+            ea, ca = ea_i, _C[i]
+        if eb_i < eb:
+            eb, cb = eb_i, _C[i]
     rtol = P[c.P_RTOL]
     atol = P[c.P_ATOL]
     th1 = th + dt * _combine(K, _B, 0)
@@ -126,4 +134,4 @@ def dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
     err = 0.0
     if e5 > 0.0 or e3 > 0.0:
         err = abs(dt) * e5 / math.sqrt((e5 + 0.01 * e3) * 4.0)
-    return (th1, om1, u1, v1, err, gi, go, gs, ea, eb, ah_1, g_1, r_1)
+    return (th1, om1, u1, v1, err, gi, go, gs, ea, eb, ci, co, cs, ca, cb, ah_1, g_1, r_1)

@@ -13,7 +13,7 @@ the mode is admissible), so the integrator can test them at every stage of a ste
 import math
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.jit import inline_kernel, kernel
+from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 
 EXC_LEN = 10  # length of an excitation vector (see deck_accel)
 INF = math.inf
@@ -38,6 +38,20 @@ def deck_accel(exc, t):
     w = (t - exc[1]) / span if span > 0.0 else 1.0
     return (exc[2] + w * (exc[5] - exc[2]), exc[3] + w * (exc[6] - exc[3]),
             exc[7] + w * (exc[8] - exc[7]))
+
+
+@inline_kernel
+def deck_rate(exc, t):
+    """Time derivative of :func:`deck_accel` at ``t`` [s]: ``(a_h', a_v', phi_dd')``
+    [m/s^3, m/s^3, rad/s^3]; on a linear segment, its constant slopes."""
+    if exc[0] == 0.0:
+        return (exc[1] * exc[2] * math.cos(exc[2] * t + exc[3]),
+                exc[4] * exc[5] * math.cos(exc[5] * t + exc[6]),
+                exc[7] * exc[8] * math.cos(exc[8] * t + exc[9]))
+    span = exc[4] - exc[1]
+    if span <= 0.0:
+        return 0.0, 0.0, 0.0
+    return (exc[5] - exc[2]) / span, (exc[6] - exc[3]) / span, (exc[8] - exc[7]) / span
 
 
 @inline_kernel
@@ -85,20 +99,43 @@ def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd, P):
 
 
 @inline_kernel
+def rest_margins(a_h, g_eff, phi_dd, P):
+    """REST's admission rule (spec §3.1): ``(tipping, sliding)`` margins [m/s^2], both
+    positive while the block stays at rest: ``b/h g' - |a_tip|`` and ``mu_s g' - |a_h|``.
+
+    The event function of REST and the flat-mode selector both use these, so the two can
+    never disagree about whether REST holds.
+    """
+    k = P[c.P_B] / P[c.P_H]
+    mu_s = P[c.P_MU_S]
+    sliding = INF if mu_s == INF else mu_s * g_eff - abs(a_h)
+    return k * g_eff - abs(tipping_accel(a_h, phi_dd, P)), sliding
+
+
+@inline_kernel
+def rock_margins(sigma, theta, omega, a_h, g_eff, phi_dd, P):
+    """ROCK's admission rule (spec §3.3): ``(friction, normal, f_x, alpha)``: the friction
+    margin ``mu_s f_y - |f_x|`` and the normal force ``f_y`` [m/s^2], both positive while
+    the pivot stays stuck on the deck, with the contact force ``f_x`` and the angular
+    acceleration [rad/s^2]. Used by ROCK's event functions and by the selector alike."""
+    alpha, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P)
+    mu_s = P[c.P_MU_S]
+    friction = INF if mu_s == INF else mu_s * f_y - abs(f_x)
+    return friction, f_y, f_x, alpha
+
+
+@inline_kernel
 def rhs_deck(mode, sigma, nu, theta, omega, v, a_h, g_eff, phi_dd, P):
     """Time derivatives of ``(theta, omega, u, v)`` and the mode's two force margins, for the
     deck acceleration ``a_h``, effective gravity ``g_eff = g + a_v`` [m/s^2] and deck angular
     acceleration ``phi_dd`` [rad/s^2].
 
-    Margins (m/s^2, positive while admissible): REST ``min(b/h g' - |a_tip|, mu_s g' - |a_h|)``
-    with the tipping acceleration ``a_tip = a_h - 4 R phi_dd / (3 cos psi)`` (the Euler moment
-    moves the rocking threshold, not the sliding one) and ``g'``; SLIDE ``inf`` and ``g'``;
-    ROCK ``mu_s f_y - |f_x|`` and ``f_y``; ROCK_SLIDE ``inf`` and ``D f_y``.
+    Margins (m/s^2, positive while admissible): REST ``min`` of :func:`rest_margins` and
+    ``g'``; SLIDE ``inf`` and ``g'``; ROCK :func:`rock_margins`; ROCK_SLIDE ``inf`` and
+    ``D f_y``.
     """
     if mode == c.ROCK:
-        alpha, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P)
-        mu_s = P[c.P_MU_S]
-        friction = INF if mu_s == INF else mu_s * f_y - abs(f_x)
+        friction, f_y, _, alpha = rock_margins(sigma, theta, omega, a_h, g_eff, phi_dd, P)
         return omega, alpha, 0.0, 0.0, friction, f_y
     if mode == c.ROCK_SLIDE:
         alpha, u_ddot, f_y, normal = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff,
@@ -107,10 +144,8 @@ def rhs_deck(mode, sigma, nu, theta, omega, v, a_h, g_eff, phi_dd, P):
     if mode == c.SLIDE:
         return 0.0, 0.0, v, -a_h - nu * P[c.P_MU_K] * g_eff, INF, g_eff
     if mode == c.REST:
-        k = P[c.P_B] / P[c.P_H]
-        a_tip = tipping_accel(a_h, phi_dd, P)
-        return 0.0, 0.0, 0.0, 0.0, min(k * g_eff - abs(a_tip),
-                                       P[c.P_MU_S] * g_eff - abs(a_h)), g_eff
+        tipping, sliding = rest_margins(a_h, g_eff, phi_dd, P)
+        return 0.0, 0.0, 0.0, 0.0, min(tipping, sliding), g_eff
     return 0.0, 0.0, 0.0, 0.0, INF, INF
 
 
@@ -137,6 +172,21 @@ def geometric_events(mode, sigma, nu, theta, v, P):
     if mode == c.SLIDE:
         return INF, INF, nu * v
     return INF, INF, INF
+
+
+@inline_kernel
+def energy_ratio_rate(theta, omega, alpha, g_eff, g_rate, P):
+    """Time derivative of :func:`energy_ratio` [1/s] along a rocking motion with angular
+    acceleration ``alpha`` [rad/s^2] and effective gravity changing at ``g_rate`` [m/s^3]."""
+    if g_eff <= 0.0:
+        return math.nan
+    R = P[c.P_R]
+    psi = P[c.P_PSI]
+    sigma = 1.0 if theta >= 0.0 else -1.0
+    rate = ((4.0 / 3.0) * R * omega * alpha / g_eff
+            - (2.0 / 3.0) * R * omega * omega * g_rate / (g_eff * g_eff)
+            + sigma * math.sin(psi - abs(theta)) * omega)
+    return rate / (1.0 - math.cos(psi))
 
 
 @kernel

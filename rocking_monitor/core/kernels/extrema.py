@@ -1,0 +1,77 @@
+"""The true maxima of |theta| and of the energy ratio inside a step (dense output).
+
+A maximum inside a long step is first placed by the step's Hermite interpolant (theta from
+its values, rates and accelerations at both ends; the energy ratio from its values and rates),
+then taken from a real step to that place, corrected by the parabola through the probe
+(``q + q'^2 / (2 |q''|)``), so the reported peak is exact to well inside the integration
+tolerance whatever the step. Only a maximum that would raise the running maximum is probed.
+The net slide needs no search: ``u`` turns only where the slip velocity is zero, which is an
+event (slip stop) or a mode without slip.
+"""
+
+import math
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.kernels.detect import cubic_extremum
+from rocking_monitor.core.kernels.dynamics import deck_rate, energy_ratio, energy_ratio_rate
+from rocking_monitor.core.kernels.jit import kernel
+from rocking_monitor.core.kernels.locate import hermite_coefficients, hermite_root
+from rocking_monitor.core.kernels.stages import stage
+from rocking_monitor.core.kernels.steppers import step
+
+
+@kernel
+def eta_and_rate(theta, omega, alpha, g_eff, t, exc, P):
+    """Energy ratio and its time derivative [1/s] at a rocking state."""
+    g_rate = deck_rate(exc, t)[1]
+    return (energy_ratio(theta, omega, g_eff, P),
+            energy_ratio_rate(theta, omega, alpha, g_eff, g_rate, P))
+
+
+@kernel
+def theta_peak(mode, sigma, nu, th, om, al, u, v, t, dt, k1u, k1v, th1, om1, al1, exc, P,
+               max_tn):
+    """Running maximum of ``|theta| / psi`` with the peak inside the step from ``t`` to
+    ``t + dt`` (if ``|theta|`` turns there and would beat ``max_tn``)."""
+    if not (sigma * om > 0.0 and sigma * om1 <= 0.0):
+        return max_tn
+    psi = P[c.P_PSI]
+    t_peak = hermite_root(0.0, sigma * om, sigma * al, math.nan, dt, sigma * om1, sigma * al1,
+                          math.nan, 0.0)
+    s = t_peak / dt
+    k0, k1, k2, k3, k4, k5 = hermite_coefficients(dt, sigma * th, sigma * om, sigma * al,
+                                                  sigma * th1, sigma * om1, sigma * al1)
+    estimate = k0 + s * (k1 + s * (k2 + s * (k3 + s * (k4 + s * k5))))
+    if estimate / psi <= max_tn or not (0.0 < t_peak < dt):
+        return max_tn
+    r = step(mode, sigma, nu, th, om, u, v, t, t_peak, om, al, k1u, k1v, exc, P)
+    e = stage(mode, sigma, nu, r[c.R_TH], r[c.R_OM], r[c.R_V], r[c.R_AH], r[c.R_G],
+              r[c.R_PHIDD], P)
+    q = sigma * r[c.R_TH]
+    dq = sigma * r[c.R_OM]
+    ddq = sigma * e[c.G_DOM]
+    peak = q + dq * dq / (2.0 * -ddq) if ddq < 0.0 else q
+    return max(max_tn, peak / psi)
+
+
+@kernel
+def eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, eta0, deta0, eta1,
+             deta1, exc, P, max_eta):
+    """Running maximum of the energy ratio with the peak inside the step (if the ratio
+    turns there and would beat ``max_eta``)."""
+    if not (deta0 > 0.0 and deta1 < 0.0) or math.isnan(eta0) or math.isnan(eta1):
+        return max_eta
+    s, estimate, curv = cubic_extremum(eta0, deta0 * dt, eta1, deta1 * dt, True)
+    if s < 0.0 or estimate <= max_eta:
+        return max_eta
+    r = step(mode, sigma, nu, th, om, u, v, t, s * dt, k1th, k1om, k1u, k1v, exc, P)
+    e = stage(mode, sigma, nu, r[c.R_TH], r[c.R_OM], r[c.R_V], r[c.R_AH], r[c.R_G],
+              r[c.R_PHIDD], P)
+    eta_p, deta_p = eta_and_rate(r[c.R_TH], r[c.R_OM], e[c.G_DOM], r[c.R_G], t + s * dt, exc,
+                                 P)
+    # the parabola's curvature from the interpolant: exact enough for the small correction
+    ddeta = curv / (dt * dt)
+    peak = eta_p + deta_p * deta_p / (2.0 * -ddeta) if ddeta < 0.0 else eta_p
+    if math.isnan(peak):
+        return max_eta
+    return max(max_eta, peak)
