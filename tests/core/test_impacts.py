@@ -197,3 +197,51 @@ def test_zeno_safeguard_settles_within_the_series_time_bound():
     end = _series_end(block, run, imp.sum() - 1)
     step = ModelOptions().step_tau / block.p
     assert 0.0 <= end - run.events.t[-1] < step
+
+
+def _h_o_prime(P, sigma1, omega, v_pivot, sigma_after):
+    """Angular momentum per unit mass about the new corner O' (spec §5.1), from the rotation
+    rate and the slip velocity of the corner the block turns about (O before the impact, O'
+    after): H = I_cm omega - sigma1 b y_dot - h x_dot, with the centre of mass velocity
+    x_dot = v - h omega and y_dot = sigma b omega for pivot side sigma."""
+    b, h, R = P[c.P_B], P[c.P_H], P[c.P_R]
+    x_dot = v_pivot - h * omega
+    y_dot = sigma_after * b * omega
+    return R * R / 3.0 * omega - sigma1 * b * y_dot - h * x_dot
+
+
+def test_incremental_impact_slip_that_stops_and_sticks_matches_the_momentum_closed_form():
+    """Eq. 31's branch: the block arrives slipping, the slip stops during the impact and
+    static friction holds (mu_k < |W_tn / W_tt| <= mu_s). The corner ends at rest, so
+    omega2 follows from H_O' conservation alone: I_o omega2 = (I_cm - m b^2 + m h^2) omega1 -
+    m h v1."""
+    block = Block(1.0, 4.0, mu_s=0.3, mu_k=0.1)
+    P = parameter_vector(block)
+    w_tt, w_tn, _ = delassus(1.0, P)
+    assert block.mu_k < abs(w_tn / w_tt) <= block.mu_s  # the branch under test
+    b, h, R = P[c.P_B], P[c.P_H], P[c.P_R]
+    # the slip opposes the normal impulse's tangential push (W_tn), so it stops inside
+    for sigma1, omega1, v1 in ((1.0, -0.5, -0.01), (-1.0, 0.5, 0.01), (1.0, -0.8, -0.02)):
+        omega2, v2 = impact_incremental(sigma1, omega1, v1, P)
+        assert v2 == 0.0
+        expected = ((R * R / 3.0 - b * b + h * h) * omega1 - h * v1) / (4.0 * R * R / 3.0)
+        assert omega2 == pytest.approx(expected, rel=1e-12)
+        assert omega2 == pytest.approx(impact_no_slip(sigma1, omega1, v1, P)[0], rel=1e-12)
+
+
+def test_incremental_impact_slip_that_reverses_conserves_momentum_and_loses_energy():
+    """|W_tn / W_tt| > mu_s: the corner's slip stops and reverses inside the impact."""
+    block = Block(1.0, 4.0, mu_s=0.15, mu_k=0.1)
+    P = parameter_vector(block)
+    w_tt, w_tn, _ = delassus(1.0, P)
+    assert abs(w_tn / w_tt) > block.mu_s
+    b, h, R = P[c.P_B], P[c.P_H], P[c.P_R]
+    sigma1, omega1, v1 = 1.0, -0.5, -0.01
+    omega2, v2 = impact_incremental(sigma1, omega1, v1, P)
+    assert v2 != 0.0 and np.sign(v2) != np.sign(v1)
+    before = _h_o_prime(P, sigma1, omega1, v1, sigma1)
+    after = _h_o_prime(P, sigma1, omega2, v2, -sigma1)
+    assert after == pytest.approx(before, rel=1e-12)
+    kinetic = [0.5 * ((v - h * w) ** 2 + (b * w) ** 2 + R * R / 3.0 * w * w)
+               for w, v in ((omega1, v1), (omega2, v2))]
+    assert kinetic[1] < kinetic[0]

@@ -101,3 +101,26 @@ def test_objects_blocks_cannot_change():
     mon = Monitor(_objects())
     with pytest.raises(ValueError, match='blocks'):
         mon.objects = [MonitoredObject('tall', Block(2.0, 4.0)), _objects()[1]]
+
+
+def test_published_x_and_x_dot_equal_the_rigid_body_kinematics():
+    """x and x_dot of the centre of mass from the corner geometry, independently of the
+    core's formula: the pivot corner O at x_O = u - sigma b, and the vector from O to the
+    centre, (sigma b, h) turned by theta: x = x_O + sigma b cos(theta) - h sin(theta)."""
+    block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
+    mon = Monitor([MonitoredObject('crate', block)], MonitorSettings(gravity_included=False))
+    exc = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5)
+    t = np.arange(0.0, 6.0, 0.005)
+    a_h, a_v = exc(t)
+    _, out = mon.process_batch(t, a_h, np.zeros_like(t), a_v)
+    row = out[:, 0, :]
+    theta, omega = row[:, k.O_THETA], row[:, k.O_THETA_DOT]
+    u, v = row[:, k.O_NET_SLIDE], row[:, k.O_SLIP_V]
+    moving = theta != 0.0
+    assert moving.sum() > 100 and np.ptp(u) > 1e-3  # rocks and slides
+    sigma = np.where(theta >= 0.0, 1.0, -1.0)
+    b, h = block.b, block.h
+    x = u - sigma * b + sigma * b * np.cos(theta) - h * np.sin(theta)
+    x_dot = v - sigma * b * np.sin(theta) * omega - h * np.cos(theta) * omega
+    np.testing.assert_allclose(row[:, k.O_X], x, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(row[:, k.O_X_DOT], x_dot, rtol=0.0, atol=1e-12)

@@ -1,0 +1,131 @@
+"""The core never loops forever: a bad input or a mistake in the physics freezes the object in
+Mode.STALLED with a reason, and the call returns.
+
+The mutation tests copy the core, break the agreement between a mode's event function and
+its selector with a one-line change (the kind of mistake that used to hang the suite), and
+check in a subprocess that the run still ends, flagged STALLED. They run the kernels as plain
+Python (``NUMBA_DISABLE_JIT=1``) so a mutant costs no compile.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.block import parameter_vector
+from rocking_monitor.core.kernels.integrator import EVENT_COLS, OUT_COLS, advance
+from rocking_monitor.core.kernels.monitor_kernel import CNT_STALLS
+from rocking_monitor.core.monitor import Monitor, MonitoredObject, MonitorSettings
+from rocking_monitor.core.state import initial_state
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BLOCK = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
+
+
+def _advance(st, P, exc, t_end):
+    out = np.zeros((64, OUT_COLS))
+    evlog = np.zeros((64, EVENT_COLS))
+    counters = np.zeros(3, dtype=np.int64)
+    status = advance(st, P, exc, t_end, out, evlog, counters, 10 ** 9)
+    return status, evlog[:counters[1]]
+
+
+@pytest.mark.parametrize('where', ['excitation', 'state'])
+def test_non_finite_input_stalls_with_its_reason(where):
+    P = parameter_vector(BLOCK, ModelOptions())
+    exc = Harmonic.paper(BLOCK, A_h=3.0, Omega=10.0).vector()
+    st = initial_state(P, exc)
+    if where == 'excitation':
+        exc[1] = np.nan
+    else:
+        st[c.S_OMEGA] = np.inf
+    status, events = _advance(st, P, exc, 1.0)
+    assert status == 0 and st[c.S_T] == 1.0
+    assert st[c.S_MODE] == c.STALLED and int(st[c.S_FLAGS]) & c.F_STALLED
+    assert st[c.S_STALL_REASON] == c.STALL_NON_FINITE
+    assert events[-1, c.EV_LOG_MODE_TO] == c.STALLED
+    # a stalled object stays frozen: the next call returns at once without moving it
+    theta = st[c.S_THETA]
+    assert _advance(st, P, exc, 2.0)[0] == 0 and st[c.S_T] == 2.0 and st[c.S_THETA] == theta
+
+
+def test_adaptive_step_that_cannot_succeed_stalls():
+    """An error tolerance below round-off: every trial is rejected; bounded, then STALLED."""
+    P = parameter_vector(BLOCK, ModelOptions(method='dop853', rtol=1e-300, atol=1e-300))
+    exc = Harmonic.paper(BLOCK, A_h=3.0, Omega=10.0).vector()
+    st = initial_state(P, exc, theta0=0.3 * BLOCK.psi)
+    _advance(st, P, exc, 1.0)
+    assert st[c.S_MODE] == c.STALLED
+    assert st[c.S_STALL_REASON] == c.STALL_STEP_UNDERFLOW
+
+
+def test_monitor_restarts_a_stalled_object_at_the_next_sample_and_counts_it():
+    mon = Monitor([MonitoredObject('crate', BLOCK)], MonitorSettings(gravity_included=False))
+    mon.process(0.00, 0.0, 0.0, 0.0)
+    mon.process(0.01, 0.0, 0.0, 0.0)
+    mon.states[0, c.S_MODE] = c.STALLED  # as the guard leaves it
+    mon.states[0, c.S_STALL_REASON] = c.STALL_SAME_INSTANT
+    mon.process(0.02, 0.0, 0.0, 0.0)
+    assert mon.states[0, c.S_MODE] == c.REST
+    assert mon.counters.stalls == 1 and mon._counts[CNT_STALLS] == 1
+    # the history is kept: the stall shows in the flags from then on
+    assert mon.states[0, c.S_STALL_REASON] == c.STALL_SAME_INSTANT
+
+
+# One-line mistakes that make a selector (or a transition) admit the mode whose event has
+# just fired.
+MUTANTS = {
+    'slip_onset_stays_stuck': (
+        'kernels/apply.py', '            mode = c.ROCK_SLIDE\n            nu, fl = slip_onset',
+        '            mode = c.ROCK\n            nu, fl = slip_onset',
+        "Block(1.0, 4.0, mu_s=0.28, mu_k=0.252)", 'A_h=1.6, Omega=3.0', 6.0),
+    'flat_selector_never_tips': (
+        'kernels/transitions.py', '    tips = tip_margin <= 0.0\n', '    tips = False\n',
+        "Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)", 'A_h=3.0, Omega=10.0', 2.0),
+    'flat_selector_never_slides': (
+        'kernels/transitions.py', '    slides = slide_margin <= 0.0\n', '    slides = False\n',
+        "Block(1.0, 4.0, mu_s=0.2, mu_k=0.15)", 'A_h=1.5, Omega=5.0', 2.0),
+}
+
+
+@pytest.mark.timeout(240)
+@pytest.mark.parametrize('name', list(MUTANTS))
+def test_a_selector_that_disagrees_with_its_event_stalls_instead_of_hanging(name, tmp_path):
+    path, old, new, block, excitation, t_end = MUTANTS[name]
+    package = tmp_path / 'rocking_monitor'
+    shutil.copytree(ROOT / 'rocking_monitor', package,
+                    ignore=shutil.ignore_patterns('__pycache__'))
+    target = package / 'core' / path
+    text = target.read_text()
+    assert text.count(old) == 1, f'mutation site not found in {path}'
+    target.write_text(text.replace(old, new))
+    script = textwrap.dedent(f"""
+        from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
+        b = {block}
+        run = simulate(b, Harmonic.paper(b, {excitation}), {t_end}, ModelOptions(step_tau=0.04))
+        print(run.final.mode.name, int(run.final.flags))
+    """)
+    env = dict(os.environ, NUMBA_DISABLE_JIT='1', PYTHONPATH=str(tmp_path))
+    proc = subprocess.run([sys.executable, '-c', script], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=200)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    mode, flags = proc.stdout.split()
+    assert mode == 'STALLED' and int(flags) & c.F_STALLED
+
+
+def test_the_unmutated_cases_do_not_stall():
+    for _, _, _, block, excitation, t_end in MUTANTS.values():
+        b = eval(block)  # noqa: S307 - the literal above
+        kwargs = eval(f'dict({excitation})')  # noqa: S307
+        run = simulate(b, Harmonic.paper(b, **kwargs), t_end, ModelOptions(step_tau=0.04))
+        assert not run.final.flags & c.Flag.STALLED
+        assert run.events.t.size > 0
