@@ -27,6 +27,7 @@ from rocking_monitor.core import codes as c  # noqa: E402
 from rocking_monitor.core.block import parameter_vector  # noqa: E402
 from rocking_monitor.core.kernels.jit import kernel  # noqa: E402
 from rocking_monitor.core.kernels.steppers import rk4_step  # noqa: E402
+from tests.event_cases import CASES, failing_cases  # noqa: E402
 from tests.reference import rock_reference  # noqa: E402
 
 
@@ -118,13 +119,21 @@ def scipy_ratio():
           f'impact times against scipy DOP853 at rtol 2.5e-14')
     for rtol, t_ref, err in scipy_runs:
         print(f'   scipy DOP853 rtol {rtol:.0e}: {t_ref * 1e3:8.1f} ms, error {err:.1e} s')
-    core_runs = [(f'RK4 step {step:5.3f}', ModelOptions(step_tau=step))
+    core_runs = [(f'RK4 step {step:5.3f}', ModelOptions(step_tau=step), 3e-4)
                  for step in (0.004, 0.008, 0.016, 0.032)]
-    core_runs += [(f'DOP853 rtol {rtol:.0e}', ModelOptions(method='dop853', rtol=rtol,
-                                                           atol=rtol * 1e-2, step_tau=0.5))
-                  for rtol in (1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)]
+    core_runs += [(f'DOP853 rtol {rtol:.0e} max step {step:g}', ModelOptions(
+        method='dop853', rtol=rtol, atol=rtol * 1e-2, step_tau=step), 1e-6)
+        for rtol in (1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12) for step in (0.5, 2.0)]
+    print('   a setting is quoted only if it finds the same events as fine RK4 (step 0.001), '
+          'at the same times (RK4 3e-4 s, DOP853 1e-6 s), on every case of '
+          'tests/event_cases.py:')
+    print('     ' + ', '.join(CASES))
     ratios = {}
-    for name, opts in core_runs:
+    for name, opts, t_tol in core_runs:
+        failed = failing_cases(opts, t_tol)
+        if failed:
+            print(f'   core {name}: not quoted, misses the fine run on {", ".join(failed)}')
+            continue
         simulate(block, exc, 1.0, opts, theta0=th0)
         t_core, run = _best_time(lambda opts=opts: simulate(
             block, exc, t_end, opts, theta0=th0, record_every=10 ** 9), 30)

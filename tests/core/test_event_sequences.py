@@ -9,41 +9,12 @@ times to the method's accuracy, and the same maxima.
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import pytest
 
-from rocking_monitor.core import Block, Harmonic, ModelOptions, Sampled, simulate
+from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
 from rocking_monitor.core import codes as c
-
-PAPER = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
-SLIPPY = Block(1.0, 4.0, mu_s=0.28, mu_k=0.252)  # mu_s just above b/h: slips while rocking
-CREEPING = Block(1.0, 4.0, mu_s=0.27, mu_k=0.243)
-
-
-def _sampled_record() -> Sampled:
-    t = np.arange(0.0, 20.0, 0.01)
-    rng = np.random.default_rng(1)
-    a_h = 1.2 * sum(rng.uniform(0.5, 1.5) * np.sin(w * t + rng.uniform(0.0, 6.0))
-                    for w in (2.0, 3.1, 4.7, 7.3))
-    return Sampled(t, a_h, 0.5 * np.sin(5.1 * t))
-
-
-CASES = {
-    # 187 impacts; the period (0.4 tau) is shorter than a 0.5 or 2.0 tau step
-    'period_shorter_than_step': (PAPER, Harmonic.paper(PAPER, A_h=3.0, Omega=15.708), 20.0,
-                                 {}),
-    'brief_slip_onsets': (CREEPING, Harmonic.paper(CREEPING, A_h=1.6, Omega=3.0), 6.0, {}),
-    'short_rock_slide_episodes': (SLIPPY, Harmonic.paper(SLIPPY, A_h=1.6, Omega=3.0), 6.0, {}),
-    'chattering_settle': (PAPER.with_(restitution=0.7), Harmonic(0.0, 1.0), 8.0,
-                          {'theta0': 0.3 * PAPER.psi}),
-    'liftoff': (PAPER, Harmonic.paper(PAPER, A_h=0.5, Omega=5.0, A_v=1.2 / PAPER.psi), 5.0, {}),
-    'overturning': (PAPER, Harmonic.paper(PAPER, A_h=4.0, Omega=2.0), 10.0, {}),
-    'vertical_excitation': (PAPER, Harmonic.paper(PAPER, A_h=3.0, Omega=10.0, A_v=2.5), 5.0,
-                            {}),
-    'sampled_input': (PAPER, _sampled_record(), 20.0, {}),
-}
+from tests.event_cases import CASES, PAPER, fine_reference, sequence
 
 # (method, step_tau, event-time tolerance [s], max |theta/psi| tolerance)
 SETTINGS = [('rk4', 0.004, 1e-6, 1e-8), ('rk4', 0.05, 3e-4, 2e-5)] + [
@@ -57,25 +28,14 @@ def _options(method: str, step: float) -> ModelOptions:
     return ModelOptions(method=method, rtol=1e-10, atol=1e-12, step_tau=step)
 
 
-@functools.cache
-def _reference(name: str):
-    block, exc, t_end, kwargs = CASES[name]
-    return simulate(block, exc, t_end, ModelOptions(step_tau=0.001), **kwargs)
-
-
-def _sequence(run) -> list[tuple[int, int, int]]:
-    e = run.events
-    return list(zip(e.kind.tolist(), e.mode_from.tolist(), e.mode_to.tolist()))
-
-
 @pytest.mark.parametrize('name', list(CASES))
 @pytest.mark.parametrize('method,step,t_tol,tn_tol', SETTINGS,
                          ids=[f'{m}-{s}' for m, s, _, _ in SETTINGS])
 def test_event_sequence_equals_a_fine_run(name, method, step, t_tol, tn_tol):
     block, exc, t_end, kwargs = CASES[name]
-    ref = _reference(name)
+    ref = fine_reference(name)
     run = simulate(block, exc, t_end, _options(method, step), **kwargs)
-    assert _sequence(run) == _sequence(ref)
+    assert sequence(run) == sequence(ref)
     np.testing.assert_allclose(run.events.t, ref.events.t, rtol=0.0, atol=t_tol)
     assert run.final.mode == ref.final.mode
     assert abs(run.final.max_theta_norm - ref.final.max_theta_norm) <= tn_tol
@@ -89,19 +49,19 @@ def test_event_sequence_equals_a_fine_run(name, method, step, t_tol, tn_tol):
 
 def test_the_cases_hold_what_their_names_say():
     """Each case really contains the event it is there for (in the fine reference)."""
-    kinds = {name: _sequence(_reference(name)) for name in CASES}
+    kinds = {name: sequence(fine_reference(name)) for name in CASES}
     assert sum(k == (c.EVENT_IMPACT, c.ROCK, c.ROCK) for k in
                kinds['period_shorter_than_step']) > 100
     for name in ('brief_slip_onsets', 'short_rock_slide_episodes'):
         assert (c.EVENT_TRANSITION, c.ROCK, c.ROCK_SLIDE) in kinds[name]
-    ev = _reference('short_rock_slide_episodes').events
+    ev = fine_reference('short_rock_slide_episodes').events
     starts = ev.t[(ev.mode_from == c.ROCK) & (ev.mode_to == c.ROCK_SLIDE)]
     ends = ev.t[(ev.mode_from == c.ROCK_SLIDE) & (ev.mode_to == c.ROCK)]
     assert min(e - s for s, e in zip(starts, ends)) < 0.1  # an episode of tens of ms
     assert (c.EVENT_SETTLE, c.ROCK, c.REST) in kinds['chattering_settle']
     assert kinds['liftoff'][-1][2] == c.LIFTOFF
     assert kinds['overturning'][-1][2] == c.OVERTURNED
-    assert _reference('sampled_input').final.mode == c.Mode.OVERTURNED
+    assert fine_reference('sampled_input').final.mode == c.Mode.OVERTURNED
 
 
 @pytest.mark.parametrize('seed', range(10))
@@ -116,7 +76,7 @@ def test_random_blocks_and_excitations_agree_with_a_fine_run(seed):
                          A_v=rng.uniform(0.0, 1.5), Phi=rng.uniform(0.0, 6.0))
     ref = simulate(block, exc, 4.0, ModelOptions(step_tau=0.001))
     run = simulate(block, exc, 4.0, _options('dop853', 2.0))
-    assert _sequence(run) == _sequence(ref)
+    assert sequence(run) == sequence(ref)
     np.testing.assert_allclose(run.events.t, ref.events.t, rtol=0.0, atol=1e-5)
     assert abs(run.final.max_theta_norm - ref.final.max_theta_norm) <= 1e-7
 
@@ -141,7 +101,7 @@ def test_peak_inside_a_long_step_is_the_true_maximum():
 
 def test_forced_peaks_match_a_fine_run_at_every_step():
     block, exc, t_end, _ = CASES['vertical_excitation']
-    ref = _reference('vertical_excitation')
+    ref = fine_reference('vertical_excitation')
     for step in (0.05, 0.5, 2.0):
         run = simulate(block, exc, t_end, _options('dop853', step), record_every=10 ** 9)
         # the recorded series holds only event points: the maximum is not at any of them

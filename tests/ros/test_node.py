@@ -78,6 +78,30 @@ def test_bad_samples_are_rejected_counted_and_do_not_corrupt_state(ros):
         h.close()
 
 
+def test_a_stalled_object_is_restarted_and_diagnostics_say_so(ros):
+    """The core's no-progress guard freezes an object in STALLED (here set as the guard
+    leaves it): its state message says STALLED, the next sample restarts it from rest, and
+    /diagnostics goes WARN with the count."""
+    h = Harness()
+    try:
+        t, a_h, a_v = deck_record(20)
+        for ti, ah, av in zip(t[:10], a_h[:10], a_v[:10]):
+            h.send(ti, (ah, 0.0, G + av))
+        assert h.node.monitor.counters.stalls == 0
+        h.node.monitor.states[0, c.S_MODE] = c.STALLED
+        h.node.monitor.states[0, c.S_FLAGS] = c.F_STALLED
+        h.send(t[10], (a_h[10], 0.0, G + a_v[10]))
+        assert h.node.monitor.counters.stalls == 1
+        assert h.node.monitor.statuses[0].mode != c.Mode.STALLED
+        assert h.node.monitor.statuses[0].flags & c.Flag.STALLED
+        status = h.node.diagnostics().status[0]
+        values = {kv.key: kv.value for kv in status.values}
+        assert values['model_stalls'] == '1'
+        assert status.level == DiagnosticStatus.WARN and 'model stalled' in status.message
+    finally:
+        h.close()
+
+
 def test_runtime_parameter_changes_are_validated(ros):
     h = Harness()
     try:

@@ -114,6 +114,22 @@ def _finite_vector(x):
 
 
 @kernel
+def _peaks(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, eta0, deta0,
+           exc, P, max_tn, max_eta):
+    """The running maxima of ``|theta| / psi`` and the energy ratio over the rocking step
+    ``r`` (stage ``e1`` at its end) of size ``dt``, peaks inside it included; returns them
+    with the energy ratio and its rate at the step's end (the next step's start)."""
+    max_tn = theta_peak(mode, sigma, nu, th, om, k1om, u, v, t, dt, k1u, k1v, r[c.R_TH],
+                        r[c.R_OM], e1[c.G_DOM], exc, P, max_tn)
+    eta1, deta1 = eta_and_rate(r[c.R_TH], r[c.R_OM], e1[c.G_DOM], r[c.R_G], t + dt, exc, P)
+    max_eta = eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, eta0,
+                       deta0, eta1, deta1, exc, P, max_eta)
+    if eta1 > max_eta:
+        max_eta = eta1
+    return max_tn, max_eta, eta1, deta1
+
+
+@kernel
 def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     """Integrate state ``st`` in place up to ``t_target`` [s] under excitation ``exc``.
 
@@ -262,16 +278,9 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
 
         if best_j < 0:
             if rocking:
-                max_tn = theta_peak(mode, sigma, nu, th, om, k1om, u, v, t, dt, k1u, k1v,
-                                    r[c.R_TH], r[c.R_OM], e1[c.G_DOM], exc, P, max_tn)
-                eta1, deta1 = eta_and_rate(r[c.R_TH], r[c.R_OM], e1[c.G_DOM], r[c.R_G], t1,
-                                           exc, P)
-                max_eta = eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u,
-                                   k1v, eta0, deta0, eta1, deta1, exc, P, max_eta)
-                if eta1 > max_eta:
-                    max_eta = eta1
-                eta0 = eta1
-                deta0 = deta1
+                max_tn, max_eta, eta0, deta0 = _peaks(
+                    mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, eta0,
+                    deta0, exc, P, max_tn, max_eta)
             t = t1
             th = r[c.R_TH]
             om = r[c.R_OM]
@@ -301,13 +310,9 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             if rocking:
                 eb = stage(mode, sigma, nu, best_r[c.R_TH], best_r[c.R_OM], best_r[c.R_V],
                            best_r[c.R_AH], best_r[c.R_G], best_r[c.R_PHIDD], P)
-                max_tn = theta_peak(mode, sigma, nu, th, om, k1om, u, v, t, best_dt, k1u, k1v,
-                                    best_r[c.R_TH], best_r[c.R_OM], eb[c.G_DOM], exc, P,
-                                    max_tn)
-                eta1, deta1 = eta_and_rate(best_r[c.R_TH], best_r[c.R_OM], eb[c.G_DOM],
-                                           best_r[c.R_G], t + best_dt, exc, P)
-                max_eta = eta_peak(mode, sigma, nu, th, om, u, v, t, best_dt, k1th, k1om,
-                                   k1u, k1v, eta0, deta0, eta1, deta1, exc, P, max_eta)
+                max_tn, max_eta, _, _ = _peaks(
+                    mode, sigma, nu, th, om, u, v, t, best_dt, k1th, k1om, k1u, k1v, best_r,
+                    eb, eta0, deta0, exc, P, max_tn, max_eta)
             t = t + best_dt
             th = best_r[c.R_TH]
             om = best_r[c.R_OM]
