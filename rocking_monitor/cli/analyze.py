@@ -140,7 +140,7 @@ def _sweep(args, case):
     npz = res.save(out / f'{args.command}.npz')
     png = (plots.bifurcation if args.command == 'bifurcation' else plots.response_map)(
         res, out / f'{args.command}.png', title=_title(case))
-    if args.rrd and args.command == 'bifurcation':
+    if args.command == 'bifurcation' and args.rrd:  # only bifurcation takes --rrd
         _to_rerun(args.rrd, lambda rec: rerun_log.log_bifurcation(rec, res), [])
     kinds, counts = np.unique(res.labels(), return_counts=True)
     print(f'{res.kind.size} points in {time.perf_counter() - start:.1f} s: ' +

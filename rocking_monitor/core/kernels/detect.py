@@ -23,7 +23,7 @@ error is a grazing contact with no effect on the motion.
 import math
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.kernels.jit import kernel
+from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 from rocking_monitor.core.kernels.locate import locate, probe, slopes
 from rocking_monitor.core.kernels.stages import deck, stage
 
@@ -105,7 +105,7 @@ def _golden_dip(j, mode, sigma, nu, v, t, dt, thr, exc, P):
     return (x1, f1) if f1 < f2 else (x2, f2)
 
 
-@kernel
+@inline_kernel
 def _dip(j, mode, sigma, nu, v, t, dt, g0, d0, g1, d1, gm, cm, thr, band, harmonic, exc, P):
     """Where inside the step (fraction ``s`` in (0, 1)) to probe event ``j`` for a dip
     below ``thr`` that the step's end does not show; -1 where nothing suggests one.
@@ -122,6 +122,9 @@ def _dip(j, mode, sigma, nu, v, t, dt, g0, d0, g1, d1, gm, cm, thr, band, harmon
                 return s
         return best_s
     if not math.isnan(d0) and not math.isnan(d1):
+        # a cubic Hermite interpolant stays above min(g0, g1) - 4/27 (|d0| + |d1|)
+        if min(g0, g1) - thr > 0.15 * (abs(d0) + abs(d1)) and best_s < 0.0:
+            return -1.0
         s, value, _ = cubic_extremum(g0, d0, g1, d1, False)
     elif 0.0 < cm < 1.0 and gm != INF:
         # parabola through the start, the lowest stage and the end
@@ -141,7 +144,7 @@ def _dip(j, mode, sigma, nu, v, t, dt, g0, d0, g1, d1, gm, cm, thr, band, harmon
     return best_s
 
 
-@kernel
+@inline_kernel  # inlined into the step loop: a call passing its arrays cost 2-3x per step
 def find_event(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, ev0,
                fresh, tols, band, harmonic, exc, P):
     """The earliest event inside the step ``r`` of size ``dt`` from ``(th, om, u, v)`` at

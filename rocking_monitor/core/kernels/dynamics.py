@@ -41,17 +41,13 @@ def deck_accel(exc, t):
 
 
 @inline_kernel
-def deck_rate(exc, t):
-    """Time derivative of :func:`deck_accel` at ``t`` [s]: ``(a_h', a_v', phi_dd')``
-    [m/s^3, m/s^3, rad/s^3]; on a linear segment, its constant slopes."""
+def g_eff_rate(exc, t):
+    """Time derivative of the effective gravity ``g + a_v`` at ``t`` [s] [m/s^3]; on a linear
+    segment its constant slope."""
     if exc[0] == 0.0:
-        return (exc[1] * exc[2] * math.cos(exc[2] * t + exc[3]),
-                exc[4] * exc[5] * math.cos(exc[5] * t + exc[6]),
-                exc[7] * exc[8] * math.cos(exc[8] * t + exc[9]))
+        return exc[4] * exc[5] * math.cos(exc[5] * t + exc[6]) if exc[4] != 0.0 else 0.0
     span = exc[4] - exc[1]
-    if span <= 0.0:
-        return 0.0, 0.0, 0.0
-    return (exc[5] - exc[2]) / span, (exc[6] - exc[3]) / span, (exc[8] - exc[7]) / span
+    return (exc[6] - exc[3]) / span if span > 0.0 else 0.0
 
 
 @inline_kernel
@@ -175,18 +171,21 @@ def geometric_events(mode, sigma, nu, theta, v, P):
 
 
 @inline_kernel
-def energy_ratio_rate(theta, omega, alpha, g_eff, g_rate, P):
-    """Time derivative of :func:`energy_ratio` [1/s] along a rocking motion with angular
-    acceleration ``alpha`` [rad/s^2] and effective gravity changing at ``g_rate`` [m/s^3]."""
+def energy_ratio_and_rate(theta, omega, alpha, g_eff, g_rate, P):
+    """:func:`energy_ratio` and its time derivative [1/s] along a rocking motion with angular
+    acceleration ``alpha`` [rad/s^2] while the effective gravity changes at ``g_rate``
+    [m/s^3]; NaN for both when ``g_eff <= 0``."""
     if g_eff <= 0.0:
-        return math.nan
+        return math.nan, math.nan
     R = P[c.P_R]
     psi = P[c.P_PSI]
+    cpsi = math.cos(psi)
+    q = psi - abs(theta)
     sigma = 1.0 if theta >= 0.0 else -1.0
-    rate = ((4.0 / 3.0) * R * omega * alpha / g_eff
-            - (2.0 / 3.0) * R * omega * omega * g_rate / (g_eff * g_eff)
-            + sigma * math.sin(psi - abs(theta)) * omega)
-    return rate / (1.0 - math.cos(psi))
+    kinetic = (2.0 / 3.0) * R * omega * omega / g_eff
+    rate = ((4.0 / 3.0) * R * omega * alpha / g_eff - kinetic * g_rate / g_eff
+            + sigma * math.sin(q) * omega)
+    return (kinetic + math.cos(q) - cpsi) / (1.0 - cpsi), rate / (1.0 - cpsi)
 
 
 @kernel

@@ -13,7 +13,7 @@ import math
 
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.kernels.detect import cubic_extremum
-from rocking_monitor.core.kernels.dynamics import deck_rate, energy_ratio, energy_ratio_rate
+from rocking_monitor.core.kernels.dynamics import energy_ratio_and_rate, g_eff_rate
 from rocking_monitor.core.kernels.jit import kernel
 from rocking_monitor.core.kernels.locate import hermite_coefficients, hermite_root
 from rocking_monitor.core.kernels.stages import stage
@@ -23,9 +23,7 @@ from rocking_monitor.core.kernels.steppers import step
 @kernel
 def eta_and_rate(theta, omega, alpha, g_eff, t, exc, P):
     """Energy ratio and its time derivative [1/s] at a rocking state."""
-    g_rate = deck_rate(exc, t)[1]
-    return (energy_ratio(theta, omega, g_eff, P),
-            energy_ratio_rate(theta, omega, alpha, g_eff, g_rate, P))
+    return energy_ratio_and_rate(theta, omega, alpha, g_eff, g_eff_rate(exc, t), P)
 
 
 @kernel

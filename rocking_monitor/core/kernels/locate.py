@@ -10,14 +10,14 @@ root of the Hermite interpolant of the bracket's ends; otherwise, and for *fresh
 import math
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.kernels.jit import kernel
+from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 from rocking_monitor.core.kernels.stages import stage
 from rocking_monitor.core.kernels.steppers import step
 
 EPS = 2.220446049250313e-16
 
 
-@kernel
+@inline_kernel
 def slopes(j, sigma, nu, dth, dom, dv):
     """First and second time derivatives of event function ``j`` (``codes.EV_*``) from the
     state derivatives; NaN where the stage does not give them (the force margins, the slip
