@@ -127,13 +127,7 @@ def _dip(j, mode, sigma, nu, v, t, dt, g0, d0, g1, d1, gm, cm, thr, band, harmon
             return -1.0
         s, value, _ = cubic_extremum(g0, d0, g1, d1, False)
     elif 0.0 < cm < 1.0 and gm != INF:
-        # parabola through the start, the lowest stage and the end
-        w0 = 1.0 / cm
-        w1 = 1.0 / (1.0 - cm)
-        k2 = (g0 * w0 + g1 * w1) - gm * w0 * w1
-        k1 = g1 - g0 - k2
-        s = -k1 / (2.0 * k2) if k2 > 0.0 else -1.0
-        value = g0 + s * (k1 + s * k2)
+        s, value = _parabola_min(g0, gm, cm, g1)  # through start, lowest stage and end
     else:
         s = -1.0
         value = INF
@@ -144,7 +138,43 @@ def _dip(j, mode, sigma, nu, v, t, dt, g0, d0, g1, d1, gm, cm, thr, band, harmon
     return best_s
 
 
-@inline_kernel  # inlined into the step loop: a call passing its arrays cost 2-3x per step
+@inline_kernel
+def may_cross(j, flat, g0, g1, gm, cm, d0, d1, thr, band, harmonic):
+    """Whether event ``j`` can have a zero in the step, by the cheap part of
+    :func:`find_event`'s triggers (values at start ``g0``, end ``g1``, lowest stage ``gm`` at
+    ``cm``, slopes per unit step ``d0``, ``d1``): False only when none of them can fire.
+    Plain floats, so the step loop asks it every step without passing arrays (whose
+    reference counting, in a call per step, cost more than the step)."""
+    if g1 == INF and gm == INF:
+        return False
+    if g0 <= thr or g1 <= thr or gm <= thr:
+        return True
+    if flat:
+        return harmonic and j >= c.EV_MARGIN_A and min(g0, g1, gm) < band
+    if not math.isnan(d0) and not math.isnan(d1):
+        return min(g0, g1) - thr <= 0.15 * (abs(d0) + abs(d1))
+    if 0.0 < cm < 1.0 and gm != INF:
+        s, value = _parabola_min(g0, gm, cm, g1)
+        return 0.0 < s < 1.0 and 0.0 < min(g0, g1) - value and (
+            value - thr <= DIP_MARGIN * (min(g0, g1) - value))
+    return False
+
+
+@inline_kernel
+def _parabola_min(g0, gm, cm, g1):
+    """Vertex ``(s, value)`` of the parabola through ``(0, g0)``, ``(cm, gm)``, ``(1, g1)``;
+    ``s = -1`` when it opens downwards."""
+    w0 = 1.0 / cm
+    w1 = 1.0 / (1.0 - cm)
+    k2 = (g0 * w0 + g1 * w1) - gm * w0 * w1
+    k1 = g1 - g0 - k2
+    if k2 <= 0.0:
+        return -1.0, INF
+    s = -k1 / (2.0 * k2)
+    return s, g0 + s * (k1 + s * k2)
+
+
+@kernel
 def find_event(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, ev0,
                fresh, tols, band, harmonic, exc, P):
     """The earliest event inside the step ``r`` of size ``dt`` from ``(th, om, u, v)`` at

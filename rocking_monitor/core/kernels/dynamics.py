@@ -171,21 +171,19 @@ def geometric_events(mode, sigma, nu, theta, v, P):
 
 
 @inline_kernel
-def energy_ratio_and_rate(theta, omega, alpha, g_eff, g_rate, P):
+def energy_ratio_and_rate(theta, omega, alpha, g_eff, g_rate, R, psi, cos_psi):
     """:func:`energy_ratio` and its time derivative [1/s] along a rocking motion with angular
     acceleration ``alpha`` [rad/s^2] while the effective gravity changes at ``g_rate``
-    [m/s^3]; NaN for both when ``g_eff <= 0``."""
+    [m/s^3]; NaN for both when ``g_eff <= 0``. Plain floats (``R`` [m], ``psi`` [rad] and its
+    cosine), so the step loop calls it without passing arrays."""
     if g_eff <= 0.0:
         return math.nan, math.nan
-    R = P[c.P_R]
-    psi = P[c.P_PSI]
-    cpsi = math.cos(psi)
     q = psi - abs(theta)
     sigma = 1.0 if theta >= 0.0 else -1.0
     kinetic = (2.0 / 3.0) * R * omega * omega / g_eff
     rate = ((4.0 / 3.0) * R * omega * alpha / g_eff - kinetic * g_rate / g_eff
             + sigma * math.sin(q) * omega)
-    return (kinetic + math.cos(q) - cpsi) / (1.0 - cpsi), rate / (1.0 - cpsi)
+    return (kinetic + math.cos(q) - cos_psi) / (1.0 - cos_psi), rate / (1.0 - cos_psi)
 
 
 @kernel

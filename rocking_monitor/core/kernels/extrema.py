@@ -23,7 +23,9 @@ from rocking_monitor.core.kernels.steppers import step
 @kernel
 def eta_and_rate(theta, omega, alpha, g_eff, t, exc, P):
     """Energy ratio and its time derivative [1/s] at a rocking state."""
-    return energy_ratio_and_rate(theta, omega, alpha, g_eff, g_eff_rate(exc, t), P)
+    psi = P[c.P_PSI]
+    return energy_ratio_and_rate(theta, omega, alpha, g_eff, g_eff_rate(exc, t), P[c.P_R], psi,
+                                 math.cos(psi))
 
 
 @kernel

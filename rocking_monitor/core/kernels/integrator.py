@@ -31,12 +31,12 @@ import numpy as np
 
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.kernels.apply import apply_event
-from rocking_monitor.core.kernels.detect import find_event
+from rocking_monitor.core.kernels.detect import find_event, may_cross
 from rocking_monitor.core.kernels.dop853 import dop853_step
-from rocking_monitor.core.kernels.dynamics import EXC_LEN, energy_ratio
+from rocking_monitor.core.kernels.dynamics import EXC_LEN, energy_ratio, energy_ratio_and_rate
 from rocking_monitor.core.kernels.extrema import eta_and_rate, eta_peak, theta_peak
 from rocking_monitor.core.kernels.jit import kernel
-from rocking_monitor.core.kernels.locate import EPS, tolerance
+from rocking_monitor.core.kernels.locate import EPS, slopes, tolerance
 from rocking_monitor.core.kernels.stages import deck, stage
 from rocking_monitor.core.kernels.steppers import dopri5_step, rk4_step
 
@@ -180,6 +180,13 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
         stall = c.STALL_NON_FINITE
     h_max = step_bound(exc, P)
     harmonic = exc[0] == 0.0
+    R = P[c.P_R]
+    cos_psi = math.cos(psi)
+    # the rate of g' = g + a_v, for the energy ratio's rate (see dynamics.g_eff_rate)
+    av_rate_amp = exc[4] * exc[5] if harmonic else 0.0
+    av_w = exc[5] if harmonic else 0.0
+    av_phase = exc[6] if harmonic else 0.0
+    av_slope = 0.0 if harmonic or exc[4] <= exc[1] else (exc[6] - exc[3]) / (exc[4] - exc[1])
     band = _flat_band(exc, P)
     # a bound on the loop: the steps the interval needs, with room for every event
     span = max(t_target - t, 0.0)
@@ -206,6 +213,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             stall = c.STALL_STEP_UNDERFLOW
             break
         rocking = mode == c.ROCK or mode == c.ROCK_SLIDE
+        flat = mode == c.REST or mode == c.SLIDE
         if restart:
             a_h0, g_eff0, phi_dd0 = deck(exc, t, P)
             e = stage(mode, sigma, nu, th, om, v, a_h0, g_eff0, phi_dd0, P)
@@ -272,15 +280,43 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
         t1 = t_target if dt == remaining else t + dt
         e1 = stage(mode, sigma, nu, r[c.R_TH], r[c.R_OM], r[c.R_V], r[c.R_AH], r[c.R_G],
                    r[c.R_PHIDD], P)
-        best_j, best_dt, best_r = find_event(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om,
-                                             k1u, k1v, r, e1, ev0, fresh, tols, band,
-                                             harmonic, exc, P)
+        # the full search only where the cheap scalar test says an event may be inside
+        look = False
+        for j in range(c.N_EVENTS):
+            d0 = slopes(j, sigma, nu, k1th, k1om, k1v)[0]
+            d1 = slopes(j, sigma, nu, e1[c.G_DTH], e1[c.G_DOM], e1[c.G_DV])[0]
+            if may_cross(j, flat, ev0[j], e1[c.G_EV + j], r[c.R_MIN + j], r[c.R_MIN_AT + j],
+                         d0 * dt, d1 * dt, -tols[j] if fresh[j] else 0.0, band, harmonic):
+                look = True
+                break
+        best_j = -1
+        best_dt = 0.0
+        best_r = r
+        if look:
+            best_j, best_dt, best_r = find_event(mode, sigma, nu, th, om, u, v, t, dt, k1th,
+                                                 k1om, k1u, k1v, r, e1, ev0, fresh, tols,
+                                                 band, harmonic, exc, P)
 
         if best_j < 0:
             if rocking:
-                max_tn, max_eta, eta0, deta0 = _peaks(
-                    mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, eta0,
-                    deta0, exc, P, max_tn, max_eta)
+                # the peaks' searches (calls with arrays) only where a peak is inside
+                if sigma * om > 0.0 and sigma * r[c.R_OM] <= 0.0:
+                    max_tn = theta_peak(mode, sigma, nu, th, om, k1om, u, v, t, dt, k1u, k1v,
+                                        r[c.R_TH], r[c.R_OM], e1[c.G_DOM], exc, P, max_tn)
+                if harmonic:
+                    g_rate = av_rate_amp * math.cos(av_w * t1 + av_phase) if av_rate_amp != 0.0 \
+                        else 0.0
+                else:
+                    g_rate = av_slope
+                eta1, deta1 = energy_ratio_and_rate(r[c.R_TH], r[c.R_OM], e1[c.G_DOM], r[c.R_G],
+                                                    g_rate, R, psi, cos_psi)
+                if deta0 > 0.0 and deta1 < 0.0:
+                    max_eta = eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u,
+                                       k1v, eta0, deta0, eta1, deta1, exc, P, max_eta)
+                if eta1 > max_eta:
+                    max_eta = eta1
+                eta0 = eta1
+                deta0 = deta1
             t = t1
             th = r[c.R_TH]
             om = r[c.R_OM]
