@@ -1,5 +1,11 @@
 """rosbag2-compatible MCAP recording: profile ``ros2``, ``ros2msg`` schemas with their full
-dependency closure, ``cdr`` messages, zstd chunks, the configuration as metadata.
+dependency closure, ``cdr`` messages, zstd chunks, every channel's ``offered_qos_profiles`` in
+rosbag2's form, the configuration as metadata.
+
+A path ending in ``.mcap`` is one bare MCAP file (numbered ``<stem>_N.mcap`` when split); any
+other path is a rosbag2 bag folder: ``<path>/<name>_N.mcap`` and ``<path>/metadata.yaml``
+(format 9), rewritten at every flush and whenever a file closes, so ``ros2 bag info``,
+``ros2 bag play`` and rosbags open it, finished or not.
 
 Messages arrive already CDR-serialized (``rclpy.serialization.serialize_message``), so this
 module needs no ROS runtime. A write error (full disk, unwritable path) is caught, remembered
@@ -15,13 +21,12 @@ import sys
 from mcap.writer import CompressionType, Writer
 
 from rocking_monitor.io.msgs_pkg import PACKAGE, message_texts
+from rocking_monitor.io.rosbag2 import BagMetadata, qos_profile, qos_yaml, sensor_profile
 
 _BUILTIN = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
             'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
-SENSOR_QOS = ('- history: keep_last\n  depth: 50\n  reliability: best_effort\n'
-              '  durability: volatile\n')
-RELIABLE_QOS = ('- history: keep_last\n  depth: 10\n  reliability: reliable\n'
-                '  durability: volatile\n')
+SENSOR_QOS = qos_yaml([sensor_profile(5)])  # rclpy's sensor-data profile: an IMU driver's
+RELIABLE_QOS = qos_yaml([qos_profile(10)])  # rclpy's default publisher profile
 
 
 def _msg_text(pkg: str, name: str) -> str:
@@ -87,6 +92,8 @@ class Recorder:
                  chunk_size: int = 1 << 20, split_bytes: int = 0,
                  split_seconds: float = 0.0) -> None:
         self.path = pathlib.Path(path)
+        self.folder = None if self.path.suffix == '.mcap' else self.path
+        self.bag = BagMetadata()
         self.error: str | None = None
         self.messages = 0
         self.metadata = {k: str(v) for k, v in (metadata or {}).items()}
@@ -99,6 +106,8 @@ class Recorder:
         self._open(self._part_path(0))
 
     def _part_path(self, index: int) -> pathlib.Path:
+        if self.folder is not None:
+            return self.folder / f'{self.folder.name}_{index}.mcap'
         if not (self.split_bytes or self.split_ns):
             return self.path
         return self.path.with_name(f'{self.path.stem}_{index}{self.path.suffix or ".mcap"}')
@@ -111,13 +120,19 @@ class Recorder:
             path.parent.mkdir(parents=True, exist_ok=True)
             self._stream = open(path, 'wb')
             self.paths.append(path)
+            self.bag.add_file(path)
             self._writer = Writer(self._stream, chunk_size=self.chunk_size,
                                   compression=CompressionType.ZSTD)
             self._writer.start(profile='ros2', library='rocking_monitor')
             if self.metadata:
                 self._writer.add_metadata('rocking_monitor', self.metadata)
+            self._write_bag_metadata()
         except OSError as err:
             self._fail(err)
+
+    def _write_bag_metadata(self) -> None:
+        if self.folder is not None:
+            self.bag.write(self.folder)
 
     def _maybe_split(self, log_time_ns: int) -> None:
         if self._first_ns is None:
@@ -127,6 +142,7 @@ class Recorder:
                 or (self.split_ns and log_time_ns - self._first_ns >= self.split_ns)):
             self.close()
             self._open(self._part_path(len(self.paths)))
+            self._first_ns = log_time_ns  # the new part starts with this message
 
     @property
     def ok(self) -> bool:
@@ -159,6 +175,7 @@ class Recorder:
             self._writer.add_message(channel, log_time=log_time_ns, data=data,
                                      publish_time=publish_time_ns or log_time_ns,
                                      sequence=self.messages)
+            self.bag.add_message(topic, datatype, qos, log_time_ns)
             self.messages += 1
             return True
         except (OSError, ValueError) as err:
@@ -183,6 +200,9 @@ class Recorder:
             for data, t in zip(payloads[1:], log_times_ns[1:]):
                 add(channel, log_time=t, data=data, publish_time=t, sequence=seq)
                 seq += 1
+            if len(payloads) > 1:
+                self.bag.add_message(topic, datatype, qos, min(log_times_ns[1:]),
+                                     len(payloads) - 1, max(log_times_ns[1:]))
         except (OSError, ValueError) as err:
             self._fail(err)
         self.messages = seq
@@ -194,6 +214,7 @@ class Recorder:
             try:
                 self._writer.flush()  # closes the current chunk
                 self._stream.flush()
+                self._write_bag_metadata()
             except OSError as err:
                 self._fail(err)
 
@@ -202,6 +223,7 @@ class Recorder:
         if self._writer is not None:
             try:
                 self._writer.finish()
+                self._write_bag_metadata()
             except OSError as err:
                 self._fail(err)
             self._writer = None

@@ -30,6 +30,7 @@ from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table
 from rocking_monitor.io.bag_read import BagError, DeckRecord, bag_files, read_deck
 from rocking_monitor.io.mcap_record import Recorder
+from rocking_monitor.io.rosbag2 import alerts_profile, qos_yaml, states_profile
 
 STATES_TOPIC = f'/{table.NODE_NAME}/states'
 ALERTS_TOPIC = f'/{table.NODE_NAME}/alerts'
@@ -158,7 +159,8 @@ def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
         times = log_ns[start:stop]
         for msgs in states:
             rec.write_many(STATES_TOPIC, STATE_TYPE,
-                           [row.tobytes() for row in msgs[start:stop]], times)
+                           [row.tobytes() for row in msgs[start:stop]], times,
+                           qos=qos_yaml([states_profile(len(result.objects))]))
         if on_progress is not None:
             on_progress('writing', stop / published.size)
     result.alerts = _write_alerts(rec, result, frame)
@@ -200,7 +202,8 @@ def _write_alerts(rec: Recorder, result: ReplayResult, frame: str) -> int:
                                     previous != int(row[k.O_RISK]), reason_text(obj, row),
                                     float(row[k.O_ETA]), float(row[k.O_THETA_NORM]),
                                     float(row[k.O_NET_SLIDE]), min(obj.clearance, 1e300))
-            rec.write(ALERTS_TOPIC, ALERT_TYPE, data, int(deck.log_time_ns[s]))
+            rec.write(ALERTS_TOPIC, ALERT_TYPE, data, int(deck.log_time_ns[s]),
+                      qos=qos_yaml([alerts_profile(len(result.objects))]))
             count += 1
     return count
 

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from builtin_interfaces.msg import Time
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rocking_monitor_msgs.msg import RiskAlert, RockingState
 
 from rocking_monitor.core.kernels.monitor_kernel import STATUS_FLOATS
 from rocking_monitor.core.monitor import MonitoredObject, ObjectStatus
+from rocking_monitor.io.rosbag2 import qos_profile, qos_yaml
 
 
 def stamp_to_seconds(stamp: Time) -> float:
@@ -16,6 +19,42 @@ def stamp_to_seconds(stamp: Time) -> float:
 def seconds_to_stamp(t: float) -> Time:
     ns = int(round(t * 1e9))
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def qos_from_profile(profile: dict) -> QoSProfile:
+    """An rclpy QoS profile from a :mod:`rocking_monitor.io.rosbag2` profile dict (history,
+    depth, reliability, durability; the rest left at the middleware's defaults)."""
+    return QoSProfile(history=HistoryPolicy[profile['history'].upper()],
+                      depth=profile['depth'],
+                      reliability=ReliabilityPolicy[profile['reliability'].upper()],
+                      durability=DurabilityPolicy[profile['durability'].upper()])
+
+
+def _duration(d) -> dict:
+    ns = d.nanoseconds
+    return {'sec': ns // 1_000_000_000, 'nsec': ns % 1_000_000_000}
+
+
+def offered_qos(node: Node, topic: str, own: QoSProfile | None = None) -> str | None:
+    """The ``offered_qos_profiles`` of ``topic`` as rosbag2 records them: every publisher's
+    profile as DDS discovery reports it (reliability, durability, deadline, lifespan,
+    liveliness and lease as really offered). Discovery does not carry history and depth; for
+    the node's own publisher (``own``) they are taken from its profile, for others they stay
+    as reported (``unknown``, 0). None while no publisher is known."""
+    infos = node.get_publishers_info_by_topic(topic)
+    if own is not None:
+        infos = [i for i in infos if i.node_name == node.get_name()
+                 and i.node_namespace == node.get_namespace()][:1]
+    profiles = []
+    for info in infos:
+        q = info.qos_profile
+        history = (own.history if own is not None else q.history).name.lower()
+        depth = own.depth if own is not None else q.depth
+        profiles.append(qos_profile(
+            depth, q.reliability.name.lower(), q.durability.name.lower(), history,
+            _duration(q.deadline), _duration(q.lifespan), q.liveliness.name.lower(),
+            _duration(q.liveliness_lease_duration)))
+    return qos_yaml(profiles) if profiles else None
 
 
 _STATE_FIELDS = tuple(STATUS_FLOATS)

@@ -26,13 +26,6 @@ from rcl_interfaces.msg import (
 )
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
-from rclpy.qos import (
-    DurabilityPolicy,
-    HistoryPolicy,
-    QoSProfile,
-    ReliabilityPolicy,
-    qos_profile_sensor_data,
-)
 from rclpy.serialization import serialize_message
 from rocking_monitor_msgs.msg import RiskAlert, RockingState
 from sensor_msgs.msg import Imu
@@ -41,8 +34,17 @@ from rocking_monitor.core import codes as c
 from rocking_monitor.core.monitor import Monitor, RiskThresholds
 from rocking_monitor.io import params as table
 from rocking_monitor.io.mcap_record import SENSOR_QOS, Recorder
+from rocking_monitor.io.rosbag2 import (
+    alerts_profile,
+    qos_profile,
+    qos_yaml,
+    sensor_profile,
+    states_profile,
+)
 from rocking_monitor.ros.convert import (
     alert_message,
+    offered_qos,
+    qos_from_profile,
     seconds_to_stamp,
     stamp_to_seconds,
     state_message,
@@ -123,18 +125,14 @@ class RockingMonitorNode(Node):
         self._warm_up()
 
         self.frame_id = self.node_cfg['frame_id']
-        # a consumer that lags for a moment must not lose states: keep 100 per object
-        reliable = QoSProfile(depth=100 * len(objects), reliability=ReliabilityPolicy.RELIABLE,
-                              history=HistoryPolicy.KEEP_LAST)
-        latched = QoSProfile(depth=max(1, len(objects)), reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.state_pub = self.create_publisher(RockingState, '~/states', reliable)
-        self.alert_pub = self.create_publisher(RiskAlert, '~/alerts', latched)
+        # the profiles are io.rosbag2's, so replays record the same QoS as the node
+        self.state_pub = self.create_publisher(
+            RockingState, '~/states', qos_from_profile(states_profile(len(objects))))
+        self.alert_pub = self.create_publisher(
+            RiskAlert, '~/alerts', qos_from_profile(alerts_profile(len(objects))))
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        sensor_qos = QoSProfile(depth=self.node_cfg['input_queue_depth'],
-                                reliability=qos_profile_sensor_data.reliability,
-                                history=HistoryPolicy.KEEP_LAST,
-                                durability=qos_profile_sensor_data.durability)
+        sensor_qos = qos_from_profile(sensor_profile(self.node_cfg['input_queue_depth']))
+        self._recorded_qos: dict[str, str] = {}
         self.input_type = Imu if self.node_cfg['input_type'] == 'imu' else AccelStamped
         self.input_topic = self.node_cfg['input_topic']
         self.sub = self.create_subscription(self.input_type, self.input_topic, self._on_deck,
@@ -243,7 +241,7 @@ class RockingMonitorNode(Node):
                                      'sensor_msgs/msg/Imu' if isinstance(msg, Imu)
                                      else 'geometry_msgs/msg/AccelStamped',
                                      serialize_message(msg), now or int(t * 1e9),
-                                     qos=SENSOR_QOS)
+                                     qos=self._qos_of(self.resolved_input, None))
             if not ok:
                 self.get_logger().error(self.recorder.error)
         reason = self.monitor.process(t, v.x, v.y, v.z, w.x, w.y)
@@ -282,7 +280,20 @@ class RockingMonitorNode(Node):
             stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
             now = self.get_clock().now().nanoseconds or stamp_ns
             self.recorder.write(pub.topic_name, f'rocking_monitor_msgs/msg/{cls.__name__}',
-                                serialize_message(msg), now)
+                                serialize_message(msg), now,
+                                qos=self._qos_of(pub.topic_name, pub.qos_profile))
+
+    def _qos_of(self, topic: str, own) -> str:
+        """The QoS to record for ``topic``: as offered, looked up once (rosbag2 does the same
+        when it subscribes); the input's default profile until a publisher is seen."""
+        qos = self._recorded_qos.get(topic)
+        if qos is None:
+            qos = offered_qos(self, topic, own)
+            if qos is None:  # not in the graph yet: the profile it was created with
+                return SENSOR_QOS if own is None else qos_yaml([qos_profile(
+                    own.depth, own.reliability.name.lower(), own.durability.name.lower())])
+            self._recorded_qos[topic] = qos
+        return qos
 
     def _reject(self, reason: str) -> None:
         self._last_reject = reason
