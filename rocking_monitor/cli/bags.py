@@ -59,7 +59,14 @@ def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
 def _republish(args: argparse.Namespace, deck) -> int:
     from rocking_monitor.ros.bag_player import play
     progress = Progress('republish', enabled=None if not args.quiet else False)
-    sent = play(deck, args.to_topic or deck.topic, speed=args.speed, on_progress=progress)
+    try:
+        sent = play(deck, args.to_topic or deck.topic, rate=args.rate, on_progress=progress,
+                    qos=args.qos.replace('-', '_'), start_offset=args.start_offset,
+                    loops=0 if args.loop else 1, clock_hz=args.clock or 0.0)
+    except ValueError as err:
+        progress.done()
+        print(f'rocking-monitor replay: {err}', file=sys.stderr)
+        return 2
     progress.done()
     print(f'republished {sent} of {len(deck)} messages on {args.to_topic or deck.topic}')
     return 0
@@ -135,7 +142,16 @@ def add_parsers(sub) -> None:
     rp.add_argument('--republish', action='store_true',
                     help='publish the deck topic over ROS 2 at the recorded rate instead')
     rp.add_argument('--to-topic', help='topic to republish on (default: the recorded one)')
-    rp.add_argument('--speed', type=float, default=1.0, help='republish speed factor')
+    rp.add_argument('--rate', '--speed', dest='rate', type=float, default=1.0,
+                    help='republish rate factor, as ros2 bag play --rate [1]')
+    rp.add_argument('--qos', choices=('reliable', 'best-effort'), default='reliable',
+                    help='republish QoS reliability [reliable: heard by any subscriber]')
+    rp.add_argument('--start-offset', type=float, default=0.0,
+                    help='republish from this many seconds into the bag [0]')
+    rp.add_argument('--loop', action='store_true', help='republish until Ctrl-C')
+    rp.add_argument('--clock', type=float, nargs='?', const=40.0, default=None,
+                    metavar='HZ', help='also publish /clock with the bag time (default 40 Hz, '
+                    'as ros2 bag play --clock)')
     rp.add_argument('--quiet', action='store_true', help='no progress bar')
     rp.set_defaults(func=replay_command)
     ss = sub.add_parser('seastate', help='write a deck IMU bag for a sea state',

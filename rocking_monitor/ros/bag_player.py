@@ -1,6 +1,8 @@
-"""Republish a bag's deck topic over ROS 2 at the recorded rate (a bag player for systems
-without rosbag2). The recorded CDR bytes are published unchanged; header stamps stay as
-recorded, so a live node downstream integrates the recorded time base."""
+"""Play a bag's deck topic over ROS 2 the way ``ros2 bag play`` does, for systems without
+rosbag2: reliable by default (best effort on request), at the recorded rate times ``rate``,
+from a start offset, optionally looped, optionally publishing ``/clock`` with the bag's time
+for ``use_sim_time`` consumers. The recorded CDR bytes are published unchanged; header stamps
+stay as recorded, so a live node downstream integrates the recorded time base."""
 
 from __future__ import annotations
 
@@ -9,32 +11,53 @@ from collections.abc import Callable
 
 import rclpy
 from geometry_msgs.msg import AccelStamped
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
 from rocking_monitor.io.bag_read import DeckRecord
+from rocking_monitor.ros.convert import seconds_to_stamp
 
 _TYPES = {'sensor_msgs/msg/Imu': Imu, 'geometry_msgs/msg/AccelStamped': AccelStamped}
+QOS_CHOICES = ('reliable', 'best_effort')
 
 
-def play(deck: DeckRecord, topic: str, speed: float = 1.0,
+def play(deck: DeckRecord, topic: str, rate: float = 1.0,
          on_progress: Callable[[str, float], None] | None = None,
-         wait_for_subscriber: float = 5.0, settle: float = 0.5) -> int:
-    """Publish ``deck.raw`` on ``topic`` spaced as recorded (log times / ``speed``).
+         wait_for_subscriber: float = 5.0, settle: float = 0.5, qos: str = 'reliable',
+         start_offset: float = 0.0, loops: int = 1, clock_hz: float = 0.0,
+         depth: int = 100) -> int:
+    """Publish ``deck.raw`` on ``topic`` spaced as recorded (log times / ``rate``).
 
-    Waits up to ``wait_for_subscriber`` [s] for a subscriber, then ``settle`` [s] more, since
-    DDS discovery completes on the subscriber's side a little after the publisher sees it
-    (messages sent before are lost, as with ``ros2 bag play``). Returns the number of
-    messages sent; stops cleanly on Ctrl-C."""
-    if not speed > 0.0:
-        raise ValueError(f'speed must be > 0 (got {speed!r})')
+    ``qos``: ``reliable`` (default, heard by every subscriber) or ``best_effort``;
+    ``start_offset`` [s] skips the bag's first seconds; ``loops`` plays it that many times
+    (0: until Ctrl-C); ``clock_hz`` > 0 publishes ``/clock`` at that rate [Hz] with the bag
+    time (the log time of the message due next). Waits up to ``wait_for_subscriber`` [s] for a
+    subscriber, then ``settle`` [s] more, since DDS discovery completes on the subscriber's
+    side a little after the publisher sees it. Returns the number of messages sent; stops
+    cleanly on Ctrl-C."""
+    if not rate > 0.0:
+        raise ValueError(f'rate must be > 0 (got {rate!r})')
+    if qos not in QOS_CHOICES:
+        raise ValueError(f'qos must be one of {", ".join(QOS_CHOICES)} (got {qos!r})')
+    if not start_offset >= 0.0:
+        raise ValueError(f'start_offset must be >= 0 s (got {start_offset!r})')
+    if loops < 0:
+        raise ValueError(f'loops must be >= 0 (0: until stopped; got {loops!r})')
     if deck.raw is None:
         raise ValueError('the deck record was read without its raw messages (keep_raw=True)')
+    log_ns = [int(x) for x in deck.log_time_ns]
+    first = next((i for i, t in enumerate(log_ns) if t >= log_ns[0] + start_offset * 1e9),
+                 len(log_ns))
     own = not rclpy.ok()
     if own:
         rclpy.init()
     node = rclpy.create_node('rocking_monitor_player')
-    pub = node.create_publisher(_TYPES[deck.datatype], topic, qos_profile_sensor_data)
+    reliability = (ReliabilityPolicy.RELIABLE if qos == 'reliable'
+                   else ReliabilityPolicy.BEST_EFFORT)
+    pub = node.create_publisher(_TYPES[deck.datatype], topic,
+                                QoSProfile(depth=depth, reliability=reliability))
+    clock = node.create_publisher(Clock, '/clock', 10) if clock_hz > 0.0 else None
     sent = 0
     try:
         deadline = time.monotonic() + wait_for_subscriber
@@ -42,17 +65,10 @@ def play(deck: DeckRecord, topic: str, speed: float = 1.0,
             time.sleep(0.02)
         if pub.get_subscription_count():
             time.sleep(settle)
-        t0_log = int(deck.log_time_ns[0])
-        t0_wall = time.monotonic()
-        for i, data in enumerate(deck.raw):
-            due = t0_wall + (int(deck.log_time_ns[i]) - t0_log) * 1e-9 / speed
-            pause = due - time.monotonic()
-            if pause > 0:
-                time.sleep(pause)
-            pub.publish(data)
-            sent += 1
-            if on_progress is not None and i % 100 == 0:
-                on_progress('publishing', i / len(deck.raw))
+        played = 0
+        while first < len(log_ns) and (loops == 0 or played < loops):
+            sent += _play_once(deck, log_ns, first, pub, clock, clock_hz, rate, on_progress)
+            played += 1
     except KeyboardInterrupt:
         pass
     finally:
@@ -60,3 +76,27 @@ def play(deck: DeckRecord, topic: str, speed: float = 1.0,
         if own:
             rclpy.try_shutdown()
     return sent
+
+
+def _play_once(deck, log_ns, first, pub, clock, clock_hz, rate, on_progress) -> int:
+    t0_log = log_ns[first]
+    t0_wall = time.monotonic()
+    next_clock = t0_wall
+    n = len(log_ns) - first
+    for k, i in enumerate(range(first, len(log_ns))):
+        due = t0_wall + (log_ns[i] - t0_log) * 1e-9 / rate
+        while True:
+            now = time.monotonic()
+            if clock is not None and now >= next_clock:
+                # the bag time now: the message due next, less the time still to wait
+                bag_ns = log_ns[i] - max(0.0, due - now) * rate * 1e9
+                clock.publish(Clock(clock=seconds_to_stamp(bag_ns * 1e-9)))
+                next_clock = now + 1.0 / clock_hz
+            pause = due - now
+            if pause <= 0:
+                break
+            time.sleep(min(pause, next_clock - now) if clock is not None else pause)
+        pub.publish(deck.raw[i])
+        if on_progress is not None and k % 100 == 0:
+            on_progress('publishing', k / n)
+    return n

@@ -158,3 +158,48 @@ def test_full_disk_is_reported_and_monitoring_goes_on(ros):
         h.close()
     assert h.node.monitor.counters.accepted == 51
     assert status.level == DiagnosticStatus.ERROR and 'No space left' in status.message
+
+
+def test_bag_player_is_heard_by_a_default_subscriber_and_plays_like_ros2_bag_play(ros,
+                                                                                   tmp_path):
+    """Reliable by default (a default-QoS subscriber gets every message), /clock with the bag
+    time, a start offset, and loops."""
+    from rclpy.executors import SingleThreadedExecutor
+    from rosgraph_msgs.msg import Clock
+
+    t = 2000.0 + np.arange(50) / 100.0
+    motion = DeckMotion(t=t, f=np.stack([0 * t, 0 * t, G + 0 * t], axis=1),
+                        omega=np.zeros((t.size, 3)), roll=0 * t, pitch=0 * t, heave=0 * t)
+    deck = read_deck(write_imu_bag(tmp_path / 'deck.mcap', motion), keep_raw=True)
+    listener = Node('default_listener')
+    got, clocks = [], []
+    listener.create_subscription(Imu, '/imu/data', got.append, 10)  # default QoS: reliable
+    listener.create_subscription(Clock, '/clock', clocks.append, 10)
+    ex = SingleThreadedExecutor()
+    ex.add_node(listener)
+    try:
+        for kwargs, expected in ((dict(clock_hz=50.0), 50), (dict(start_offset=0.3), 20),
+                                 (dict(loops=2, rate=4.0), 100)):
+            got.clear()
+            clocks.clear()
+            player = threading.Thread(target=play, args=(deck, '/imu/data'),
+                                      kwargs=dict(settle=0.3, **kwargs))
+            player.start()
+            end = time.monotonic() + 20.0
+            while (player.is_alive() or len(got) < expected) and time.monotonic() < end:
+                ex.spin_once(timeout_sec=0.005)
+            player.join(timeout=5.0)
+            assert len(got) == expected
+            stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in got]
+            assert stamps[0] == pytest.approx(t[30 if 'start_offset' in kwargs else 0])
+            if 'clock_hz' in kwargs:
+                bag_times = [c.clock.sec + c.clock.nanosec * 1e-9 for c in clocks]
+                assert len(bag_times) >= 5 and all(np.diff(bag_times) >= 0)
+                assert t[0] - 1e-6 <= bag_times[0] and bag_times[-1] <= t[-1] + 1e-6
+            else:
+                assert not clocks
+    finally:
+        ex.shutdown()
+        listener.destroy_node()
+    with pytest.raises(ValueError, match='qos must be one of reliable, best_effort'):
+        play(deck, '/imu/data', qos='fast')
