@@ -1,32 +1,60 @@
 # Equipment on the deck, for rocking_monitor (ROS 2 parameters file).
-# Floats need a decimal point. Units: m, rad, s; friction and thresholds dimensionless.
-rocking_monitor:
+# Generated from rocking_monitor/io/params.py (python -m rocking_monitor.io.params);
+# every parameter, with its default, unit and meaning. Floats need a decimal point.
+/**:
   ros__parameters:
-    input_type: imu            # imu (sensor_msgs/Imu) | accel (geometry_msgs/AccelStamped)
-    input_topic: imu/data
-    gravity_included: true     # raw accelerometer specific force (+9.81 on z at rest)
-    deck_rotation: 'off'       # off | gyro (Imu angular_velocity) | angular_accel: Euler moment
-    rotation_filter: 0.05      # [s] low-pass on the deck's angular acceleration
-    input_queue_depth: 50
-    max_gap: 0.5               # [s] longer gaps restart the objects from rest
-    max_accel: 49.03325        # [m/s^2] implausible beyond this (gravity removed)
-    publish_every: 1
-    alert_period: 1.0          # [s]
-    diagnostics_period: 1.0    # [s]
-    frame_id: deck_link
-    record_path: ''
-    objects: [generator, container]
-    generator:                 # the paper's slender block with sliding (B/H = 1/4)
-      width: 1.0
-      height: 4.0
-      mu_s: 0.35
-      mu_k: 0.3
-      yaw: 0.0
-      clearance: 0.5
-    container:                 # a stockier object, turned 0.5 rad on the deck
-      width: 1.5
-      height: 2.0
-      mu_s: 0.5
-      mu_k: 0.4
-      yaw: 0.5
-      clearance: 1.0
+    input_type: imu  # deck input message: imu (sensor_msgs/Imu) or accel (geometry_msgs/AccelStamped)
+    input_topic: imu/data  # deck acceleration topic (relative names follow the node namespace)
+    gravity_included: true  # input is specific force including gravity (raw accelerometer: +9.81 on z at rest); false for acceleration without gravity
+    deck_rotation: 'off'  # the deck's angular acceleration in the rocking equations (spec §9 Euler moment): off, gyro (Imu angular_velocity, differentiated between samples) or angular_accel (AccelStamped accel.angular)
+    rotation_filter: 0.05  # [s] time constant of the low-pass filter on the deck's angular acceleration (0: none)
+    input_queue_depth: 50  # [samples] subscription queue depth (sensor-data QoS)
+    max_gap: 0.5  # [s] a longer gap between stamps restarts the objects from rest (settable at run time)
+    max_accel: 49.03325  # [m/s^2] samples beyond this (any axis, gravity removed) are rejected as implausible (settable at run time)
+    publish_every: 1  # [samples] publish states every n-th accepted sample (settable at run time)
+    alert_period: 1.0  # [s] steady re-publication period of risk alerts (settable at run time)
+    diagnostics_period: 1.0  # [s] period of /diagnostics
+    frame_id: deck_link  # frame_id of the published states
+    record_path: ''  # where to record inputs and outputs: a path ending in .mcap is one MCAP file, any other a rosbag2 bag folder (empty: off)
+    record_split_seconds: 0.0  # [s] start a new numbered file after this much recording time (0: never)
+    record_split_megabytes: 0.0  # [MB] start a new numbered file after this size (0: never)
+    rerun_mode: 'off'  # live Rerun views: off, save (to rerun_path), spawn (a viewer) or serve (gRPC, for a viewer that connects)
+    rerun_path: rocking_monitor.rrd  # .rrd file for rerun_mode save
+    rerun_draw_rate: 20.0  # [Hz] how often the block and phase trail are drawn
+    objects: [generator, container]  # names of the monitored objects; each has its own parameters under its name
+    generator:  # the paper's slender block with sliding (B/H = 1/4)
+      width: 1.0  # [m] block width B
+      height: 4.0  # [m] block height H
+      mu_s: 0.35  # static friction coefficient (0 <= mu_k <= mu_s, mu_k < 4/3; .inf: the base never slides, as Block and Case default)
+      mu_k: 0.3  # kinetic friction coefficient (-1: same as mu_s)
+      mu_s_impact: -1.0  # static friction at impact (-1: same as mu_s)
+      mu_k_impact: -1.0  # kinetic friction at impact (-1: same as mu_k)
+      restitution: auto  # 'auto' (Housner's impulse law) or a number in [0, 1] (theta_dot ratio at impact; 1.0 undamped)
+      yaw: 0.0  # [rad] angle from the deck's x axis to the object's rocking axis
+      clearance: 0.5  # [m] sliding distance to the nearest obstacle
+      warning_energy: 0.5  # energy ratio E/E_crit for WARNING (settable at run time)
+      critical_energy: 0.9  # energy ratio E/E_crit for CRITICAL (settable at run time)
+      warning_theta_norm: 0.5  # |theta/psi| for WARNING (settable at run time)
+      critical_theta_norm: 0.9  # |theta/psi| for CRITICAL (settable at run time)
+      rocking_impact: auto  # pure-rocking impact law
+      friction_impact: incremental  # impact law with friction
+      overturning: psi  # overturning criterion
+      step_tau: 0.004  # RK4 step in normalized time tau = p t
+    container:  # a stockier object, turned 0.5 rad on the deck
+      width: 1.5  # [m] block width B
+      height: 2.0  # [m] block height H
+      mu_s: 0.5  # static friction coefficient (0 <= mu_k <= mu_s, mu_k < 4/3; .inf: the base never slides, as Block and Case default)
+      mu_k: 0.4  # kinetic friction coefficient (-1: same as mu_s)
+      mu_s_impact: -1.0  # static friction at impact (-1: same as mu_s)
+      mu_k_impact: -1.0  # kinetic friction at impact (-1: same as mu_k)
+      restitution: auto  # 'auto' (Housner's impulse law) or a number in [0, 1] (theta_dot ratio at impact; 1.0 undamped)
+      yaw: 0.5  # [rad] angle from the deck's x axis to the object's rocking axis
+      clearance: 1.0  # [m] sliding distance to the nearest obstacle
+      warning_energy: 0.5  # energy ratio E/E_crit for WARNING (settable at run time)
+      critical_energy: 0.9  # energy ratio E/E_crit for CRITICAL (settable at run time)
+      warning_theta_norm: 0.5  # |theta/psi| for WARNING (settable at run time)
+      critical_theta_norm: 0.9  # |theta/psi| for CRITICAL (settable at run time)
+      rocking_impact: auto  # pure-rocking impact law
+      friction_impact: incremental  # impact law with friction
+      overturning: psi  # overturning criterion
+      step_tau: 0.004  # RK4 step in normalized time tau = p t

@@ -29,7 +29,8 @@ def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
             return 0
         flat = None
         if args.params_file:
-            flat = table.flatten(table.load_yaml(args.params_file))
+            from rocking_monitor.ros.params_file import load_node_config
+            flat = load_node_config(args.params_file)[0]
         if args.republish:
             return _republish(args, read_deck(args.bag, args.topic, keep_raw=True))
         progress = Progress('replay', enabled=None if not args.quiet else False)

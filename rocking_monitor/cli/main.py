@@ -54,7 +54,8 @@ def _simulate(args: argparse.Namespace, rest: list[str]) -> int:
 def _params(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.io import params as table
     try:
-        node, objects, _ = table.load_config(args.file)
+        from rocking_monitor.ros.params_file import load_node_config
+        _, node, objects, _ = load_node_config(args.file)
     except table.ConfigError as err:
         print(f'rocking-monitor params: {err}', file=sys.stderr)
         return 2

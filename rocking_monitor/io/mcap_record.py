@@ -2,8 +2,8 @@
 dependency closure, ``cdr`` messages, zstd chunks, every channel's ``offered_qos_profiles`` in
 rosbag2's form, the configuration as metadata.
 
-A path ending in ``.mcap`` is one bare MCAP file (numbered ``<stem>_N.mcap`` when split); any
-other path is a rosbag2 bag folder: ``<path>/<name>_N.mcap`` and ``<path>/metadata.yaml``
+A path ending in ``.mcap`` (or naming an existing file) is one bare MCAP file (numbered
+``<stem>_N.mcap`` when split); any other path is a rosbag2 bag folder: ``<path>/<name>_N.mcap`` and ``<path>/metadata.yaml``
 (format 9), rewritten at every flush and whenever a file closes, so ``ros2 bag info``,
 ``ros2 bag play`` and rosbags open it, finished or not.
 
@@ -92,7 +92,9 @@ class Recorder:
                  chunk_size: int = 1 << 20, split_bytes: int = 0,
                  split_seconds: float = 0.0) -> None:
         self.path = pathlib.Path(path)
-        self.folder = None if self.path.suffix == '.mcap' else self.path
+        # a bag folder unless the path names an .mcap file or an existing file (a device)
+        is_file = self.path.suffix == '.mcap' or (self.path.exists() and not self.path.is_dir())
+        self.folder = None if is_file else self.path
         self.bag = BagMetadata()
         self.error: str | None = None
         self.messages = 0

@@ -1,9 +1,10 @@
 """The parameter table: one declarative list that the ROS node, the YAML files and the
 ROS-free tools (replay) all use.
 
-A parameters file is an ordinary ROS 2 parameters YAML file::
+A parameters file is an ordinary ROS 2 parameters YAML file; the shipped one is keyed ``/**`` so
+a node of any name or namespace (``-r __node:=...``, ``-r __ns:=...``) applies it::
 
-    rocking_monitor:
+    /**:
       ros__parameters:
         input_topic: imu/data
         objects: [generator, container]
@@ -15,6 +16,7 @@ point (``1.0``, not ``1``): ROS's parser is strict about types.
 
 from __future__ import annotations
 
+import difflib
 import math
 import pathlib
 from dataclasses import dataclass
@@ -94,7 +96,8 @@ NODE_PARAMS = (
           low=0.01, high=3600.0, read_only=False),
     Param('diagnostics_period', 1.0, 's', 'period of /diagnostics', low=0.01, high=3600.0),
     Param('frame_id', 'deck_link', '', 'frame_id of the published states'),
-    Param('record_path', '', '', 'MCAP file to record inputs and outputs to (empty: off)'),
+    Param('record_path', '', '', 'where to record inputs and outputs: a path ending in .mcap '
+          'is one MCAP file, any other a rosbag2 bag folder (empty: off)'),
     Param('record_split_seconds', 0.0, 's', 'start a new numbered file after this much '
           'recording time (0: never)', low=0.0, high=1e7),
     Param('record_split_megabytes', 0.0, 'MB', 'start a new numbered file after this size '
@@ -112,8 +115,8 @@ NODE_PARAMS = (
 OBJECT_PARAMS = (
     Param('width', 1.0, 'm', 'block width B', low=1e-6, high=1e3),
     Param('height', 4.0, 'm', 'block height H', low=1e-6, high=1e3),
-    Param('mu_s', 0.5, '1', 'static friction coefficient (0 <= mu_k <= mu_s, mu_k < 4/3; '
-          '.inf in YAML: the base never slides)', low=0.0),
+    Param('mu_s', math.inf, '1', 'static friction coefficient (0 <= mu_k <= mu_s, mu_k < '
+          '4/3; .inf: the base never slides, as Block and Case default)', low=0.0),
     Param('mu_k', -1.0, '1', 'kinetic friction coefficient (-1: same as mu_s)', low=-1.0),
     Param('mu_s_impact', -1.0, '1', 'static friction at impact (-1: same as mu_s)', low=-1.0),
     Param('mu_k_impact', -1.0, '1', 'kinetic friction at impact (-1: same as mu_k)',
@@ -136,7 +139,8 @@ OBJECT_PARAMS = (
     Param('friction_impact', 'incremental', '', 'impact law with friction',
           choices=('incremental', 'algebraic', 'none')),
     Param('overturning', 'psi', '', 'overturning criterion', choices=('psi', 'flat')),
-    Param('step_tau', 0.004, '1', 'RK4 step in normalized time tau = p t', low=1e-5, high=0.5),
+    Param('step_tau', 0.004, '1', 'RK4 step in normalized time tau = p t', low=1e-5,
+          high=0.05),
 )
 
 NODE_TABLE = {p.name: p for p in NODE_PARAMS}
@@ -145,6 +149,50 @@ OBJECT_TABLE = {p.name: p for p in OBJECT_PARAMS}
 
 class ConfigError(ValueError):
     """A parameters file or value that cannot be used; the message says what and why."""
+
+
+# Parameters every rclpy node has, or that ROS itself reads: never ours to refuse.
+ROS_OWN = ('use_sim_time', 'start_type_description_service')
+
+
+def _did_you_mean(word: str, options) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f'; did you mean {close[0]!r}?' if close else ''
+
+
+def check_names(flat: dict) -> None:
+    """Refuse what ROS would silently ignore or refuse with a traceback: unknown node
+    parameters, unknown per-object keys, keys under an object not in ``objects`` (each with a
+    did-you-mean), and a whole number where a float is declared (ROS's parser is strict:
+    write ``1.0``). ``flat`` holds the dotted names and values as given (a params file or
+    the node's overrides). Raises ConfigError."""
+    objects = flat.get('objects', NODE_TABLE['objects'].default)
+    if not (isinstance(objects, list) and all(isinstance(o, str) for o in objects)):
+        raise ConfigError(f'parameter objects: expected a list of names (got {objects!r})')
+    for name, value in flat.items():
+        if name in ROS_OWN or name.startswith('qos_overrides.'):
+            continue
+        obj, dot, key = name.partition('.')
+        if not dot:
+            if name not in NODE_TABLE:
+                hint = _did_you_mean(name, NODE_TABLE)
+                if not hint and name in OBJECT_TABLE:
+                    hint = '; per-object parameters go under the object\'s name'
+                raise ConfigError(f'unknown parameter {name!r}{hint} (accepted: '
+                                  f'{", ".join(sorted(NODE_TABLE))})')
+            param = NODE_TABLE[name]
+        else:
+            if obj not in objects:
+                raise ConfigError(f'parameter {name}: {obj!r} is not in objects {objects}'
+                                  f'{_did_you_mean(obj, objects)}')
+            if key not in OBJECT_TABLE:
+                raise ConfigError(f'unknown parameter {name!r}{_did_you_mean(key, OBJECT_TABLE)}'
+                                  f' (accepted for an object: {", ".join(sorted(OBJECT_TABLE))})')
+            param = OBJECT_TABLE[key]
+        if (isinstance(param.default, float) and isinstance(value, int)
+                and not isinstance(value, bool)):
+            raise ConfigError(f'parameter {name}: expected a float, got the integer {value!r}; '
+                              f'write {value}.0')
 
 
 def load_yaml(path: pathlib.Path | str, node_name: str = NODE_NAME) -> dict:
@@ -247,7 +295,74 @@ def monitor_config(flat: dict) -> tuple[dict, list[MonitoredObject], MonitorSett
     return node, objects, settings
 
 
-def load_config(path: pathlib.Path | str) -> tuple[dict, list[MonitoredObject],
-                                                   MonitorSettings]:
-    """Everything the monitor needs from a parameters file."""
-    return monitor_config(flatten(load_yaml(path)))
+# Example objects of the shipped parameters file (config/deck_equipment.yaml).
+EXAMPLE_OBJECTS = {
+    'generator': ('the paper\'s slender block with sliding (B/H = 1/4)',
+                  {'width': 1.0, 'height': 4.0, 'mu_s': 0.35, 'mu_k': 0.3, 'clearance': 0.5}),
+    'container': ('a stockier object, turned 0.5 rad on the deck',
+                  {'width': 1.5, 'height': 2.0, 'mu_s': 0.5, 'mu_k': 0.4, 'yaw': 0.5,
+                   'clearance': 1.0}),
+}
+
+
+def _yaml_value(value: object) -> str:
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return '.inf' if value == math.inf else repr(value)
+    if isinstance(value, list):
+        return '[' + ', '.join(value) + ']'
+    if isinstance(value, str):
+        return f"'{value}'" if value in ('', 'off', 'on', 'yes', 'no') else value
+    return str(value)
+
+
+def _comment(p: Param) -> str:
+    unit = f'[{p.unit}] ' if p.unit and p.unit != '1' else ''
+    live = '' if p.read_only else ' (settable at run time)'
+    return f'{unit}{p.description}{live}'
+
+
+def params_yaml() -> str:
+    """The shipped parameters file, generated from the tables: every parameter with its
+    default (the example objects' own values where they set one), unit and meaning, under
+    ``/**`` so any node name or namespace applies it."""
+    lines = ['# Equipment on the deck, for rocking_monitor (ROS 2 parameters file).',
+             '# Generated from rocking_monitor/io/params.py (python -m '
+             'rocking_monitor.io.params);',
+             '# every parameter, with its default, unit and meaning. Floats need a decimal '
+             'point.',
+             '/**:', '  ros__parameters:']
+    for p in NODE_PARAMS:
+        value = list(EXAMPLE_OBJECTS) if p.name == 'objects' else p.default
+        lines.append(f'    {p.name}: {_yaml_value(value)}  # {_comment(p)}')
+    for name, (text, values) in EXAMPLE_OBJECTS.items():
+        lines.append(f'    {name}:  # {text}')
+        for p in OBJECT_PARAMS:
+            value = values.get(p.name, p.default)
+            lines.append(f'      {p.name}: {_yaml_value(value)}  # {_comment(p)}')
+    return '\n'.join(lines) + '\n'
+
+
+def markdown_table() -> str:
+    """The README's parameter table, generated from the tables."""
+    rows = ['| parameter | default | unit | accepted | run time | meaning |',
+            '|---|---|---|---|---|---|']
+    for prefix, table in (('', NODE_PARAMS), ('<object>.', OBJECT_PARAMS)):
+        for p in table:
+            if p.choices:
+                accepted = ' \\| '.join(p.choices)
+            elif p.low is not None or p.high is not None:
+                low = '' if p.low is None else p.low
+                accepted = f'{low} .. {"" if p.high is None else p.high}'
+            else:
+                accepted = type(p.default).__name__
+            rows.append(f'| `{prefix}{p.name}` | `{_yaml_value(p.default)}` | {p.unit} | '
+                        f'{accepted} | {"" if p.read_only else "yes"} | '
+                        f'{p.description.replace("|", "/")} |')
+    return '\n'.join(rows) + '\n'
+
+
+if __name__ == '__main__':
+    pathlib.Path('config/deck_equipment.yaml').write_text(params_yaml())
+    print(markdown_table())

@@ -114,6 +114,10 @@ class RockingMonitorNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__(table.NODE_NAME, **kwargs)
+        # what the params file and the command line set for this node, before any default:
+        # a typo there would otherwise be ignored silently
+        table.check_names({name: param.value
+                           for name, param in self._parameter_overrides.items()})
         for p in table.NODE_PARAMS:
             self._declare(p.name, p)
         names = list(self.get_parameter('objects').value)
