@@ -4,8 +4,8 @@ rosbag2's form, the configuration as metadata.
 
 A path ending in ``.mcap`` (or naming an existing file) is one bare MCAP file (numbered
 ``<stem>_N.mcap`` when split); any other path is a rosbag2 bag folder:
-``<path>/<name>_N.mcap`` and ``<path>/metadata.yaml`` (format 9), rewritten at every flush and whenever a file closes, so ``ros2 bag info``,
-``ros2 bag play`` and rosbags open it, finished or not.
+``<path>/<name>_N.mcap`` and ``<path>/metadata.yaml`` (format 9), rewritten at every flush
+and whenever a file closes, so ``ros2 bag info``, ``ros2 bag play`` and rosbags open it.
 
 Messages arrive already CDR-serialized (``rclpy.serialization.serialize_message``), so this
 module needs no ROS runtime. A write error (full disk, unwritable path) is caught, remembered
