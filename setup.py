@@ -15,8 +15,17 @@ setup(
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/config', glob('config/*.yaml')),
         (f'share/{PACKAGE}/msg', glob('msg/*.msg')),
+        (f'share/{PACKAGE}/launch', glob('launch/*.launch.py')),
     ],
-    install_requires=['numpy', 'numba', 'PyYAML', 'mcap', 'mcap-ros2-support', 'rerun-sdk'],
+    # what the code imports (ROS packages come from package.xml); the offline analysis
+    # (scipy, matplotlib, dask) and the Rerun views are extras a monitor-only install can skip
+    install_requires=['numpy', 'numba', 'PyYAML', 'mcap', 'mcap-ros2-support', 'zstandard',
+                      'lz4'],
+    extras_require={
+        'analysis': ['scipy', 'matplotlib', 'dask', 'distributed'],
+        'viz': ['rerun-sdk'],
+        'all': ['scipy', 'matplotlib', 'dask', 'distributed', 'rerun-sdk'],
+    },
     python_requires='>=3.10',
     zip_safe=False,
     maintainer='rocking_monitor maintainers',

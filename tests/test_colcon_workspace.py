@@ -32,6 +32,9 @@ def test_colcon_build_and_run_from_the_install_space(tmp_path):
     where = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                            env=env, cwd=tmp_path, check=True)
     assert all(str(ws / 'install') in line for line in where.stdout.splitlines())
+    launch = ws / 'install' / 'rocking_monitor' / 'share' / 'rocking_monitor' / 'launch' / \
+        'rocking_monitor.launch.py'
+    assert launch.is_file()  # ros2 launch rocking_monitor rocking_monitor.launch.py
     exe = ws / 'install' / 'rocking_monitor' / 'lib' / 'rocking_monitor' / 'rocking_monitor_node'
     params = ws / 'install' / 'rocking_monitor' / 'share' / 'rocking_monitor' / 'config' / \
         'deck_equipment.yaml'

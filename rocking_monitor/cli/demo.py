@@ -13,6 +13,8 @@ import sys
 import time
 
 from rocking_monitor.core.block import Block
+from rocking_monitor.core.codes import Mode
+from rocking_monitor.core.monitor import Risk
 
 PAPER_CASE = dict(A_h=3.0, A_v=2.5, Omega=10.0)
 DEFAULT_PARAMS = pathlib.Path(__file__).resolve().parents[2] / 'config' / 'deck_equipment.yaml'
@@ -100,7 +102,7 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
                                                    time.monotonic()))
             if k % int(rate) == 0 and latest:
                 line = '  '.join(
-                    f'{m.object_name}: mode={m.mode} risk={m.risk_level} '
+                    f'{m.object_name}: {Mode(m.mode).name} risk {Risk(m.risk_level).name} '
                     f'theta/psi={m.theta_norm:+.3f} slide={m.net_slide:+.3f} m'
                     for m in latest.values())
                 print(f't={t:5.1f} s  {line}', flush=True)
@@ -121,7 +123,7 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
         if m is not None:
             print(f'  {name}: impacts={m.impact_count} max|theta/psi|={m.max_theta_norm:.3f} '
                   f'max E/Ecrit={m.max_energy_ratio:.3f} slide={m.net_slide:+.3f} m '
-                  f'risk={m.risk_level}')
+                  f'risk {Risk(m.risk_level).name}')
     for kv in diag.status[0].values:
         if kv.key in ('accepted', 'latency_p99_ms', 'latency_max_ms'):
             print(f'  {kv.key}: {kv.value}')

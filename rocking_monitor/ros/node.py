@@ -31,7 +31,7 @@ from rocking_monitor_msgs.msg import RiskAlert, RockingState
 from sensor_msgs.msg import Imu
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.monitor import Monitor, RiskThresholds
+from rocking_monitor.core.monitor import Monitor, Risk, RiskThresholds
 from rocking_monitor.io import params as table
 from rocking_monitor.io.mcap_record import SENSOR_QOS, Recorder
 from rocking_monitor.io.rosbag2 import (
@@ -267,8 +267,9 @@ class RockingMonitorNode(Node):
                 self._publish(self.alert_pub, RiskAlert,
                               alert_message(s, obj, max(previous, 0), stamp, self.frame_id))
                 if previous >= 0 and max(previous, int(s.risk)) >= 3:
-                    self.get_logger().warning(f'{s.name}: risk {previous} -> {int(s.risk)} '
-                                           f'({s.reason})')
+                    self.get_logger().warning(
+                        f'{s.name}: risk {Risk(previous).name} -> {s.risk.name} '
+                        f'({s.mode.name}; {s.reason})')
         if self.rerun is not None:
             self.rerun.add(t, self.monitor.status_rows)
         latency = time.perf_counter() - received

@@ -33,6 +33,7 @@ import rerun.blueprint as rrb
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import Block
 from rocking_monitor.core.kernels import monitor_kernel as k
+from rocking_monitor.core.monitor import Risk
 from rocking_monitor.viz.block_shape import outline
 
 TIMELINE = 'deck_time'
@@ -40,6 +41,7 @@ Y_UP = -1.0
 RISK_COLOURS = {0: (150, 150, 150), 1: (60, 140, 220), 2: (60, 180, 120), 3: (240, 180, 40),
                 4: (230, 90, 30), 5: (200, 20, 20)}
 MODE_NAMES = {m.value: m.name for m in c.Mode}
+RISK_NAMES = {r.value: r.name for r in Risk}
 
 
 _UP_TO_NOW = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
@@ -75,7 +77,10 @@ def log_styles(rec: rr.RecordingStream, names: Sequence[str]) -> None:
     for name in names:
         rec.log(f'{name}/theta_norm', rr.SeriesLines(names='theta/psi'), static=True)
         rec.log(f'{name}/net_slide', rr.SeriesLines(names='net slide [m]'), static=True)
-        rec.log(f'{name}/mode_risk', rr.SeriesLines(names=['mode', 'risk']), static=True)
+        rec.log(f'{name}/mode_risk', rr.SeriesLines(names=[
+            'mode (' + ', '.join(f'{v} {n}' for v, n in MODE_NAMES.items()) + ')',
+            'risk (' + ', '.join(f'{v} {n}' for v, n in RISK_NAMES.items()) + ')']),
+            static=True)
         rec.log(f'{name}/deck', rr.SeriesLines(names=['a_h', 'a_v']), static=True)
         rec.log(f'{name}/phase/path', rr.Points2D.from_fields(
             radii=rr.Radius.ui_points(1.0), colors=(150, 150, 170)), static=True)
@@ -83,7 +88,7 @@ def log_styles(rec: rr.RecordingStream, names: Sequence[str]) -> None:
             radii=rr.Radius.ui_points(2.0), colors=(230, 230, 230)), static=True)
         rec.log(f'{name}/legend', rr.TextDocument(
             'mode: ' + ', '.join(f'{v} {n}' for v, n in MODE_NAMES.items()) +
-            '\n\nrisk: 0 rest, 1 rocking, 2 sliding, 3 warning, 4 critical, 5 overturned'),
+            '\n\nrisk: ' + ', '.join(f'{v} {n}' for v, n in RISK_NAMES.items())),
             static=True)
 
 
@@ -218,7 +223,7 @@ class StreamLogger:
             self.rec.log(f'{name}/block', rr.LineStrips2D(
                 [shape * [1.0, Y_UP], floor], colors=[colour, (90, 90, 90)],
                 radii=rr.Radius.ui_points([2.5, 1.0]),
-                labels=[f'{MODE_NAMES[int(row[k.O_MODE])]}, risk {int(row[k.O_RISK])}',
+                labels=[f'{MODE_NAMES[int(row[k.O_MODE])]}, risk {RISK_NAMES[int(row[k.O_RISK])]}',
                         'deck']))
             start = np.searchsorted(t, t[j] - self.trail_seconds)
             if j - start >= 1:

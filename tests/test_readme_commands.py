@@ -1,0 +1,110 @@
+"""Every command line of the README's command table runs (small sizes), as a user types it,
+in its own process; human-facing output names modes and risk levels."""
+
+import os
+import pathlib
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+pytest.importorskip('rclpy')
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+EXE = [sys.executable, '-m', 'rocking_monitor.cli.main']
+
+
+def _run(*args, cwd, timeout=240):
+    proc = subprocess.run([*EXE, *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout)
+    assert proc.returncode == 0, f'{args}: {proc.stdout[-2000:]}{proc.stderr[-2000:]}'
+    assert 'Traceback' not in proc.stdout + proc.stderr
+    return proc.stdout
+
+
+def test_the_table_lists_the_commands_tested_here():
+    readme = (ROOT / 'README.md').read_text()
+    table = readme[readme.index('## Commands'):readme.index('In a colcon workspace')]
+    commands = {m.split()[0] for m in re.findall(r'`rocking-monitor (\w[\w-]*)', table)}
+    assert commands == {'node', 'demo', 'replay', 'seastate', 'view', 'analyze', 'simulate',
+                        'params', 'make-msgs-pkg'}
+
+
+@pytest.fixture(scope='module')
+def work(tmp_path_factory):
+    return tmp_path_factory.mktemp('readme')
+
+
+def test_demo_names_modes_and_risks(work):
+    out = _run('demo', '--duration', '3', '--out', str(work / 'demo'), cwd=work)
+    assert re.search(r'generator: (REST|ROCK|SLIDE|ROCK_SLIDE) risk [A-Z]+', out)
+    assert 'mode=' not in out and 'risk=' not in out
+    assert (work / 'demo' / 'demo.mcap').is_file()
+
+
+def test_seastate_replay_list_view_and_republish(work):
+    sea = work / 'sea.mcap'
+    _run('seastate', '--hs', '3', '--tp', '9', '--heading-deg', '60', '--duration', '20',
+         '--out', str(sea), cwd=work)
+    listing = _run('replay', str(sea), '--list', cwd=work)
+    assert '/imu/data' in listing
+    out = _run('replay', str(sea), '--params-file', str(ROOT / 'config' / 'deck_equipment.yaml'),
+               '--out', str(work / 'o.mcap'), '--csv', str(work / 'o.csv'), '--rrd',
+               str(work / 'o.rrd'), '--quiet', cwd=work)
+    assert re.search(r'risk (REST|ROCKING|SLIDING|WARNING|CRITICAL|OVERTURNED)', out)
+    _run('view', str(work / 'o.mcap'), '--deck', str(sea), '--out', str(work / 'v.rrd'),
+         cwd=work)
+    assert (work / 'v.rrd').stat().st_size > 0
+    _run('replay', str(sea), '--republish', '--rate', '20', '--clock', '--quiet', cwd=work)
+
+
+@pytest.mark.parametrize('args', [
+    ['history', '--tau-end', '50'],
+    ['psd', '--tau-start', '50', '--tau-stop', '250'],
+    ['poincare', '--transient', '20', '--sampled', '20', '--lyapunov', '0'],
+    ['lyapunov', '--periods', '60', '--transient', '10'],
+    ['bifurcation', '--values', '2.0:2.2:0.1', '--transient', '10', '--sampled', '10',
+     '--workers', '1', '--quiet'],
+    ['map', '--values', '2.0:2.2:0.1', '--values2', '5:6:1', '--transient', '10',
+     '--sampled', '10', '--lyapunov', '0', '--workers', '1', '--quiet'],
+], ids=lambda a: a[0])
+def test_analyze(work, args):
+    _run('analyze', *args, '--out', str(work / args[0]), cwd=work)
+    assert any((work / args[0]).iterdir())
+
+
+def test_simulate_params_and_make_msgs_pkg(work):
+    out = _run('simulate', '--A-h', '3', '--A-v', '2.5', '--Omega', '10', cwd=work)
+    assert 'impacts' in out
+    assert '2 object(s)' in _run('params', str(ROOT / 'config' / 'deck_equipment.yaml'),
+                                 cwd=work)
+    _run('make-msgs-pkg', str(work / 'ws' / 'src'), cwd=work)
+    assert (work / 'ws' / 'src' / 'rocking_monitor_msgs' / 'package.xml').is_file()
+
+
+def test_node_starts_and_stops_cleanly(work):
+    proc = subprocess.Popen([*EXE, 'node', '--params-file',
+                             str(ROOT / 'config' / 'deck_equipment.yaml')], cwd=work,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env=dict(os.environ))
+    lines = []
+    end = time.monotonic() + 120
+    while time.monotonic() < end:
+        line = proc.stdout.readline()
+        lines.append(line)
+        if 'monitoring 2 object(s)' in line or not line:
+            break
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=30)
+    assert any('monitoring 2 object(s)' in x for x in lines), ''.join(lines) + out
+    assert proc.returncode == 0 and 'Traceback' not in out
+
+
+@pytest.mark.timeout(600)
+def test_reproduce_one_figure(work):
+    _run('analyze', 'reproduce', '--only', '8b', '--out', str(work / 'rep'), '--quiet',
+         cwd=work, timeout=500)
+    assert (work / 'rep' / 'report.md').is_file()
