@@ -12,27 +12,44 @@ import numpy as np
 
 from rocking_monitor.cli.progress import Progress
 
-CASE_FIELDS = (('width', float, 1.0, 'block width B [m]'),
-               ('height', float, 4.0, 'block height H [m]'),
-               ('mu_s', float, math.inf, 'static friction (inf: no sliding)'),
-               ('mu_k', float, None, 'kinetic friction (default mu_s)'),
-               ('A_h', float, 3.0, 'horizontal amplitude [multiples of psi g]'),
-               ('A_v', float, 0.0, 'vertical amplitude [multiples of psi g]'),
-               ('Omega', float, 10.0, 'frequency ratio omega / p'),
-               ('Phi', float, 0.0, 'phase [rad]'),
-               ('restitution', str, 'auto', "'auto' or a number in [0, 1]"),
-               ('rocking_impact', str, 'auto', 'auto | housner | ratio | undamped | paper'),
-               ('friction_impact', str, 'incremental', 'incremental | algebraic | none'),
-               ('step_tau', float, 0.004, 'RK4 step in tau'),
-               ('theta_norm0', float, 0.0, 'initial Theta'),
-               ('theta_norm_dot0', float, 0.0, 'initial dTheta/dtau'))
+# The command-line case: field, type and meaning; defaults are Case's own (one each).
+CASE_HELP = (('width', float, 'block width B [m]'),
+             ('height', float, 'block height H [m]'),
+             ('mu_s', float, 'static friction (inf: no sliding)'),
+             ('mu_k', float, 'kinetic friction (default: mu_s)'),
+             ('A_h', float, 'horizontal amplitude [multiples of psi g]'),
+             ('A_v', float, 'vertical amplitude [multiples of psi g]'),
+             ('Omega', float, 'frequency ratio omega / p'),
+             ('Phi', float, 'phase [rad]'),
+             ('restitution', str, "'auto' or a number in [0, 1]"),
+             ('rocking_impact', str, 'auto | housner | ratio | undamped | paper'),
+             ('friction_impact', str, 'incremental | algebraic | none'),
+             ('step_tau', float, 'RK4 step in tau'),
+             ('theta_norm0', float, 'initial Theta'),
+             ('theta_norm_dot0', float, 'initial dTheta/dtau'))
+
+
+def _case_defaults() -> dict:
+    import dataclasses
+
+    from rocking_monitor.analysis.case import Case
+    return {f.name: f.default for f in dataclasses.fields(Case)}
+
+
+CASE_FIELDS = tuple((name, kind, _case_defaults()[name], text) for name, kind, text in CASE_HELP)
+
+
+def add_case_arguments(p: argparse.ArgumentParser, names=None) -> None:
+    """The case's flags (``--A-h``, ``--mu-s``, ...) with Case's defaults."""
+    g = p.add_argument_group('case (the paper\'s normalized units)')
+    for name, kind, default, text in CASE_FIELDS:
+        if names is None or name in names:
+            g.add_argument('--' + name.replace('_', '-'), dest=name, type=kind,
+                           default=default, help=f'{text} [{default}]')
 
 
 def _add_case(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group('case (the paper\'s normalized units)')
-    for name, kind, default, text in CASE_FIELDS:
-        g.add_argument('--' + name.replace('_', '-'), dest=name, type=kind, default=default,
-                       help=f'{text} [{default}]')
+    add_case_arguments(p)
 
 
 def _case(args: argparse.Namespace):

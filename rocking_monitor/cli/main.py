@@ -88,13 +88,9 @@ def parser() -> argparse.ArgumentParser:
     demo.add_argument('--params-file', default=None, help='parameters YAML (default: built-in)')
     demo.set_defaults(func=_demo)
     sim = sub.add_parser('simulate', help='one harmonic case in the paper\'s units')
-    sim.add_argument('--width', type=float, default=1.0, help='B [m]')
-    sim.add_argument('--height', type=float, default=4.0, help='H [m]')
-    sim.add_argument('--mu-s', type=float, default=0.35)
-    sim.add_argument('--mu-k', type=float, default=0.3)
-    sim.add_argument('--A-h', type=float, default=3.0, help='horizontal amplitude [psi g]')
-    sim.add_argument('--A-v', type=float, default=2.5, help='vertical amplitude [psi g]')
-    sim.add_argument('--Omega', type=float, default=10.0, help='frequency ratio omega/p')
+    # the case's flags and defaults are analyze's, which are Case's (one default each)
+    from rocking_monitor.cli.analyze import add_case_arguments
+    add_case_arguments(sim, ('width', 'height', 'mu_s', 'mu_k', 'A_h', 'A_v', 'Omega'))
     sim.add_argument('--tau-end', type=float, default=200.0, help='normalized duration')
     sim.add_argument('--impact-law', default='auto',
                      choices=('auto', 'housner', 'undamped', 'paper'))

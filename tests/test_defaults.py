@@ -1,0 +1,47 @@
+"""One default per parameter: the ROS parameter table, the offline Case, the command-line
+flags and the Python API (Block, ModelOptions) agree wherever they share a parameter."""
+
+import dataclasses
+import inspect
+
+from rocking_monitor.analysis.case import Case
+from rocking_monitor.cli import analyze
+from rocking_monitor.cli.main import parser
+from rocking_monitor.core import Block, ModelOptions
+from rocking_monitor.io import params as table
+
+# "same as mu_s / mu_k": None in Python, -1 in ROS (a ROS parameter cannot be None)
+SAME_AS = {None: -1.0}
+
+
+def _python_defaults():
+    out = {}
+    for cls in (Block, ModelOptions):
+        for name, p in inspect.signature(cls).parameters.items():
+            if p.default is not inspect.Parameter.empty:
+                out[name] = p.default
+    return out
+
+
+def test_ros_table_case_and_api_share_their_defaults():
+    case = {f.name: f.default for f in dataclasses.fields(Case)}
+    api = _python_defaults()
+    ros = {p.name: p.default for p in table.OBJECT_PARAMS}
+    shared = 0
+    for name, value in ros.items():
+        for other in (case, api):
+            if name in other:
+                assert SAME_AS.get(other[name], other[name]) == value, name
+                shared += 1
+    assert shared >= 12
+    assert case['width'] == ros['width'] and case['height'] == ros['height']
+
+
+def test_command_line_flags_take_the_case_defaults():
+    case = {f.name: f.default for f in dataclasses.fields(Case)}
+    for name, _, default, _ in analyze.CASE_FIELDS:
+        assert default == case[name], name
+    sub = parser()._subparsers._group_actions[0].choices
+    simulate = {a.dest: a.default for a in sub['simulate']._actions}
+    for name in ('width', 'height', 'mu_s', 'mu_k', 'A_h', 'A_v', 'Omega'):
+        assert simulate[name] == case[name], name
