@@ -31,7 +31,7 @@
       mu_k_impact: -1.0  # kinetic friction at impact (-1: same as mu_k)
       restitution: auto  # 'auto' (Housner's impulse law) or a number in [0, 1] (theta_dot ratio at impact; 1.0 undamped)
       yaw: 0.0  # [rad] angle from the deck's x axis to the object's rocking axis
-      clearance: 0.5  # [m] sliding distance to the nearest obstacle
+      clearance: 0.5  # [m] sliding distance to the nearest obstacle (.inf: none)
       warning_energy: 0.5  # energy ratio E/E_crit for WARNING (settable at run time)
       critical_energy: 0.9  # energy ratio E/E_crit for CRITICAL (settable at run time)
       warning_theta_norm: 0.5  # |theta/psi| for WARNING (settable at run time)
@@ -49,7 +49,7 @@
       mu_k_impact: -1.0  # kinetic friction at impact (-1: same as mu_k)
       restitution: auto  # 'auto' (Housner's impulse law) or a number in [0, 1] (theta_dot ratio at impact; 1.0 undamped)
       yaw: 0.5  # [rad] angle from the deck's x axis to the object's rocking axis
-      clearance: 1.0  # [m] sliding distance to the nearest obstacle
+      clearance: 1.0  # [m] sliding distance to the nearest obstacle (.inf: none)
       warning_energy: 0.5  # energy ratio E/E_crit for WARNING (settable at run time)
       critical_energy: 0.9  # energy ratio E/E_crit for CRITICAL (settable at run time)
       warning_theta_norm: 0.5  # |theta/psi| for WARNING (settable at run time)

@@ -1,5 +1,6 @@
-"""One default per parameter: the ROS parameter table, the offline Case, the command-line
-flags and the Python API (Block, ModelOptions) agree wherever they share a parameter."""
+"""One definition and one default per parameter (core/schema.py): the ROS parameter table,
+the offline Case, the command-line flags and the Python API (Block, ModelOptions,
+MonitoredObject, RiskThresholds) take it from there and agree wherever they share one."""
 
 import dataclasses
 import inspect
@@ -8,6 +9,8 @@ from rocking_monitor.analysis.case import Case
 from rocking_monitor.cli import analyze
 from rocking_monitor.cli.main import parser
 from rocking_monitor.core import Block, ModelOptions
+from rocking_monitor.core.monitor import MonitoredObject, RiskThresholds
+from rocking_monitor.core.schema import DEFAULT, OBJECT_PARAMS
 from rocking_monitor.io import params as table
 
 # "same as mu_s / mu_k": None in Python, -1 in ROS (a ROS parameter cannot be None)
@@ -16,7 +19,7 @@ SAME_AS = {None: -1.0}
 
 def _python_defaults():
     out = {}
-    for cls in (Block, ModelOptions):
+    for cls in (Block, ModelOptions, MonitoredObject, RiskThresholds):
         for name, p in inspect.signature(cls).parameters.items():
             if p.default is not inspect.Parameter.empty:
                 out[name] = p.default
@@ -33,7 +36,12 @@ def test_ros_table_case_and_api_share_their_defaults():
             if name in other:
                 assert SAME_AS.get(other[name], other[name]) == value, name
                 shared += 1
-    assert shared >= 12
+    assert shared >= 20
+    assert table.OBJECT_PARAMS is OBJECT_PARAMS  # the node declares the schema's parameters
+    for name, value in DEFAULT.items():
+        for other in (case, api):
+            if name in other:
+                assert other[name] == value, name
     assert case['width'] == ros['width'] and case['height'] == ros['height']
 
 

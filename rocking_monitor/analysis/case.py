@@ -14,27 +14,28 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 
 from rocking_monitor.core import Block, Harmonic, ModelOptions, SimulationResult, simulate
+from rocking_monitor.core.schema import DEFAULT
 
 
 @dataclass(frozen=True)
 class Case:
-    width: float = 1.0
-    height: float = 4.0
-    mu_s: float = math.inf
-    mu_k: float | None = None
-    mu_s_impact: float | None = None
-    mu_k_impact: float | None = None
-    restitution: float | str = 'auto'
+    width: float = DEFAULT['width']
+    height: float = DEFAULT['height']
+    mu_s: float = DEFAULT['mu_s']
+    mu_k: float | None = DEFAULT['mu_k']
+    mu_s_impact: float | None = DEFAULT['mu_s_impact']
+    mu_k_impact: float | None = DEFAULT['mu_k_impact']
+    restitution: float | str = DEFAULT['restitution']
     A_h: float = 3.0  # noqa: N815 - the paper's symbols
     Omega: float = 10.0  # noqa: N815
     A_v: float = 0.0  # noqa: N815
     Omega_v: float | None = None  # noqa: N815
     Phi: float = 0.0  # noqa: N815
     Phi_v: float | None = None  # noqa: N815
-    rocking_impact: str = 'auto'
-    friction_impact: str = 'incremental'
-    overturning: str = 'psi'
-    step_tau: float = 0.004
+    rocking_impact: str = DEFAULT['rocking_impact']
+    friction_impact: str = DEFAULT['friction_impact']
+    overturning: str = DEFAULT['overturning']
+    step_tau: float = DEFAULT['step_tau']
     theta_norm0: float = 0.0
     theta_norm_dot0: float = 0.0
 

@@ -14,6 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core.schema import DEFAULT
 
 STANDARD_GRAVITY = 9.80665  # [m/s^2]
 PAINLEVE_MU_LIMIT = 4.0 / 3.0  # mu_k below this keeps ROCK_SLIDE well posed (spec §3.4)
@@ -67,11 +68,11 @@ class Block:
 
     width: float
     height: float
-    mu_s: float = math.inf
-    mu_k: float | None = None
-    mu_s_impact: float | None = None
-    mu_k_impact: float | None = None
-    restitution: float | str = 'auto'
+    mu_s: float = DEFAULT['mu_s']
+    mu_k: float | None = DEFAULT['mu_k']
+    mu_s_impact: float | None = DEFAULT['mu_s_impact']
+    mu_k_impact: float | None = DEFAULT['mu_k_impact']
+    restitution: float | str = DEFAULT['restitution']
     mass: float | None = None
     g: float = STANDARD_GRAVITY
 
@@ -196,11 +197,11 @@ class ModelOptions:
         and step; the default window is the paper's step, D5).
     """
 
-    rocking_impact: str = 'auto'
-    friction_impact: str = 'incremental'
-    overturning: str = 'psi'
+    rocking_impact: str = DEFAULT['rocking_impact']
+    friction_impact: str = DEFAULT['friction_impact']
+    overturning: str = DEFAULT['overturning']
     method: str = 'rk4'
-    step_tau: float = 0.004
+    step_tau: float = DEFAULT['step_tau']
     rtol: float = 1e-9
     atol: float = 1e-12
     steps_per_period: int = 16

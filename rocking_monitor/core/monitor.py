@@ -33,6 +33,7 @@ import numpy as np
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.block import STANDARD_GRAVITY, Block, ModelOptions, parameter_vector
 from rocking_monitor.core.kernels import monitor_kernel as k
+from rocking_monitor.core.schema import DEFAULT
 
 ROTATION_MODES = ('off', 'gyro', 'angular_accel')  # index = monitor_kernel.ROTATION_*
 
@@ -52,10 +53,10 @@ class Risk(IntEnum):
 class RiskThresholds:
     """When an object is at WARNING or CRITICAL (energy ratio and theta/psi are [1])."""
 
-    warning_energy: float = 0.5
-    critical_energy: float = 0.9
-    warning_theta_norm: float = 0.5
-    critical_theta_norm: float = 0.9
+    warning_energy: float = DEFAULT['warning_energy']
+    critical_energy: float = DEFAULT['critical_energy']
+    warning_theta_norm: float = DEFAULT['warning_theta_norm']
+    critical_theta_norm: float = DEFAULT['critical_theta_norm']
 
     def __post_init__(self) -> None:
         for name in ('warning_energy', 'critical_energy', 'warning_theta_norm',
@@ -77,8 +78,8 @@ class MonitoredObject:
 
     name: str
     block: Block
-    yaw: float = 0.0         # [rad] from the deck's x axis to the object's rocking axis x
-    clearance: float = math.inf  # [m] sliding distance that reaches an obstacle
+    yaw: float = DEFAULT['yaw']  # [rad] from the deck's x axis to the object's rocking axis x
+    clearance: float = DEFAULT['clearance']  # [m] sliding distance that reaches an obstacle
     options: ModelOptions = field(default_factory=ModelOptions)
     thresholds: RiskThresholds = field(default_factory=RiskThresholds)
 
