@@ -22,20 +22,22 @@ def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.io.replay import replay, summary_lines
     try:
         if args.list:
-            topics, problems = list_topics(args.bag)
+            topics, problems = list_topics(args.bag, not args.ignore_crc)
             print(f'{args.bag}: {describe(topics)}')
             for p in problems:
                 print(f'warning: {p}')
-            return 0
+            return 0 if not problems else 3
         flat = None
         if args.params_file:
             from rocking_monitor.ros.params_file import load_node_config
             flat = load_node_config(args.params_file)[0]
         if args.republish:
-            return _republish(args, read_deck(args.bag, args.topic, keep_raw=True))
+            return _republish(args, read_deck(args.bag, args.topic, keep_raw=True,
+                                              check_crc=not args.ignore_crc))
         progress = Progress('replay', enabled=None if not args.quiet else False)
         start = time.perf_counter()
-        result = replay(args.bag, args.out, flat, args.topic, args.csv, on_progress=progress)
+        result = replay(args.bag, args.out, flat, args.topic, args.csv, on_progress=progress,
+                        check_crc=not args.ignore_crc)
         progress.done()
         wall = time.perf_counter() - start
     except (BagError, table.ConfigError) as err:
@@ -104,7 +106,8 @@ def view_command(args: argparse.Namespace, rest: list[str]) -> int:
     try:
         objects, settings = objects_of(args.bag, args.params_file)
         path, problems = bag_to_rrd(args.bag, args.out, objects, settings.gravity_included,
-                                    settings.g, deck_bag=args.deck)
+                                    settings.g, deck_bag=args.deck,
+                                    check_crc=not args.ignore_crc)
     except (BagError, table.ConfigError) as err:
         return _fail('view', str(err))
     except OSError as err:
@@ -115,7 +118,7 @@ def view_command(args: argparse.Namespace, rest: list[str]) -> int:
     if args.spawn:
         import subprocess
         subprocess.Popen([sys.executable, '-m', 'rerun', str(path)])
-    return 0
+    return 0 if not problems else 3
 
 
 def add_parsers(sub) -> None:
@@ -128,6 +131,8 @@ def add_parsers(sub) -> None:
     vw.add_argument('--deck', help='bag with the deck topic, when the recording has none '
                     '(a replay\'s output: give the replayed bag)')
     vw.add_argument('--spawn', action='store_true', help='open a Rerun viewer on the file')
+    vw.add_argument('--ignore-crc', action='store_true', help='use chunks whose CRC does not '
+                    'match (they are still reported)')
     vw.set_defaults(func=view_command)
     rp = sub.add_parser('replay', help='run the monitor over a recorded bag',
                         description='Replay a bag (MCAP file or rosbag2 folder) through the '
@@ -154,6 +159,8 @@ def add_parsers(sub) -> None:
                     metavar='HZ', help='also publish /clock with the bag time (default 40 Hz, '
                     'as ros2 bag play --clock)')
     rp.add_argument('--quiet', action='store_true', help='no progress bar')
+    rp.add_argument('--ignore-crc', action='store_true', help='use chunks whose CRC does not '
+                    'match (forensic work; they are still reported)')
     rp.set_defaults(func=replay_command)
     ss = sub.add_parser('seastate', help='write a deck IMU bag for a sea state',
                         description='JONSWAP waves through a simple vessel response, as a '

@@ -3,6 +3,9 @@ its ``relative_file_paths``, or just ``*.mcap`` files, read in name order).
 
 Files are read as a stream of records, so a truncated file (a crash, a kill -9, a copy cut
 short) gives everything up to its last complete record, and the reader says where it stopped.
+Every chunk's CRC (and the data section's, where the writer set one) is checked: a corrupt
+chunk is reported with its byte range and message time range, its records are not used, and
+the rest of the file is read (``check_crc=False`` uses them anyway, for forensic work).
 Every problem a user can cause raises :class:`BagError` with a message that names the file and
 what is accepted.
 """
@@ -12,6 +15,7 @@ from __future__ import annotations
 import io
 import pathlib
 import re
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -22,12 +26,13 @@ import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.records import Channel, Chunk, Schema
+from mcap.records import Channel, Chunk, Metadata, Schema
 
 from rocking_monitor.io import cdr
 
 MAGIC = b'\x89MCAP0\r\n'
 _SCHEMA, _CHANNEL, _MESSAGE, _CHUNK, _DATA_END, _FOOTER = 0x03, 0x04, 0x05, 0x06, 0x0F, 0x02
+_METADATA = 0x0C
 ACCEPTED_TYPES = tuple(cdr.DECK_TYPES)
 
 
@@ -50,6 +55,11 @@ class FileWalk:
     channels: dict[int, tuple[str, str]] = field(default_factory=dict)  # id -> (topic, type)
     counts: dict[int, int] = field(default_factory=dict)
     stopped: str | None = None  # why the file ended early, if it did
+    corrupt: list[str] = field(default_factory=list)  # chunks skipped (or used) as corrupt
+
+    @property
+    def problems(self) -> list[str]:
+        return self.corrupt + ([self.stopped] if self.stopped else [])
 
 
 @dataclass
@@ -134,16 +144,25 @@ def _decompress(chunk: Chunk) -> bytes:
     raise BagError(f'chunk compression {chunk.compression!r} not supported (zstd, lz4, none)')
 
 
+def _ns_text(ns: int) -> str:
+    return f'{ns * 1e-9:.3f} s'
+
+
 def walk(path: pathlib.Path,
          on_messages: Callable[[FileWalk, np.ndarray, np.ndarray], None] | None = None,
-         on_progress: Callable[[int], None] | None = None) -> FileWalk:
+         on_progress: Callable[[int], None] | None = None,
+         check_crc: bool = True) -> FileWalk:
     """Stream through one MCAP file. ``on_messages(walk, buf, rows)`` receives each chunk's
     decompressed bytes (uint8) and its message rows (``cdr.scan_records``: channel, log
-    time, data start, data length); ``on_progress(bytes_read)`` is called per chunk."""
+    time, data start, data length); ``on_progress(bytes_read)`` is called per chunk. A chunk
+    whose CRC does not match (or that does not decompress, or whose records run past its
+    end) is listed in ``corrupt`` and not passed on, unless ``check_crc`` is False."""
     found = FileWalk(path)
     schemas: dict[int, str] = {}
     stream = open(path, 'rb')
+    size = path.stat().st_size
     count = 0
+    crc = zlib.crc32(MAGIC)
 
     def channel(rec: Channel) -> None:
         found.channels[rec.id] = (rec.topic, schemas.get(rec.schema_id, ''))
@@ -157,10 +176,28 @@ def walk(path: pathlib.Path,
         if on_messages is not None and rows.shape[0]:
             on_messages(found, buf, rows)
 
-    def chunk(rec: Chunk) -> None:
-        data = _decompress(rec)
+    def chunk(rec: Chunk, start: int, end_byte: int) -> None:
+        where = (f'{path}: chunk at bytes {start}-{end_byte} (messages logged '
+                 f'{_ns_text(rec.message_start_time)} to {_ns_text(rec.message_end_time)})')
+        try:
+            data = _decompress(rec)
+        except (zstandard.ZstdError, RuntimeError, ValueError) as err:
+            found.corrupt.append(f'{where} does not decompress ({err}); its messages were '
+                                 'not used')
+            return
+        if rec.uncompressed_crc and zlib.crc32(data) != rec.uncompressed_crc:
+            if check_crc:
+                found.corrupt.append(f'{where} is corrupt (CRC mismatch); its messages were '
+                                     'not used (--ignore-crc uses them)')
+                return
+            found.corrupt.append(f'{where} is corrupt (CRC mismatch); used anyway '
+                                 '(--ignore-crc)')
         buf = np.frombuffer(data, dtype=np.uint8)
         rows, other, end = cdr.scan_records(buf)
+        if end != buf.shape[0]:
+            found.corrupt.append(f'{where}: a record runs past the chunk\'s end; its messages '
+                                 'were not used')
+            return
         for opcode, start, length in other.tolist():
             sub = ReadDataStream(io.BytesIO(data[start:start + length]))
             if opcode == _SCHEMA:
@@ -169,8 +206,6 @@ def walk(path: pathlib.Path,
             elif opcode == _CHANNEL:
                 channel(Channel.read(sub))
         messages(buf, rows)
-        if end != buf.shape[0]:
-            raise BagError('a chunk ends inside a record')
 
     try:
         if stream.read(len(MAGIC)) != MAGIC:
@@ -180,14 +215,29 @@ def walk(path: pathlib.Path,
             if len(head) < 9:
                 raise EOFError('file ends without a footer')
             opcode, length = head[0], int.from_bytes(head[1:], 'little')
-            if opcode in (_DATA_END, _FOOTER):
+            if opcode == _DATA_END:
+                body = stream.read(length)
+                stored = int.from_bytes(body[:4], 'little') if len(body) >= 4 else 0
+                if stored and stored != crc and not found.corrupt:
+                    found.corrupt.append(f'{path}: the data section\'s CRC does not match '
+                                         '(a record outside the chunks is damaged)')
                 break  # the summary section repeats what the data section had
-            if opcode not in (_SCHEMA, _CHANNEL, _CHUNK, _MESSAGE):
-                stream.seek(length, 1)  # indexes, metadata, attachments: not needed here
-                continue
+            if opcode == _FOOTER:
+                break
+            start = stream.tell() - 9
+            if length > size - stream.tell():
+                raise EOFError(f'record {opcode:#04x} at byte {start} claims {length} bytes, '
+                               f'past the end of the file')
             body = stream.read(length)
             if len(body) < length:
-                raise EOFError(f'record {opcode:#04x} cut short')
+                raise EOFError(f'record {opcode:#04x} at byte {start} cut short')
+            if 0x10 < opcode < 0x80:  # neither an MCAP record nor a private one (0x80-0xff)
+                found.corrupt.append(f'{path}: record at byte {start} has no valid opcode '
+                                     f'({opcode:#04x}): damaged; its {length} bytes skipped')
+                continue
+            crc = zlib.crc32(body, zlib.crc32(head, crc))
+            if opcode not in (_SCHEMA, _CHANNEL, _CHUNK, _MESSAGE):
+                continue  # indexes, metadata, attachments: not needed here
             sub = ReadDataStream(io.BytesIO(body))
             if opcode == _SCHEMA:
                 rec = Schema.read(sub)
@@ -195,7 +245,13 @@ def walk(path: pathlib.Path,
             elif opcode == _CHANNEL:
                 channel(Channel.read(sub))
             elif opcode == _CHUNK:
-                chunk(Chunk.read(sub))
+                try:
+                    rec = Chunk.read(sub)
+                except (McapError, ValueError, KeyError, UnicodeDecodeError) as err:
+                    found.corrupt.append(f'{path}: chunk at bytes {start}-{stream.tell()} '
+                                         f'has a damaged header ({err}); skipped')
+                    continue
+                chunk(rec, start, stream.tell())
                 if on_progress is not None:
                     on_progress(stream.tell())
             else:
@@ -213,6 +269,35 @@ def walk(path: pathlib.Path,
     return found
 
 
+def scan_metadata(path: pathlib.Path, name: str, max_records: int = 100000) -> dict | None:
+    """The metadata record ``name`` of an MCAP file, found by reading its records from the
+    start (so a file that was never finished, without a summary, works too); None when
+    there is none. Stops at the data section's end, a damaged record, or ``max_records``."""
+    try:
+        with open(path, 'rb') as stream:
+            if stream.read(len(MAGIC)) != MAGIC:
+                return None
+            for _ in range(max_records):
+                head = stream.read(9)
+                if len(head) < 9:
+                    return None
+                opcode, length = head[0], int.from_bytes(head[1:], 'little')
+                if opcode in (_DATA_END, _FOOTER):
+                    return None
+                if opcode != _METADATA:
+                    stream.seek(length, 1)
+                    continue
+                body = stream.read(length)
+                if len(body) < length:
+                    return None
+                meta = Metadata.read(ReadDataStream(io.BytesIO(body)))
+                if meta.name == name:
+                    return dict(meta.metadata)
+    except (McapError, EOFError, ValueError, KeyError, OSError, UnicodeDecodeError):
+        return None
+    return None
+
+
 def _summary_topics(path: pathlib.Path) -> list[Topic] | None:
     """Topics from a finished file's summary section (None when there is none)."""
     try:
@@ -228,16 +313,17 @@ def _summary_topics(path: pathlib.Path) -> list[Topic] | None:
             for cid, ch in summary.channels.items()]
 
 
-def list_topics(path: str | pathlib.Path) -> tuple[list[Topic], list[str]]:
-    """Every topic of a bag with its type and message count, and the files' problems."""
+def list_topics(path: str | pathlib.Path, check_crc: bool = True
+                ) -> tuple[list[Topic], list[str]]:
+    """Every topic of a bag with its type and message count, and the files' problems (a
+    finished file's summary is trusted for the counts; an unfinished one is walked)."""
     merged: dict[str, Topic] = {}
     problems = []
     for f in bag_files(path):
         topics = _summary_topics(f)
         if topics is None:
-            found = walk(f)
-            if found.stopped:
-                problems.append(found.stopped)
+            found = walk(f, check_crc=check_crc)
+            problems.extend(found.problems)
             topics = [Topic(t, d, found.counts.get(cid, 0))
                       for cid, (t, d) in found.channels.items()]
         for t in topics:
@@ -283,7 +369,8 @@ def _on_topic(found: FileWalk, rows: np.ndarray, topic: str) -> np.ndarray:
     return rows[np.isin(rows[:, 0], wanted)]
 
 
-def _walk_files(files: list[pathlib.Path], take, on_progress=None) -> list[str]:
+def _walk_files(files: list[pathlib.Path], take, on_progress=None,
+                check_crc: bool = True) -> list[str]:
     """Walk every file with ``take`` (see :func:`walk`); ``on_progress(fraction)`` over all
     of them. Returns the files' problems."""
     total = sum(f.stat().st_size for f in files)
@@ -292,20 +379,21 @@ def _walk_files(files: list[pathlib.Path], take, on_progress=None) -> list[str]:
     for f in files:
         base = done
         found = walk(f, take, None if on_progress is None else
-                     lambda pos, base=base: on_progress((base + pos) / total))
+                     lambda pos, base=base: on_progress((base + pos) / total), check_crc)
         done += f.stat().st_size
-        if found.stopped:
-            problems.append(found.stopped)
+        problems.extend(found.problems)
     return problems
 
 
 def read_deck(path: str | pathlib.Path, topic: str | None = None,
               on_progress: Callable[[float], None] | None = None,
-              keep_raw: bool = False) -> DeckRecord:
+              keep_raw: bool = False, check_crc: bool = True) -> DeckRecord:
     """Read the deck topic of a bag (see :func:`pick_deck_topic`); ``on_progress(fraction)``
-    is called as the files are read."""
+    is called as the files are read. Messages that decode to impossible values (a stamp
+    before 1970 or past 2106, nanoseconds >= 1e9, a log time before 1970) are not used and
+    reported with the corrupt chunks."""
     files = bag_files(path)
-    topics, _ = list_topics(path)
+    topics, _ = list_topics(path, check_crc)
     chosen = pick_deck_topic(topics, topic)
     kind = cdr.DECK_TYPES[chosen.datatype]
     blocks: list[np.ndarray] = []
@@ -321,9 +409,18 @@ def read_deck(path: str | pathlib.Path, topic: str | None = None,
             if keep_raw:
                 raw.extend(buf[s:s + n].tobytes() for s, n in sel[:, 2:4].tolist())
 
-    problems = _walk_files(files, take, on_progress)
+    problems = _walk_files(files, take, on_progress, check_crc)
     rows = np.concatenate(blocks) if blocks else np.empty((0, cdr.DECK_COLS + 1))
     ok = rows[:, cdr.D_OK] == 1.0
+    absurd = ok & ~((rows[:, cdr.D_SEC] >= 0.0) & (rows[:, cdr.D_SEC] < 2.0 ** 32)
+                    & (rows[:, cdr.D_NANOSEC] >= 0.0) & (rows[:, cdr.D_NANOSEC] < 1e9)
+                    & (rows[:, cdr.DECK_COLS] >= 0.0))
+    if np.any(absurd):
+        first = int(np.flatnonzero(absurd)[0])
+        problems.append(f'{int(np.count_nonzero(absurd))} {chosen.name} messages have '
+                        f'impossible stamps (the first: sec {rows[first, cdr.D_SEC]:.0f}, '
+                        f'nanosec {rows[first, cdr.D_NANOSEC]:.0f}); they were not used')
+        ok &= ~absurd
     bad = int(np.count_nonzero(~ok))
     rows = rows[ok]
     raw = [r for r, good in zip(raw, ok) if good] if keep_raw else None
@@ -358,12 +455,12 @@ class ObjectStates:
     fields: dict[str, np.ndarray]
 
 
-def read_states(path: str | pathlib.Path, topic: str | None = None
+def read_states(path: str | pathlib.Path, topic: str | None = None, check_crc: bool = True
                 ) -> tuple[dict[str, ObjectStates], list[str]]:
     """The RockingState messages of a bag, per object (the topic defaults to the only one of
     that type), and the files' problems."""
     files = bag_files(path)
-    topics, _ = list_topics(path)
+    topics, _ = list_topics(path, check_crc)
     states = [t for t in topics if t.datatype == STATE_TYPE and (topic is None or
                                                                   t.name == topic)]
     if not states:
@@ -386,7 +483,7 @@ def read_states(path: str | pathlib.Path, topic: str | None = None
                          out[:, [cdr.S_NAME_START, cdr.S_NAME_LEN]].tolist())
             blocks.append(out)
 
-    problems = _walk_files(files, take)
+    problems = _walk_files(files, take, check_crc=check_crc)
     if not blocks:
         raise BagError(f'no readable state messages on {chosen!r}')
     rows = np.concatenate(blocks)

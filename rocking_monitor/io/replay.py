@@ -20,15 +20,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from mcap.exceptions import McapError
-from mcap.reader import make_reader
 
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk, reason_text
 from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table
-from rocking_monitor.io.bag_read import BagError, DeckRecord, bag_files, read_deck
+from rocking_monitor.io.bag_read import BagError, DeckRecord, bag_files, read_deck, scan_metadata
 from rocking_monitor.io.mcap_record import Recorder
 from rocking_monitor.io.rosbag2 import alerts_profile, qos_yaml, states_profile
 
@@ -49,16 +47,15 @@ def _value(text: str) -> object:
 
 def recorded_config(path: str | pathlib.Path) -> dict | None:
     """The node parameters stored in a recording by :class:`Recorder` (flat dotted names),
-    or None when the bag has none."""
+    or None when the bag has none. Read from the start of each file, so a recording that was
+    never finished (a kill -9) has its configuration too."""
     for f in bag_files(path):
-        try:
-            with open(f, 'rb') as stream:
-                for meta in make_reader(stream).iter_metadata():
-                    if meta.name == 'rocking_monitor':
-                        return {key: _value(v) for key, v in meta.metadata.items()
-                                if key != 'source_bag'}
-        except (McapError, EOFError, ValueError, SyntaxError, OSError):
-            continue
+        meta = scan_metadata(f, 'rocking_monitor')
+        if meta is not None:
+            try:
+                return {key: _value(v) for key, v in meta.items() if key != 'source_bag'}
+            except (ValueError, SyntaxError):
+                continue
     return None
 
 
@@ -97,11 +94,12 @@ class ReplayResult:
 
 def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
                topic: str | None = None,
-               on_progress: Callable[[str, float], None] | None = None) -> ReplayResult:
+               on_progress: Callable[[str, float], None] | None = None,
+               check_crc: bool = True) -> ReplayResult:
     """Read the deck topic of ``bag`` and run the monitor over it. ``flat_params`` are node
     parameters (dotted names); None uses the configuration recorded in the bag."""
     deck = read_deck(bag, topic, None if on_progress is None else
-                     lambda x: on_progress('reading', x))
+                     lambda x: on_progress('reading', x), check_crc=check_crc)
     if flat_params is None:
         flat_params = recorded_config(bag)
         if flat_params is None:
@@ -136,10 +134,11 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
 def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
            flat_params: dict | None = None, topic: str | None = None,
            csv_path: str | pathlib.Path | None = None,
-           on_progress: Callable[[str, float], None] | None = None) -> ReplayResult:
+           on_progress: Callable[[str, float], None] | None = None,
+           check_crc: bool = True) -> ReplayResult:
     """:func:`run_replay`, then write the states and alerts to ``out_path`` (MCAP) and, when
     given, the states to ``csv_path``."""
-    result = run_replay(bag, flat_params, topic, on_progress)
+    result = run_replay(bag, flat_params, topic, on_progress, check_crc)
     metadata = {key: repr(v) for key, v in sorted(result.flat_params.items())}
     metadata['source_bag'] = str(bag)
     rec = Recorder(out_path, metadata=metadata, chunk_size=4 << 20)

@@ -67,12 +67,13 @@ def _rows_to_rrd(app_id: str, path, objects: Sequence[MonitoredObject], t: np.nd
 def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
                objects: Sequence[MonitoredObject], gravity_included: bool = True,
                g: float = 9.80665, deck_bag: str | pathlib.Path | None = None,
-               draw_rate: float = 5.0) -> tuple[pathlib.Path, list[str]]:
+               draw_rate: float = 5.0, check_crc: bool = True
+               ) -> tuple[pathlib.Path, list[str]]:
     """The RockingState messages of ``bag`` as the monitor's views. The deck acceleration
     (and so the Poincare section) comes from the deck topic of ``deck_bag`` (default: the
     same bag), matched to the states by header stamp; without one, those views stay empty.
     Returns the path and the problems met (truncated files, missing deck)."""
-    states, problems = read_states(bag)
+    states, problems = read_states(bag, check_crc=check_crc)
     names = [o.name for o in objects if o.name in states]
     if not names:
         raise BagError(f'{bag}: no states of the configured objects '
@@ -93,7 +94,7 @@ def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
             rows[j, i, col] = s.fields[field]
     rows = _fill_forward(rows)
     try:
-        deck = read_deck(deck_bag or bag)
+        deck = read_deck(deck_bag or bag, check_crc=check_crc)
         problems += deck.problems
         d = np.searchsorted(deck.t, t).clip(0, len(deck) - 1)
         match = deck.t[d] == t
