@@ -111,6 +111,8 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == 'node':
+        from rocking_monitor import stop_signals
+        stop_signals.install()  # before the heavy imports: a Ctrl-C at start-up stops cleanly
         known, rest = parser().parse_known_args(argv)
     else:
         known, rest = parser().parse_args(argv), []

@@ -113,6 +113,10 @@ class RockingMonitorNode(Node):
     """See the module docstring. Raises :class:`table.ConfigError` on invalid parameters."""
 
     def __init__(self, **kwargs) -> None:
+        # set first, so a node destroyed half-built (a signal during start-up) cleans up
+        self.recorder: Recorder | None = None
+        self.rerun: RerunFeed | None = None
+        self.sub = None
         super().__init__(table.NODE_NAME, **kwargs)
         # what the params file and the command line set for this node, before any default:
         # a typo there would otherwise be ignored silently
@@ -152,7 +156,6 @@ class RockingMonitorNode(Node):
         self._last_reject = ''
         self._lags: deque[float] = deque(maxlen=200)
 
-        self.recorder: Recorder | None = None
         if self.node_cfg['record_path']:
             self.recorder = Recorder(
                 self.node_cfg['record_path'], metadata=self._metadata(),
@@ -160,7 +163,6 @@ class RockingMonitorNode(Node):
                 split_bytes=int(self.node_cfg['record_split_megabytes'] * 1e6))
             if not self.recorder.ok:
                 self.get_logger().error(self.recorder.error)
-        self.rerun: RerunFeed | None = None
         if self.node_cfg['rerun_mode'] != 'off':
             self.rerun = RerunFeed(objects, self.node_cfg['rerun_mode'],
                                    self.node_cfg['rerun_path'],
@@ -377,38 +379,72 @@ class RockingMonitorNode(Node):
     def _publish_diagnostics(self) -> None:
         self.diag_pub.publish(self.diagnostics())
 
+    def stop_input(self) -> None:
+        """Take no more samples (the first step of a clean shutdown)."""
+        if self.sub is not None:
+            self.destroy_subscription(self.sub)
+            self.sub = None
+
     def destroy_node(self) -> None:
         if self.recorder is not None:
+            self.recorder.flush()
             self.recorder.close()
+            self.recorder = None
         if self.rerun is not None:
             self.rerun.close()
+            self.rerun = None
         super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> int:
-    """Console entry point: ``rocking-monitor node --ros-args --params-file FILE``."""
+    """Console entry point: ``rocking-monitor node --ros-args --params-file FILE``.
+
+    SIGINT and SIGTERM, at any moment (start-up, warm-up, full load, recording), only ask
+    the loop to stop: it finishes the callback in hand, stops taking samples, closes the
+    recording (summary written) and the Rerun feed, then shuts ROS down; exit 0.
+    """
     import signal
     import sys
 
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=args)
-    node = None
+    from rocking_monitor import stop_signals
+    from rocking_monitor.ros.params_file import check_ros_args
+    previous = stop_signals.install()
+    stop = stop_signals.REQUESTED
     try:
-        # The executor exists before the node: a Ctrl-C while it is being built would leave
-        # a half-made executor whose finalizer complains.
-        executor = SingleThreadedExecutor()
-        signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
-        node = RockingMonitorNode()
-        executor.add_node(node)
-        executor.spin()
-    except table.ConfigError as err:
-        print(f'rocking_monitor: invalid configuration: {err}', file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        try:
+            check_ros_args(list(sys.argv[1:] if args is None else args))
+            # our handlers, not rclpy's: rclpy's would shut the context down under a running
+            # callback (InvalidHandle) instead of letting it finish
+            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        except table.ConfigError as err:
+            print(f'rocking_monitor: invalid configuration: {err}', file=sys.stderr)
+            return 2
+        except Exception as err:  # rcl's own errors for arguments it cannot use
+            print(f'rocking_monitor: cannot start ROS: {str(err).splitlines()[0]}',
+                  file=sys.stderr)
+            return 2
+        node = None
+        try:
+            executor = SingleThreadedExecutor()
+            node = RockingMonitorNode()
+            executor.add_node(node)
+            while not stop:
+                executor.spin_once(timeout_sec=0.1)
+            node.stop_input()
+            executor.shutdown(timeout_sec=1.0)
+        except table.ConfigError as err:
+            print(f'rocking_monitor: invalid configuration: {err}', file=sys.stderr)
+            return 2
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        finally:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        return 0
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)

@@ -1,0 +1,139 @@
+"""The node in its own process, driven by an independent publisher: every bad parameters file
+ends in exit 2 with a clear message; SIGINT and SIGTERM at start-up, during the warm-up and at
+full load while recording end in exit 0 with the recording complete (summary written) and no
+traceback."""
+
+import pathlib
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+
+from mcap.reader import make_reader  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import Imu  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+PARAMS = ROOT / 'config' / 'deck_equipment.yaml'
+NODE = [sys.executable, '-m', 'rocking_monitor.cli.main', 'node']
+
+BAD_FILES = {
+    'missing': (None, 'does not exist'),
+    'random bytes': (bytes(range(256)) * 4, 'parameters file'),
+    'bad YAML': (b'/**:\n  ros__parameters: [unclosed\n', 'not valid YAML'),
+    'a list at the top': (b'- a\n- b\n', 'holds a list at the top'),
+    'no ros__parameters': (b'/**:\n  params:\n    max_gap: 0.5\n', 'no "ros__parameters:"'),
+    'another node': (b'other_node:\n  ros__parameters:\n    max_gap: 0.5\n',
+                     "no section for node 'rocking_monitor'"),
+    'empty': (b'', 'is empty'),
+    'a folder': ('dir', 'is a folder'),
+}
+
+
+@pytest.mark.parametrize('case', list(BAD_FILES))
+def test_a_bad_params_file_exits_2_with_what_is_wrong(tmp_path, case):
+    content, message = BAD_FILES[case]
+    path = tmp_path / 'params.yaml'
+    if content == 'dir':
+        path.mkdir()
+    elif content is not None:
+        path.write_bytes(content)
+    proc = subprocess.run([*NODE, '--params-file', str(path)], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert message in proc.stderr and 'Traceback' not in proc.stdout + proc.stderr
+
+
+def _start(tmp_path, record):
+    return subprocess.Popen([*NODE, '--params-file', str(PARAMS), '--ros-args', '-p',
+                             f'record_path:={record}'], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def _wait_for(proc, text, timeout=120.0):
+    lines = []
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        lines.append(line)
+        if text in line:
+            return lines
+    raise AssertionError(''.join(lines))
+
+
+class Flood:
+    """An rclpy publisher in this process sending Imu samples at ``rate`` Hz."""
+
+    def __init__(self, rate=1000.0):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node('flood', context=self.context)
+        self.pub = self.node.create_publisher(Imu, '/imu/data', QoSProfile(
+            depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        self.rate = rate
+        self.sent = 0
+        self.running = True
+        self.thread = threading.Thread(target=self._run)
+        self.thread.start()
+
+    def _run(self):
+        t0 = time.monotonic()
+        while self.running and time.monotonic() - t0 < 60.0:
+            msg = Imu()
+            t = 1000.0 + self.sent / self.rate
+            msg.header.stamp.sec = int(t)
+            msg.header.stamp.nanosec = int(round((t - int(t)) * 1e9)) % 1_000_000_000
+            msg.linear_acceleration.z = 9.80665
+            msg.linear_acceleration.x = 3.0 if (self.sent // 200) % 2 else -3.0
+            self.pub.publish(msg)
+            self.sent += 1
+            pause = t0 + self.sent / self.rate - time.monotonic()
+            if pause > 0:
+                time.sleep(pause)
+
+    def close(self):
+        self.running = False
+        self.thread.join(timeout=10.0)
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+@pytest.mark.parametrize('phase', ['start-up', 'warm-up', 'full load'])
+def test_a_signal_at_any_phase_ends_cleanly_with_the_recording_complete(tmp_path, phase, sig):
+    record = tmp_path / 'run.mcap'
+    flood = Flood() if phase == 'full load' else None
+    proc = _start(tmp_path, record)
+    try:
+        if phase == 'start-up':
+            time.sleep(0.3)
+        elif phase == 'warm-up':
+            _wait_for(proc, 'rocking_monitor')  # any first output: the node is being built
+        else:
+            _wait_for(proc, 'monitoring 2 object(s)')
+            time.sleep(2.0)  # 1 kHz for 2 s
+        proc.send_signal(sig)
+        out, _ = proc.communicate(timeout=60)
+    finally:
+        if flood is not None:
+            flood.close()
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, out
+    assert 'Traceback' not in out and 'InvalidHandle' not in out
+    if record.exists():
+        with open(record, 'rb') as f:
+            summary = make_reader(f).get_summary()
+        assert summary is not None  # finished: summary and index written
+        if phase == 'full load':
+            counts = summary.statistics.channel_message_counts
+            topics = {ch.topic: counts.get(cid, 0) for cid, ch in summary.channels.items()}
+            assert topics['/imu/data'] > 500
+            assert topics['/rocking_monitor/states'] >= topics['/imu/data']
