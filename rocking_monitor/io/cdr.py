@@ -271,3 +271,19 @@ def decode_states(buf, starts, lengths, out):
         r[S_IMPACTS] = _u32(buf, b + pos + 88)
         r[S_SIG_IMPACTS] = _u32(buf, b + pos + 92)
         r[S_OK] = 1.0
+
+
+def encode_string_msg(text: str) -> bytes:
+    """A ``std_msgs/msg/String`` in little-endian CDR."""
+    data = text.encode()
+    return b'\x00\x01\x00\x00' + struct.pack('<I', len(data) + 1) + data + b'\x00'
+
+
+def decode_string_msg(payload: bytes) -> str:
+    """The text of a ``std_msgs/msg/String`` (little-endian CDR); ValueError if damaged."""
+    if len(payload) < 8 or payload[1] != 1:
+        raise ValueError('not a little-endian CDR string message')
+    n = struct.unpack_from('<I', payload, 4)[0]
+    if n < 1 or 8 + n > len(payload):
+        raise ValueError('string length runs past the message')
+    return payload[8:8 + n - 1].decode()

@@ -14,6 +14,8 @@ replayed), the configuration as metadata; optionally a CSV table of the states.
 from __future__ import annotations
 
 import ast
+import dataclasses
+import json
 import math
 import pathlib
 from collections.abc import Callable
@@ -26,7 +28,14 @@ from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk, reason_text
 from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table
-from rocking_monitor.io.bag_read import BagError, DeckRecord, bag_files, read_deck, scan_metadata
+from rocking_monitor.io.bag_read import (
+    BagError,
+    DeckRecord,
+    bag_files,
+    read_deck,
+    scan_metadata,
+    walk,
+)
 from rocking_monitor.io.mcap_record import Recorder
 from rocking_monitor.io.rosbag2 import alerts_profile, qos_yaml, states_profile
 
@@ -34,6 +43,50 @@ STATES_TOPIC = f'/{table.NODE_NAME}/states'
 ALERTS_TOPIC = f'/{table.NODE_NAME}/alerts'
 STATE_TYPE = 'rocking_monitor_msgs/msg/RockingState'
 ALERT_TYPE = 'rocking_monitor_msgs/msg/RiskAlert'
+# Run-time parameter changes, as the node records them: a std_msgs/String holding JSON
+# {"after_accepted": n, "stamp": [sec, nanosec], "changes": {name: value}}; the change applies
+# from the (n + 1)-th accepted sample on, in the node and in a replay alike.
+CHANGES_TOPIC = f'/{table.NODE_NAME}/parameter_changes'
+CHANGES_TYPE = 'std_msgs/msg/String'
+
+
+def change_record(after_accepted: int, stamp: tuple[int, int], changes: dict) -> bytes:
+    """The recorded form of a run-time parameter change (see ``CHANGES_TOPIC``)."""
+    return cdr.encode_string_msg(json.dumps({'after_accepted': int(after_accepted),
+                                             'stamp': list(stamp), 'changes': changes}))
+
+
+def recorded_changes(path: str | pathlib.Path) -> tuple[list[tuple[int, dict]], list[str]]:
+    """The run-time parameter changes a node recorded, in order: ``(after_accepted,
+    changes)``; and the records that could not be read."""
+    changes, bad = [], []
+
+    def take(found, buf, rows):
+        for cid, (topic, _) in found.channels.items():
+            if topic != CHANGES_TOPIC:
+                continue
+            for s, n in rows[rows[:, 0] == cid][:, 2:4].tolist():
+                try:
+                    item = json.loads(cdr.decode_string_msg(buf[s:s + n].tobytes()))
+                    changes.append((int(item['after_accepted']), dict(item['changes'])))
+                except (ValueError, KeyError, TypeError) as err:
+                    bad.append(f'{found.path}: unreadable parameter change ({err})')
+
+    for f in bag_files(path):
+        walk(f, take)
+    return sorted(changes, key=lambda c: c[0]), bad
+
+
+def reconfigure(monitor: Monitor, flat_params: dict) -> dict:
+    """Apply run-time changeable parameters to a running monitor, as the node does: the
+    input rules (``max_gap``, ``max_accel``) and each object's thresholds; the blocks stay.
+    Returns the new node values (``publish_every``, ``alert_period``). ConfigError if bad."""
+    node_cfg, objects, settings = table.monitor_config(flat_params)
+    monitor.settings = settings
+    monitor.objects = [
+        dataclasses.replace(old, thresholds=new.thresholds)
+        for old, new in zip(monitor.objects, objects)]
+    return node_cfg
 _COLUMNS = k.STATUS_FLOATS
 
 
@@ -75,6 +128,7 @@ class ReplayResult:
     node_cfg: dict
     flat_params: dict
     not_reported: int
+    changes: int = 0  #: recorded run-time parameter changes applied
     alerts: int = 0
 
     @property
@@ -95,9 +149,11 @@ class ReplayResult:
 def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
                topic: str | None = None,
                on_progress: Callable[[str, float], None] | None = None,
-               check_crc: bool = True) -> ReplayResult:
+               check_crc: bool = True, apply_changes: bool = True) -> ReplayResult:
     """Read the deck topic of ``bag`` and run the monitor over it. ``flat_params`` are node
-    parameters (dotted names); None uses the configuration recorded in the bag."""
+    parameters (dotted names); None uses the configuration recorded in the bag. The run-time
+    parameter changes the node recorded are applied at the sample they applied to live
+    (``apply_changes``), so a replay reproduces a run with changes exactly."""
     deck = read_deck(bag, topic, None if on_progress is None else
                      lambda x: on_progress('reading', x), check_crc=check_crc)
     if flat_params is None:
@@ -107,28 +163,52 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
                            f'parameters file (--params-file)')
     node_cfg, objects, settings = table.monitor_config(flat_params)
     monitor = Monitor(objects, settings)
+    changes, unreadable = recorded_changes(bag) if apply_changes else ([], [])
+    deck.problems.extend(unreadable)
+    flat_params = dict(flat_params)
     reported = deck.cov0 != -1.0
     verdict = np.full(len(deck), -1, dtype=np.int8)
     idx = np.flatnonzero(reported)
     outs = []
+    every = []  # publish_every in force for each accepted sample
     step = max(1000, len(idx) // 50)
-    for start in range(0, len(idx), step):
-        sel = idx[start:start + step]
+    pos = 0
+    accepted_so_far = 0
+    pending = list(changes)
+    while pos < len(idx):  # each turn takes at least one sample
+        limit = step
+        if pending:
+            # stop where the next change applies: at most one accepted sample per sample
+            limit = max(0, min(limit, pending[0][0] - accepted_so_far))
+        if limit == 0:
+            _, change = pending.pop(0)
+            flat_params.update(change)
+            node_cfg = reconfigure(monitor, flat_params)
+            continue
+        sel = idx[pos:pos + limit]
         # the angular columns count only when settings.deck_rotation asks for them
         v, out = monitor.process_batch(deck.t[sel], deck.f[sel, 0], deck.f[sel, 1],
                                        deck.f[sel, 2], deck.omega[sel, 0], deck.omega[sel, 1])
         verdict[sel] = v
         ok = (v == k.ACCEPTED) | (v == k.ACCEPTED_AFTER_GAP)
         outs.append(out[ok])
+        n_ok = int(np.count_nonzero(ok))
+        every.extend([node_cfg['publish_every']] * n_ok)
+        accepted_so_far += n_ok
+        pos += sel.size
         if on_progress is not None:
-            on_progress('monitoring', (start + sel.size) / len(idx))
+            on_progress('monitoring', pos / len(idx))
+    for _, change in pending:  # changes after the last sample change nothing published
+        flat_params.update(change)
     rows = np.concatenate(outs) if outs else np.empty((0, len(objects), k.OUT_COLS))
     ok = (verdict == k.ACCEPTED) | (verdict == k.ACCEPTED_AFTER_GAP)
     accepted = np.flatnonzero(ok)
-    keep = np.arange(1, accepted.size + 1) % node_cfg['publish_every'] == 0
+    keep = np.arange(1, accepted.size + 1) % np.array(every, dtype=np.int64).reshape(-1) == 0 \
+        if accepted.size else np.zeros(0, dtype=bool)
     return ReplayResult(deck=deck, verdict=verdict, accepted=accepted, rows=rows, keep=keep,
                         monitor=monitor, node_cfg=node_cfg, flat_params=dict(flat_params),
-                        not_reported=int(np.count_nonzero(~reported)))
+                        not_reported=int(np.count_nonzero(~reported)),
+                        changes=len(changes))
 
 
 def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
@@ -235,6 +315,11 @@ def summary_lines(result: ReplayResult) -> list[str]:
              f'{cnt.rejected_implausible}), not reported {result.not_reported}, gaps '
              f'{cnt.gaps}, undecodable {deck.undecodable}']
     lines += [f'warning: {p}' for p in deck.problems]
+    if result.changes:
+        lines.append(f'applied {result.changes} recorded run-time parameter change(s) at the '
+                     'samples they applied to live')
+    lines.append('not replayed: the steady alert re-publications (every alert_period); the '
+                 'alerts at each level change are')
     for s in result.monitor.statuses:
         lines.append(f'{s.name:>14}: {s.mode.name:<10} risk {s.risk.name:<10} max|theta/psi| '
                      f'{s.max_theta_norm:.3f}  max E/Ecrit {s.max_energy_ratio:.3f}  max slide '

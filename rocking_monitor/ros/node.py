@@ -16,6 +16,7 @@ import time
 from collections import deque
 
 import rclpy
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import AccelStamped
 from rcl_interfaces.msg import (
@@ -31,9 +32,10 @@ from rocking_monitor_msgs.msg import RiskAlert, RockingState
 from sensor_msgs.msg import Imu
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.monitor import Monitor, Risk, RiskThresholds
+from rocking_monitor.core.monitor import Monitor, Risk
 from rocking_monitor.io import params as table
-from rocking_monitor.io.mcap_record import SENSOR_QOS, Recorder
+from rocking_monitor.io.mcap_record import RELIABLE_QOS, SENSOR_QOS, Recorder
+from rocking_monitor.io.replay import CHANGES_TOPIC, CHANGES_TYPE, change_record, reconfigure
 from rocking_monitor.io.rosbag2 import (
     alerts_profile,
     qos_profile,
@@ -149,6 +151,7 @@ class RockingMonitorNode(Node):
 
         self._levels = {o.name: -1 for o in objects}
         self._sample_count = 0
+        self._last_stamp = Time()
         self._latencies: deque[float] = deque(maxlen=2000)
         self._max_latency = 0.0
         self._window_start = time.monotonic()
@@ -214,16 +217,18 @@ class RockingMonitorNode(Node):
         return SetParametersResult(successful=True)
 
     def _apply_change(self, changes) -> None:
-        node_cfg, objects, settings = table.monitor_config(self._flat_parameters())
-        self.node_cfg = node_cfg
-        self.monitor.settings = settings
-        self.monitor.objects = [
-            old.__class__(old.name, old.block, old.yaw, old.clearance, old.options,
-                          RiskThresholds(**vars(new.thresholds)))
-            for old, new in zip(self.monitor.objects, objects)]
+        # the replay's own rule (io.replay.reconfigure), so a replay of the recording applies
+        # the change at the same sample: from the next accepted one on
+        self.node_cfg = reconfigure(self.monitor, self._flat_parameters())
+        if self.recorder is not None and self.recorder.ok:
+            stamp = self._last_stamp
+            now = self.get_clock().now().nanoseconds
+            self.recorder.write(CHANGES_TOPIC, CHANGES_TYPE, change_record(
+                self.monitor.counters.accepted, (stamp.sec, stamp.nanosec),
+                {p.name: p.value for p in changes}), now or 1, qos=RELIABLE_QOS)
         if any(p.name == 'alert_period' for p in changes):
             self._alert_timer.cancel()
-            self._alert_timer = self.create_timer(node_cfg['alert_period'],
+            self._alert_timer = self.create_timer(self.node_cfg['alert_period'],
                                                   self._publish_alerts_steady)
         self.get_logger().info('parameters changed: ' +
                                ', '.join(f'{p.name}={p.value!r}' for p in changes))
@@ -257,6 +262,7 @@ class RockingMonitorNode(Node):
         self._window_accepted += 1
         self._sample_count += 1
         stamp = msg.header.stamp
+        self._last_stamp = stamp
         statuses = self.monitor.statuses
         if self._sample_count % self.node_cfg['publish_every'] == 0:
             for s in statuses:

@@ -11,7 +11,7 @@ import pytest
 
 rclpy = pytest.importorskip('rclpy')
 
-from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
@@ -159,14 +159,29 @@ def test_node_in_another_process(ros, tmp_path):
             msg.linear_acceleration.x, msg.linear_acceleration.z = ah, G + av
             pub.publish(msg)
             ex.spin_once(timeout_sec=0.005)
+        # the input is sensor-data QoS (best effort): under load a sample may be lost on the
+        # way. What must never be lost is a state for every sample the node accepted, as its
+        # /diagnostics count them, and those states are the model's on exactly those samples.
         end = time.monotonic() + 20
         while len(states) < 2 * len(t) and time.monotonic() < end:
             ex.spin_once(timeout_sec=0.05)
+        accepted = []
+        diag_sub = peer.create_subscription(DiagnosticArray, '/diagnostics', lambda m: accepted
+                                            .extend(int(kv.value) for kv in m.status[0].values
+                                                    if kv.key == 'accepted'), 10)
+        end = time.monotonic() + 10
+        while not accepted and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+        peer.destroy_subscription(diag_sub)
         gen = [m for m in states if m.object_name == 'generator']
+        assert accepted and len(gen) == accepted[-1] >= len(t) // 2
+        got = {(m.header.stamp.sec, m.header.stamp.nanosec) for m in gen}
+        sent = [seconds_to_stamp(x) for x in t]
+        keep = [i for i, st in enumerate(sent) if (st.sec, st.nanosec) in got]
+        assert len(keep) == len(gen)
         model = StreamingModel(Block(1.0, 4.0, mu_s=0.35, mu_k=0.3))
-        for ti, ah, av in zip(t, a_h, a_v):
-            model.update(ti, ah, av)
-        assert len(gen) == len(t)
+        for i in keep:
+            model.update(t[i], a_h[i], a_v[i])
         assert gen[-1].theta == model.states[0, c.S_THETA]
         ex.shutdown()
     finally:

@@ -94,6 +94,7 @@ def test_kill_9_while_recording_leaves_everything_up_to_the_last_chunk(ros, tmp_
         pub = peer.create_publisher(Imu, '/imu/data', QoSProfile(
             depth=100, reliability=ReliabilityPolicy.RELIABLE))
         wait_for_subscriber(pub)
+        time.sleep(0.5)  # discovery completes on the node's side a little after ours
         t, a_h, a_v = deck_record(300)
         for ti, ah, av in zip(t, a_h, a_v):  # 3 s at 100 Hz: the node flushes every second
             msg = Imu()
@@ -109,7 +110,13 @@ def test_kill_9_while_recording_leaves_everything_up_to_the_last_chunk(ros, tmp_
     assert proc.returncode == -9
     deck = read_deck(path)
     assert len(deck) >= 100
-    np.testing.assert_array_equal(deck.t, t[:len(deck)])
+    # The node records every sample it receives before it processes it, so nothing it took
+    # is missing up to the last flush. Samples sent before DDS discovery completed on the
+    # node's side never arrived (not a loss of the node's: it never had them); under load
+    # that can be the first few. So: one unbroken run of the samples sent, from near the start.
+    i0 = int(np.searchsorted(t, deck.t[0]))
+    assert i0 <= 20
+    np.testing.assert_array_equal(deck.t, t[i0:i0 + len(deck)])
     assert deck.problems and 'truncated' in deck.problems[0]
     topics = {tp.name: tp.count for tp in list_topics(path)[0]}
     assert topics[STATES_TOPIC] >= 2 * 100
@@ -203,3 +210,53 @@ def test_bag_player_is_heard_by_a_default_subscriber_and_plays_like_ros2_bag_pla
         listener.destroy_node()
     with pytest.raises(ValueError, match='qos must be one of reliable, best_effort'):
         play(deck, '/imu/data', qos='fast')
+
+
+def test_replay_reproduces_a_run_with_run_time_parameter_changes(ros, tmp_path):
+    """Thresholds, publish_every, max_gap and alert_period changed during the run: the
+    replay applies each at the sample it applied to live, and every state and alert agrees."""
+    path = tmp_path / 'changed.mcap'
+    h = Harness([Parameter('record_path', Parameter.Type.STRING, str(path))])
+    changes = {
+        100: [Parameter('generator.warning_energy', Parameter.Type.DOUBLE, 0.05),
+              Parameter('publish_every', Parameter.Type.INTEGER, 3)],
+        220: [Parameter('max_gap', Parameter.Type.DOUBLE, 0.05),
+              Parameter('container.warning_theta_norm', Parameter.Type.DOUBLE, 0.05),
+              Parameter('alert_period', Parameter.Type.DOUBLE, 0.5)],
+        300: [Parameter('publish_every', Parameter.Type.INTEGER, 2),
+              Parameter('generator.warning_theta_norm', Parameter.Type.DOUBLE, 0.01)],
+    }
+    try:
+        t, a_h, a_v = deck_record(400)
+        for k, (ti, ah, av) in enumerate(zip(t, a_h, a_v)):
+            if k in changes:
+                assert all(r.successful for r in h.node.set_parameters(changes[k]))
+            if k == 250:
+                ti = ti + 0.1  # a gap longer than the new max_gap: objects restart
+                t[k:] += 0.1
+            h.send(ti, (ah, 0.0, G + av))
+        h.spin_until(lambda: h.node.monitor.counters.accepted >= 400)
+        time.sleep(0.2)
+        h.spin_until(lambda: False, timeout=0.3)
+    finally:
+        h.close()
+    recorded = _decoded(path, STATES_TOPIC)
+    # the node publishes the n-th accepted sample when n % publish_every == 0, with the value
+    # in force: 1 up to sample 100, 3 up to 300, then 2
+    expected = sum(1 for n in range(1, 401) if n % (1 if n <= 100 else 3 if n <= 300 else 2)
+                   == 0)
+    assert len(recorded) == 2 * expected
+    out = tmp_path / 'replay.mcap'
+    result = replay(path, out)  # configuration and changes from the recording
+    assert result.monitor.counters.gaps == 1
+    assert [_key(m) for m in _decoded(out, STATES_TOPIC)] == [_key(m) for m in recorded]
+
+    def changed(p):
+        return sorted((a.object_name, a.header.stamp.sec, a.header.stamp.nanosec, a.level,
+                       a.previous_level) for a in _decoded(p, '/rocking_monitor/alerts')
+                      if a.changed)
+    assert changed(path) and changed(out) == changed(path)
+    # without the recorded changes the replay differs: the changes are what makes it exact
+    from rocking_monitor.io.replay import run_replay
+    plain = run_replay(path, apply_changes=False)
+    assert plain.published.size != result.published.size
