@@ -22,7 +22,7 @@ def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.io.replay import replay, summary_lines
     try:
         if args.list:
-            topics, problems = list_topics(args.bag, not args.ignore_crc)
+            topics, problems = list_topics(args.bag, not args.ignore_crc, verify=True)
             print(f'{args.bag}: {describe(topics)}')
             for p in problems:
                 print(f'warning: {p}')

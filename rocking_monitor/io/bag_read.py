@@ -313,14 +313,16 @@ def _summary_topics(path: pathlib.Path) -> list[Topic] | None:
             for cid, ch in summary.channels.items()]
 
 
-def list_topics(path: str | pathlib.Path, check_crc: bool = True
+def list_topics(path: str | pathlib.Path, check_crc: bool = True, verify: bool = False
                 ) -> tuple[list[Topic], list[str]]:
-    """Every topic of a bag with its type and message count, and the files' problems (a
-    finished file's summary is trusted for the counts; an unfinished one is walked)."""
+    """Every topic of a bag with its type and message count, and the files' problems. A
+    finished file's summary is trusted for the counts unless ``verify`` (then every file is
+    read through, its CRCs checked, and the counts are of the messages that can be used);
+    an unfinished file is always read through."""
     merged: dict[str, Topic] = {}
     problems = []
     for f in bag_files(path):
-        topics = _summary_topics(f)
+        topics = None if verify else _summary_topics(f)
         if topics is None:
             found = walk(f, check_crc=check_crc)
             problems.extend(found.problems)

@@ -83,6 +83,8 @@ def test_a_flipped_chunk_is_caught_by_its_crc_and_the_rest_is_salvaged(tmp_path)
                 str(tmp_path / 'o.mcap'), '--quiet', cwd=tmp_path)
     assert proc.returncode == 3 and 'CRC mismatch' in proc.stdout + proc.stderr
     assert 'Traceback' not in proc.stdout + proc.stderr
+    listing = _cli('replay', str(bag), '--list', cwd=tmp_path)
+    assert listing.returncode == 3 and 'CRC mismatch' in listing.stdout
     forensic = read_deck(bag, check_crc=False)
     assert len(forensic) > len(deck) and 'used anyway' in forensic.problems[0]
 

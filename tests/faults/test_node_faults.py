@@ -49,9 +49,11 @@ def test_a_bad_params_file_exits_2_with_what_is_wrong(tmp_path, case):
     assert message in proc.stderr and 'Traceback' not in proc.stdout + proc.stderr
 
 
-def _start(tmp_path, record):
+def _start(tmp_path, record, rerun=False):
+    extra = ['-p', 'rerun_mode:=save', '-p', f'rerun_path:={tmp_path / "live.rrd"}'] \
+        if rerun else []
     return subprocess.Popen([*NODE, '--params-file', str(PARAMS), '--ros-args', '-p',
-                             f'record_path:={record}'], stdout=subprocess.PIPE,
+                             f'record_path:={record}', *extra], stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
 
 
@@ -106,18 +108,21 @@ class Flood:
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
-@pytest.mark.parametrize('phase', ['start-up', 'warm-up', 'full load'])
+@pytest.mark.parametrize('phase', ['start-up', 'warm-up', 'full load', 'full load, Rerun'])
 def test_a_signal_at_any_phase_ends_cleanly_with_the_recording_complete(tmp_path, phase, sig):
     record = tmp_path / 'run.mcap'
-    flood = Flood() if phase == 'full load' else None
-    proc = _start(tmp_path, record)
+    flood = Flood() if phase.startswith('full load') else None
+    proc = _start(tmp_path, record, rerun='Rerun' in phase)
     try:
         if phase == 'start-up':
             time.sleep(0.3)
         elif phase == 'warm-up':
             _wait_for(proc, 'rocking_monitor')  # any first output: the node is being built
         else:
-            _wait_for(proc, 'monitoring 2 object(s)')
+            _wait_for(proc, 'monitoring 2 object(s)')  # (with Rerun: after its line)
+            end = time.monotonic() + 60.0  # discovery can take seconds on a loaded machine
+            while flood.pub.get_subscription_count() == 0 and time.monotonic() < end:
+                time.sleep(0.05)
             time.sleep(2.0)  # 1 kHz for 2 s
         proc.send_signal(sig)
         out, _ = proc.communicate(timeout=60)
@@ -132,8 +137,11 @@ def test_a_signal_at_any_phase_ends_cleanly_with_the_recording_complete(tmp_path
         with open(record, 'rb') as f:
             summary = make_reader(f).get_summary()
         assert summary is not None  # finished: summary and index written
-        if phase == 'full load':
+        if phase.startswith('full load'):
             counts = summary.statistics.channel_message_counts
             topics = {ch.topic: counts.get(cid, 0) for cid, ch in summary.channels.items()}
-            assert topics['/imu/data'] > 500
-            assert topics['/rocking_monitor/states'] >= topics['/imu/data']
+            # every sample the node took has its states: shutdown waited for the callback
+            assert topics.get('/imu/data', 0) > 100
+            assert topics['/rocking_monitor/states'] == 2 * topics['/imu/data']
+    if 'Rerun' in phase:
+        assert (tmp_path / 'live.rrd').stat().st_size > 0

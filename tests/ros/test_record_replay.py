@@ -121,6 +121,11 @@ def test_kill_9_while_recording_leaves_everything_up_to_the_last_chunk(ros, tmp_
     topics = {tp.name: tp.count for tp in list_topics(path)[0]}
     assert topics[STATES_TOPIC] >= 2 * 100
     assert walk(path).stopped is not None
+    # replayed without a params file: the configuration is read from the file's start
+    from rocking_monitor.io.replay import run_replay
+    result = run_replay(path)
+    assert [o.name for o in result.objects] == ['generator', 'container']
+    assert result.accepted.size == len(deck)
 
 
 def test_bag_player_feeds_a_live_node_which_agrees_with_the_replay(ros, tmp_path):
