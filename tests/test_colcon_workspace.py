@@ -3,12 +3,12 @@ starts from the install space with the installed parameters file."""
 
 import os
 import pathlib
-import signal
 import subprocess
 import sys
-import time
 
 import pytest
+
+from tests.processes import run_until_line
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 VENV = pathlib.Path(sys.prefix)
@@ -38,17 +38,7 @@ def test_colcon_build_and_run_from_the_install_space(tmp_path):
     exe = ws / 'install' / 'rocking_monitor' / 'lib' / 'rocking_monitor' / 'rocking_monitor_node'
     params = ws / 'install' / 'rocking_monitor' / 'share' / 'rocking_monitor' / 'config' / \
         'deck_equipment.yaml'
-    proc = subprocess.Popen([str(exe), '--ros-args', '--params-file', str(params)],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env=env, cwd=tmp_path)
-    lines = []
-    end = time.monotonic() + 120
-    while time.monotonic() < end:
-        line = proc.stdout.readline()
-        lines.append(line)
-        if 'monitoring 2 object(s)' in line or not line:
-            break
-    proc.send_signal(signal.SIGINT)
-    out, _ = proc.communicate(timeout=30)
+    lines, out, code = run_until_line([str(exe), '--ros-args', '--params-file', str(params)],
+                                      'monitoring 2 object(s)', env=env, cwd=tmp_path)
     assert any('monitoring 2 object(s)' in x for x in lines), ''.join(lines) + out
-    assert proc.returncode == 0 and 'Traceback' not in out
+    assert code == 0 and 'Traceback' not in out

@@ -4,12 +4,12 @@ in its own process; human-facing output names modes and risk levels."""
 import os
 import pathlib
 import re
-import signal
 import subprocess
 import sys
-import time
 
 import pytest
+
+from tests.processes import run_until_line
 
 pytest.importorskip('rclpy')
 
@@ -86,21 +86,11 @@ def test_simulate_params_and_make_msgs_pkg(work):
 
 
 def test_node_starts_and_stops_cleanly(work):
-    proc = subprocess.Popen([*EXE, 'node', '--params-file',
-                             str(ROOT / 'config' / 'deck_equipment.yaml')], cwd=work,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env=dict(os.environ))
-    lines = []
-    end = time.monotonic() + 120
-    while time.monotonic() < end:
-        line = proc.stdout.readline()
-        lines.append(line)
-        if 'monitoring 2 object(s)' in line or not line:
-            break
-    proc.send_signal(signal.SIGINT)
-    out, _ = proc.communicate(timeout=30)
+    lines, out, code = run_until_line(
+        [*EXE, 'node', '--params-file', str(ROOT / 'config' / 'deck_equipment.yaml')],
+        'monitoring 2 object(s)', cwd=work, env=dict(os.environ))
     assert any('monitoring 2 object(s)' in x for x in lines), ''.join(lines) + out
-    assert proc.returncode == 0 and 'Traceback' not in out
+    assert code == 0 and 'Traceback' not in out
 
 
 @pytest.mark.timeout(600)

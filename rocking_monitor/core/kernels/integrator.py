@@ -71,38 +71,28 @@ def _flat_band(exc, P):
 
 
 @kernel
+def _append(buf, counters, which, values):
+    """Append ``values`` (a tuple in the buffer's column order: ``codes.OUT_*`` for the
+    series, ``codes.EV_LOG_*`` for the event log) as the next row of ``buf``, whose fill
+    level is ``counters[which]``; a full buffer takes nothing (the caller checks room)."""
+    n = counters[which]
+    if n < buf.shape[0]:
+        row = buf[n]
+        for i in range(len(values)):
+            row[i] = values[i]
+        counters[which] = n + 1
+
+
+@kernel
 def _log_event(evlog, counters, t, kind, mode_from, mode_to, th, om_pre, om_post, v_pre,
                v_post, sigma):
-    n = counters[1]
-    if n < evlog.shape[0]:
-        row = evlog[n]
-        row[c.EV_LOG_T] = t
-        row[c.EV_LOG_KIND] = kind
-        row[c.EV_LOG_MODE_FROM] = mode_from
-        row[c.EV_LOG_MODE_TO] = mode_to
-        row[c.EV_LOG_THETA] = th
-        row[c.EV_LOG_OMEGA_PRE] = om_pre
-        row[c.EV_LOG_OMEGA_POST] = om_post
-        row[c.EV_LOG_V_PRE] = v_pre
-        row[c.EV_LOG_V_POST] = v_post
-        row[c.EV_LOG_SIGMA] = sigma
-        counters[1] = n + 1
+    _append(evlog, counters, 1, (t, float(kind), float(mode_from), float(mode_to), th, om_pre,
+                                 om_post, v_pre, v_post, sigma))
 
 
 @kernel
 def _record(out, counters, t, th, om, u, v, mode, sigma, nu):
-    n = counters[0]
-    if n < out.shape[0]:
-        row = out[n]
-        row[c.OUT_T] = t
-        row[c.OUT_THETA] = th
-        row[c.OUT_OMEGA] = om
-        row[c.OUT_U] = u
-        row[c.OUT_V] = v
-        row[c.OUT_MODE] = mode
-        row[c.OUT_SIGMA] = sigma
-        row[c.OUT_NU] = nu
-        counters[0] = n + 1
+    _append(out, counters, 0, (t, th, om, u, v, float(mode), sigma, nu))
 
 
 @kernel
