@@ -14,6 +14,8 @@
     publish_every: 1  # [samples] publish states every n-th accepted sample (settable at run time)
     alert_period: 1.0  # [s] steady re-publication period of risk alerts (settable at run time)
     diagnostics_period: 1.0  # [s] period of /diagnostics
+    silence_warn: 1.0  # [s] /diagnostics goes WARN when no deck sample has arrived for this long (also before the first) (settable at run time)
+    silence_error: 5.0  # [s] /diagnostics goes ERROR when no deck sample has arrived for this long (settable at run time)
     frame_id: deck_link  # frame_id of the published states
     record_path: ''  # where to record inputs and outputs: a path ending in .mcap is one MCAP file, any other a rosbag2 bag folder (empty: off)
     record_split_seconds: 0.0  # [s] start a new numbered file after this much recording time (0: never)

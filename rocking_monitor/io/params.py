@@ -54,6 +54,10 @@ NODE_PARAMS = (
     Param('alert_period', 1.0, 's', 'steady re-publication period of risk alerts',
           low=0.01, high=3600.0, read_only=False),
     Param('diagnostics_period', 1.0, 's', 'period of /diagnostics', low=0.01, high=3600.0),
+    Param('silence_warn', 1.0, 's', '/diagnostics goes WARN when no deck sample has arrived '
+          'for this long (also before the first)', low=0.01, high=3600.0, read_only=False),
+    Param('silence_error', 5.0, 's', '/diagnostics goes ERROR when no deck sample has '
+          'arrived for this long', low=0.01, high=3600.0, read_only=False),
     Param('frame_id', 'deck_link', '', 'frame_id of the published states'),
     Param('record_path', '', '', 'where to record inputs and outputs: a path ending in .mcap '
           'is one MCAP file, any other a rosbag2 bag folder (empty: off)'),

@@ -32,6 +32,7 @@ from rocking_monitor_msgs.msg import RiskAlert, RockingState
 from sensor_msgs.msg import Imu
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core.input_check import InputCheck
 from rocking_monitor.core.monitor import Monitor, Risk
 from rocking_monitor.io import params as table
 from rocking_monitor.io.mcap_record import RELIABLE_QOS, SENSOR_QOS, Recorder
@@ -158,6 +159,9 @@ class RockingMonitorNode(Node):
         self._window_accepted = 0
         self._last_reject = ''
         self._lags: deque[float] = deque(maxlen=200)
+        self._last_input = time.monotonic()  # start-up counts as the last input
+        self._received = False
+        self.input_check = InputCheck(settings.gravity_included, settings.g)
 
         if self.node_cfg['record_path']:
             self.recorder = Recorder(
@@ -236,6 +240,8 @@ class RockingMonitorNode(Node):
     # --- input -----------------------------------------------------------------------------
     def _on_deck(self, msg) -> None:
         received = time.perf_counter()
+        self._last_input = time.monotonic()
+        self._received = True
         if isinstance(msg, Imu):
             v = msg.linear_acceleration
             w = msg.angular_velocity
@@ -255,6 +261,8 @@ class RockingMonitorNode(Node):
                                      qos=self._qos_of(self.resolved_input, None))
             if not ok:
                 self.get_logger().error(self.recorder.error)
+        if self.input_check.problem is None and self.input_check.add(t, v.x, v.y, v.z):
+            self.get_logger().error(f'input check: {self.input_check.problem}')
         reason = self.monitor.process(t, v.x, v.y, v.z, w.x, w.y)
         if reason is not None:
             self._reject(reason)
@@ -348,8 +356,21 @@ class RockingMonitorNode(Node):
         }
         if self._lags:
             values['stamp_lag_s'] = f'{self._lags[-1]:.3f}'
+        silent = now - self._last_input
+        values['seconds_since_input'] = f'{silent:.3f}'
+        values['input_check'] = ('pending' if self.input_check.problem is None else
+                                 self.input_check.problem or 'OK')
         node.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        if cnt.accepted == 0:
+        waiting = '' if self._received else ' (none yet since start)'
+        if silent >= self.node_cfg['silence_error']:
+            node.level, node.message = DiagnosticStatus.ERROR, (
+                f'no deck input for {silent:.1f} s{waiting}')
+        elif self.input_check.problem:
+            node.level, node.message = DiagnosticStatus.ERROR, self.input_check.problem
+        elif silent >= self.node_cfg['silence_warn']:
+            node.level, node.message = DiagnosticStatus.WARN, (
+                f'no deck input for {silent:.1f} s{waiting}')
+        elif cnt.accepted == 0:
             node.level, node.message = DiagnosticStatus.ERROR, 'No deck samples received'
         elif self.recorder is not None and not self.recorder.ok:
             node.level, node.message = DiagnosticStatus.ERROR, self.recorder.error

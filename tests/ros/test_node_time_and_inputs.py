@@ -176,3 +176,59 @@ def test_sigterm_shuts_down_cleanly_and_finishes_the_recording(ros, tmp_path):
         summary = make_reader(f).get_summary()  # only a finished file has one
     assert summary is not None and summary.statistics.message_count >= 50
     assert math.isfinite(summary.statistics.message_end_time)
+
+
+def test_silence_before_and_after_the_first_sample_shows_in_diagnostics(ros):
+    h = Harness([Parameter('silence_warn', Parameter.Type.DOUBLE, 0.2),
+                 Parameter('silence_error', Parameter.Type.DOUBLE, 0.6)])
+    try:
+        levels = []
+        for pause in (0.3, 0.5):  # before any sample: WARN, then ERROR
+            time.sleep(pause)
+            status = h.node.diagnostics().status[0]
+            levels.append((status.level, status.message))
+        assert levels[0][0] == DiagnosticStatus.WARN and 'none yet' in levels[0][1]
+        assert levels[1][0] == DiagnosticStatus.ERROR and 'no deck input' in levels[1][1]
+        t, a_h, a_v = deck_record(30)
+        for ti, ah, av in zip(t, a_h, a_v):
+            h.send(ti, (ah, 0.0, G + av))
+        assert 'no deck input' not in h.node.diagnostics().status[0].message
+        time.sleep(0.3)
+        status = h.node.diagnostics().status[0]
+        assert status.level == DiagnosticStatus.WARN and 'none yet' not in status.message
+        values = {kv.key: kv.value for kv in status.values}
+        assert float(values['seconds_since_input']) >= 0.3
+    finally:
+        h.close()
+
+
+@pytest.mark.parametrize('case,overrides,transform,expected', [
+    ('NED frame', [], lambda ah, av: (ah, 0.0, -(G + av)), 'about -g on z'),
+    ('g units', [], lambda ah, av: (ah / G, 0.0, (G + av) / G), 'g units'),
+    ('gravity flag true, no gravity', [], lambda ah, av: (ah, 0.0, av), 'gravity_included: false'),
+    ('gravity flag false, gravity', [('gravity_included', Parameter.Type.BOOL, False)],
+     lambda ah, av: (ah, 0.0, G + av), 'gravity_included: true'),
+], ids=['ned', 'g-units', 'no-gravity', 'gravity'])
+def test_a_misconfigured_imu_is_named_in_diagnostics(ros, case, overrides, transform,
+                                                     expected):
+    h = Harness([Parameter(n, k, v) for n, k, v in overrides])
+    try:
+        t, a_h, a_v = deck_record(300)
+        for ti, ah, av in zip(t, a_h, a_v):
+            h.send(ti, transform(ah, av))
+        status = h.node.diagnostics().status[0]
+    finally:
+        h.close()
+    assert status.level == DiagnosticStatus.ERROR and expected in status.message
+
+
+def test_a_well_configured_imu_passes_the_input_check(ros):
+    h = Harness()
+    try:
+        t, a_h, a_v = deck_record(300)
+        for ti, ah, av in zip(t, a_h, a_v):
+            h.send(ti, (ah, 0.0, G + av))
+        values = {kv.key: kv.value for kv in h.node.diagnostics().status[0].values}
+    finally:
+        h.close()
+    assert values['input_check'] == 'OK'
