@@ -105,6 +105,12 @@ class Recorder:
         self.paths: list[pathlib.Path] = []
         self._stream = None
         self._writer = None
+        if self.folder is not None and self.folder.is_dir() and (
+                (self.folder / 'metadata.yaml').exists() or any(self.folder.glob('*.mcap'))):
+            # as ros2 bag record: never write over an earlier recording
+            self.error = (f'recording to {self.folder} refused: the folder already holds a '
+                          'bag; choose another record_path or move it away')
+            return
         self._open(self._part_path(0))
 
     def _part_path(self, index: int) -> pathlib.Path:

@@ -54,6 +54,14 @@ class Harness:
         self.spin_until(lambda: self.node.monitor.counters.accepted +
                         self.node.monitor.counters.rejected > before, timeout=5.0)
 
+    def send_deck(self, n, transform=None):
+        """Send ``deck_record(n)``, each sample as ``transform(a_h, a_v)`` (default: the
+        specific force with gravity); returns the record ``(t, a_h, a_v)``."""
+        t, a_h, a_v = deck_record(n)
+        for ti, ah, av in zip(t, a_h, a_v):
+            self.send(ti, transform(ah, av) if transform else (ah, 0.0, G + av))
+        return t, a_h, a_v
+
     def close(self):
         self.ex.shutdown()
         self.node.destroy_node()

@@ -28,9 +28,7 @@ from tests.ros.helpers import PARAMS, G, Harness, deck_record, start_node_proces
 def test_published_states_match_the_model_sample_for_sample(ros):
     h = Harness()
     try:
-        t, a_h, a_v = deck_record(400)
-        for ti, ah, av in zip(t, a_h, a_v):
-            h.send(ti, (ah, 0.0, G + av))
+        t, a_h, a_v = h.send_deck(400)
         assert h.spin_until(lambda: len(h.states) >= 2 * len(t))
     finally:
         h.close()

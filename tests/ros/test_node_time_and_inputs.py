@@ -189,9 +189,7 @@ def test_silence_before_and_after_the_first_sample_shows_in_diagnostics(ros):
             levels.append((status.level, status.message))
         assert levels[0][0] == DiagnosticStatus.WARN and 'none yet' in levels[0][1]
         assert levels[1][0] == DiagnosticStatus.ERROR and 'no deck input' in levels[1][1]
-        t, a_h, a_v = deck_record(30)
-        for ti, ah, av in zip(t, a_h, a_v):
-            h.send(ti, (ah, 0.0, G + av))
+        h.send_deck(30)
         assert 'no deck input' not in h.node.diagnostics().status[0].message
         time.sleep(0.3)
         status = h.node.diagnostics().status[0]
@@ -213,9 +211,7 @@ def test_a_misconfigured_imu_is_named_in_diagnostics(ros, case, overrides, trans
                                                      expected):
     h = Harness([Parameter(n, k, v) for n, k, v in overrides])
     try:
-        t, a_h, a_v = deck_record(300)
-        for ti, ah, av in zip(t, a_h, a_v):
-            h.send(ti, transform(ah, av))
+        h.send_deck(300, transform)
         status = h.node.diagnostics().status[0]
     finally:
         h.close()
@@ -225,9 +221,7 @@ def test_a_misconfigured_imu_is_named_in_diagnostics(ros, case, overrides, trans
 def test_a_well_configured_imu_passes_the_input_check(ros):
     h = Harness()
     try:
-        t, a_h, a_v = deck_record(300)
-        for ti, ah, av in zip(t, a_h, a_v):
-            h.send(ti, (ah, 0.0, G + av))
+        h.send_deck(300)
         values = {kv.key: kv.value for kv in h.node.diagnostics().status[0].values}
     finally:
         h.close()

@@ -161,3 +161,17 @@ def test_a_split_folder_lists_every_file_in_its_metadata(tmp_path):
         assert reader.message_count == 300
         stamps = [reader_msg[1] for reader_msg in reader.messages()]
     assert stamps == [k * 10_000_000 for k in range(300)]
+
+
+def test_an_existing_bag_folder_is_never_written_over(tmp_path):
+    from rocking_monitor.io.mcap_record import Recorder
+    folder = tmp_path / 'run'
+    first = Recorder(folder)
+    assert first.write('/t', 'std_msgs/msg/String', b'\x00\x01\x00\x00\x01\x00\x00\x00\x00', 1)
+    first.close()
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    second = Recorder(folder)
+    assert not second.ok and 'already holds a bag' in second.error
+    assert second.write('/t', 'std_msgs/msg/String', b'', 2) is False
+    second.close()
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
