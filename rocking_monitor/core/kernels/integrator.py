@@ -35,7 +35,7 @@ from rocking_monitor.core.kernels.detect import find_event, may_cross
 from rocking_monitor.core.kernels.dop853 import dop853_step
 from rocking_monitor.core.kernels.dynamics import EXC_LEN, energy_ratio, energy_ratio_and_rate
 from rocking_monitor.core.kernels.extrema import eta_and_rate, eta_peak, theta_peak
-from rocking_monitor.core.kernels.jit import kernel
+from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 from rocking_monitor.core.kernels.locate import EPS, slopes, tolerance
 from rocking_monitor.core.kernels.stages import deck, stage
 from rocking_monitor.core.kernels.steppers import dopri5_step, rk4_step
@@ -103,17 +103,30 @@ def _finite_vector(x):
     return True
 
 
-@kernel
+@inline_kernel
+def _g_rate(harmonic, amp, w, phase, slope, t):
+    """Rate of g' = g + a_v at ``t`` [m/s^3] (see dynamics.g_eff_rate), from plain floats."""
+    if harmonic:
+        return amp * math.cos(w * t + phase) if amp != 0.0 else 0.0
+    return slope
+
+
+@inline_kernel  # in the step loop: the searches (calls passing arrays) run only at a turn
 def _peaks(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, eta0, deta0,
-           exc, P, max_tn, max_eta):
+           g_rate, exc, P, max_tn, max_eta):
     """The running maxima of ``|theta| / psi`` and the energy ratio over the rocking step
     ``r`` (stage ``e1`` at its end) of size ``dt``, peaks inside it included; returns them
-    with the energy ratio and its rate at the step's end (the next step's start)."""
-    max_tn = theta_peak(mode, sigma, nu, th, om, k1om, u, v, t, dt, k1u, k1v, r[c.R_TH],
-                        r[c.R_OM], e1[c.G_DOM], exc, P, max_tn)
-    eta1, deta1 = eta_and_rate(r[c.R_TH], r[c.R_OM], e1[c.G_DOM], r[c.R_G], t + dt, exc, P)
-    max_eta = eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, eta0,
-                       deta0, eta1, deta1, exc, P, max_eta)
+    with the energy ratio and its rate at the step's end (the next step's start).
+    ``g_rate`` [m/s^3] is the rate of g' at the step's end."""
+    if sigma * om > 0.0 and sigma * r[c.R_OM] <= 0.0:
+        max_tn = theta_peak(mode, sigma, nu, th, om, k1om, u, v, t, dt, k1u, k1v, r[c.R_TH],
+                            r[c.R_OM], e1[c.G_DOM], exc, P, max_tn)
+    psi = P[c.P_PSI]
+    eta1, deta1 = energy_ratio_and_rate(r[c.R_TH], r[c.R_OM], e1[c.G_DOM], r[c.R_G], g_rate,
+                                        P[c.P_R], psi, math.cos(psi))
+    if deta0 > 0.0 and deta1 < 0.0:
+        max_eta = eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, eta0,
+                           deta0, eta1, deta1, exc, P, max_eta)
     if eta1 > max_eta:
         max_eta = eta1
     return max_tn, max_eta, eta1, deta1
@@ -170,8 +183,6 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
         stall = c.STALL_NON_FINITE
     h_max = step_bound(exc, P)
     harmonic = exc[0] == 0.0
-    R = P[c.P_R]
-    cos_psi = math.cos(psi)
     # the rate of g' = g + a_v, for the energy ratio's rate (see dynamics.g_eff_rate)
     av_rate_amp = exc[4] * exc[5] if harmonic else 0.0
     av_w = exc[5] if harmonic else 0.0
@@ -289,24 +300,10 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
 
         if best_j < 0:
             if rocking:
-                # the peaks' searches (calls with arrays) only where a peak is inside
-                if sigma * om > 0.0 and sigma * r[c.R_OM] <= 0.0:
-                    max_tn = theta_peak(mode, sigma, nu, th, om, k1om, u, v, t, dt, k1u, k1v,
-                                        r[c.R_TH], r[c.R_OM], e1[c.G_DOM], exc, P, max_tn)
-                if harmonic:
-                    g_rate = av_rate_amp * math.cos(av_w * t1 + av_phase) if av_rate_amp != 0.0 \
-                        else 0.0
-                else:
-                    g_rate = av_slope
-                eta1, deta1 = energy_ratio_and_rate(r[c.R_TH], r[c.R_OM], e1[c.G_DOM], r[c.R_G],
-                                                    g_rate, R, psi, cos_psi)
-                if deta0 > 0.0 and deta1 < 0.0:
-                    max_eta = eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u,
-                                       k1v, eta0, deta0, eta1, deta1, exc, P, max_eta)
-                if eta1 > max_eta:
-                    max_eta = eta1
-                eta0 = eta1
-                deta0 = deta1
+                max_tn, max_eta, eta0, deta0 = _peaks(
+                    mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, eta0,
+                    deta0, _g_rate(harmonic, av_rate_amp, av_w, av_phase, av_slope, t1), exc, P,
+                    max_tn, max_eta)
             t = t1
             th = r[c.R_TH]
             om = r[c.R_OM]
@@ -338,7 +335,9 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                            best_r[c.R_AH], best_r[c.R_G], best_r[c.R_PHIDD], P)
                 max_tn, max_eta, _, _ = _peaks(
                     mode, sigma, nu, th, om, u, v, t, best_dt, k1th, k1om, k1u, k1v, best_r,
-                    eb, eta0, deta0, exc, P, max_tn, max_eta)
+                    eb, eta0, deta0,
+                    _g_rate(harmonic, av_rate_amp, av_w, av_phase, av_slope, t + best_dt),
+                    exc, P, max_tn, max_eta)
             t = t + best_dt
             th = best_r[c.R_TH]
             om = best_r[c.R_OM]
