@@ -1,9 +1,20 @@
-"""Node benchmark over real DDS: the node in its own process, a deck IMU publisher here.
+"""Node benchmark from outside, as a user runs it: three processes over real DDS.
 
-For 1 and 10 objects and input rates up to 2 kHz: samples dropped (sent minus accepted),
-processing latency from a message's arrival in the callback to the last state published
-(p50, p99, max, from the node's diagnostics), and the node's resident memory; then the cost
-of the live Rerun feed at 1 kHz with 10 objects. Prints figures; asserts nothing.
+* the node: ``rocking-monitor node --params-file P`` (its own process, as deployed);
+* a deck IMU publisher (``bench_node.py publish``): ``sensor_msgs/Imu`` at the rate, each
+  stamped by the wall clock when it is sent; its index is its sequence number, kept with its
+  stamp, and the states carry the stamp back;
+* a listener (``bench_node.py listen``): ``~/state_array`` and ``~/states``, serialized, the
+  arrival time of each.
+
+For 1, 10 and 100 objects at 100, 200 and 1000 Hz, with and without recording, on the
+settings the README recommends (``publish_every`` keeping ``~/states`` near 2000 messages/s
+in all; every sample in ``~/state_array``): inputs sent, inputs whose states arrived (the
+rest are drops, wherever they happened), end-to-end latency from input publish to arrival in
+the listener (p50, p99, max; the array message, and the last object's ``~/states`` message),
+node CPU [% of one core] and RSS over the run, and the model's own cost per object-sample on
+the same deck motion (in-process, batch) beside the node's cost per object-sample. Prints the
+table; asserts nothing.
 """
 
 import os
@@ -13,126 +24,228 @@ import sys
 import tempfile
 import time
 
+import numpy as np
 import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-import rclpy  # noqa: E402
-from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.qos import qos_profile_sensor_data  # noqa: E402
-from sensor_msgs.msg import Imu  # noqa: E402
-
-from rocking_monitor.ros.convert import seconds_to_stamp  # noqa: E402
-
 G = 9.80665
+SECONDS = 6.0
+RATES = (100, 200, 1000)
+OBJECTS = (1, 10, 100)
+TICKS = os.sysconf('SC_CLK_TCK')
 
 
-def params_file(folder: pathlib.Path, n: int, extra: dict | None = None) -> pathlib.Path:
+def publish_every(rate: float, n_obj: int) -> int:
+    """The README's recommendation: ~/states near 2000 messages/s at most, in all."""
+    return max(1, round(rate * n_obj / 2000))
+
+
+def deck(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The demo's deck motion (the paper's case with sliding): every object rocks."""
+    from rocking_monitor.cli.demo import deck_motion
+    f = np.array([deck_motion(x) for x in t])
+    return f[:, 0], f[:, 1], f[:, 2]
+
+
+def params_file(folder: pathlib.Path, n: int, rate: float, record: str) -> pathlib.Path:
     base = yaml.safe_load((ROOT / 'config' / 'deck_equipment.yaml').read_text())
-    p = base['rocking_monitor']['ros__parameters']
+    p = base['/**']['ros__parameters']
     names = [f'obj{i}' for i in range(n)]
+    for old in list(p['objects']):
+        del p[old]
     p['objects'] = names
     for i, name in enumerate(names):
-        p[name] = {'width': 1.0 + 0.1 * i, 'height': 4.0, 'mu_s': 0.35, 'mu_k': 0.3,
-                   'yaw': 0.1 * i, 'clearance': 0.5}
-    p['input_queue_depth'] = 1000
-    p['diagnostics_period'] = 0.5
-    p.update(extra or {})
-    path = folder / f'params_{n}.yaml'
+        p[name] = {'width': 1.0 + 0.01 * i, 'height': 4.0, 'mu_s': 0.35, 'mu_k': 0.3,
+                   'yaw': 0.0, 'clearance': 0.5}
+    p['publish_every'] = publish_every(rate, n)
+    p['input_queue_depth'] = 200
+    p['record_path'] = record
+    path = folder / f'params_{n}_{rate}.yaml'
     path.write_text(yaml.safe_dump(base))
     return path
 
 
-def rss_kib(pid: int) -> int:
-    for line in pathlib.Path(f'/proc/{pid}/status').read_text().splitlines():
-        if line.startswith('VmRSS:'):
-            return int(line.split()[1])
-    return -1
-
-
-def measure(params: pathlib.Path, rates, seconds: float = 4.0):
-    proc = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
-                             '--params-file', str(params)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+# --- the publisher process -------------------------------------------------------------------
+def run_publisher(rate: float, seconds: float, out: str) -> None:
+    import rclpy
+    from rclpy.qos import qos_profile_sensor_data
+    from sensor_msgs.msg import Imu
+    rclpy.init()
     node = rclpy.create_node('bench_deck')
     pub = node.create_publisher(Imu, '/imu/data', qos_profile_sensor_data)
-    diags = []
-    node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 50)
+    end = time.monotonic() + 60
+    while pub.get_subscription_count() == 0 and time.monotonic() < end:
+        time.sleep(0.05)
+    time.sleep(1.0)  # let every other match settle
+    n = int(seconds * rate)
+    t = np.arange(n) / rate
+    fx, fy, fz = deck(t)
+    stamps = np.zeros(n, dtype=np.int64)
+    msg = Imu()
+    msg.header.frame_id = 'deck_link'
+    start = time.monotonic()
+    for k in range(n):
+        due = start + k / rate
+        delay = due - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        now = time.time_ns()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 1_000_000_000)
+        msg.linear_acceleration.x, msg.linear_acceleration.y = fx[k], fy[k]
+        msg.linear_acceleration.z = fz[k]
+        pub.publish(msg)
+        stamps[k] = now
+    achieved = n / (time.monotonic() - start)
+    np.savez(out, stamps=stamps, achieved=achieved)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+# --- the listener process --------------------------------------------------------------------
+def run_listener(seconds: float, out: str) -> None:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rocking_monitor_msgs.msg import RockingState, RockingStateArray
+    rclpy.init()
+    node = rclpy.create_node('bench_listener')
+    arrays: list[tuple[int, int]] = []
+    states: list[tuple[int, int]] = []
+
+    def stamp(data: bytes) -> int:
+        return (int.from_bytes(data[4:8], 'little', signed=True) * 1_000_000_000
+                + int.from_bytes(data[8:12], 'little'))
+
+    node.create_subscription(RockingStateArray, '/rocking_monitor/state_array',
+                             lambda d: arrays.append((stamp(d), time.time_ns())), 1000,
+                             raw=True)
+    node.create_subscription(RockingState, '/rocking_monitor/states',
+                             lambda d: states.append((stamp(d), time.time_ns())), 10000,
+                             raw=True)
     ex = SingleThreadedExecutor()
     ex.add_node(node)
-    results = []
+    end = time.monotonic() + 60
+    while time.monotonic() < end and not node.count_publishers('/rocking_monitor/state_array'):
+        ex.spin_once(timeout_sec=0.05)
+    print('ready', flush=True)
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.05)
+    np.savez(out, arrays=np.array(arrays, dtype=np.int64).reshape(-1, 2),
+             states=np.array(states, dtype=np.int64).reshape(-1, 2))
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+# --- the orchestrator ------------------------------------------------------------------------
+def cpu_seconds(pid: int) -> float:
+    fields = pathlib.Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / TICKS
+
+
+def rss_mib(pid: int) -> float:
+    for line in pathlib.Path(f'/proc/{pid}/status').read_text().splitlines():
+        if line.startswith('VmRSS:'):
+            return int(line.split()[1]) / 1024
+    return float('nan')
+
+
+def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool) -> dict:
+    bag = str(folder / f'rec_{n_obj}_{rate}') if record else ''
+    params = params_file(folder, n_obj, rate, bag)
+    env = dict(os.environ)
+    node = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
+                             '--params-file', str(params)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, env=env)
+    listen_out = folder / 'listen.npz'
+    pub_out = folder / 'pub.npz'
+    listener = subprocess.Popen([sys.executable, __file__, 'listen', str(SECONDS + 5.0),
+                                 str(listen_out)], stdout=subprocess.PIPE, text=True, env=env)
     try:
-        end = time.monotonic() + 60
-        while (pub.get_subscription_count() == 0 or not diags) and time.monotonic() < end:
-            ex.spin_once(timeout_sec=0.05)
-        stamp = 1.8e9
-        sent = 0
-        for rate in rates:
-            before = _accepted(diags)
-            n = int(seconds * rate)
-            msg = Imu()
-            msg.linear_acceleration.z = G
-            start = time.perf_counter()
-            for k in range(n):
-                due = start + k / rate
-                while time.perf_counter() < due:
-                    pass
-                stamp += 1.0 / rate
-                msg.header.stamp = seconds_to_stamp(stamp)
-                msg.linear_acceleration.x = 2.0 * ((k % 50) / 25.0 - 1.0)
-                pub.publish(msg)
-                sent += 1
-            achieved = n / (time.perf_counter() - start)
-            t_end = time.monotonic() + 1.5
-            while time.monotonic() < t_end:
-                ex.spin_once(timeout_sec=0.05)
-            values = _values(diags)
-            got = int(values['accepted']) - before
-            results.append((rate, achieved, n, got, values['latency_p50_ms'],
-                            values['latency_p99_ms'], values['latency_max_ms'],
-                            rss_kib(proc.pid)))
+        listener.stdout.readline()  # 'ready': the node is up
+        publisher = subprocess.Popen([sys.executable, __file__, 'publish', str(rate),
+                                      str(SECONDS), str(pub_out)], env=env)
+        time.sleep(1.2)  # the publisher's match wait
+        cpu0, wall0 = cpu_seconds(node.pid), time.monotonic()
+        time.sleep(SECONDS * 0.9)
+        cpu1, wall1 = cpu_seconds(node.pid), time.monotonic()
+        rss = rss_mib(node.pid)
+        publisher.wait(timeout=120)
+        listener.wait(timeout=120)
     finally:
-        ex.shutdown()
-        node.destroy_node()
-        proc.terminate()
-        proc.wait(timeout=30)
-    return results
+        node.terminate()
+        node.wait(timeout=30)
+    sent = np.load(pub_out)
+    got = np.load(listen_out)
+    stamps = sent['stamps']
+    arrays = got['arrays']
+    arrived = np.isin(stamps, arrays[:, 0])
+    lat_a = (arrays[:, 1] - arrays[:, 0]) * 1e-6
+    # the last object's per-object state of each published sample
+    st = got['states']
+    lat_s = np.array([])
+    if st.size:
+        order = np.lexsort((st[:, 1], st[:, 0]))
+        st = st[order]
+        last = np.r_[st[1:, 0] != st[:-1, 0], True]
+        lat_s = (st[last, 1] - st[last, 0]) * 1e-6
+    expected_states = (stamps.size // publish_every(rate, n_obj)) * n_obj
+    return dict(sent=int(stamps.size), achieved=float(sent['achieved']),
+                arrived=int(arrived.sum()), lat=np.percentile(lat_a, [50, 99, 100])
+                if lat_a.size else [np.nan] * 3,
+                lat_states=np.percentile(lat_s, 99) if lat_s.size else np.nan,
+                states=int(st.shape[0]), expected_states=expected_states,
+                cpu=100.0 * (cpu1 - cpu0) / (wall1 - wall0), rss=rss)
 
 
-def _values(diags):
-    last = diags[-1]
-    return {kv.key: kv.value for kv in last.status[0].values}
+def model_cost(n_obj: int, rate: int) -> float:
+    """The model's own cost [us per object-sample] on the same deck motion, batch."""
+    from rocking_monitor.core.monitor import Monitor
+    from rocking_monitor.io import params as table
+    flat = table.flatten(yaml.safe_load(params_file(
+        pathlib.Path(tempfile.gettempdir()), n_obj, rate, '').read_text())['/**'][
+        'ros__parameters'])
+    _, objects, settings = table.monitor_config(flat)
+    t = np.arange(int(SECONDS * rate)) / rate
+    fx, fy, fz = deck(t)
+    Monitor(objects, settings).process_batch(t[:10], fx[:10], fy[:10], fz[:10])
+    mon = Monitor(objects, settings)
+    start = time.perf_counter()
+    mon.process_batch(t, fx, fy, fz, store=False)
+    return (time.perf_counter() - start) / (t.size * n_obj) * 1e6
 
 
-def _accepted(diags):
-    return int(_values(diags)['accepted']) if diags else 0
-
-
-def main():
-    rclpy.init()
+def main() -> None:
+    print(f'{SECONDS:g} s per case; node CPU in % of one core; latency from input publish to '
+          'arrival in another process')
+    head = (f'{"objects":>7} {"Hz":>5} {"rec":>4} {"every":>5} {"sent":>6} {"got":>6} '
+            f'{"drop":>5} {"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} {"st p99":>7} '
+            f'{"states":>12} {"CPU %":>6} {"RSS MiB":>7} {"node us/os":>10} '
+            f'{"model us/os":>11}')
+    print(head)
     with tempfile.TemporaryDirectory() as tmp:
         folder = pathlib.Path(tmp)
-        print(f'{"objects":>7} {"rate Hz":>8} {"achieved":>9} {"sent":>6} {"accepted":>8} '
-              f'{"dropped":>7} {"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} {"RSS MiB":>8}')
-        for n_obj in (1, 10):
-            for row in measure(params_file(folder, n_obj), (100, 500, 1000, 2000)):
-                rate, achieved, n, got, p50, p99, mx, rss = row
-                print(f'{n_obj:7d} {rate:8d} {achieved:9.0f} {n:6d} {got:8d} {n - got:7d} '
-                      f'{float(p50):7.3f} {float(p99):7.3f} {float(mx):7.3f} '
-                      f'{rss / 1024:8.1f}')
-        print('with the live Rerun feed (rerun_mode save):')
-        rrd = folder / 'live.rrd'
-        for row in measure(params_file(folder, 10, {'rerun_mode': 'save',
-                                                     'rerun_path': str(rrd)}), (1000,)):
-            rate, achieved, n, got, p50, p99, mx, rss = row
-            print(f'{10:7d} {rate:8d} {achieved:9.0f} {n:6d} {got:8d} {n - got:7d} '
-                  f'{float(p50):7.3f} {float(p99):7.3f} {float(mx):7.3f} {rss / 1024:8.1f}'
-                  f'   ({rrd.stat().st_size / 1e6:.1f} MB .rrd)')
-    rclpy.shutdown()
+        for n_obj in OBJECTS:
+            for rate in RATES:
+                model = model_cost(n_obj, rate)
+                for record in (False, True):
+                    r = measure(folder, n_obj, rate, record)
+                    per = r['cpu'] / 100.0 / (rate * n_obj) * 1e6
+                    p50, p99, mx = r['lat']
+                    print(f'{n_obj:7d} {rate:5d} {"yes" if record else "no":>4} '
+                          f'{publish_every(rate, n_obj):5d} {r["sent"]:6d} {r["arrived"]:6d} '
+                          f'{r["sent"] - r["arrived"]:5d} {p50:7.2f} {p99:7.2f} {mx:7.2f} '
+                          f'{r["lat_states"]:7.2f} {r["states"]:>5d}/{r["expected_states"]:<6d} '
+                          f'{r["cpu"]:6.1f} {r["rss"]:7.1f} {per:10.2f} {model:11.2f}',
+                          flush=True)
 
 
 if __name__ == '__main__':
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    main()
+    if len(sys.argv) > 1 and sys.argv[1] == 'publish':
+        run_publisher(float(sys.argv[2]), float(sys.argv[3]), sys.argv[4])
+    elif len(sys.argv) > 1 and sys.argv[1] == 'listen':
+        run_listener(float(sys.argv[2]), sys.argv[3])
+    else:
+        main()

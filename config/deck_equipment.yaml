@@ -13,10 +13,15 @@
     max_accel: 49.03325  # [m/s^2] samples beyond this (any axis, gravity removed) are rejected as implausible (settable at run time)
     publish_every: 1  # [samples] publish states every n-th accepted sample (settable at run time)
     alert_period: 1.0  # [s] steady re-publication period of risk alerts (settable at run time)
+    alert_deadband: 0.1  # an alert level clears only below its thresholds lowered by this fraction (energy, theta/psi, clearance) (settable at run time)
+    alert_on_delay: 0.0  # [s] a rise of the alert level (below CRITICAL) must hold this long; CRITICAL and OVERTURNED are never delayed (settable at run time)
+    alert_off_delay: 5.0  # [s] a fall of the alert level must hold this long (settable at run time)
+    publish_array: true  # publish ~/state_array (every object in one message) at every accepted sample, whatever publish_every says
     diagnostics_period: 1.0  # [s] period of /diagnostics
     silence_warn: 1.0  # [s] /diagnostics goes WARN when no deck sample has arrived for this long (also before the first) (settable at run time)
     silence_error: 5.0  # [s] /diagnostics goes ERROR when no deck sample has arrived for this long (settable at run time)
-    frame_id: deck_link  # frame_id of the published states
+    max_stamp_lag: 1.0  # [s] /diagnostics goes ERROR when a sample arrives this much later than its header stamp (0: no limit; for sensors whose clock is not synchronized) (settable at run time)
+    frame_id: deck_link  # the deck frame: frame_id of the published states; an input whose non-empty frame_id differs is reported (log, /diagnostics WARN)
     record_path: ''  # where to record inputs and outputs: a path ending in .mcap is one MCAP file, any other a rosbag2 bag folder (empty: off)
     record_split_seconds: 0.0  # [s] start a new numbered file after this much recording time (0: never)
     record_split_megabytes: 0.0  # [MB] start a new numbered file after this size (0: never)

@@ -18,7 +18,6 @@ from rocking_monitor.core.monitor import Risk
 
 PAPER_CASE = dict(A_h=3.0, A_v=2.5, Omega=10.0)
 DEFAULT_PARAMS = pathlib.Path(__file__).resolve().parents[2] / 'config' / 'deck_equipment.yaml'
-START_STAMP = 1_800_000_000.0  # [s] fixed epoch so runs are reproducible
 
 
 def deck_motion(t: float) -> tuple[float, float, float]:
@@ -87,13 +86,15 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     print(f'demo: {n_samples} deck samples at {rate:g} Hz ({duration:g} s); objects: '
           f'{", ".join(names)}; recording to {out}')
     start = time.monotonic()
+    # stamped as a deck IMU does: by the (here shared) clock at acquisition
+    start_stamp = node.get_clock().now().nanoseconds * 1e-9
     try:
         for k in range(n_samples + 1):
             t = k / rate
             f_x, f_y, f_z = deck_motion(t)
             msg = Imu()
-            msg.header.stamp = seconds_to_stamp(START_STAMP + t)
-            msg.header.frame_id = 'imu_link'
+            msg.header.stamp = seconds_to_stamp(start_stamp + t)
+            msg.header.frame_id = node.frame_id
             msg.linear_acceleration.x, msg.linear_acceleration.y = f_x, f_y
             msg.linear_acceleration.z = f_z
             pub.publish(msg)
@@ -125,7 +126,8 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
                   f'max E/Ecrit={m.max_energy_ratio:.3f} slide={m.net_slide:+.3f} m '
                   f'risk {Risk(m.risk_level).name}')
     for kv in diag.status[0].values:
-        if kv.key in ('accepted', 'latency_p99_ms', 'latency_max_ms'):
+        if kv.key in ('received', 'processed', 'dropped_sequence_gaps', 'latency_p99_ms',
+                      'latency_max_ms'):
             print(f'  {kv.key}: {kv.value}')
     print(f'outputs in {out}:\n  {mcap_path.name} (MCAP: deck input and every output)\n'
           f'  {rrd_path.name} (Rerun recording: open with `rerun {rrd_path}`)')

@@ -171,7 +171,8 @@ REASON_TEXT = {
 }
 
 
-def _object_row(obj: MonitoredObject) -> np.ndarray:
+def object_row(obj: MonitoredObject) -> np.ndarray:
+    """The kernel's row of an object (``monitor_kernel.OBJ_*``): yaw, thresholds, clearance."""
     row = np.zeros(k.OBJ_COLS)
     row[k.OBJ_COS], row[k.OBJ_SIN] = math.cos(obj.yaw), math.sin(obj.yaw)
     th = obj.thresholds
@@ -207,6 +208,8 @@ class Monitor:
         self._counts = np.zeros(k.N_COUNTERS, dtype=np.int64)
         self._status = np.full((n, k.OUT_COLS), math.nan)
         self._no_out = np.zeros((0, n, k.OUT_COLS))
+        self._one = np.zeros((6, 1))
+        self._one_verdict = np.zeros(1, dtype=np.int8)
 
     @property
     def objects(self) -> list[MonitoredObject]:
@@ -218,7 +221,7 @@ class Monitor:
         if self._objects and [o.block for o in objects] != [o.block for o in self._objects]:
             raise ValueError('the objects\' blocks cannot change while monitoring')
         self._objects = list(objects)
-        self._object_rows = np.array([_object_row(o) for o in objects])
+        self._object_rows = np.array([object_row(o) for o in objects])
 
     @property
     def settings(self) -> MonitorSettings:
@@ -276,24 +279,44 @@ class Monitor:
                       self._last, self._counts, *cols, verdict, out, self._status)
         return verdict, out
 
+    def process_sample(self, t: float, f_x: float, f_y: float, f_z: float, w_x: float = 0.0,
+                       w_y: float = 0.0) -> int:
+        """The live node's path: one sample through the same kernel as
+        :meth:`process_batch`, with no allocation; returns its ``monitor_kernel`` verdict.
+        :attr:`status` then holds the objects' rows."""
+        one = self._one
+        one[:, 0] = (t, f_x, f_y, f_z, w_x, w_y)
+        k.monitor_run(self.states, self.params, self._object_rows, self._settings_row,
+                      self._last, self._counts, one[0], one[1], one[2], one[3], one[4], one[5],
+                      self._one_verdict, self._no_out, self._status)
+        return int(self._one_verdict[0])
+
+    @property
+    def status(self) -> np.ndarray:
+        """The objects' output rows after the last accepted sample (n, OUT_COLS); the
+        monitor's own array, overwritten by the next sample (:attr:`status_rows` copies)."""
+        return self._status
+
     def process(self, t: float, f_x: float, f_y: float, f_z: float, w_x: float = 0.0,
                 w_y: float = 0.0) -> str | None:
         """Take one deck sample at time ``t`` [s]. Returns None when accepted, else the
         reason it was rejected (the state is then unchanged)."""
         last = self.t
-        verdict, _ = self.process_batch(np.array([t]), np.array([f_x]), np.array([f_y]),
-                                        np.array([f_z]), np.array([w_x]), np.array([w_y]),
-                                        store=False)
-        v = int(verdict[0])
-        if v == k.REJECT_NONFINITE:
+        v = self.process_sample(t, f_x, f_y, f_z, w_x, w_y)
+        if v == k.ACCEPTED or v == k.ACCEPTED_AFTER_GAP:
+            return None
+        return self.rejection_text(v, t, f_x, f_y, f_z, w_x, w_y, last)
+
+    def rejection_text(self, verdict: int, t: float, f_x: float, f_y: float, f_z: float,
+                       w_x: float = 0.0, w_y: float = 0.0, last: float | None = None) -> str:
+        """Why a sample got ``verdict`` (a ``monitor_kernel.REJECT_*`` code), in words."""
+        if verdict == k.REJECT_NONFINITE:
             return f'non-finite sample {(t, f_x, f_y, f_z, w_x, w_y)!r}'
-        if v == k.REJECT_STAMP:
-            return f'stamp {t!r} s does not increase (last accepted {last!r} s)'
-        if v == k.REJECT_IMPLAUSIBLE:
-            a_z = f_z - self.settings.g if self.settings.gravity_included else f_z
-            return (f'implausible acceleration ({f_x:.4g}, {f_y:.4g}, {a_z:.4g}) m/s^2 beyond '
-                    f'{self.settings.max_accel:.4g} m/s^2')
-        return None
+        if verdict == k.REJECT_STAMP:
+            return f'stamp {t!r} s does not increase (last accepted {last or self.t!r} s)'
+        a_z = f_z - self.settings.g if self.settings.gravity_included else f_z
+        return (f'implausible acceleration ({f_x:.4g}, {f_y:.4g}, {a_z:.4g}) m/s^2 beyond '
+                f'{self.settings.max_accel:.4g} m/s^2')
 
     @property
     def status_rows(self) -> np.ndarray:
@@ -333,7 +356,7 @@ def assess_risk(obj: MonitoredObject, mode: c.Mode, eta: float, theta_norm: floa
                 net_slide: float) -> tuple[Risk, str]:
     """Risk level and a reason, from the mode and the spec's measures (§7)."""
     risk, why = k.risk_level(int(mode), float(eta), float(theta_norm), float(net_slide),
-                             _object_row(obj))
+                             object_row(obj))
     row = np.zeros(k.OUT_COLS)
     row[k.O_REASON], row[k.O_ETA], row[k.O_THETA_NORM] = why, eta, theta_norm
     row[k.O_NET_SLIDE] = net_slide

@@ -28,6 +28,8 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.records import Channel, Chunk, Metadata, Schema
 
+from rocking_monitor.core.kernels import monitor_kernel as mk
+from rocking_monitor.core.state_fields import FIELD_COLUMN, STATE_FIELDS
 from rocking_monitor.io import cdr
 
 MAGIC = b'\x89MCAP0\r\n'
@@ -444,17 +446,17 @@ STATE_TYPE = 'rocking_monitor_msgs/msg/RockingState'
 
 @dataclass
 class ObjectStates:
-    """One object's published states, in recorded order: ``t`` [s] (header stamps),
-    ``mode``, ``risk``, ``flags``, ``impacts`` and every float field of RockingState by
-    name in ``fields`` (SI units, as in the message)."""
+    """One object's published states, in recorded order: ``t`` [s] (header stamps) and
+    ``rows`` (m, OUT_COLS), the monitor's output rows as the messages carry them (every
+    column of the output-row contract, SI units; the others NaN)."""
 
     name: str
     t: np.ndarray
-    mode: np.ndarray
-    risk: np.ndarray
-    flags: np.ndarray
-    impacts: np.ndarray
-    fields: dict[str, np.ndarray]
+    rows: np.ndarray
+
+    def field(self, name: str) -> np.ndarray:
+        """One RockingState field by its message name, e.g. ``'theta'`` or ``'mode'``."""
+        return self.rows[:, FIELD_COLUMN[name]]
 
 
 def read_states(path: str | pathlib.Path, topic: str | None = None, check_crc: bool = True
@@ -493,10 +495,10 @@ def read_states(path: str | pathlib.Path, topic: str | None = None, check_crc: b
     result = {}
     for raw in dict.fromkeys(names):
         sel = rows[labels == raw]
-        result[raw.decode()] = ObjectStates(
-            name=raw.decode(), t=sel[:, cdr.S_SEC] + sel[:, cdr.S_NANOSEC] * 1e-9,
-            mode=sel[:, cdr.S_MODE].astype(np.int8), risk=sel[:, cdr.S_RISK].astype(np.int8),
-            flags=sel[:, cdr.S_FLAGS].astype(np.int64),
-            impacts=sel[:, cdr.S_IMPACTS].astype(np.int64),
-            fields={f: sel[:, cdr.S_FLOATS + j] for j, f in enumerate(cdr.STATE_FLOATS)})
+        t = sel[:, cdr.S_SEC] + sel[:, cdr.S_NANOSEC] * 1e-9
+        out_rows = np.full((sel.shape[0], mk.OUT_COLS), np.nan)
+        out_rows[:, mk.O_T] = t
+        for j, (_, _, col) in enumerate(STATE_FIELDS):
+            out_rows[:, col] = sel[:, cdr.S_FIELDS + j]
+        result[raw.decode()] = ObjectStates(name=raw.decode(), t=t, rows=out_rows)
     return result, problems

@@ -15,12 +15,13 @@ after those 4 bytes, 8-byte values aligned to 8)::
 The decoders are checked against rclpy's own deserialization in the tests.
 """
 
+import math
 import struct
 
 import numpy as np
 from numba import njit
 
-from rocking_monitor.core.kernels.monitor_kernel import STATUS_FLOATS
+from rocking_monitor.core.state_fields import STATE_FIELDS, TYPE_SIZE
 
 MESSAGE_OPCODE = 0x05
 IMU = 0
@@ -167,45 +168,159 @@ def _string(text: str, pos: int) -> tuple[bytes, int]:
     return pad + struct.pack('<I', len(raw)) + raw, pos + len(pad) + 4 + len(raw)
 
 
-STATE_FLOATS = tuple(STATUS_FLOATS)  # RockingState's float64 fields, in order
+# RockingState's fields after header and object_name (the output-row contract), as the
+# compiled writer and reader take them: kind 0 uint8, 1 uint32, 2 float64; size; column.
+_KIND_CODE = {'uint8': 0, 'uint32': 1, 'float64': 2}
+FIELD_KINDS = np.array([_KIND_CODE[kind] for _, kind, _ in STATE_FIELDS], dtype=np.int64)
+FIELD_SIZES = np.array([TYPE_SIZE[kind] for _, kind, _ in STATE_FIELDS], dtype=np.int64)
+FIELD_COLS = np.array([col for _, _, col in STATE_FIELDS], dtype=np.int64)
 
 
-def state_layout(frame_id: str, object_name: str) -> tuple[bytes, dict[str, int]]:
-    """A zeroed ``rocking_monitor_msgs/RockingState`` CDR message for this frame and object,
-    and the byte offset of each field (``sec``, ``nanosec``, ``mode``, ``risk_level``,
-    ``flags``, the float64 fields, ``impact_count``, ``significant_impact_count``)."""
-    off = {'sec': 4, 'nanosec': 8}
-    pos = 8
-    frame, pos = _string(frame_id, pos)
-    name, pos = _string(object_name, pos)
-    body = b'\x00\x01\x00\x00' + struct.pack('<iI', 0, 0) + frame + name
-    off['mode'], off['risk_level'] = 4 + pos, 4 + pos + 1
-    pos += 2
-    pos += (-pos) % 4
-    off['flags'] = 4 + pos
-    pos += 4
-    pos += (-pos) % 8
-    for field in STATE_FLOATS:
-        off[field] = 4 + pos
-        pos += 8
-    off['impact_count'], off['significant_impact_count'] = 4 + pos, 4 + pos + 4
-    pos += 8
-    return body + b'\x00' * (4 + pos - len(body)), off
+class _Payload:
+    """A CDR payload under construction; positions count from after the encapsulation
+    header, where CDR's alignment is measured from."""
+
+    def __init__(self) -> None:
+        self.data = bytearray()
+
+    @property
+    def pos(self) -> int:
+        return len(self.data)
+
+    def align(self, n: int) -> None:
+        self.data += b'\x00' * ((-len(self.data)) % n)
+
+    def stamp(self) -> int:
+        """A zero ``builtin_interfaces/Time``; its position."""
+        self.align(4)
+        at = self.pos
+        self.data += b'\x00' * 8
+        return at
+
+    def string(self, text: str) -> None:
+        raw, _ = _string(text, self.pos)
+        self.data += raw
+
+    def u32(self, value: int) -> None:
+        self.align(4)
+        self.data += struct.pack('<I', value)
+
+    def state(self, frame_id: str, object_name: str) -> tuple[int, list[int]]:
+        """A zeroed RockingState; the position of its stamp and of each contract field."""
+        stamp = self.stamp()
+        self.string(frame_id)
+        self.string(object_name)
+        fields = []
+        for size in FIELD_SIZES.tolist():
+            self.align(size)
+            fields.append(self.pos)
+            self.data += b'\x00' * size
+        return stamp, fields
+
+    def message(self) -> np.ndarray:
+        return np.frombuffer(b'\x00\x01\x00\x00' + bytes(self.data), dtype=np.uint8).copy()
 
 
-def fill_states(template: bytes, off: dict[str, int],
-                columns: dict[str, np.ndarray]) -> np.ndarray:
-    """``m`` RockingState messages (rows of a uint8 array) from the template of
-    :func:`state_layout` and one array per field."""
-    m = len(next(iter(columns.values())))
-    out = np.tile(np.frombuffer(template, dtype=np.uint8), (m, 1))
-    kinds = {'sec': '<i4', 'nanosec': '<u4', 'mode': 'u1', 'risk_level': 'u1', 'flags': '<u4',
-             'impact_count': '<u4', 'significant_impact_count': '<u4'}
-    for name, values in columns.items():
-        dtype = np.dtype(kinds.get(name, '<f8'))
-        raw = np.ascontiguousarray(values, dtype=dtype).view(np.uint8).reshape(m, dtype.itemsize)
-        out[:, off[name]:off[name] + dtype.itemsize] = raw
+@_jit
+def _put(buf, p, value, nbytes):
+    v = np.int64(value)
+    for j in range(nbytes):
+        buf[p + j] = (v >> (8 * j)) & 0xFF
+
+
+@_jit
+def write_states(buf, stamp_pos, field_pos, kinds, cols, rows, sec, nsec):
+    """Write a stamp ``sec, nsec`` at each of ``stamp_pos`` and object ``i``'s output row
+    ``rows[i]`` at ``field_pos[i]`` (absolute offsets into ``buf``, one per contract field
+    of kind ``kinds[j]`` from column ``cols[j]``). The contract comes in as arguments, not
+    globals: numba's cache would keep globals of another file as they were."""
+    scratch = np.empty(1)
+    raw = scratch.view(np.uint8)
+    for p in stamp_pos:
+        _put(buf, p, sec, 4)
+        _put(buf, p + 4, nsec, 4)
+    for i in range(field_pos.shape[0]):
+        for j in range(field_pos.shape[1]):
+            v = rows[i, cols[j]]
+            p = field_pos[i, j]
+            kind = kinds[j]
+            if kind == 2:
+                scratch[0] = v
+                buf[p:p + 8] = raw
+            elif math.isfinite(v):
+                _put(buf, p, v, 1 if kind == 0 else 4)
+
+
+@_jit
+def write_state_series(template, stamp_pos, field_pos, kinds, cols, rows, sec, nsec):
+    """One object's RockingState at each of ``m`` samples: ``(m, len(template))`` bytes from
+    its ``rows`` (m, OUT_COLS) and stamps ``sec, nsec`` (m,)."""
+    m = rows.shape[0]
+    out = np.empty((m, template.shape[0]), dtype=np.uint8)
+    for k in range(m):
+        out[k, :] = template
+        write_states(out[k], stamp_pos, field_pos, kinds, cols, rows[k:k + 1], sec[k],
+                     nsec[k])
     return out
+
+
+class StateMessages:
+    """The RockingState messages of a fixed set of objects in one frame, serialized once and
+    refilled in place by compiled code at every sample: one message per object
+    (:meth:`each`) or one ``RockingStateArray`` of all (:meth:`array`)."""
+
+    def __init__(self, frame_id: str, names: list[str]) -> None:
+        self.frame_id, self.names = frame_id, list(names)
+        self._each = []
+        for name in self.names:
+            w = _Payload()
+            stamp, fields = w.state(frame_id, name)
+            self._each.append((w.message(), np.array([stamp + 4], dtype=np.int64),
+                               np.array([fields], dtype=np.int64) + 4))
+        w = _Payload()
+        stamps = [w.stamp()]
+        w.string(frame_id)
+        w.u32(len(self.names))
+        fields = []
+        for name in self.names:
+            stamp, pos = w.state(frame_id, name)
+            stamps.append(stamp)
+            fields.append(pos)
+        self._array = w.message()
+        self._array_stamps = np.array(stamps, dtype=np.int64) + 4
+        self._array_fields = np.array(fields, dtype=np.int64).reshape(len(self.names), -1) + 4
+
+    def template(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Object ``i``'s zeroed message, its stamp position and field positions (1, F)."""
+        return self._each[i]
+
+    def each(self, rows: np.ndarray, sec: int, nsec: int) -> list[bytes]:
+        """One RockingState per object from the output rows (n, OUT_COLS)."""
+        out = []
+        for i, (buf, stamp, fields) in enumerate(self._each):
+            write_states(buf, stamp, fields, FIELD_KINDS, FIELD_COLS, rows[i:i + 1], sec, nsec)
+            out.append(buf.tobytes())
+        return out
+
+    def array(self, rows: np.ndarray, sec: int, nsec: int) -> bytes:
+        """One RockingStateArray of every object from the output rows (n, OUT_COLS)."""
+        write_states(self._array, self._array_stamps, self._array_fields, FIELD_KINDS,
+                     FIELD_COLS, rows, sec, nsec)
+        return self._array.tobytes()
+
+    def series(self, i: int, rows: np.ndarray, sec: np.ndarray, nsec: np.ndarray
+               ) -> np.ndarray:
+        """Object ``i``'s messages at many samples (rows (m, OUT_COLS)); (m, L) bytes."""
+        buf, stamp, fields = self._each[i]
+        return write_state_series(buf, stamp, fields, FIELD_KINDS, FIELD_COLS,
+                                  np.ascontiguousarray(rows),
+                                  np.ascontiguousarray(sec, dtype=np.int64),
+                                  np.ascontiguousarray(nsec, dtype=np.int64))
+
+    def array_series(self, rows: np.ndarray, sec: np.ndarray, nsec: np.ndarray
+                     ) -> list[bytes]:
+        """The RockingStateArray at many samples (rows (m, n, OUT_COLS))."""
+        return [self.array(rows[k], int(sec[k]), int(nsec[k])) for k in range(rows.shape[0])]
 
 
 def encode_alert(sec: int, nanosec: int, frame_id: str, object_name: str, level: int,
@@ -223,18 +338,16 @@ def encode_alert(sec: int, nanosec: int, frame_id: str, object_name: str, level:
             + pad + struct.pack('<4d', energy_ratio, theta_norm, net_slide, clearance))
 
 
-# Columns of decode_states' output (RockingState).
-(S_SEC, S_NANOSEC, S_NAME_START, S_NAME_LEN, S_MODE, S_RISK, S_FLAGS, S_FLOATS) = range(8)
-S_IMPACTS = S_FLOATS + len(STATE_FLOATS)
-S_SIG_IMPACTS = S_IMPACTS + 1
-S_OK = S_SIG_IMPACTS + 1
-STATE_COLS = S_OK + 1
+# Columns of decode_states' output: stamp, where the object name is, then the contract's
+# fields in their order (S_FIELDS + j for STATE_FIELDS[j]).
+S_SEC, S_NANOSEC, S_NAME_START, S_NAME_LEN, S_OK, S_FIELDS = range(6)
+STATE_COLS = S_FIELDS + len(STATE_FIELDS)
 
 
 @_jit
-def decode_states(buf, starts, lengths, out):
-    """Decode RockingState messages into ``out`` (STATE_COLS); the object name is left in
-    ``buf`` at ``S_NAME_START`` (absolute offset) with ``S_NAME_LEN`` bytes (no NUL)."""
+def _decode_states(buf, starts, lengths, kinds, sizes, out):
+    scratch = np.empty(1)
+    raw = scratch.view(np.uint8)
     for k in range(starts.shape[0]):
         r = out[k]
         s = starts[k]
@@ -251,26 +364,37 @@ def decode_states(buf, starts, lengths, out):
         name_len = np.int64(_u32(buf, b + pos))
         name_start = b + pos + 4
         pos += 4 + name_len
-        mode_pos = pos
-        pos += 2
-        pos = (pos + 3) // 4 * 4
-        flags_pos = pos
-        pos += 4
-        pos = (pos + 7) // 8 * 8
-        if 4 + pos + 11 * 8 + 8 > n:
+        complete = True
+        for j in range(kinds.shape[0]):
+            size = sizes[j]
+            pos = (pos + size - 1) // size * size
+            if 4 + pos + size > n:
+                complete = False
+                break
+            kind = kinds[j]
+            if kind == 0:
+                r[S_FIELDS + j] = buf[b + pos]
+            elif kind == 1:
+                r[S_FIELDS + j] = _u32(buf, b + pos)
+            else:
+                raw[:] = buf[b + pos:b + pos + 8]
+                r[S_FIELDS + j] = scratch[0]
+            pos += size
+        if not complete:
+            r[S_FIELDS:] = np.nan
             continue
         r[S_SEC] = np.int32(_u32(buf, b))
         r[S_NANOSEC] = _u32(buf, b + 4)
         r[S_NAME_START] = name_start
         r[S_NAME_LEN] = max(name_len - 1, 0)
-        r[S_MODE] = buf[b + mode_pos]
-        r[S_RISK] = buf[b + mode_pos + 1]
-        r[S_FLAGS] = _u32(buf, b + flags_pos)
-        for j in range(11):
-            r[S_FLOATS + j] = _f64(buf, b + pos + 8 * j)
-        r[S_IMPACTS] = _u32(buf, b + pos + 88)
-        r[S_SIG_IMPACTS] = _u32(buf, b + pos + 92)
         r[S_OK] = 1.0
+
+
+def decode_states(buf: np.ndarray, starts: np.ndarray, lengths: np.ndarray,
+                  out: np.ndarray) -> None:
+    """Decode RockingState messages into ``out`` (STATE_COLS); the object name is left in
+    ``buf`` at ``S_NAME_START`` (absolute offset) with ``S_NAME_LEN`` bytes (no NUL)."""
+    _decode_states(buf, starts, lengths, FIELD_KINDS, FIELD_SIZES, out)
 
 
 def encode_string_msg(text: str) -> bytes:

@@ -25,6 +25,7 @@ import yaml
 from rocking_monitor.core import schema
 from rocking_monitor.core.block import Block, ModelOptions
 from rocking_monitor.core.monitor import MonitoredObject, MonitorSettings, RiskThresholds
+from rocking_monitor.core.output_rules import AlertSettings
 from rocking_monitor.core.schema import Param
 
 NODE_NAME = 'rocking_monitor'
@@ -53,12 +54,26 @@ NODE_PARAMS = (
           low=1, high=100000, read_only=False),
     Param('alert_period', 1.0, 's', 'steady re-publication period of risk alerts',
           low=0.01, high=3600.0, read_only=False),
+    Param('alert_deadband', 0.1, '1', 'an alert level clears only below its thresholds '
+          'lowered by this fraction (energy, theta/psi, clearance)', low=0.0, high=0.9,
+          read_only=False),
+    Param('alert_on_delay', 0.0, 's', 'a rise of the alert level (below CRITICAL) must hold '
+          'this long; CRITICAL and OVERTURNED are never delayed', low=0.0, high=600.0,
+          read_only=False),
+    Param('alert_off_delay', 5.0, 's', 'a fall of the alert level must hold this long',
+          low=0.0, high=3600.0, read_only=False),
+    Param('publish_array', True, '', 'publish ~/state_array (every object in one message) '
+          'at every accepted sample, whatever publish_every says'),
     Param('diagnostics_period', 1.0, 's', 'period of /diagnostics', low=0.01, high=3600.0),
     Param('silence_warn', 1.0, 's', '/diagnostics goes WARN when no deck sample has arrived '
           'for this long (also before the first)', low=0.01, high=3600.0, read_only=False),
     Param('silence_error', 5.0, 's', '/diagnostics goes ERROR when no deck sample has '
           'arrived for this long', low=0.01, high=3600.0, read_only=False),
-    Param('frame_id', 'deck_link', '', 'frame_id of the published states'),
+    Param('max_stamp_lag', 1.0, 's', '/diagnostics goes ERROR when a sample arrives this '
+          'much later than its header stamp (0: no limit; for sensors whose clock is not '
+          'synchronized)', low=0.0, high=3600.0, read_only=False),
+    Param('frame_id', 'deck_link', '', 'the deck frame: frame_id of the published states; '
+          'an input whose non-empty frame_id differs is reported (log, /diagnostics WARN)'),
     Param('record_path', '', '', 'where to record inputs and outputs: a path ending in .mcap '
           'is one MCAP file, any other a rosbag2 bag folder (empty: off)'),
     Param('record_split_seconds', 0.0, 's', 'start a new numbered file after this much '
@@ -227,6 +242,12 @@ def monitor_config(flat: dict) -> tuple[dict, list[MonitoredObject], MonitorSett
                                deck_rotation=node['deck_rotation'],
                                rotation_filter=node['rotation_filter'])
     return node, objects, settings
+
+
+def alert_settings(node: dict) -> AlertSettings:
+    """The alert annunciation settings of validated node values."""
+    return AlertSettings(deadband=node['alert_deadband'], on_delay=node['alert_on_delay'],
+                         off_delay=node['alert_off_delay'])
 
 
 # Example objects of the shipped parameters file (config/deck_equipment.yaml).

@@ -25,7 +25,9 @@ import numpy as np
 
 from rocking_monitor.core import codes as c
 from rocking_monitor.core.kernels import monitor_kernel as k
-from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk, reason_text
+from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk
+from rocking_monitor.core.output_rules import LevelChange, OutputRules, alert_fields
+from rocking_monitor.core.state_fields import FIELD_COLUMN, FLOAT_FIELDS
 from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table
 from rocking_monitor.io.bag_read import (
@@ -37,11 +39,13 @@ from rocking_monitor.io.bag_read import (
     walk,
 )
 from rocking_monitor.io.mcap_record import Recorder
-from rocking_monitor.io.rosbag2 import alerts_profile, qos_yaml, states_profile
+from rocking_monitor.io.rosbag2 import alerts_profile, array_profile, qos_yaml, states_profile
 
 STATES_TOPIC = f'/{table.NODE_NAME}/states'
 ALERTS_TOPIC = f'/{table.NODE_NAME}/alerts'
+ARRAY_TOPIC = f'/{table.NODE_NAME}/state_array'
 STATE_TYPE = 'rocking_monitor_msgs/msg/RockingState'
+ARRAY_TYPE = 'rocking_monitor_msgs/msg/RockingStateArray'
 ALERT_TYPE = 'rocking_monitor_msgs/msg/RiskAlert'
 # Run-time parameter changes, as the node records them: a std_msgs/String holding JSON
 # {"after_accepted": n, "stamp": [sec, nanosec], "changes": {name: value}}; the change applies
@@ -77,17 +81,24 @@ def recorded_changes(path: str | pathlib.Path) -> tuple[list[tuple[int, dict]], 
     return sorted(changes, key=lambda c: c[0]), bad
 
 
-def reconfigure(monitor: Monitor, flat_params: dict) -> dict:
-    """Apply run-time changeable parameters to a running monitor, as the node does: the
-    input rules (``max_gap``, ``max_accel``) and each object's thresholds; the blocks stay.
-    Returns the new node values (``publish_every``, ``alert_period``). ConfigError if bad."""
+def reconfigure(monitor: Monitor, rules: OutputRules, flat_params: dict) -> dict:
+    """Apply run-time changeable parameters to a running monitor and its output rules, as
+    the node does: the input rules (``max_gap``, ``max_accel``), each object's thresholds,
+    the decimation and the alert settings; the blocks stay. Returns the new node values.
+    ConfigError if bad."""
     node_cfg, objects, settings = table.monitor_config(flat_params)
     monitor.settings = settings
     monitor.objects = [
         dataclasses.replace(old, thresholds=new.thresholds)
         for old, new in zip(monitor.objects, objects)]
+    rules.configure(monitor.objects, node_cfg['publish_every'], table.alert_settings(node_cfg))
     return node_cfg
-_COLUMNS = k.STATUS_FLOATS
+
+
+def new_rules(monitor: Monitor, node_cfg: dict) -> OutputRules:
+    """The output rules of a node configuration (see :mod:`core.output_rules`)."""
+    return OutputRules(monitor.objects, node_cfg['publish_every'],
+                       table.alert_settings(node_cfg))
 
 
 def _value(text: str) -> object:
@@ -117,13 +128,17 @@ class ReplayResult:
     """What a replay did. ``verdict`` per deck sample (``monitor_kernel`` codes; -1 for a
     sample skipped as 'not reported'); ``accepted`` the indices of the accepted samples and
     ``rows`` (a, n, OUT_COLS) the objects' statuses after each; ``keep`` marks the published
-    ones (every ``publish_every``-th accepted sample)."""
+    ones (every ``publish_every``-th accepted sample); ``levels`` (a, n) the annunciated
+    alert levels and ``level_changes`` the alerts sent, as the node's output rules give
+    them."""
 
     deck: DeckRecord
     verdict: np.ndarray
     accepted: np.ndarray
     rows: np.ndarray
     keep: np.ndarray
+    levels: np.ndarray
+    level_changes: list[LevelChange]
     monitor: Monitor
     node_cfg: dict
     flat_params: dict
@@ -163,27 +178,26 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
                            f'parameters file (--params-file)')
     node_cfg, objects, settings = table.monitor_config(flat_params)
     monitor = Monitor(objects, settings)
+    rules = new_rules(monitor, node_cfg)
     changes, unreadable = recorded_changes(bag) if apply_changes else ([], [])
     deck.problems.extend(unreadable)
     flat_params = dict(flat_params)
     reported = deck.cov0 != -1.0
     verdict = np.full(len(deck), -1, dtype=np.int8)
     idx = np.flatnonzero(reported)
-    outs = []
-    every = []  # publish_every in force for each accepted sample
+    outs, keeps, levels, level_changes = [], [], [], []
     step = max(1000, len(idx) // 50)
     pos = 0
-    accepted_so_far = 0
     pending = list(changes)
     while pos < len(idx):  # each turn takes at least one sample
         limit = step
         if pending:
             # stop where the next change applies: at most one accepted sample per sample
-            limit = max(0, min(limit, pending[0][0] - accepted_so_far))
+            limit = max(0, min(limit, pending[0][0] - rules.accepted))
         if limit == 0:
             _, change = pending.pop(0)
             flat_params.update(change)
-            node_cfg = reconfigure(monitor, flat_params)
+            node_cfg = reconfigure(monitor, rules, flat_params)
             continue
         sel = idx[pos:pos + limit]
         # the angular columns count only when settings.deck_rotation asks for them
@@ -191,24 +205,27 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
                                        deck.f[sel, 2], deck.omega[sel, 0], deck.omega[sel, 1])
         verdict[sel] = v
         ok = (v == k.ACCEPTED) | (v == k.ACCEPTED_AFTER_GAP)
+        offset = rules.accepted
+        taken = rules.take(out[ok])
         outs.append(out[ok])
-        n_ok = int(np.count_nonzero(ok))
-        every.extend([node_cfg['publish_every']] * n_ok)
-        accepted_so_far += n_ok
+        keeps.append(taken.publish)
+        levels.append(taken.levels)
+        level_changes += [dataclasses.replace(ch, sample=ch.sample + offset)
+                          for ch in taken.changes]
         pos += sel.size
         if on_progress is not None:
             on_progress('monitoring', pos / len(idx))
     for _, change in pending:  # changes after the last sample change nothing published
         flat_params.update(change)
-    rows = np.concatenate(outs) if outs else np.empty((0, len(objects), k.OUT_COLS))
+    n = len(objects)
+    rows = np.concatenate(outs) if outs else np.empty((0, n, k.OUT_COLS))
     ok = (verdict == k.ACCEPTED) | (verdict == k.ACCEPTED_AFTER_GAP)
-    accepted = np.flatnonzero(ok)
-    keep = np.arange(1, accepted.size + 1) % np.array(every, dtype=np.int64).reshape(-1) == 0 \
-        if accepted.size else np.zeros(0, dtype=bool)
-    return ReplayResult(deck=deck, verdict=verdict, accepted=accepted, rows=rows, keep=keep,
-                        monitor=monitor, node_cfg=node_cfg, flat_params=dict(flat_params),
-                        not_reported=int(np.count_nonzero(~reported)),
-                        changes=len(changes))
+    return ReplayResult(deck=deck, verdict=verdict, accepted=np.flatnonzero(ok), rows=rows,
+                        keep=np.concatenate(keeps) if keeps else np.zeros(0, dtype=bool),
+                        levels=np.concatenate(levels) if levels else np.zeros((0, n), np.int8),
+                        level_changes=level_changes, monitor=monitor, node_cfg=node_cfg,
+                        flat_params=dict(flat_params),
+                        not_reported=int(np.count_nonzero(~reported)), changes=len(changes))
 
 
 def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
@@ -228,20 +245,29 @@ def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
     deck = result.deck
     published = result.published
     out = result.out
+    encoder = cdr.StateMessages(frame, [o.name for o in result.objects])
     sec, nsec = deck.stamp_sec[published], deck.stamp_nanosec[published]
     log_ns = deck.log_time_ns[published].tolist()
-    states = [_state_bytes(frame, obj.name, out[:, i], sec, nsec)
-              for i, obj in enumerate(result.objects)]
+    states = [encoder.series(i, out[:, i], sec, nsec) for i in range(len(result.objects))]
+    states_qos = qos_yaml([states_profile(len(result.objects))])
     # one object after the other, in blocks, so each block is one bulk write
     for start in range(0, published.size, 20000):
         stop = min(start + 20000, published.size)
         times = log_ns[start:stop]
         for msgs in states:
             rec.write_many(STATES_TOPIC, STATE_TYPE,
-                           [row.tobytes() for row in msgs[start:stop]], times,
-                           qos=qos_yaml([states_profile(len(result.objects))]))
+                           [row.tobytes() for row in msgs[start:stop]], times, qos=states_qos)
         if on_progress is not None:
             on_progress('writing', stop / published.size)
+    if result.node_cfg['publish_array']:
+        acc = result.accepted
+        a_sec, a_nsec = deck.stamp_sec[acc], deck.stamp_nanosec[acc]
+        a_ns = deck.log_time_ns[acc].tolist()
+        for start in range(0, acc.size, 20000):
+            stop = min(start + 20000, acc.size)
+            rec.write_many(ARRAY_TOPIC, ARRAY_TYPE, encoder.array_series(
+                result.rows[start:stop], a_sec[start:stop], a_nsec[start:stop]),
+                a_ns[start:stop], qos=qos_yaml([array_profile()]))
     result.alerts = _write_alerts(rec, result, frame)
     rec.close()
     if not rec.ok:
@@ -253,53 +279,34 @@ def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
     return result
 
 
-def _state_bytes(frame: str, name: str, rows: np.ndarray, sec: np.ndarray,
-                 nsec: np.ndarray) -> np.ndarray:
-    template, off = cdr.state_layout(frame, name)
-    cols = {'sec': sec, 'nanosec': nsec, 'mode': rows[:, k.O_MODE],
-            'risk_level': rows[:, k.O_RISK], 'flags': rows[:, k.O_FLAGS],
-            'impact_count': rows[:, k.O_IMPACTS],
-            'significant_impact_count': rows[:, k.O_SIG_IMPACTS]}
-    for field, col in _COLUMNS.items():
-        cols[field] = rows[:, col]
-    return cdr.fill_states(template, off, cols)
-
-
 def _write_alerts(rec: Recorder, result: ReplayResult, frame: str) -> int:
-    """A RiskAlert at each change of level (and at the first sample), as the node sends."""
-    deck, rows, accepted = result.deck, result.rows, result.accepted
-    count = 0
-    for i, obj in enumerate(result.objects):
-        risk = rows[:, i, k.O_RISK]
-        change = np.flatnonzero(np.diff(risk, prepend=-1.0) != 0.0)
-        for j in change:
-            previous = int(risk[j - 1]) if j > 0 else 0
-            row = rows[j, i]
-            s = accepted[j]
-            data = cdr.encode_alert(int(deck.stamp_sec[s]), int(deck.stamp_nanosec[s]), frame,
-                                    obj.name, int(row[k.O_RISK]), previous,
-                                    previous != int(row[k.O_RISK]), reason_text(obj, row),
-                                    float(row[k.O_ETA]), float(row[k.O_THETA_NORM]),
-                                    float(row[k.O_NET_SLIDE]), min(obj.clearance, 1e300))
-            rec.write(ALERTS_TOPIC, ALERT_TYPE, data, int(deck.log_time_ns[s]),
-                      qos=qos_yaml([alerts_profile(len(result.objects))]))
-            count += 1
-    return count
+    """A RiskAlert at each change of annunciated level (and at the first sample), as the
+    node sends them."""
+    deck = result.deck
+    qos = qos_yaml([alerts_profile(len(result.objects))])
+    for ch in result.level_changes:
+        obj = result.objects[ch.index]
+        s = result.accepted[ch.sample]
+        data = cdr.encode_alert(int(deck.stamp_sec[s]), int(deck.stamp_nanosec[s]), frame,
+                                obj.name, **alert_fields(obj, result.rows[ch.sample, ch.index],
+                                                         ch.level, ch.previous))
+        rec.write(ALERTS_TOPIC, ALERT_TYPE, data, int(deck.log_time_ns[s]), qos=qos)
+    return len(result.level_changes)
 
 
 def write_csv(path: str | pathlib.Path, result: ReplayResult) -> None:
     """One row per published sample and object: stamp [s], object, mode, risk, the state."""
     path = pathlib.Path(path)
-    fields = list(_COLUMNS)
+    cols = [FIELD_COLUMN[f] for f in FLOAT_FIELDS]
     t = result.deck.t[result.published]
     with open(path, 'w') as f:
-        f.write('t_s,object,mode,risk,' + ','.join(fields) + ',impacts\n')
+        f.write('t_s,object,mode,risk,' + ','.join(FLOAT_FIELDS) + ',impacts\n')
         for j in range(result.published.size):
             for i, obj in enumerate(result.objects):
                 row = result.out[j, i]
                 f.write(f'{t[j]:.9f},{obj.name},{c.Mode(int(row[k.O_MODE])).name},'
                         f'{Risk(int(row[k.O_RISK])).name},'
-                        + ','.join(f'{row[_COLUMNS[x]]:.9g}' for x in fields)
+                        + ','.join(f'{row[col]:.9g}' for col in cols)
                         + f',{int(row[k.O_IMPACTS])}\n')
 
 

@@ -61,6 +61,11 @@ def states_profile(n_objects: int) -> dict:
     return qos_profile(100 * max(1, n_objects))
 
 
+def array_profile() -> dict:
+    """``~/state_array``: reliable, 100 samples deep."""
+    return qos_profile(100)
+
+
 def alerts_profile(n_objects: int) -> dict:
     """``~/alerts``: reliable and transient local, one per object, so a late subscriber gets
     every object's current level."""

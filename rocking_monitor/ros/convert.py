@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import numpy as np
 from builtin_interfaces.msg import Time
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rocking_monitor_msgs.msg import RiskAlert, RockingState
 
-from rocking_monitor.core.kernels.monitor_kernel import STATUS_FLOATS
-from rocking_monitor.core.monitor import MonitoredObject, ObjectStatus
+from rocking_monitor.core.monitor import MonitoredObject
+from rocking_monitor.core.output_rules import alert_fields
+from rocking_monitor.core.state_fields import STATE_FIELDS
 from rocking_monitor.io.rosbag2 import qos_profile, qos_yaml
 
 
@@ -57,36 +59,26 @@ def offered_qos(node: Node, topic: str, own: QoSProfile | None = None) -> str | 
     return qos_yaml(profiles) if profiles else None
 
 
-_STATE_FIELDS = tuple(STATUS_FLOATS)
-
-
-def state_message(s: ObjectStatus, stamp: Time, frame_id: str) -> RockingState:
+def state_message(row: np.ndarray, name: str, stamp: Time, frame_id: str) -> RockingState:
+    """A RockingState of one object's output row (``monitor_kernel.O_*`` columns), field by
+    field through the output-row contract."""
     msg = RockingState()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
-    msg.object_name = s.name
-    msg.mode = int(s.mode)
-    msg.risk_level = int(s.risk)
-    msg.flags = int(s.flags)
-    for field in _STATE_FIELDS:
-        setattr(msg, field, getattr(s, field))
-    msg.impact_count = s.impacts
-    msg.significant_impact_count = s.significant_impacts
+    msg.object_name = name
+    for field, kind, col in STATE_FIELDS:
+        setattr(msg, field, float(row[col]) if kind == 'float64' else int(row[col]))
     return msg
 
 
-def alert_message(s: ObjectStatus, obj: MonitoredObject, previous: int, stamp: Time,
-                  frame_id: str) -> RiskAlert:
+def alert_message(obj: MonitoredObject, row: np.ndarray, level: int, previous: int,
+                  stamp: Time, frame_id: str) -> RiskAlert:
+    """A RiskAlert of ``obj`` at its output row, annunciated at ``level`` after
+    ``previous`` (the fields from :func:`core.output_rules.alert_fields`)."""
     msg = RiskAlert()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
-    msg.object_name = s.name
-    msg.level = int(s.risk)
-    msg.previous_level = int(previous)
-    msg.changed = int(previous) != int(s.risk)
-    msg.reason = s.reason
-    msg.energy_ratio = s.energy_ratio
-    msg.theta_norm = s.theta_norm
-    msg.net_slide = s.net_slide
-    msg.clearance = min(obj.clearance, 1e300)
+    msg.object_name = obj.name
+    for key, value in alert_fields(obj, row, level, previous).items():
+        setattr(msg, key, value)
     return msg

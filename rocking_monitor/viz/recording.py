@@ -85,13 +85,7 @@ def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
     for i, n in enumerate(names):
         s = states[n]
         j = np.searchsorted(t, s.t)
-        rows[j, i, k.O_T] = s.t
-        rows[j, i, k.O_MODE] = s.mode
-        rows[j, i, k.O_RISK] = s.risk
-        rows[j, i, k.O_FLAGS] = s.flags
-        rows[j, i, k.O_IMPACTS] = s.impacts
-        for field, col in k.STATUS_FLOATS.items():
-            rows[j, i, col] = s.fields[field]
+        rows[j, i, :] = s.rows
     rows = _fill_forward(rows)
     try:
         deck = read_deck(deck_bag or bag, check_crc=check_crc)

@@ -79,15 +79,6 @@ def test_our_encoders_give_what_rclpy_decodes():
     assert (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id) == (5, 6, 'imu_link')
     assert (m.linear_acceleration.z, m.angular_velocity.y) == (3.0, 0.2)
     assert m.orientation_covariance[0] == -1.0
-    template, off = cdr.state_layout('deck', 'generator')
-    cols = {'sec': [7], 'nanosec': [8], 'mode': [3], 'risk_level': [4], 'flags': [65],
-            'impact_count': [11], 'significant_impact_count': [2]}
-    cols.update({f: [0.125 * (i + 1)] for i, f in enumerate(cdr.STATE_FLOATS)})
-    s = deserialize_message(cdr.fill_states(template, off, cols)[0].tobytes(), RockingState)
-    assert (s.header.stamp.sec, s.header.frame_id, s.object_name) == (7, 'deck', 'generator')
-    assert (s.mode, s.risk_level, s.flags, s.impact_count, s.significant_impact_count) == (
-        3, 4, 65, 11, 2)
-    assert [getattr(s, f) for f in cdr.STATE_FLOATS] == [0.125 * (i + 1) for i in range(11)]
     a = deserialize_message(cdr.encode_alert(1, 2, 'deck', 'box', 4, 3, True, 'energy high',
                                              0.95, 0.4, 0.1, 1e300), RiskAlert)
     assert (a.object_name, a.level, a.previous_level, a.changed, a.reason) == (

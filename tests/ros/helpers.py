@@ -6,6 +6,7 @@ import time
 import numpy as np
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rocking_monitor_msgs.msg import RockingState
 from sensor_msgs.msg import Imu
@@ -24,7 +25,11 @@ class Harness:
     """The node plus a deck publisher and a state listener on one executor."""
 
     def __init__(self, overrides=(), input_msg=Imu):
-        self.node = RockingMonitorNode(parameter_overrides=list(overrides))
+        overrides = list(overrides)
+        if not any(p.name == 'max_stamp_lag' for p in overrides):
+            # the test records are stamped in the past (t0 = 1000 s), not by the wall clock
+            overrides.append(Parameter('max_stamp_lag', Parameter.Type.DOUBLE, 0.0))
+        self.node = RockingMonitorNode(parameter_overrides=overrides)
         self.peer = Node('test_peer')
         self.pub = self.peer.create_publisher(
             input_msg, self.node.input_topic, QoSProfile(

@@ -166,7 +166,7 @@ def test_node_in_another_process(ros, tmp_path):
         accepted = []
         diag_sub = peer.create_subscription(DiagnosticArray, '/diagnostics', lambda m: accepted
                                             .extend(int(kv.value) for kv in m.status[0].values
-                                                    if kv.key == 'accepted'), 10)
+                                                    if kv.key == 'processed'), 10)
         end = time.monotonic() + 10
         while not accepted and time.monotonic() < end:
             ex.spin_once(timeout_sec=0.05)

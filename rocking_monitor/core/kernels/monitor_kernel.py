@@ -53,12 +53,6 @@ ACCEPTED_AFTER_GAP = 4  # accepted; the objects restarted from rest here
  O_NET_SLIDE, O_SLIP_V, O_ETA, O_MAX_THETA_NORM, O_MAX_ETA, O_MAX_SLIDE, O_IMPACTS,
  O_SIG_IMPACTS, O_A_H, O_A_V) = range(20)
 OUT_COLS = 20
-# The float fields of ObjectStatus (and of RockingState, which has the same names) by column.
-STATUS_FLOATS = {'theta': O_THETA, 'theta_dot': O_THETA_DOT, 'theta_norm': O_THETA_NORM,
-                 'x': O_X, 'x_dot': O_X_DOT, 'net_slide': O_NET_SLIDE, 'slip_velocity': O_SLIP_V,
-                 'energy_ratio': O_ETA, 'max_theta_norm': O_MAX_THETA_NORM,
-                 'max_energy_ratio': O_MAX_ETA, 'max_abs_slide': O_MAX_SLIDE}
-
 # Why an object is at its risk level (Risk value in brackets); see monitor.REASON_TEXT.
 (WHY_REST, WHY_ROCKING, WHY_SLIDING, WHY_WARN_ETA, WHY_WARN_THETA, WHY_CLEARANCE,
  WHY_CRIT_ETA, WHY_CRIT_THETA, WHY_LIFTOFF, WHY_OVERTURNED, WHY_STALLED) = range(11)

@@ -1,0 +1,68 @@
+"""Alert annunciation: the risk level an operator is told, from the model's instantaneous one.
+
+The instantaneous level of a rocking object swings with every half cycle: ``|theta/psi|``
+passes zero twice a cycle and the energy ratio drops at each impact, so an object rocking near
+a threshold would raise and clear WARNING several times a second. Alarm-management practice
+(ISA-18.2, EEMUA 191) gives an alarm a deadband and on/off delays; here:
+
+* a rise is annunciated once the instantaneous level has stayed above the annunciated one for
+  ``on_delay`` [s] (0: at once); a rise to CRITICAL or OVERTURNED is never delayed;
+* a fall is annunciated once the *clearing* level has stayed below the annunciated one for
+  ``off_delay`` [s]; the clearing level is the level with every threshold (energy, theta/psi,
+  clearance) lowered by the relative ``deadband``, so a measure hovering at a threshold does
+  not clear it. The level falls to the clearing level.
+
+Arrays: ``rows`` (m, n, OUT_COLS) the monitor's output rows of accepted samples, in order;
+``clear_objects`` (n, OBJ_COLS) the object rows with the lowered thresholds; ``state``
+(n, A_COLS) carried between calls (``A_LEVEL`` -1 before the first sample); ``levels`` int8
+(m, n) receives the annunciated level after each sample.
+"""
+
+import math
+
+from rocking_monitor.core.kernels import monitor_kernel as k
+from rocking_monitor.core.kernels.jit import kernel
+
+A_LEVEL, A_UP_SINCE, A_DOWN_SINCE = range(3)
+A_COLS = 3
+
+
+@kernel
+def annunciate(rows, clear_objects, on_delay, off_delay, state, levels):
+    """Annunciated levels of ``rows`` into ``levels`` (see the module docstring)."""
+    for j in range(rows.shape[0]):
+        for i in range(rows.shape[1]):
+            row = rows[j, i]
+            st = state[i]
+            t = row[k.O_T]
+            raw = int(row[k.O_RISK])
+            level = int(st[A_LEVEL])
+            if level < 0:
+                level = raw
+            elif raw > level:
+                st[A_DOWN_SINCE] = math.nan
+                if raw >= k.RISK_CRITICAL or on_delay <= 0.0:
+                    level = raw
+                    st[A_UP_SINCE] = math.nan
+                else:
+                    if math.isnan(st[A_UP_SINCE]):
+                        st[A_UP_SINCE] = t
+                    if t - st[A_UP_SINCE] >= on_delay:
+                        level = raw
+                        st[A_UP_SINCE] = math.nan
+            else:
+                st[A_UP_SINCE] = math.nan
+                clearing, _ = k.risk_level(int(row[k.O_MODE]), row[k.O_ETA],
+                                           row[k.O_THETA_NORM], row[k.O_NET_SLIDE],
+                                           clear_objects[i])
+                clearing = max(clearing, raw)
+                if clearing < level:
+                    if math.isnan(st[A_DOWN_SINCE]):
+                        st[A_DOWN_SINCE] = t
+                    if t - st[A_DOWN_SINCE] >= off_delay:
+                        level = clearing
+                        st[A_DOWN_SINCE] = math.nan
+                else:
+                    st[A_DOWN_SINCE] = math.nan
+            st[A_LEVEL] = level
+            levels[j, i] = level

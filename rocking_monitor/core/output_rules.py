@@ -1,0 +1,130 @@
+"""What the node publishes after each accepted sample, ROS-free: the rules the live node and
+the replay tool share, so a replay of a recording reproduces the node's outputs exactly.
+
+* **States** go out at every ``publish_every``-th accepted sample (counted since the start);
+  the all-object array at every accepted sample.
+* **Alerts** go out when an object's *annunciated* level changes (and at its first sample):
+  the instantaneous level filtered with a deadband and on/off delays
+  (:mod:`rocking_monitor.core.kernels.alarm`), never delaying CRITICAL or OVERTURNED.
+* An alert carries the measures of the sample, the reason, and the clearance (an infinite
+  clearance is sent as 1e300, which every consumer can parse as a number).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from rocking_monitor.core.kernels import alarm
+from rocking_monitor.core.kernels import monitor_kernel as k
+from rocking_monitor.core.monitor import MonitoredObject, Risk, object_row, reason_text
+
+CLEARANCE_CAP = 1e300  # [m] what an infinite clearance is sent as
+
+
+@dataclass(frozen=True)
+class AlertSettings:
+    """How instantaneous levels become annunciated ones (see ``kernels.alarm``)."""
+
+    deadband: float = 0.1   # [1] relative lowering of every threshold for clearing
+    on_delay: float = 0.0   # [s] a rise (below CRITICAL) must hold this long
+    off_delay: float = 5.0  # [s] a fall must hold this long
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.deadband) and 0.0 <= self.deadband < 1.0):
+            raise ValueError(f'alert_deadband must be in [0, 1) (got {self.deadband!r})')
+        for name in ('on_delay', 'off_delay'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f'alert_{name} must be >= 0 s (got {value!r})')
+
+
+@dataclass(frozen=True)
+class LevelChange:
+    """An annunciated level change of object ``index`` at accepted sample ``sample`` (the
+    position in the rows given to :meth:`OutputRules.take`)."""
+
+    sample: int
+    index: int
+    level: int
+    previous: int
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """The rules' verdict on a block of accepted samples: ``publish`` (m,) marks the samples
+    whose per-object states go out; ``levels`` (m, n) the annunciated levels; ``changes``
+    the alerts to send, in sample order."""
+
+    publish: np.ndarray
+    levels: np.ndarray
+    changes: list[LevelChange]
+
+
+def _clearing_row(obj: MonitoredObject, deadband: float) -> np.ndarray:
+    row = object_row(obj)
+    for col in (k.OBJ_WARN_ETA, k.OBJ_CRIT_ETA, k.OBJ_WARN_TN, k.OBJ_CRIT_TN, k.OBJ_CLEARANCE):
+        row[col] *= 1.0 - deadband
+    return row
+
+
+class OutputRules:
+    """The output rules over a stream of accepted samples (see the module docstring)."""
+
+    def __init__(self, objects: Sequence[MonitoredObject], publish_every: int = 1,
+                 alerts: AlertSettings | None = None) -> None:
+        self.accepted = 0
+        self._state = np.full((len(objects), alarm.A_COLS), math.nan)
+        self._state[:, alarm.A_LEVEL] = -1.0
+        self.configure(objects, publish_every, alerts or AlertSettings())
+
+    def configure(self, objects: Sequence[MonitoredObject], publish_every: int,
+                  alerts: AlertSettings) -> None:
+        """New thresholds, decimation or alert settings, from the next sample on."""
+        if int(publish_every) < 1:
+            raise ValueError(f'publish_every must be >= 1 (got {publish_every!r})')
+        self.objects = list(objects)
+        self.publish_every = int(publish_every)
+        self.alerts = alerts
+        self._clear = np.array([_clearing_row(o, alerts.deadband) for o in self.objects])
+
+    @property
+    def levels(self) -> np.ndarray:
+        """Each object's annunciated level now (-1 before its first sample)."""
+        return self._state[:, alarm.A_LEVEL].astype(np.int64)
+
+    def take(self, rows: np.ndarray) -> Outputs:
+        """Apply the rules to the output rows (m, n, OUT_COLS) of ``m`` accepted samples."""
+        m, n = rows.shape[0], rows.shape[1]
+        before = self._state[:, alarm.A_LEVEL].astype(np.int64)
+        levels = np.empty((m, n), dtype=np.int8)
+        alarm.annunciate(rows, self._clear, self.alerts.on_delay, self.alerts.off_delay,
+                         self._state, levels)
+        counted = self.accepted + 1 + np.arange(m)
+        publish = counted % self.publish_every == 0
+        self.accepted += m
+        changes = []
+        previous = np.vstack([before[None, :], levels[:-1].astype(np.int64)])
+        for j, i in zip(*np.nonzero(levels != previous)):
+            changes.append(LevelChange(int(j), int(i), int(levels[j, i]),
+                                       max(int(previous[j, i]), 0)))
+        return Outputs(publish, levels, changes)
+
+
+def alert_fields(obj: MonitoredObject, row: np.ndarray, level: int, previous: int) -> dict:
+    """The fields of a ``RiskAlert`` (after header and object name) for ``obj`` at its output
+    row ``row``, annunciated at ``level`` after ``previous``."""
+    reason = reason_text(obj, row)
+    raw = int(row[k.O_RISK])
+    if level > raw:
+        reason = f'{Risk(level).name} held (now {reason}; clears after the off-delay)'
+    elif level < raw:
+        reason = f'{reason} (rising: {Risk(level).name} until the on-delay passes)'
+    return {'level': int(level), 'previous_level': int(previous),
+            'changed': int(previous) != int(level), 'reason': reason,
+            'energy_ratio': float(row[k.O_ETA]), 'theta_norm': float(row[k.O_THETA_NORM]),
+            'net_slide': float(row[k.O_NET_SLIDE]),
+            'clearance': min(obj.clearance, CLEARANCE_CAP)}

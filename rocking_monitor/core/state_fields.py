@@ -1,0 +1,35 @@
+"""The one contract between the monitor's output rows and ``RockingState``'s fields.
+
+Every field of ``msg/RockingState.msg`` after ``header`` and ``object_name``, in the message's
+order, with its ROS type and the output column (``monitor_kernel.O_*``) that fills it. The CDR
+encoder and decoder (:mod:`rocking_monitor.io.cdr`), the rclpy conversion
+(:mod:`rocking_monitor.ros.convert`), the replay's CSV and the Rerun views all walk this
+table; a test checks it against the message definition, so a field added to the message and
+not here (or in another order) fails the suite instead of shifting every value after it.
+"""
+
+from rocking_monitor.core.kernels import monitor_kernel as k
+
+# (field name in RockingState.msg, ROS type, output column)
+STATE_FIELDS: tuple[tuple[str, str, int], ...] = (
+    ('mode', 'uint8', k.O_MODE),
+    ('risk_level', 'uint8', k.O_RISK),
+    ('flags', 'uint32', k.O_FLAGS),
+    ('theta', 'float64', k.O_THETA),
+    ('theta_dot', 'float64', k.O_THETA_DOT),
+    ('theta_norm', 'float64', k.O_THETA_NORM),
+    ('x', 'float64', k.O_X),
+    ('x_dot', 'float64', k.O_X_DOT),
+    ('net_slide', 'float64', k.O_NET_SLIDE),
+    ('slip_velocity', 'float64', k.O_SLIP_V),
+    ('energy_ratio', 'float64', k.O_ETA),
+    ('max_theta_norm', 'float64', k.O_MAX_THETA_NORM),
+    ('max_energy_ratio', 'float64', k.O_MAX_ETA),
+    ('max_abs_slide', 'float64', k.O_MAX_SLIDE),
+    ('impact_count', 'uint32', k.O_IMPACTS),
+    ('significant_impact_count', 'uint32', k.O_SIG_IMPACTS),
+)
+FIELD_NAMES = tuple(name for name, _, _ in STATE_FIELDS)
+FIELD_COLUMN = {name: col for name, _, col in STATE_FIELDS}
+FLOAT_FIELDS = tuple(name for name, kind, _ in STATE_FIELDS if kind == 'float64')
+TYPE_SIZE = {'uint8': 1, 'uint32': 4, 'float64': 8}

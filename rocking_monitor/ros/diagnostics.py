@@ -1,0 +1,183 @@
+"""The node's ``/diagnostics``: the deck input's health and each object's state.
+
+:class:`InputHealth` keeps the figures of the input as samples arrive (cheap, from the deck
+callback) and judges them when diagnostics are due. Every degraded condition is a *problem*
+with a level; the status takes the highest level and names every problem, highest first:
+
+* ERROR: no input for ``silence_error`` s (also before the first sample); the input check
+  found a misconfigured IMU; a sample arrived more than ``max_stamp_lag`` s after its stamp;
+  the recording failed.
+* WARN: no input for ``silence_warn`` s; inputs lost in the last ``DROP_HOLD`` s (gaps in the
+  publishers' sequence numbers, or the middleware's ``message_lost`` event); the stamp lag
+  growing (the node falling behind: its input queue fills); an input frame other than
+  ``frame_id``; rejected samples; model stalls.
+
+The figures go out as values: received, processed, dropped, lost, rate, latency, lag.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.monitor import MonitorCounters, ObjectStatus
+
+DIAG_NAME = 'rocking_monitor'
+DROP_HOLD = 10.0    # [s] a loss keeps the status at WARN this long
+LAG_GROWTH = 0.25   # [s] growth of the stamp lag over the last LAG_WINDOW that means "behind"
+LAG_WINDOW = 2.0    # [s] of wall time
+OK, WARN, ERROR = 0, 1, 2  # DiagnosticStatus levels, as ints (the message holds bytes)
+
+
+class InputHealth:
+    """Figures of the deck input, updated per sample; judged by :meth:`status`."""
+
+    def __init__(self, frame_id: str) -> None:
+        self.frame_id = frame_id
+        self.received = 0          # callbacks taken
+        self.dropped = 0           # missing publication sequence numbers
+        self.lost = 0              # the middleware's message_lost total
+        self.frame_mismatches = 0
+        self.last_frame = ''
+        self.last_rejection = ''
+        self._expected_frame = frame_id.encode()
+        self._seq: dict[bytes, int] = {}
+        self._last_loss = -math.inf
+        self._latencies: deque[float] = deque(maxlen=2000)
+        self.max_latency = 0.0
+        self._lags: deque[tuple[float, float]] = deque(maxlen=4000)  # (monotonic, lag)
+        self.last_input = time.monotonic()  # start-up counts as the last input
+        self.any_input = False
+        self._window_start = time.monotonic()
+        self._window_accepted = 0
+
+    # --- per sample ------------------------------------------------------------------------
+    def arrived(self, info: dict | None, frame: bytes) -> None:
+        """A deck message arrived (``info``: rclpy's message info; ``frame``: its frame_id)."""
+        now = time.monotonic()
+        self.last_input = now
+        self.any_input = True
+        self.received += 1
+        if info is not None:
+            gid = bytes(info.get('publisher_gid', b'') or b'')
+            seq = int(info.get('publication_sequence_number', 0) or 0)
+            last = self._seq.get(gid)
+            if last is not None and seq > last + 1:
+                self.dropped += seq - last - 1
+                self._last_loss = now
+            self._seq[gid] = seq
+        if frame and frame != self._expected_frame:
+            self.frame_mismatches += 1
+            self.last_frame = frame.decode(errors='replace')
+
+    def message_lost(self, total: int) -> None:
+        """The middleware's ``message_lost`` event (its running total)."""
+        if total > self.lost:
+            self._last_loss = time.monotonic()
+        self.lost = total
+
+    def processed(self, latency: float, lag: float | None) -> None:
+        """An accepted sample: callback time ``latency`` [s], stamp lag ``lag`` [s] (node
+        clock minus header stamp; None when the clock is not running)."""
+        self._window_accepted += 1
+        self._latencies.append(latency)
+        self.max_latency = max(self.max_latency, latency)
+        if lag is not None:
+            self._lags.append((time.monotonic(), lag))
+
+    # --- judged when due -------------------------------------------------------------------
+    def _lag_figures(self, now: float) -> tuple[float, float]:
+        """The latest stamp lag and its growth over the last LAG_WINDOW [s]."""
+        if not self._lags:
+            return math.nan, 0.0
+        latest = self._lags[-1][1]
+        recent = [lag for t, lag in self._lags if t >= now - LAG_WINDOW]
+        growth = latest - min(recent) if len(recent) > 20 else 0.0
+        return latest, growth
+
+    def status(self, cfg: dict, counters: MonitorCounters, input_problem: str | None,
+               input_name: str, recording: str, recording_error: str | None
+               ) -> DiagnosticStatus:
+        """The input's DiagnosticStatus now (``cfg``: the node values)."""
+        now = time.monotonic()
+        span = max(now - self._window_start, 1e-9)
+        rate = self._window_accepted / span
+        self._window_start, self._window_accepted = now, 0
+        lat = sorted(self._latencies)
+        p50 = lat[len(lat) // 2] if lat else math.nan
+        p99 = lat[min(len(lat) - 1, int(0.99 * len(lat)))] if lat else math.nan
+        lag, growth = self._lag_figures(now)
+        silent = now - self.last_input
+        problems: list[tuple[int, str]] = []
+        waiting = '' if self.any_input else ' (none yet since start)'
+        if silent >= cfg['silence_error']:
+            problems.append((ERROR, f'no deck input for {silent:.1f} s{waiting}'))
+        elif silent >= cfg['silence_warn']:
+            problems.append((WARN, f'no deck input for {silent:.1f} s{waiting}'))
+        if input_problem:
+            problems.append((ERROR, input_problem))
+        if cfg['max_stamp_lag'] > 0.0 and lag > cfg['max_stamp_lag']:
+            problems.append((ERROR, f'samples arrive {lag:.2f} s after their stamps (limit '
+                                    f'max_stamp_lag {cfg["max_stamp_lag"]} s)'))
+        if recording_error:
+            problems.append((ERROR, recording_error))
+        if now - self._last_loss < DROP_HOLD:
+            problems.append((WARN, f'deck inputs lost: {self.dropped} missing in the '
+                                   f'publishers\' sequence, {self.lost} reported lost by the '
+                                   'middleware (input queue too short, or the node too slow)'))
+        if growth > LAG_GROWTH:
+            problems.append((WARN, f'falling behind: stamp lag grew {growth:.2f} s in the last '
+                                   f'{LAG_WINDOW:g} s (input backlog growing)'))
+        if self.frame_mismatches:
+            problems.append((WARN, f'{self.frame_mismatches} inputs in frame '
+                                   f'{self.last_frame!r}, not frame_id {self.frame_id!r}'))
+        if counters.rejected:
+            problems.append((WARN, f'{counters.rejected} samples rejected'))
+        if counters.stalls:
+            problems.append((WARN, f'model stalled {counters.stalls} times (objects restarted '
+                                   'from rest)'))
+        problems.sort(key=lambda p: -p[0])
+        st = DiagnosticStatus(name=f'{DIAG_NAME}: input', hardware_id=input_name)
+        st.level = bytes([problems[0][0] if problems else OK])
+        st.message = '; '.join(text for _, text in problems) if problems else (
+            'OK' if self.any_input else 'waiting for deck input')
+        values = {
+            'input_topic': input_name, 'input_rate_hz': f'{rate:.2f}',
+            'received': self.received, 'processed': counters.accepted,
+            'dropped_sequence_gaps': self.dropped, 'message_lost': self.lost,
+            'rejected_nonfinite': counters.rejected_nonfinite,
+            'rejected_stamp': counters.rejected_stamp,
+            'rejected_implausible': counters.rejected_implausible, 'gaps': counters.gaps,
+            'model_stalls': counters.stalls, 'last_rejection': self.last_rejection,
+            'latency_p50_ms': f'{p50 * 1e3:.3f}', 'latency_p99_ms': f'{p99 * 1e3:.3f}',
+            'latency_max_ms': f'{self.max_latency * 1e3:.3f}',
+            'stamp_lag_s': f'{lag:.3f}', 'stamp_lag_growth_s': f'{growth:.3f}',
+            'seconds_since_input': f'{silent:.3f}',
+            'input_frame_id': self.last_frame or self.frame_id,
+            'frame_mismatches': self.frame_mismatches,
+            'input_check': 'pending' if input_problem is None else input_problem or 'OK',
+            'recording': recording,
+        }
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        return st
+
+
+def object_status(s: ObjectStatus, level: int) -> DiagnosticStatus:
+    """One object's DiagnosticStatus at its annunciated alert ``level``: ERROR when CRITICAL
+    or above or outside the model (lift-off), WARN at WARNING or when the solver stalled."""
+    st = DiagnosticStatus(name=f'{DIAG_NAME}: {s.name}', hardware_id=s.name)
+    stalled = s.mode == c.Mode.STALLED
+    valid = not (s.flags & c.Flag.LIFTOFF) and not stalled
+    st.level = bytes([OK if valid and level < 3 else (
+        WARN if (valid or stalled) and level == 3 else ERROR)])
+    st.message = s.reason if valid or stalled else 'model invalid: lift-off'
+    st.values = [KeyValue(key=k, value=str(v)) for k, v in (
+        ('mode', s.mode.name), ('risk', int(s.risk)), ('alert_level', level),
+        ('model_valid', valid),
+        ('energy_ratio', f'{s.energy_ratio:.4f}'), ('theta_norm', f'{s.theta_norm:.4f}'),
+        ('net_slide_m', f'{s.net_slide:.4f}'), ('impacts', s.impacts))]
+    return st
