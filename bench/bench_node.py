@@ -105,7 +105,10 @@ def run_publisher(rate: float, seconds: float, out: str) -> None:
 
 # --- the listener process --------------------------------------------------------------------
 def run_listener(seconds: float, out: str) -> None:
+    import gc
+
     import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.executors import SingleThreadedExecutor
     from rocking_monitor_msgs.msg import RockingState, RockingStateArray
     rclpy.init()
@@ -123,8 +126,18 @@ def run_listener(seconds: float, out: str) -> None:
     node.create_subscription(RockingState, '/rocking_monitor/states',
                              lambda d: states.append((stamp(d), time.time_ns())), 10000,
                              raw=True)
+    diag: dict[str, str] = {}
+
+    def on_diag(msg: DiagnosticArray) -> None:
+        if msg.status and msg.status[0].name.endswith(': input'):
+            diag.clear()
+            diag.update({kv.key: kv.value for kv in msg.status[0].values})
+            diag['level'] = str(msg.status[0].level[0])
+
+    node.create_subscription(DiagnosticArray, '/diagnostics', on_diag, 10)
     ex = SingleThreadedExecutor()
     ex.add_node(node)
+    gc.freeze()  # as the node does: no full collections of the start-up heap mid-run
     end = time.monotonic() + 60
     while time.monotonic() < end and not node.count_publishers('/rocking_monitor/state_array'):
         ex.spin_once(timeout_sec=0.05)
@@ -133,7 +146,10 @@ def run_listener(seconds: float, out: str) -> None:
     while time.monotonic() < end:
         ex.spin_once(timeout_sec=0.05)
     np.savez(out, arrays=np.array(arrays, dtype=np.int64).reshape(-1, 2),
-             states=np.array(states, dtype=np.int64).reshape(-1, 2))
+             states=np.array(states, dtype=np.int64).reshape(-1, 2),
+             node_p99=float(diag.get('latency_p99_ms', 'nan')),
+             node_max=float(diag.get('latency_max_ms', 'nan')),
+             node_level=int(diag.get('level', -1)))
     node.destroy_node()
     rclpy.shutdown()
 
@@ -168,7 +184,13 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool) -> dict:
                                       str(SECONDS), str(pub_out)], env=env)
         time.sleep(1.2)  # the publisher's match wait
         cpu0, wall0 = cpu_seconds(node.pid), time.monotonic()
-        time.sleep(SECONDS * 0.9)
+        spy = os.environ.get('BENCH_PROFILE')  # out.txt: py-spy samples of every node thread
+        if spy:
+            subprocess.run([str(pathlib.Path(sys.executable).with_name('py-spy')), 'record',
+                            '--pid', str(node.pid), '--duration', str(int(SECONDS * 0.8)),
+                            '--threads', '--nonblocking', '--format', 'raw', '-o', spy],
+                           capture_output=True, timeout=60)
+        time.sleep(max(0.0, wall0 + SECONDS * 0.9 - time.monotonic()))
         cpu1, wall1 = cpu_seconds(node.pid), time.monotonic()
         rss = rss_mib(node.pid)
         publisher.wait(timeout=120)
@@ -196,7 +218,9 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool) -> dict:
                 if lat_a.size else [np.nan] * 3,
                 lat_states=np.percentile(lat_s, 99) if lat_s.size else np.nan,
                 states=int(st.shape[0]), expected_states=expected_states,
-                cpu=100.0 * (cpu1 - cpu0) / (wall1 - wall0), rss=rss)
+                cpu=100.0 * (cpu1 - cpu0) / (wall1 - wall0), rss=rss,
+                node_p99=float(got['node_p99']), node_max=float(got['node_max']),
+                node_level=int(got['node_level']))
 
 
 def model_cost(n_obj: int, rate: int) -> float:
@@ -216,20 +240,20 @@ def model_cost(n_obj: int, rate: int) -> float:
     return (time.perf_counter() - start) / (t.size * n_obj) * 1e6
 
 
-def main() -> None:
+def main(objects=OBJECTS, rates=RATES, records=(False, True)) -> None:
     print(f'{SECONDS:g} s per case; node CPU in % of one core; latency from input publish to '
           'arrival in another process')
     head = (f'{"objects":>7} {"Hz":>5} {"rec":>4} {"every":>5} {"sent":>6} {"got":>6} '
             f'{"drop":>5} {"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} {"st p99":>7} '
             f'{"states":>12} {"CPU %":>6} {"RSS MiB":>7} {"node us/os":>10} '
-            f'{"model us/os":>11}')
+            f'{"model us/os":>11} {"cb p99":>6} {"cb max":>6} {"diag":>4}')
     print(head)
     with tempfile.TemporaryDirectory() as tmp:
         folder = pathlib.Path(tmp)
-        for n_obj in OBJECTS:
-            for rate in RATES:
+        for n_obj in objects:
+            for rate in rates:
                 model = model_cost(n_obj, rate)
-                for record in (False, True):
+                for record in records:
                     r = measure(folder, n_obj, rate, record)
                     per = r['cpu'] / 100.0 / (rate * n_obj) * 1e6
                     p50, p99, mx = r['lat']
@@ -237,7 +261,9 @@ def main() -> None:
                           f'{publish_every(rate, n_obj):5d} {r["sent"]:6d} {r["arrived"]:6d} '
                           f'{r["sent"] - r["arrived"]:5d} {p50:7.2f} {p99:7.2f} {mx:7.2f} '
                           f'{r["lat_states"]:7.2f} {r["states"]:>5d}/{r["expected_states"]:<6d} '
-                          f'{r["cpu"]:6.1f} {r["rss"]:7.1f} {per:10.2f} {model:11.2f}',
+                          f'{r["cpu"]:6.1f} {r["rss"]:7.1f} {per:10.2f} {model:11.2f} '
+                          f'{r["node_p99"]:6.2f} {r["node_max"]:6.2f} '
+                          f'{("OK", "WARN", "ERROR", "STALE")[r["node_level"]]:>4}',
                           flush=True)
 
 
@@ -247,5 +273,8 @@ if __name__ == '__main__':
         run_publisher(float(sys.argv[2]), float(sys.argv[3]), sys.argv[4])
     elif len(sys.argv) > 1 and sys.argv[1] == 'listen':
         run_listener(float(sys.argv[2]), sys.argv[3])
+    elif len(sys.argv) > 1:  # bench_node.py OBJECTS RATE [rec]: one case
+        main((int(sys.argv[1]),), (int(sys.argv[2]),),
+             (True,) if sys.argv[3:] == ['rec'] else (False,))
     else:
         main()

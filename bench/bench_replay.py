@@ -51,7 +51,7 @@ def replay_throughput(folder: pathlib.Path) -> None:
     print(f'read deck topic:             {t_read:6.2f} s  ({t_read / n * 1e6:.2f} us/msg)')
     print(f'read + monitor (3 objects):  {t_run:6.2f} s  = {HOUR / t_run:7.0f}x real time')
     print(f'read + monitor + write MCAP: {t_all:6.2f} s  = {HOUR / t_all:7.0f}x real time '
-          f'(target >= 500x); {result.published.size * 3} state msgs, {result.alerts} alerts, '
+          f'(target >= 500x); {result.states_published} state msgs, {result.alerts} alerts, '
           f'{(folder / "out.mcap").stat().st_size / 1e6:.1f} MB')
     for s in result.monitor.statuses:
         print(f'   {s.name:>10}: final {s.mode.name}, max |theta/psi| {s.max_theta_norm:.3f}, '

@@ -48,7 +48,7 @@ def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
         print(line)
     span = float(result.deck.t[-1] - result.deck.t[0]) if len(result.deck) > 1 else 0.0
     speed = f', {span / wall:.0f}x real time' if wall > 0 and span > 0 else ''
-    print(f'wrote {args.out} ({result.published.size} samples x {len(result.objects)} '
+    print(f'wrote {args.out} ({result.states_published} states of {len(result.objects)} '
           f'objects, {result.alerts} alerts) in {wall:.2f} s{speed}')
     if args.csv:
         print(f'wrote {args.csv}')

@@ -1,8 +1,12 @@
 """What the node publishes after each accepted sample, ROS-free: the rules the live node and
 the replay tool share, so a replay of a recording reproduces the node's outputs exactly.
 
-* **States** go out at every ``publish_every``-th accepted sample (counted since the start);
-  the all-object array at every accepted sample.
+* **States** of object ``i`` (0-based, in the order of ``objects``) go out at the ``n``-th
+  accepted sample (counted from 1 since the start) when ``(n + i) % publish_every == 0``:
+  every ``publish_every``-th sample per object, the objects staggered, so the node
+  publishes about ``n_objects / publish_every`` states at each sample instead of a burst of
+  all of them at every ``publish_every``-th. The all-object array goes out at every
+  accepted sample.
 * **Alerts** go out when an object's *annunciated* level changes (and at its first sample):
   the instantaneous level filtered with a deadband and on/off delays
   (:mod:`rocking_monitor.core.kernels.alarm`), never delaying CRITICAL or OVERTURNED.
@@ -55,9 +59,10 @@ class LevelChange:
 
 @dataclass(frozen=True)
 class Outputs:
-    """The rules' verdict on a block of accepted samples: ``publish`` (m,) marks the samples
-    whose per-object states go out; ``levels`` (m, n) the annunciated levels; ``changes``
-    the alerts to send, in sample order."""
+    """The rules' verdict on a block of accepted samples: ``publish`` (m, n) marks the
+    per-object states that go out; ``levels`` (m, n) the annunciated levels; ``changes``
+    the alerts to send, in sample order. For a single sample the arrays are the rules' own,
+    overwritten by the next call."""
 
     publish: np.ndarray
     levels: np.ndarray
@@ -79,6 +84,9 @@ class OutputRules:
         self.accepted = 0
         self._state = np.full((len(objects), alarm.A_COLS), math.nan)
         self._state[:, alarm.A_LEVEL] = -1.0
+        self._one_levels = np.empty((1, len(objects)), dtype=np.int8)
+        self._one_changes = np.empty((len(objects), 4), dtype=np.int64)
+        self._offsets = np.arange(len(objects))
         self.configure(objects, publish_every, alerts or AlertSettings())
 
     def configure(self, objects: Sequence[MonitoredObject], publish_every: int,
@@ -99,18 +107,17 @@ class OutputRules:
     def take(self, rows: np.ndarray) -> Outputs:
         """Apply the rules to the output rows (m, n, OUT_COLS) of ``m`` accepted samples."""
         m, n = rows.shape[0], rows.shape[1]
-        before = self._state[:, alarm.A_LEVEL].astype(np.int64)
-        levels = np.empty((m, n), dtype=np.int8)
-        alarm.annunciate(rows, self._clear, self.alerts.on_delay, self.alerts.off_delay,
-                         self._state, levels)
+        if m == 1:  # the live node's case, kept free of array allocations
+            levels, found = self._one_levels, self._one_changes
+        else:
+            levels = np.empty((m, n), dtype=np.int8)
+            found = np.empty((m * n, 4), dtype=np.int64)
+        count = alarm.annunciate(rows, self._clear, self.alerts.on_delay,
+                                 self.alerts.off_delay, self._state, levels, found)
         counted = self.accepted + 1 + np.arange(m)
-        publish = counted % self.publish_every == 0
+        publish = (counted[:, None] + self._offsets[None, :]) % self.publish_every == 0
         self.accepted += m
-        changes = []
-        previous = np.vstack([before[None, :], levels[:-1].astype(np.int64)])
-        for j, i in zip(*np.nonzero(levels != previous)):
-            changes.append(LevelChange(int(j), int(i), int(levels[j, i]),
-                                       max(int(previous[j, i]), 0)))
+        changes = [LevelChange(*row) for row in found[:count].tolist()] if count else []
         return Outputs(publish, levels, changes)
 
 

@@ -277,6 +277,13 @@ class StateMessages:
             stamp, fields = w.state(frame_id, name)
             self._each.append((w.message(), np.array([stamp + 4], dtype=np.int64),
                                np.array([fields], dtype=np.int64) + 4))
+        # every object's message back to back, so one compiled call refills them all
+        sizes = [len(m) for m, _, _ in self._each]
+        self._bounds = np.concatenate([[0], np.cumsum(sizes)]).tolist()
+        self._all = np.concatenate([m for m, _, _ in self._each])
+        self._all_stamps = np.concatenate([st + a for (_, st, _), a in
+                                           zip(self._each, self._bounds)])
+        self._all_fields = np.vstack([f + a for (_, _, f), a in zip(self._each, self._bounds)])
         w = _Payload()
         stamps = [w.stamp()]
         w.string(frame_id)
@@ -296,11 +303,10 @@ class StateMessages:
 
     def each(self, rows: np.ndarray, sec: int, nsec: int) -> list[bytes]:
         """One RockingState per object from the output rows (n, OUT_COLS)."""
-        out = []
-        for i, (buf, stamp, fields) in enumerate(self._each):
-            write_states(buf, stamp, fields, FIELD_KINDS, FIELD_COLS, rows[i:i + 1], sec, nsec)
-            out.append(buf.tobytes())
-        return out
+        write_states(self._all, self._all_stamps, self._all_fields, FIELD_KINDS, FIELD_COLS,
+                     rows, sec, nsec)
+        raw, b = self._all, self._bounds
+        return [raw[b[i]:b[i + 1]].tobytes() for i in range(len(self.names))]
 
     def array(self, rows: np.ndarray, sec: int, nsec: int) -> bytes:
         """One RockingStateArray of every object from the output rows (n, OUT_COLS)."""

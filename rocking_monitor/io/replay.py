@@ -127,8 +127,9 @@ def recorded_config(path: str | pathlib.Path) -> dict | None:
 class ReplayResult:
     """What a replay did. ``verdict`` per deck sample (``monitor_kernel`` codes; -1 for a
     sample skipped as 'not reported'); ``accepted`` the indices of the accepted samples and
-    ``rows`` (a, n, OUT_COLS) the objects' statuses after each; ``keep`` marks the published
-    ones (every ``publish_every``-th accepted sample); ``levels`` (a, n) the annunciated
+    ``rows`` (a, n, OUT_COLS) the objects' statuses after each; ``keep`` (a, n) marks the
+    published states (every ``publish_every``-th accepted sample per object, the objects
+    staggered, as the node's output rules say); ``levels`` (a, n) the annunciated
     alert levels and ``level_changes`` the alerts sent, as the node's output rules give
     them."""
 
@@ -152,13 +153,13 @@ class ReplayResult:
 
     @property
     def published(self) -> np.ndarray:
-        """Indices (into the deck record) of the published samples."""
-        return self.accepted if self.keep.all() else self.accepted[self.keep]
+        """Indices (into the deck record) of the samples at which any state was published."""
+        return self.accepted[self.keep.any(axis=1)]
 
     @property
-    def out(self) -> np.ndarray:
-        """Statuses at the published samples (p, n, OUT_COLS)."""
-        return self.rows if self.keep.all() else self.rows[self.keep]
+    def states_published(self) -> int:
+        """How many RockingState messages the node would have sent."""
+        return int(np.count_nonzero(self.keep))
 
 
 def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
@@ -208,8 +209,8 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
         offset = rules.accepted
         taken = rules.take(out[ok])
         outs.append(out[ok])
-        keeps.append(taken.publish)
-        levels.append(taken.levels)
+        keeps.append(taken.publish.copy())  # a single sample's are the rules' own arrays
+        levels.append(taken.levels.copy())
         level_changes += [dataclasses.replace(ch, sample=ch.sample + offset)
                           for ch in taken.changes]
         pos += sel.size
@@ -221,7 +222,7 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
     rows = np.concatenate(outs) if outs else np.empty((0, n, k.OUT_COLS))
     ok = (verdict == k.ACCEPTED) | (verdict == k.ACCEPTED_AFTER_GAP)
     return ReplayResult(deck=deck, verdict=verdict, accepted=np.flatnonzero(ok), rows=rows,
-                        keep=np.concatenate(keeps) if keeps else np.zeros(0, dtype=bool),
+                        keep=np.concatenate(keeps) if keeps else np.zeros((0, n), bool),
                         levels=np.concatenate(levels) if levels else np.zeros((0, n), np.int8),
                         level_changes=level_changes, monitor=monitor, node_cfg=node_cfg,
                         flat_params=dict(flat_params),
@@ -243,22 +244,21 @@ def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
         raise BagError(rec.error)
     frame = result.node_cfg['frame_id']
     deck = result.deck
-    published = result.published
-    out = result.out
     encoder = cdr.StateMessages(frame, [o.name for o in result.objects])
-    sec, nsec = deck.stamp_sec[published], deck.stamp_nanosec[published]
-    log_ns = deck.log_time_ns[published].tolist()
-    states = [encoder.series(i, out[:, i], sec, nsec) for i in range(len(result.objects))]
     states_qos = qos_yaml([states_profile(len(result.objects))])
+    sel = [result.accepted[result.keep[:, i]] for i in range(len(result.objects))]
+    states = [encoder.series(i, result.rows[result.keep[:, i], i], deck.stamp_sec[s],
+                             deck.stamp_nanosec[s]) for i, s in enumerate(sel)]
+    log_ns = [deck.log_time_ns[s].tolist() for s in sel]
+    total = max(1, max(s.size for s in sel))
     # one object after the other, in blocks, so each block is one bulk write
-    for start in range(0, published.size, 20000):
-        stop = min(start + 20000, published.size)
-        times = log_ns[start:stop]
-        for msgs in states:
+    for start in range(0, total, 20000):
+        for i, msgs in enumerate(states):
             rec.write_many(STATES_TOPIC, STATE_TYPE,
-                           [row.tobytes() for row in msgs[start:stop]], times, qos=states_qos)
+                           [row.tobytes() for row in msgs[start:start + 20000]],
+                           log_ns[i][start:start + 20000], qos=states_qos)
         if on_progress is not None:
-            on_progress('writing', stop / published.size)
+            on_progress('writing', min(1.0, (start + 20000) / total))
     if result.node_cfg['publish_array']:
         acc = result.accepted
         a_sec, a_nsec = deck.stamp_sec[acc], deck.stamp_nanosec[acc]
@@ -295,19 +295,18 @@ def _write_alerts(rec: Recorder, result: ReplayResult, frame: str) -> int:
 
 
 def write_csv(path: str | pathlib.Path, result: ReplayResult) -> None:
-    """One row per published sample and object: stamp [s], object, mode, risk, the state."""
+    """One row per published state: stamp [s], object, mode, risk, the state."""
     path = pathlib.Path(path)
     cols = [FIELD_COLUMN[f] for f in FLOAT_FIELDS]
-    t = result.deck.t[result.published]
+    t = result.deck.t[result.accepted]
     with open(path, 'w') as f:
         f.write('t_s,object,mode,risk,' + ','.join(FLOAT_FIELDS) + ',impacts\n')
-        for j in range(result.published.size):
-            for i, obj in enumerate(result.objects):
-                row = result.out[j, i]
-                f.write(f'{t[j]:.9f},{obj.name},{c.Mode(int(row[k.O_MODE])).name},'
-                        f'{Risk(int(row[k.O_RISK])).name},'
-                        + ','.join(f'{row[col]:.9g}' for col in cols)
-                        + f',{int(row[k.O_IMPACTS])}\n')
+        for j, i in zip(*np.nonzero(result.keep)):
+            obj, row = result.objects[i], result.rows[j, i]
+            f.write(f'{t[j]:.9f},{obj.name},{c.Mode(int(row[k.O_MODE])).name},'
+                    f'{Risk(int(row[k.O_RISK])).name},'
+                    + ','.join(f'{row[col]:.9g}' for col in cols)
+                    + f',{int(row[k.O_IMPACTS])}\n')
 
 
 def summary_lines(result: ReplayResult) -> list[str]:

@@ -5,7 +5,8 @@ Subscribes (sensor-data QoS, serialized: the deck message is read by compiled co
 ``sensor_msgs/Imu`` or ``geometry_msgs/AccelStamped``; integrates the model over header-stamp
 differences (never arrival times, so ``use_sim_time`` and replays behave); publishes
 
-* ``~/states`` (``RockingState``, one per object at every ``publish_every``-th sample),
+* ``~/states`` (``RockingState``, each object at every ``publish_every``-th sample, the
+  objects staggered),
 * ``~/state_array`` (``RockingStateArray``, every object at every accepted sample),
 * ``~/alerts`` (``RiskAlert``, on a change of the annunciated level and every
   ``alert_period``; transient-local),
@@ -25,7 +26,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rocking_monitor_msgs.msg import RiskAlert, RockingState, RockingStateArray
 from sensor_msgs.msg import Imu
@@ -35,7 +36,12 @@ from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, Risk, reason_text
 from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table
-from rocking_monitor.io.mcap_record import RELIABLE_QOS, SENSOR_QOS, Recorder
+from rocking_monitor.io.mcap_record import (
+    RELIABLE_QOS,
+    SENSOR_QOS,
+    BackgroundRecorder,
+    Recorder,
+)
 from rocking_monitor.io.replay import (
     CHANGES_TOPIC,
     CHANGES_TYPE,
@@ -70,7 +76,7 @@ class RockingMonitorNode(Node):
 
     def __init__(self, **kwargs) -> None:
         # set first, so a node destroyed half-built (a signal during start-up) cleans up
-        self.recorder: Recorder | None = None
+        self.recorder: BackgroundRecorder | None = None
         self.rerun = None
         self.sub = None
         super().__init__(table.NODE_NAME, **kwargs)
@@ -92,15 +98,23 @@ class RockingMonitorNode(Node):
         self.frame_id = self.node_cfg['frame_id']
         self.encoder = cdr.StateMessages(self.frame_id, names)
         # the profiles are io.rosbag2's, so replays record the same QoS as the node
+        # no per-publisher event handlers: each would be polled at every executor turn, and
+        # a subscriber with incompatible QoS is told so on its own side
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
         self.state_pub = self.create_publisher(
-            RockingState, '~/states', qos_from_profile(states_profile(len(objects))))
+            RockingState, '~/states', qos_from_profile(states_profile(len(objects))),
+            event_callbacks=quiet)
         self.array_pub = self.create_publisher(
-            RockingStateArray, '~/state_array', qos_from_profile(array_profile()))
+            RockingStateArray, '~/state_array', qos_from_profile(array_profile()),
+            event_callbacks=quiet)
         self.alert_pub = self.create_publisher(
-            RiskAlert, '~/alerts', qos_from_profile(alerts_profile(len(objects))))
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+            RiskAlert, '~/alerts', qos_from_profile(alerts_profile(len(objects))),
+            event_callbacks=quiet)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10,
+                                              event_callbacks=quiet)
         sensor_qos = qos_from_profile(sensor_profile(self.node_cfg['input_queue_depth']))
         self._recorded_qos: dict[str, str] = {}
+        self._qos_retry: dict[str, float] = {}
         self.input_type = Imu if self.node_cfg['input_type'] == 'imu' else AccelStamped
         self._input_kind = cdr.IMU if self.input_type is Imu else cdr.ACCEL_STAMPED
         self._input_datatype = ('sensor_msgs/msg/Imu' if self.input_type is Imu else
@@ -115,15 +129,17 @@ class RockingMonitorNode(Node):
         self._deck_row = np.zeros((1, cdr.DECK_COLS))
         self._deck_span = (np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
         self._last_stamp = (0, 0)
+        self._next_reject_log = 0.0
         self.input_check = InputCheck(settings.gravity_included, settings.g)
 
         if self.node_cfg['record_path']:
-            self.recorder = Recorder(
+            self.recorder = BackgroundRecorder(Recorder(
                 self.node_cfg['record_path'], metadata=self._metadata(),
                 split_seconds=self.node_cfg['record_split_seconds'],
-                split_bytes=int(self.node_cfg['record_split_megabytes'] * 1e6))
+                split_bytes=int(self.node_cfg['record_split_megabytes'] * 1e6)))
             if not self.recorder.ok:
                 self.get_logger().error(self.recorder.error)
+        self._recording_error_logged = self.recorder is not None and not self.recorder.ok
         if self.node_cfg['rerun_mode'] != 'off':
             from rocking_monitor.viz.live_feed import RerunFeed  # rerun only when asked for
             self.rerun = RerunFeed(objects, self.node_cfg['rerun_mode'],
@@ -200,12 +216,11 @@ class RockingMonitorNode(Node):
             return
         sec, nsec = int(d[cdr.D_SEC]), int(d[cdr.D_NANOSEC])
         t = sec + nsec * 1e-9
+        now_ns = self.get_clock().now().nanoseconds  # 0 with use_sim_time and no /clock
+        log_ns = now_ns or sec * 1_000_000_000 + nsec
         if self._recording():
-            now = self.get_clock().now().nanoseconds
-            if not self.recorder.write(self.resolved_input, self._input_datatype, data,
-                                       now or int(t * 1e9),
-                                       qos=self._qos_of(self.resolved_input, None)):
-                self.get_logger().error(self.recorder.error)
+            self.recorder.write(self.resolved_input, self._input_datatype, data, log_ns,
+                                qos=self._qos_of(self.resolved_input, None))
         if d[cdr.D_COV0] == -1.0:
             self._reject('linear_acceleration marked as not reported (covariance[0] = -1)')
             return
@@ -217,21 +232,21 @@ class RockingMonitorNode(Node):
             self._reject(self.monitor.rejection_text(verdict, t, fx, fy, fz))
             return
         self._last_stamp = (sec, nsec)
-        self._send(self.monitor.status, sec, nsec)
-        now_ns = self.get_clock().now().nanoseconds
+        self._send(self.monitor.status, sec, nsec, log_ns)
         self.health.processed(time.perf_counter() - received,
                               now_ns * 1e-9 - t if now_ns else None)
 
-    def _send(self, rows: np.ndarray, sec: int, nsec: int) -> None:
-        """The outputs of one accepted sample, as the output rules say."""
+    def _send(self, rows: np.ndarray, sec: int, nsec: int, log_ns: int) -> None:
+        """The outputs of one accepted sample, as the output rules say (``log_ns``: the
+        recording's log time)."""
         out = self.rules.take(rows[None])
-        log_ns = self.get_clock().now().nanoseconds or sec * 1_000_000_000 + nsec
         if self.node_cfg['publish_array']:
             data = self.encoder.array(rows, sec, nsec)
             self.array_pub.publish(data)
             self._record(self.array_pub, ARRAY_TYPE, [data], log_ns)
-        if out.publish[0]:
-            msgs = self.encoder.each(rows, sec, nsec)
+        chosen = out.publish[0]
+        if chosen.any():
+            msgs = [m for m, go in zip(self.encoder.each(rows, sec, nsec), chosen) if go]
             publish = self.state_pub.publish
             for data in msgs:
                 publish(data)
@@ -270,16 +285,28 @@ class RockingMonitorNode(Node):
         when it subscribes); the input's default profile until a publisher is seen."""
         qos = self._recorded_qos.get(topic)
         if qos is None:
+            now = time.monotonic()
+            if now < self._qos_retry.get(topic, 0.0):  # the graph is asked once a second
+                return self._qos_default(own)
             qos = offered_qos(self, topic, own)
             if qos is None:  # not in the graph yet: the profile it was created with
-                return SENSOR_QOS if own is None else qos_yaml([qos_profile(
-                    own.depth, own.reliability.name.lower(), own.durability.name.lower())])
+                self._qos_retry[topic] = now + 1.0
+                return self._qos_default(own)
             self._recorded_qos[topic] = qos
         return qos
 
+    @staticmethod
+    def _qos_default(own) -> str:
+        return SENSOR_QOS if own is None else qos_yaml([qos_profile(
+            own.depth, own.reliability.name.lower(), own.durability.name.lower())])
+
     def _reject(self, reason: str) -> None:
         self.health.last_rejection = reason
-        self.get_logger().warning(f'sample rejected: {reason}', throttle_duration_sec=5.0)
+        # throttled here: rclpy's own throttle inspects the caller's frame on every call
+        now = time.monotonic()
+        if now >= self._next_reject_log:
+            self._next_reject_log = now + 5.0
+            self.get_logger().warning(f'sample rejected: {reason}')
 
     # --- periodic outputs ------------------------------------------------------------------
     def _publish_alerts_steady(self) -> None:
@@ -295,6 +322,10 @@ class RockingMonitorNode(Node):
     def _flush_recording(self) -> None:
         if self._recording():
             self.recorder.flush()
+        if self.recorder is not None and self.recorder.error and \
+                not self._recording_error_logged:
+            self._recording_error_logged = True
+            self.get_logger().error(self.recorder.error)
 
     def diagnostics(self) -> DiagnosticArray:
         """The current diagnostics (also published every ``diagnostics_period``)."""
@@ -321,7 +352,6 @@ class RockingMonitorNode(Node):
 
     def destroy_node(self) -> None:
         if self.recorder is not None:
-            self.recorder.flush()
             self.recorder.close()
             self.recorder = None
         if self.rerun is not None:
@@ -337,6 +367,7 @@ def main(args: list[str] | None = None) -> int:
     the loop to stop: it finishes the callback in hand, stops taking samples, closes the
     recording (summary written) and the Rerun feed, then shuts ROS down; exit 0.
     """
+    import gc
     import signal
     import sys
 
@@ -365,6 +396,10 @@ def main(args: list[str] | None = None) -> int:
             executor = SingleThreadedExecutor()
             node = RockingMonitorNode()
             executor.add_node(node)
+            # the start-up heap (numba, rclpy) out of the collector's full passes, and the
+            # deck callback never waits more than 0.5 ms for the recorder's or Rerun's thread
+            gc.freeze()
+            sys.setswitchinterval(0.0005)
             while not stop:
                 executor.spin_once(timeout_sec=0.1)
             node.stop_input()

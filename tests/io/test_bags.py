@@ -12,7 +12,7 @@ rclpy = pytest.importorskip('rclpy')
 
 from geometry_msgs.msg import AccelStamped  # noqa: E402
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
-from rocking_monitor_msgs.msg import RiskAlert, RockingState  # noqa: E402
+from rocking_monitor_msgs.msg import RiskAlert  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 
 from rocking_monitor.io import cdr  # noqa: E402

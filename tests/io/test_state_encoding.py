@@ -1,7 +1,6 @@
 """The output-row contract against msg/RockingState.msg, and the compiled RockingState /
 RockingStateArray encoding and decoding against rclpy's own (de)serialization."""
 
-import re
 
 import numpy as np
 import pytest
@@ -43,7 +42,7 @@ def _rows(n, seed=0):
     rng = np.random.default_rng(seed)
     rows = np.full((n, k.OUT_COLS), np.nan)
     for i in range(n):
-        for j, (_, kind, col) in enumerate(STATE_FIELDS):
+        for _, kind, col in STATE_FIELDS:
             rows[i, col] = (rng.integers(0, 6) if kind == 'uint8' else
                             rng.integers(0, 2**31) if kind == 'uint32' else rng.normal())
     return rows

@@ -165,6 +165,8 @@ def test_full_disk_is_reported_and_monitoring_goes_on(ros):
         h.node._flush_recording()  # what the node's 1 s timer does
         h.send(t[-1] + 0.01, (0.0, 0.0, G))
         assert h.spin_until(lambda: len(h.states) >= 2 * 51)
+        # the recorder's thread meets the error at its next turn (every 20 ms)
+        assert h.spin_until(lambda: h.node.recorder.error is not None, timeout=5.0)
         status = h.node.diagnostics().status[0]
     finally:
         h.close()
@@ -246,11 +248,11 @@ def test_replay_reproduces_a_run_with_run_time_parameter_changes(ros, tmp_path):
     finally:
         h.close()
     recorded = _decoded(path, STATES_TOPIC)
-    # the node publishes the n-th accepted sample when n % publish_every == 0, with the value
-    # in force: 1 up to sample 100, 3 up to 300, then 2
-    expected = sum(1 for n in range(1, 401) if n % (1 if n <= 100 else 3 if n <= 300 else 2)
-                   == 0)
-    assert len(recorded) == 2 * expected
+    # the node publishes object i at the n-th accepted sample when (n + i) % publish_every
+    # == 0, with the value in force: 1 up to sample 100, 3 up to 300, then 2
+    expected = sum(1 for i in range(2) for n in range(1, 401)
+                   if (n + i) % (1 if n <= 100 else 3 if n <= 300 else 2) == 0)
+    assert len(recorded) == expected
     out = tmp_path / 'replay.mcap'
     result = replay(path, out)  # configuration and changes from the recording
     assert result.monitor.counters.gaps == 1
@@ -264,4 +266,4 @@ def test_replay_reproduces_a_run_with_run_time_parameter_changes(ros, tmp_path):
     # without the recorded changes the replay differs: the changes are what makes it exact
     from rocking_monitor.io.replay import run_replay
     plain = run_replay(path, apply_changes=False)
-    assert plain.published.size != result.published.size
+    assert plain.states_published != result.states_published

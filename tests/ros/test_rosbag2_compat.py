@@ -127,7 +127,7 @@ def test_replay_and_seastate_outputs_open_in_rosbags_as_file_and_folder(ros, tmp
                 with Reader(path) as reader:
                     assert reader.message_count > 0
         messages = _decode_all(tmp_path / f'replay{suffix}')
-        assert len(messages[STATES_TOPIC]) == out.published.size * len(out.objects)
+        assert len(messages[STATES_TOPIC]) == out.states_published
         assert len(_decode_all(sea)['/imu/data']) == t.size
     meta = yaml.safe_load((tmp_path / 'replay' / 'metadata.yaml').read_text())
     replay_qos = {e['topic_metadata']['name']: e['topic_metadata']['offered_qos_profiles']

@@ -15,7 +15,8 @@ a threshold would raise and clear WARNING several times a second. Alarm-manageme
 Arrays: ``rows`` (m, n, OUT_COLS) the monitor's output rows of accepted samples, in order;
 ``clear_objects`` (n, OBJ_COLS) the object rows with the lowered thresholds; ``state``
 (n, A_COLS) carried between calls (``A_LEVEL`` -1 before the first sample); ``levels`` int8
-(m, n) receives the annunciated level after each sample.
+(m, n) receives the annunciated level after each sample; ``changes`` int64 (m * n, 4) the
+changes (sample, object, level, previous level; previous 0 at an object's first sample).
 """
 
 import math
@@ -28,8 +29,10 @@ A_COLS = 3
 
 
 @kernel
-def annunciate(rows, clear_objects, on_delay, off_delay, state, levels):
-    """Annunciated levels of ``rows`` into ``levels`` (see the module docstring)."""
+def annunciate(rows, clear_objects, on_delay, off_delay, state, levels, changes):
+    """Annunciated levels of ``rows`` into ``levels``, their changes into ``changes`` (see
+    the module docstring). Returns the number of changes."""
+    count = 0
     for j in range(rows.shape[0]):
         for i in range(rows.shape[1]):
             row = rows[j, i]
@@ -64,5 +67,13 @@ def annunciate(rows, clear_objects, on_delay, off_delay, state, levels):
                         st[A_DOWN_SINCE] = math.nan
                 else:
                     st[A_DOWN_SINCE] = math.nan
+            before = int(st[A_LEVEL])
+            if level != before:
+                changes[count, 0] = j
+                changes[count, 1] = i
+                changes[count, 2] = level
+                changes[count, 3] = max(before, 0)
+                count += 1
             st[A_LEVEL] = level
             levels[j, i] = level
+    return count
