@@ -200,6 +200,11 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool) -> dict:
         node.wait(timeout=30)
     sent = np.load(pub_out)
     got = np.load(listen_out)
+    if os.environ.get('BENCH_DUMP'):  # a folder to keep the raw arrival records in
+        dump = pathlib.Path(os.environ['BENCH_DUMP'])
+        dump.mkdir(parents=True, exist_ok=True)
+        np.savez(dump / f'case_{n_obj}_{rate}_{int(record)}.npz', stamps=sent['stamps'],
+                 arrays=got['arrays'], states=got['states'])
     stamps = sent['stamps']
     arrays = got['arrays']
     arrived = np.isin(stamps, arrays[:, 0])

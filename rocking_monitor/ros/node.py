@@ -33,7 +33,8 @@ from sensor_msgs.msg import Imu
 
 from rocking_monitor.core.input_check import InputCheck
 from rocking_monitor.core.kernels import monitor_kernel as k
-from rocking_monitor.core.monitor import Monitor, Risk, reason_text
+from rocking_monitor.core.monitor import Monitor, Risk
+from rocking_monitor.core.output_rules import LevelChange, alert_fields
 from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table
 from rocking_monitor.io.mcap_record import (
@@ -58,12 +59,7 @@ from rocking_monitor.io.rosbag2 import (
     states_profile,
 )
 from rocking_monitor.ros import diagnostics
-from rocking_monitor.ros.convert import (
-    alert_message,
-    offered_qos,
-    qos_from_profile,
-    seconds_to_stamp,
-)
+from rocking_monitor.ros.convert import offered_qos, qos_from_profile
 from rocking_monitor.ros.descriptors import declare
 
 STATE_TYPE = 'rocking_monitor_msgs/msg/RockingState'
@@ -147,8 +143,8 @@ class RockingMonitorNode(Node):
                                    self.node_cfg['rerun_draw_rate'])
             self.get_logger().info(f'Rerun views: {self.rerun.target}')
         self.create_timer(self.node_cfg['diagnostics_period'], self._publish_diagnostics)
-        self._alert_timer = self.create_timer(self.node_cfg['alert_period'],
-                                              self._publish_alerts_steady)
+        self._alert_timer = None
+        self._start_alert_timer()
         self._flush_timer = self.create_timer(1.0, self._flush_recording)
         self.add_on_set_parameters_callback(self._validate_change)
         self.add_post_set_parameters_callback(self._apply_change)
@@ -194,9 +190,7 @@ class RockingMonitorNode(Node):
                 self.monitor.counters.accepted, self._last_stamp,
                 {p.name: p.value for p in changes}), now or 1, qos=RELIABLE_QOS)
         if any(p.name == 'alert_period' for p in changes):
-            self._alert_timer.cancel()
-            self._alert_timer = self.create_timer(self.node_cfg['alert_period'],
-                                                  self._publish_alerts_steady)
+            self._start_alert_timer()
         self.get_logger().info('parameters changed: ' +
                                ', '.join(f'{p.name}={p.value!r}' for p in changes))
 
@@ -251,15 +245,8 @@ class RockingMonitorNode(Node):
             for data in msgs:
                 publish(data)
             self._record(self.state_pub, STATE_TYPE, msgs, log_ns)
-        for ch in out.changes:
-            obj = self.monitor.objects[ch.index]
-            self._publish_alert(alert_message(obj, rows[ch.index], ch.level, ch.previous,
-                                              seconds_to_stamp(sec + nsec * 1e-9),
-                                              self.frame_id))
-            if max(ch.previous, ch.level) >= Risk.WARNING:
-                self.get_logger().warning(
-                    f'{obj.name}: alert {Risk(ch.previous).name} -> {Risk(ch.level).name} '
-                    f'({reason_text(obj, rows[ch.index])})')
+        if out.changes:
+            self._send_alerts(out.changes, rows, sec, nsec, log_ns)
         if self.rerun is not None:
             self.rerun.add(sec + nsec * 1e-9, rows.copy())
 
@@ -272,13 +259,27 @@ class RockingMonitorNode(Node):
                                      [log_ns] * len(payloads),
                                      qos=self._qos_of(pub.topic_name, pub.qos_profile))
 
-    def _publish_alert(self, msg: RiskAlert) -> None:
-        self.alert_pub.publish(msg)
-        if self._recording():
-            from rclpy.serialization import serialize_message
-            stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-            self._record(self.alert_pub, ALERT_TYPE, [serialize_message(msg)],
-                         self.get_clock().now().nanoseconds or stamp_ns)
+    def _send_alerts(self, changes: list[LevelChange], rows: np.ndarray, sec: int, nsec: int,
+                     log_ns: int) -> None:
+        """A RiskAlert per level change of this sample, and one log line for all of those
+        at or above WARNING (rclpy's logger costs a fraction of a millisecond per call)."""
+        lines = []
+        for ch in changes:
+            obj = self.monitor.objects[ch.index]
+            fields = alert_fields(obj, rows[ch.index], ch.level, ch.previous)
+            self._publish_alert(cdr.encode_alert(sec, nsec, self.frame_id, obj.name, **fields),
+                                log_ns)
+            if max(ch.previous, ch.level) >= Risk.WARNING:
+                lines.append(f'{obj.name}: alert {Risk(ch.previous).name} -> '
+                             f'{Risk(ch.level).name} ({fields["reason"]})')
+        if lines:
+            shown = '; '.join(lines[:5])
+            more = f'; and {len(lines) - 5} more' if len(lines) > 5 else ''
+            self.get_logger().warning(shown + more)
+
+    def _publish_alert(self, data: bytes, log_ns: int) -> None:
+        self.alert_pub.publish(data)
+        self._record(self.alert_pub, ALERT_TYPE, [data], log_ns)
 
     def _qos_of(self, topic: str, own) -> str:
         """The QoS to record for ``topic``: as offered, looked up once (rosbag2 does the same
@@ -314,10 +315,29 @@ class RockingMonitorNode(Node):
             return
         levels = self.rules.levels
         rows = self.monitor.status
+        log_ns = self.get_clock().now().nanoseconds
         for i, obj in enumerate(self.monitor.objects):
-            self._publish_alert(alert_message(obj, rows[i], int(levels[i]), int(levels[i]),
-                                              seconds_to_stamp(float(rows[i, k.O_T])),
-                                              self.frame_id))
+            sec, nsec = divmod(int(round(float(rows[i, k.O_T]) * 1e9)), 1_000_000_000)
+            self._publish_alert(cdr.encode_alert(
+                sec, nsec, self.frame_id, obj.name,
+                **alert_fields(obj, rows[i], int(levels[i]), int(levels[i]))),
+                log_ns or sec * 1_000_000_000 + nsec)
+
+    def _start_alert_timer(self) -> None:
+        """The steady alerts every ``alert_period``, half a period out of phase with the
+        diagnostics so the two never hold the deck callback up together."""
+        if self._alert_timer is not None:
+            self.destroy_timer(self._alert_timer)
+        self._alert_timer = None
+        period = self.node_cfg['alert_period']
+
+        def first() -> None:
+            self.destroy_timer(starter)  # one shot (not an entity of every wait any more)
+            self._publish_alerts_steady()
+            self._alert_timer = self.create_timer(period, self._publish_alerts_steady)
+
+        starter = self.create_timer(period * 0.5, first)
+        self._alert_timer = starter
 
     def _flush_recording(self) -> None:
         if self._recording():
