@@ -35,6 +35,7 @@ SECONDS = 6.0
 RATES = (100, 200, 1000)
 OBJECTS = (1, 10, 100)
 TICKS = os.sysconf('SC_CLK_TCK')
+WARM_UP = 0.5  # [s] at the start of each run left out of the latency figures (not of drops)
 
 
 def publish_every(rate: float, n_obj: int) -> int:
@@ -126,15 +127,9 @@ def run_listener(seconds: float, out: str) -> None:
     node.create_subscription(RockingState, '/rocking_monitor/states',
                              lambda d: states.append((stamp(d), time.time_ns())), 10000,
                              raw=True)
-    diag: dict[str, str] = {}
-
-    def on_diag(msg: DiagnosticArray) -> None:
-        if msg.status and msg.status[0].name.endswith(': input'):
-            diag.clear()
-            diag.update({kv.key: kv.value for kv in msg.status[0].values})
-            diag['level'] = str(msg.status[0].level[0])
-
-    node.create_subscription(DiagnosticArray, '/diagnostics', on_diag, 10)
+    diags: list[tuple[int, bytes]] = []  # kept serialized: decoding them would stall us
+    node.create_subscription(DiagnosticArray, '/diagnostics',
+                             lambda d: diags.append((time.time_ns(), d)), 10, raw=True)
     ex = SingleThreadedExecutor()
     ex.add_node(node)
     gc.freeze()  # as the node does: no full collections of the start-up heap mid-run
@@ -145,11 +140,25 @@ def run_listener(seconds: float, out: str) -> None:
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         ex.spin_once(timeout_sec=0.05)
+    # the worst input status while the deck was publishing, and the last one then
+    diag: dict[str, str] = {}
+    if arrays:
+        from rclpy.serialization import deserialize_message
+        first, last = arrays[0][1], arrays[-1][1]
+        worst = -1
+        for arrival, data in diags:
+            if first <= arrival <= last + 500_000_000:
+                st = deserialize_message(data, DiagnosticArray).status[0]
+                values = {kv.key: kv.value for kv in st.values}
+                if st.level[0] >= worst:
+                    worst = st.level[0]
+                    diag = dict(values, level=str(st.level[0]), message=st.message)
+                diag.update({k: values[k] for k in ('latency_p99_ms', 'latency_max_ms')})
     np.savez(out, arrays=np.array(arrays, dtype=np.int64).reshape(-1, 2),
              states=np.array(states, dtype=np.int64).reshape(-1, 2),
              node_p99=float(diag.get('latency_p99_ms', 'nan')),
              node_max=float(diag.get('latency_max_ms', 'nan')),
-             node_level=int(diag.get('level', -1)))
+             node_level=int(diag.get('level', -1)), node_message=diag.get('message', ''))
     node.destroy_node()
     rclpy.shutdown()
 
@@ -208,14 +217,15 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool) -> dict:
     stamps = sent['stamps']
     arrays = got['arrays']
     arrived = np.isin(stamps, arrays[:, 0])
-    lat_a = (arrays[:, 1] - arrays[:, 0]) * 1e-6
+    steady = arrays[:, 0] >= stamps[0] + int(WARM_UP * 1e9)
+    lat_a = (arrays[steady, 1] - arrays[steady, 0]) * 1e-6
     # the last object's per-object state of each published sample
     st = got['states']
     lat_s = np.array([])
     if st.size:
         order = np.lexsort((st[:, 1], st[:, 0]))
         st = st[order]
-        last = np.r_[st[1:, 0] != st[:-1, 0], True]
+        last = np.r_[st[1:, 0] != st[:-1, 0], True] & (st[:, 0] >= stamps[0] + int(WARM_UP * 1e9))
         lat_s = (st[last, 1] - st[last, 0]) * 1e-6
     expected_states = (stamps.size // publish_every(rate, n_obj)) * n_obj
     return dict(sent=int(stamps.size), achieved=float(sent['achieved']),
@@ -225,7 +235,7 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool) -> dict:
                 states=int(st.shape[0]), expected_states=expected_states,
                 cpu=100.0 * (cpu1 - cpu0) / (wall1 - wall0), rss=rss,
                 node_p99=float(got['node_p99']), node_max=float(got['node_max']),
-                node_level=int(got['node_level']))
+                node_level=int(got['node_level']), node_message=str(got['node_message']))
 
 
 def model_cost(n_obj: int, rate: int) -> float:
@@ -247,7 +257,9 @@ def model_cost(n_obj: int, rate: int) -> float:
 
 def main(objects=OBJECTS, rates=RATES, records=(False, True)) -> None:
     print(f'{SECONDS:g} s per case; node CPU in % of one core; latency from input publish to '
-          'arrival in another process')
+          f'arrival in another process, after the first {WARM_UP:g} s; "st p99": the last '
+          'object\'s ~/states message of a sample; "cb": the node\'s own callback time; '
+          '"node us/os": node CPU per object-sample, "model us/os": the model alone')
     head = (f'{"objects":>7} {"Hz":>5} {"rec":>4} {"every":>5} {"sent":>6} {"got":>6} '
             f'{"drop":>5} {"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} {"st p99":>7} '
             f'{"states":>12} {"CPU %":>6} {"RSS MiB":>7} {"node us/os":>10} '
@@ -270,6 +282,8 @@ def main(objects=OBJECTS, rates=RATES, records=(False, True)) -> None:
                           f'{r["node_p99"]:6.2f} {r["node_max"]:6.2f} '
                           f'{("OK", "WARN", "ERROR", "STALE")[r["node_level"]]:>4}',
                           flush=True)
+                    if r['node_level'] != 0:
+                        print(f'      worst /diagnostics during the run: {r["node_message"]}')
 
 
 if __name__ == '__main__':

@@ -10,7 +10,7 @@ uint8 LEVEL_SLIDING=2
 uint8 LEVEL_WARNING=3
 uint8 LEVEL_CRITICAL=4
 uint8 LEVEL_OVERTURNED=5
-uint8 level
+uint8 level                 # annunciated: with deadband and on/off delays (alert_* parameters)
 uint8 previous_level
 bool changed                # true when this message reports a change of level
 

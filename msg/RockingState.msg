@@ -1,6 +1,6 @@
 # Predicted state of one monitored object on the deck (rock/slide model, SI units).
 # header.stamp: time of the deck sample this state belongs to (the input's header stamp).
-# header.frame_id: the deck frame the input was expressed in.
+# header.frame_id: the deck frame (parameter frame_id; an input in another frame is reported).
 std_msgs/Header header
 string object_name
 
@@ -14,7 +14,7 @@ uint8 MODE_LIFTOFF=5
 uint8 MODE_STALLED=6
 uint8 mode
 
-# Risk level
+# Risk level at this sample (instantaneous; RiskAlert.level is the annunciated one)
 uint8 RISK_REST=0
 uint8 RISK_ROCKING=1
 uint8 RISK_SLIDING=2

@@ -63,13 +63,15 @@ class InputHealth:
         self.any_input = True
         self.received += 1
         if info is not None:
-            gid = bytes(info.get('publisher_gid', b'') or b'')
-            seq = int(info.get('publication_sequence_number', 0) or 0)
-            last = self._seq.get(gid)
-            if last is not None and seq > last + 1:
-                self.dropped += seq - last - 1
-                self._last_loss = now
-            self._seq[gid] = seq
+            gid = info.get('publisher_gid')
+            gid = bytes(gid.get('data', b'')) if isinstance(gid, dict) else bytes(gid or b'')
+            seq = info.get('publication_sequence_number')
+            if seq is not None:  # not every middleware reports it
+                last = self._seq.get(gid)
+                if last is not None and seq > last + 1:
+                    self.dropped += seq - last - 1
+                    self._last_loss = now
+                self._seq[gid] = seq
         if frame and frame != self._expected_frame:
             self.frame_mismatches += 1
             self.last_frame = frame.decode(errors='replace')

@@ -195,7 +195,8 @@ class RockingMonitorNode(Node):
                                ', '.join(f'{p.name}={p.value!r}' for p in changes))
 
     # --- input -----------------------------------------------------------------------------
-    def _on_deck(self, data: bytes, info=None) -> None:
+    def _on_deck(self, data: bytes, info: dict | None) -> None:
+        # two parameters, no default: so rclpy passes the message info (sequence numbers)
         received = time.perf_counter()
         frame_len = int.from_bytes(data[12:16], 'little') if len(data) >= 16 else 0
         self.health.arrived(info, data[16:15 + frame_len] if frame_len > 1 else b'')
