@@ -8,8 +8,8 @@
   arrival time of each.
 
 For 1, 10 and 100 objects at 100, 200 and 1000 Hz, with and without recording, on the
-settings the README recommends (``publish_every`` keeping ``~/states`` near 2000 messages/s
-in all; every sample in ``~/state_array``): inputs sent, inputs whose states arrived (the
+settings the README recommends (``publish_every`` keeping ``~/states`` at most 1000
+messages/s in all; every sample in ``~/state_array``): inputs sent, inputs whose states arrived (the
 rest are drops, wherever they happened), end-to-end latency from input publish to arrival in
 the listener (p50, p99, max; the array message, and the last object's ``~/states`` message),
 node CPU [% of one core] and RSS over the run, and the model's own cost per object-sample on
@@ -17,6 +17,7 @@ the same deck motion (in-process, batch) beside the node's cost per object-sampl
 table; asserts nothing.
 """
 
+import math
 import os
 import pathlib
 import subprocess
@@ -39,8 +40,8 @@ WARM_UP = 0.5  # [s] at the start of each run left out of the latency figures (n
 
 
 def publish_every(rate: float, n_obj: int) -> int:
-    """The README's recommendation: ~/states near 2000 messages/s at most, in all."""
-    return max(1, round(rate * n_obj / 2000))
+    """The README's recommendation: ~/states at most 1000 messages/s in all."""
+    return max(1, math.ceil(rate * n_obj / 1000))
 
 
 def deck(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -197,7 +198,7 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool) -> dict:
         if spy:
             subprocess.run([str(pathlib.Path(sys.executable).with_name('py-spy')), 'record',
                             '--pid', str(node.pid), '--duration', str(int(SECONDS * 0.8)),
-                            '--threads', '--nonblocking', '--format', 'raw', '-o', spy],
+                            '--threads', '--nonblocking', '--rate', '400', '--format', 'raw', '-o', spy],
                            capture_output=True, timeout=60)
         time.sleep(max(0.0, wall0 + SECONDS * 0.9 - time.monotonic()))
         cpu1, wall1 = cpu_seconds(node.pid), time.monotonic()
