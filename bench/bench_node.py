@@ -9,12 +9,12 @@
 
 For 1, 10 and 100 objects at 100, 200 and 1000 Hz, with and without recording, on the
 settings the README recommends (``publish_every`` keeping ``~/states`` at most 1000
-messages/s in all; every sample in ``~/state_array``): inputs sent, inputs whose states arrived (the
-rest are drops, wherever they happened), end-to-end latency from input publish to arrival in
-the listener (p50, p99, max; the array message, and the last object's ``~/states`` message),
-node CPU [% of one core] and RSS over the run, and the model's own cost per object-sample on
-the same deck motion (in-process, batch) beside the node's cost per object-sample. Prints the
-table; asserts nothing.
+messages/s in all; every sample in ``~/state_array``): inputs sent, inputs whose states
+arrived (the rest are drops, wherever they happened), end-to-end latency from input publish
+to arrival in the listener (p50, p99, max; the array message, and the last object's
+``~/states`` message), node CPU [% of one core] and RSS over the run, and the model's own
+cost per object-sample on the same deck motion (in-process, batch) beside the node's cost
+per object-sample. Prints the table; asserts nothing.
 """
 
 import math
@@ -198,7 +198,8 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool) -> dict:
         if spy:
             subprocess.run([str(pathlib.Path(sys.executable).with_name('py-spy')), 'record',
                             '--pid', str(node.pid), '--duration', str(int(SECONDS * 0.8)),
-                            '--threads', '--nonblocking', '--rate', '400', '--format', 'raw', '-o', spy],
+                            '--threads', '--nonblocking', '--rate', '400', '--format', 'raw',
+                            '-o', spy],
                            capture_output=True, timeout=60)
         time.sleep(max(0.0, wall0 + SECONDS * 0.9 - time.monotonic()))
         cpu1, wall1 = cpu_seconds(node.pid), time.monotonic()

@@ -417,10 +417,12 @@ def main(args: list[str] | None = None) -> int:
             executor = SingleThreadedExecutor()
             node = RockingMonitorNode()
             executor.add_node(node)
-            # the start-up heap (numba, rclpy) out of the collector's full passes, and the
-            # deck callback never waits more than 0.5 ms for the recorder's or Rerun's thread
+            # the start-up heap (numba, rclpy) out of the collector's full passes; and the
+            # deck callback waits at most 1 ms for the recorder's or Rerun's thread to let go
+            # of the GIL (5 ms by default: a p99 of 8 ms at 1 kHz with recording; 0.5 ms cost a
+            # third of a core in hand-overs; bench/bench_node.py)
             gc.freeze()
-            sys.setswitchinterval(0.0005)
+            sys.setswitchinterval(0.001)
             while not stop:
                 executor.spin_once(timeout_sec=0.1)
             node.stop_input()
