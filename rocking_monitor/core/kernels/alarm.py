@@ -22,10 +22,19 @@ changes (sample, object, level, previous level; previous 0 at an object's first 
 import math
 
 from rocking_monitor.core.kernels import monitor_kernel as k
-from rocking_monitor.core.kernels.jit import kernel
+from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 
 A_LEVEL, A_UP_SINCE, A_DOWN_SINCE = range(3)
 A_COLS = 3
+
+
+@inline_kernel
+def _held(st, since, t, delay):
+    """True once a condition that holds at ``t`` [s] has held for ``delay`` [s]; the time
+    it started is kept in ``st[since]`` (NaN: not holding before)."""
+    if math.isnan(st[since]):
+        st[since] = t
+    return t - st[since] >= delay
 
 
 @kernel
@@ -44,15 +53,9 @@ def annunciate(rows, clear_objects, on_delay, off_delay, state, levels, changes)
                 level = raw
             elif raw > level:
                 st[A_DOWN_SINCE] = math.nan
-                if raw >= k.RISK_CRITICAL or on_delay <= 0.0:
+                if raw >= k.RISK_CRITICAL or _held(st, A_UP_SINCE, t, on_delay):
                     level = raw
                     st[A_UP_SINCE] = math.nan
-                else:
-                    if math.isnan(st[A_UP_SINCE]):
-                        st[A_UP_SINCE] = t
-                    if t - st[A_UP_SINCE] >= on_delay:
-                        level = raw
-                        st[A_UP_SINCE] = math.nan
             else:
                 st[A_UP_SINCE] = math.nan
                 clearing, _ = k.risk_level(int(row[k.O_MODE]), row[k.O_ETA],
@@ -60,9 +63,7 @@ def annunciate(rows, clear_objects, on_delay, off_delay, state, levels, changes)
                                            clear_objects[i])
                 clearing = max(clearing, raw)
                 if clearing < level:
-                    if math.isnan(st[A_DOWN_SINCE]):
-                        st[A_DOWN_SINCE] = t
-                    if t - st[A_DOWN_SINCE] >= off_delay:
+                    if _held(st, A_DOWN_SINCE, t, off_delay):
                         level = clearing
                         st[A_DOWN_SINCE] = math.nan
                 else:
