@@ -170,7 +170,12 @@ class RockingMonitorNode(Node):
         probe.process(0.0, 0.0, 0.0, g)
         probe.process(0.01, 0.0, 0.0, g)
         new_rules(probe, self.node_cfg).take(probe.status[None])
-        cdr.StateMessages('warm', ['up']).array(probe.status[:1], 0, 0)
+        encoder = cdr.StateMessages('warm', ['up'])
+        encoder.array(probe.status[:1], 0, 0)
+        encoder.each(probe.status[:1], 0, 0)
+        imu = np.frombuffer(cdr.encode_imu(0, 0, 'warm', (0.0, 0.0, g)), dtype=np.uint8)
+        cdr.decode_deck(imu, np.zeros(1, dtype=np.int64), np.array([imu.size]), cdr.IMU,
+                        np.zeros((1, cdr.DECK_COLS)))
 
     def _validate_change(self, changes) -> SetParametersResult:
         overrides = {p.name: p.value for p in changes}
