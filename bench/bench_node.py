@@ -194,7 +194,8 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool) -> dict:
                                       str(SECONDS), str(pub_out)], env=env)
         time.sleep(1.2)  # the publisher's match wait
         cpu0, wall0 = cpu_seconds(node.pid), time.monotonic()
-        spy = os.environ.get('BENCH_PROFILE')  # out.txt: py-spy samples of every node thread
+        # BENCH_PROFILE=out.txt: py-spy samples of every node thread (pip install py-spy)
+        spy = os.environ.get('BENCH_PROFILE')
         if spy:
             subprocess.run([str(pathlib.Path(sys.executable).with_name('py-spy')), 'record',
                             '--pid', str(node.pid), '--duration', str(int(SECONDS * 0.8)),
