@@ -112,15 +112,21 @@ class _Pair:
         self.pert = self.ref.copy()
         self.period = case.period_tau / self.p
         self.t = 0.0
+        self.k = 0  # excitation periods done
         self.d0 = d0
         self._out = np.zeros((0, OUT_COLS))
         self._log = np.zeros((0, EVENT_COLS))
         self._cnt = np.zeros(3, dtype=np.int64)
 
     def advance(self, n_periods: int = 1) -> float:
-        self.t += n_periods * self.period
-        for st in (self.ref, self.pert):
-            advance(st, self.P, self.exc, self.t, self._out, self._log, self._cnt, 1)
+        """Both trajectories ``n_periods`` on, one period at a time to ``k T`` exactly, as
+        :func:`core.simulate` steps a run with strobes: so the reference *is* the case's
+        run (:func:`analysis.case.run`), bit for bit, and only the perturbation is new."""
+        for _ in range(n_periods):
+            self.k += 1
+            self.t = self.k * self.period
+            for st in (self.ref, self.pert):
+                advance(st, self.P, self.exc, self.t, self._out, self._log, self._cnt, 1)
         return n_periods * self.period * self.p
 
     def overturned(self) -> bool:

@@ -20,7 +20,14 @@ import numpy as np
 from rocking_monitor.analysis import plots
 from rocking_monitor.analysis.case import Case, run
 from rocking_monitor.analysis.lyapunov import LyapunovResult, rocking_lyapunov
-from rocking_monitor.analysis.poincare import APERIODIC, CHAOTIC, PERIODIC, classify, section
+from rocking_monitor.analysis.poincare import (
+    APERIODIC,
+    CHAOTIC,
+    PERIODIC,
+    classify,
+    overturn_tau,
+    section_of,
+)
 from rocking_monitor.analysis.spectrum import response_psd
 from rocking_monitor.analysis.sweep import RunLengths, SweepResult, bifurcation
 
@@ -227,13 +234,25 @@ def _smaller_than(other_key, factor=1.0):
     return check
 
 
+# Exponents are compared per unit tau, everywhere; per period and per second are printed
+# beside. Chaos needs the exponent's 2-sigma lower bound above CHAOS_PER_TAU.
+CHAOS_PER_TAU = 0.01
+MIN_ONE_WAY_SLIDE = 0.1  # [R] a net slide below this is not "sliding one way"
+
+
+def _exponent_text(lyap: LyapunovResult, period: float, p: float) -> str:
+    return (f'lambda_1 = {lyap.per_time:.3f} +- {2.0 * lyap.stderr:.3f} per unit tau '
+            f'({lyap.per_time * period:.3f} per period, {lyap.per_time * p:.3f} per s)')
+
+
 def _chaotic(ctx):
     r = ctx['self']
-    lam = r.lyapunov.per_period
-    return (r.classification.kind != PERIODIC and not r.overturned and lam > 0.01,
-            f'{r.classification.label}; lambda_1 = {lam:.3f} +- '
-            f'{r.lyapunov.stderr * ctx["period"]:.3f} per period '
-            f'({r.lyapunov.per_time:.3f} per unit tau)')
+    lyap = r.lyapunov
+    lower = lyap.per_time - 2.0 * lyap.stderr
+    ok = (r.classification.kind != PERIODIC and not r.overturned and math.isfinite(lower)
+          and lower > CHAOS_PER_TAU)
+    return ok, (f'{r.classification.label}; '
+                f'{_exponent_text(lyap, ctx["period"], ctx.get("p", math.nan))}')
 
 
 def _overturns(ctx):
@@ -243,16 +262,16 @@ def _overturns(ctx):
 
 
 def _lyapunov_is(value):
+    """The paper's exponent, taken per unit tau (its unit is not stated; one unit for
+    every figure, never whichever fits)."""
     def check(ctx):
         r = ctx['self']
-        lt, lp = r.lyapunov.per_time, r.lyapunov.per_period
-        err = 2.0 * r.lyapunov.stderr
-        ok = abs(lt - value) <= max(err, 0.1 * value) or \
-            abs(lp - value) <= max(err * ctx['period'], 0.1 * value)
+        lt = r.lyapunov.per_time
         if not math.isfinite(lt):
             return False, 'not defined: the block overturns'
-        return ok, f'ours {lt:.3f} per unit tau, {lp:.3f} per period (paper: {value}, unit ' \
-                   f'not stated)'
+        ok = abs(lt - value) <= max(2.0 * r.lyapunov.stderr, 0.1 * value)
+        return ok, (f'ours {_exponent_text(r.lyapunov, ctx["period"], ctx.get("p", math.nan))}'
+                    f' (paper: {value}, taken per unit tau)')
     return check
 
 
@@ -275,8 +294,10 @@ def _amplitude_about(value, rel):
 
 def _slides_one_way(ctx):
     r = ctx['self']
-    ok = r.net_slide_final > 0 and r.net_slide_min > -0.02 * abs(r.net_slide_final)
-    return ok, f'net slide u/R: final {r.net_slide_final:.3f}, minimum {r.net_slide_min:.4f}'
+    ok = (r.net_slide_final >= MIN_ONE_WAY_SLIDE
+          and r.net_slide_min > -0.02 * abs(r.net_slide_final))
+    return ok, (f'net slide u/R: final {r.net_slide_final:.3f} (at least {MIN_ONE_WAY_SLIDE} '
+                f'needed), minimum {r.net_slide_min:.4f}')
 
 
 def _no_slide_period(key, m):
@@ -421,15 +442,19 @@ class Settings:
 
 def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Outcome:
     case = fig.base.with_(rocking_impact=law)
+    # one trajectory feeds everything: the history, its spectrum, the section and the
+    # overturn are this run; the exponent's reference is this run too, bit for bit
+    # (lyapunov._Pair steps like the run), so only its perturbation is a second trajectory
     res = run(case, settings.tau_end + 1e-6)
+    t_over = overturn_tau(res)
     # an overturned block's series ends there: take the spectrum of what came before
-    end = min(settings.tau_end, float(res.tau[-1]))
+    end = min(settings.tau_end, float(res.tau[-1]), t_over if res.overturned else math.inf)
     start = settings.psd_start if end == settings.tau_end else max(
         0.0, end - (settings.tau_end - settings.psd_start))
     spec = response_psd(res, case.Omega, start, end)
     T = case.period_tau
     n_tr = int(settings.psd_start / T)
-    sec = section(case, n_tr, max(int((settings.tau_end - settings.psd_start) / T), 1))
+    sec = section_of(res, case, n_tr, max(int((settings.tau_end - settings.psd_start) / T), 1))
     lyap = rocking_lyapunov(case, settings.lyapunov_periods, n_transient=n_tr)
     cls = classify(sec, lyap.per_period if not sec.overturned else None)
     net = (res.u - res.u[0]) / res.block.R
@@ -478,7 +503,8 @@ def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
         else:
             outcomes[(fig.number, law)] = run_sweep(fig, law, settings, out)
     for (_number, law), o in outcomes.items():
-        ctx = {'self': o.result, 'period': o.figure.base.period_tau}
+        ctx = {'self': o.result, 'period': o.figure.base.period_tau,
+               'p': o.figure.base.block().p}
         for need in o.figure.needs:
             other = outcomes.get((need, law))
             if other is not None:

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocking_monitor.analysis.case import Case, run
+from rocking_monitor.core import codes as c
+from rocking_monitor.core.simulate import SimulationResult
 
 REST, PERIODIC, QUASI_PERIODIC, CHAOTIC, APERIODIC, OVERTURNED = (
     'rest', 'periodic', 'quasi-periodic', 'chaotic', 'aperiodic', 'overturned')
@@ -54,17 +56,40 @@ class Section:
         return np.stack([self.theta_norm, self.theta_norm_dot, self.slip_norm_dot], axis=1)
 
 
-def section(case: Case, n_transient: int, n_sampled: int) -> Section:
-    """Run ``n_transient + n_sampled`` excitation periods from the case's initial state and
-    keep the last ``n_sampled`` stroboscopic samples."""
+def _check_counts(n_transient: int, n_sampled: int) -> None:
     for name, value in (('n_transient', n_transient), ('n_sampled', n_sampled)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
             raise ValueError(f'{name} must be an integer >= 0 (got {value!r})')
     if n_sampled < 1:
         raise ValueError(f'n_sampled must be >= 1 (got {n_sampled!r})')
+
+
+def overturn_tau(res: SimulationResult) -> float:
+    """When the block overturned, in tau, from the event log (NaN if it did not); the run
+    itself may go on to its end with the block lying on its side."""
+    if not res.overturned:
+        return math.nan
+    hit = np.flatnonzero(res.events.mode_to == c.OVERTURNED)
+    t = float(res.events.t[hit[0]]) if hit.size else float(res.final.t)
+    return t * res.block.p
+
+
+def section(case: Case, n_transient: int, n_sampled: int) -> Section:
+    """Run ``n_transient + n_sampled`` excitation periods from the case's initial state and
+    keep the last ``n_sampled`` stroboscopic samples."""
+    _check_counts(n_transient, n_sampled)
+    res = run(case, (n_transient + n_sampled + 0.5) * case.period_tau, record_every=10 ** 9)
+    return section_of(res, case, n_transient, n_sampled)
+
+
+def section_of(res: SimulationResult, case: Case, n_transient: int, n_sampled: int
+               ) -> Section:
+    """The section of an existing run ``res`` of ``case``: its stroboscopic samples ``k`` in
+    ``[n_transient, n_transient + n_sampled)`` (fewer when the run is shorter), without the
+    samples at or after the overturn (taken from the event log)."""
+    _check_counts(n_transient, n_sampled)
     T = case.period_tau
-    res = run(case, (n_transient + n_sampled + 0.5) * T, record_every=10 ** 9)
-    block = case.block()
+    block = res.block
     keep = slice(n_transient, n_transient + n_sampled)  # strobe k is at (k + 1) T
     tau = res.strobe_t[keep] * block.p
     ev_tau = res.events.t * block.p
@@ -72,20 +97,17 @@ def section(case: Case, n_transient: int, n_sampled: int) -> Section:
         case.options().significant_impact
     in_window = (ev_tau > n_transient * T) & (ev_tau <= (n_transient + n_sampled) * T) & \
         res.events.impacts & significant
-    overturned = res.overturned
-    t_over = float(res.final.t * block.p) if overturned else math.nan
-    if overturned:
-        ok = tau < t_over
-        tau = tau[ok]
-        sl = np.flatnonzero(ok)
-    else:
-        sl = slice(None)
-    strobe = lambda a: a[keep][sl]  # noqa: E731
+    t_over = overturn_tau(res)
+    ok = tau < t_over if res.overturned else np.ones(tau.shape, dtype=bool)
+
+    def strobe(a: np.ndarray) -> np.ndarray:
+        return a[keep][ok]
+
     return Section(
-        case=case, tau=tau, theta_norm=strobe(res.strobe_theta_norm),
+        case=case, tau=tau[ok], theta_norm=strobe(res.strobe_theta_norm),
         theta_norm_dot=strobe(res.strobe_theta_norm_dot),
         slip_norm_dot=strobe(res.strobe_u_dot) / (block.p * block.R),
-        impacts=int(np.count_nonzero(in_window)), overturned=overturned,
+        impacts=int(np.count_nonzero(in_window)), overturned=res.overturned,
         tau_overturn=t_over, max_theta_norm=res.final.max_theta_norm,
         net_slide_norm=res.final.net_slide / block.R)
 

@@ -1,0 +1,151 @@
+"""The paper reproduction's foundations (#16): one trajectory per case, the overturn time
+from the event log, and every verdict rule with a case it must pass and one it must fail."""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from rocking_monitor.analysis import paper
+from rocking_monitor.analysis.case import Case, run
+from rocking_monitor.analysis.lyapunov import LyapunovResult, _Pair
+from rocking_monitor.analysis.poincare import (
+    APERIODIC,
+    CHAOTIC,
+    PERIODIC,
+    Classification,
+    overturn_tau,
+    section_of,
+)
+from rocking_monitor.analysis.sweep import RunLengths, SweepResult
+from rocking_monitor.core import codes as c
+
+FIG3 = Case(A_h=3.958, Omega=15.708, rocking_impact='undamped')  # the paper's chaotic case
+
+
+@pytest.mark.parametrize('record_every', [1, 10 ** 9])
+def test_the_exponent_reference_is_the_run_itself_bit_for_bit(record_every):
+    """In a chaotic case two integrations that differ by round-off part within tens of
+    periods; the exponent's reference steps as the run does, so they never part."""
+    n = 400
+    res = run(FIG3, (n + 0.5) * FIG3.period_tau, record_every=record_every)
+    pair = _Pair(FIG3, 1e-9)
+    got = []
+    for _ in range(n):
+        pair.advance(1)
+        got.append((pair.ref[c.S_THETA], pair.ref[c.S_OMEGA], pair.ref[c.S_V]))
+    want = np.stack([res.strobe_theta[:n], res.strobe_theta_dot[:n], res.strobe_u_dot[:n]], 1)
+    np.testing.assert_array_equal(np.array(got), want)
+
+
+def test_a_section_stops_at_the_overturn_of_the_event_log():
+    case = Case(A_h=4.0, Omega=5.0)  # overturns in its fourth period
+    res = run(case, 60 * case.period_tau)
+    assert res.overturned
+    t_over = overturn_tau(res)
+    event = res.events.t[res.events.mode_to == c.OVERTURNED][0] * res.block.p
+    assert t_over == event < res.final.t * res.block.p  # the run goes on to its end
+    sec = section_of(res, case, 0, 50)
+    assert sec.tau_overturn == t_over and sec.overturned
+    assert sec.tau.size and (sec.tau < t_over).all()  # no sample lying on its side
+    assert sec.tau.size == 3
+
+
+# --- the rules, each with a case that passes and one that fails -------------------------
+def _lyap(per_time, stderr=0.01):
+    return LyapunovResult(per_time, per_time * FIG3.period_tau, stderr, np.array([per_time]),
+                          np.array([1.0]), 100, True)
+
+
+def _case_run(kind=PERIODIC, m=1, lam=-0.5, stderr=0.01, overturned=False, theta=0.1,
+              slide_final=0.0, slide_min=0.0, max_theta=0.2):
+    sec = SimpleNamespace(theta_norm=np.full(10, theta))
+    return paper.CaseRun(section=sec, classification=Classification(kind, 1, m),
+                         lyapunov=_lyap(lam, stderr), max_theta_norm=max_theta,
+                         net_slide_min=slide_min, net_slide_final=slide_final,
+                         overturned=overturned, spectral_flatness=0.1)
+
+
+def _ctx(result, **others):
+    return {'self': result, 'period': FIG3.period_tau, 'p': 1.9, **others}
+
+
+def _verdict(rule, result, **others):
+    ok, text = rule(_ctx(result, **others))
+    assert isinstance(text, str) and text
+    return ok
+
+
+SINGLE = [
+    ('chaotic', paper._chaotic, _case_run(CHAOTIC, lam=0.3),
+     [_case_run(CHAOTIC, lam=0.3, stderr=0.2),        # within its uncertainty of zero
+      _case_run(PERIODIC, lam=0.3), _case_run(CHAOTIC, lam=0.3, overturned=True)]),
+    ('overturns', paper._overturns, _case_run(overturned=True), [_case_run()]),
+    ('lyapunov 1.04', paper._lyapunov_is(1.04), _case_run(CHAOTIC, lam=1.0),
+     # 1.04 per period is 0.165 per tau here: the old rule took whichever unit fitted
+     [_case_run(CHAOTIC, lam=1.04 / FIG3.period_tau), _case_run(lam=math.nan)]),
+    ('period 2', paper._period_is(2), _case_run(m=2), [_case_run(m=1),
+                                                       _case_run(CHAOTIC, m=0)]),
+    ('amplitude 0.1', paper._amplitude_about(0.1, 0.3), _case_run(theta=0.11),
+     [_case_run(theta=0.3)]),
+    ('slides one way', paper._slides_one_way, _case_run(slide_final=2.0, slide_min=-0.01),
+     [_case_run(slide_final=1e-4), _case_run(slide_final=2.0, slide_min=-0.5),
+      _case_run(slide_final=-2.0, slide_min=-2.0)]),
+]
+
+
+@pytest.mark.parametrize('name,rule,good,bad', SINGLE, ids=[s[0] for s in SINGLE])
+def test_single_case_rules_pass_and_fail(name, rule, good, bad):
+    assert _verdict(rule, good) is True
+    for case in bad:
+        assert _verdict(rule, case) is False
+
+
+def test_comparison_rules_need_their_other_case_and_can_fail():
+    rule = paper._smaller_than('other', 1.0)
+    assert _verdict(rule, _case_run(max_theta=0.1), other=_case_run(max_theta=0.2))
+    assert not _verdict(rule, _case_run(max_theta=0.3), other=_case_run(max_theta=0.2))
+    no_slide = paper._no_slide_period('other', 1)
+    assert _verdict(no_slide, _case_run(), other=_case_run(m=1))
+    assert not _verdict(no_slide, _case_run(), other=_case_run(m=3))
+    assert no_slide(_ctx(_case_run()))[0] is None  # missing: said, not passed
+
+
+def _sweep(kind, m=None, overturned=None, theta=None, values=None):
+    k = len(kind)
+    values = np.linspace(1.0, 2.0, k) if values is None else np.asarray(values)
+    return SweepResult(
+        base=FIG3, axes={'A_h': values}, lengths=RunLengths(10, 10),
+        theta_norm=np.full((k, 5), 0.1) if theta is None else np.asarray(theta),
+        theta_norm_dot=np.zeros((k, 5)), kind=np.array(kind),
+        n=np.ones(k, dtype=int), m=np.array([1] * k if m is None else m),
+        overturned=np.zeros(k, bool) if overturned is None else np.array(overturned),
+        max_theta_norm=np.zeros(k), net_slide_norm=np.zeros(k),
+        lyapunov_per_period=np.full(k, np.nan))
+
+
+def test_sweep_rules_pass_and_fail():
+    P, A, CH = PERIODIC, APERIODIC, CHAOTIC
+    assert _verdict(paper._only_periodic, _sweep([P, P, 'rest']))
+    assert not _verdict(paper._only_periodic, _sweep([P, A, P]))
+    assert _verdict(paper._no_periodic, _sweep([A, CH]))
+    assert not _verdict(paper._no_periodic, _sweep([A, P]))
+    assert _verdict(paper._modes_include(1, 3), _sweep([P, P], m=[1, 3]))
+    assert not _verdict(paper._modes_include(1, 3), _sweep([P, P], m=[1, 2]))
+    assert _verdict(paper._aperiodic_somewhere, _sweep([P, A, CH]))
+    assert not _verdict(paper._aperiodic_somewhere, _sweep([P, A, P]))
+    over = _sweep([P, P, 'overturned', 'overturned'], overturned=[0, 0, 1, 1],
+                  values=[1.0, 1.5, 2.0, 2.5])
+    assert _verdict(paper._overturns_above(2.0), over)
+    assert not _verdict(paper._overturns_above(1.5), over)
+    assert _verdict(paper._overturns_somewhere(True), over)
+    assert not _verdict(paper._overturns_somewhere(False), over)
+    first = _sweep([P, P, A, A], values=[1.0, 1.5, 2.0, 2.5])
+    assert _verdict(paper._first_aperiodic(2.0, 0.1), first)
+    assert not _verdict(paper._first_aperiodic(1.0, 0.1), first)
+    assert _verdict(paper._no_period_in(2, 1.0, 2.5), first)
+    assert not _verdict(paper._no_period_in(1, 1.0, 1.6), first)
+    small = _sweep([P, P], theta=[[0.05] * 5, [0.5] * 5], values=[1.0, 2.0])
+    assert _verdict(paper._small_below(1.5, 0.1), small)
+    assert not _verdict(paper._small_below(2.5, 0.1), small)
