@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
-.PHONY: setup demo test lint bench screenshot clean
+.PHONY: setup demo test lint bench report screenshot clean
 
 setup: $(VENV)/.installed
 	@bash tools/build_msgs.sh $(VENV)
@@ -34,6 +34,9 @@ bench: setup
 	$(PY) bench/bench_replay.py
 	ROS_DOMAIN_ID=$$(( ($$$$ % 100) + 100 )) $(PY) bench/bench_node.py
 	$(PY) bench/bench_sweep.py
+
+report: setup
+	$(PY) tools/write_report.py
 
 screenshot: setup
 	@command -v chromium >/dev/null || (apt-get install -y -q chromium >/dev/null || sudo apt-get install -y -q chromium)

@@ -538,7 +538,12 @@ REASONS = """\
   response period, so a period-doubled rocking cycle is our (2, 2) and the paper's (1, 2).
   The checks compare the period m only.
 * **Lyapunov units.** The paper does not say whether its exponents are per unit normalized
-  time or per excitation period; we give both and accept a match to either.
+  time or per excitation period. Every comparison here takes them per unit tau, the same
+  for every figure; per period and per second are printed beside. A response counts as
+  chaotic when the exponent's 2-sigma lower bound is above 0.01 per unit tau.
+* **One trajectory.** The history, spectrum, Poincare section, overturn (time from the event
+  log; no samples after it) and the exponent's reference are one run; the exponent's
+  perturbed companion is the only other trajectory.
 """
 
 

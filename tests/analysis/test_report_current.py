@@ -1,0 +1,31 @@
+"""The committed paper report is the output of the code as it stands: it names the commit
+it was computed at, and no change to the model core or the analysis came after it."""
+
+import pathlib
+import re
+import shutil
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+REPORT = ROOT / 'docs' / 'paper_reproduction.md'
+
+
+def _git(*args):
+    return subprocess.run(['git', *args], cwd=ROOT, capture_output=True, text=True)
+
+
+@pytest.mark.skipif(shutil.which('git') is None or not (ROOT / '.git').exists(),
+                    reason='needs the git history')
+def test_the_committed_report_is_not_older_than_the_code_it_reports_on():
+    match = re.search(r'report-commit: ([0-9a-f]{40})', REPORT.read_text())
+    assert match, 'docs/paper_reproduction.md does not name its commit (run make report)'
+    report_commit = match.group(1)
+    if _git('cat-file', '-e', f'{report_commit}^{{commit}}').returncode != 0:
+        pytest.skip('a shallow clone: the report\'s commit is not in the history')
+    last = _git('log', '-1', '--format=%H', '--', 'rocking_monitor/core',
+                'rocking_monitor/analysis').stdout.strip()
+    newer = _git('merge-base', '--is-ancestor', last, report_commit).returncode == 0
+    assert newer, (f'core/ or analysis/ changed in {last[:12]}, after the report\'s commit '
+                   f'{report_commit[:12]}: run `make report` and commit docs/')
