@@ -68,6 +68,7 @@ class CaseRun:
     net_slide_final: float
     overturned: bool
     spectral_flatness: float
+    members: list[CaseRun] = field(default_factory=list)  # the ensemble, this run first
 
 
 @dataclass
@@ -438,14 +439,16 @@ class Settings:
     psd_start: float = 3000.0
     lyapunov_periods: int = 3000
     workers: int | None = None
+    members: int = 12            # ensemble of a single case: A_h + k * member_shift, k < members
+    member_shift: float = 1e-6   # [psi g] a round-off-scale change of the amplitude
 
 
-def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Outcome:
-    case = fig.base.with_(rocking_impact=law)
+def _case_run(case: Case, settings: Settings, record_every: int = 1):
+    """One member: the run and everything the rules read from it (see ``run_case``)."""
     # one trajectory feeds everything: the history, its spectrum, the section and the
     # overturn are this run; the exponent's reference is this run too, bit for bit
     # (lyapunov._Pair steps like the run), so only its perturbation is a second trajectory
-    res = run(case, settings.tau_end + 1e-6)
+    res = run(case, settings.tau_end + 1e-6, record_every=record_every)
     t_over = overturn_tau(res)
     # an overturned block's series ends there: take the spectrum of what came before
     end = min(settings.tau_end, float(res.tau[-1]), t_over if res.overturned else math.inf)
@@ -458,15 +461,91 @@ def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Ou
     lyap = rocking_lyapunov(case, settings.lyapunov_periods, n_transient=n_tr)
     cls = classify(sec, lyap.per_period if not sec.overturned else None)
     net = (res.u - res.u[0]) / res.block.R
-    run_ = CaseRun(section=sec, classification=cls, lyapunov=lyap,
-                   max_theta_norm=float(np.max(np.abs(sec.theta_norm))) if sec.theta_norm.size
-                   else math.nan, net_slide_min=float(net.min()),
-                   net_slide_final=float(net[-1]), overturned=res.overturned,
-                   spectral_flatness=spec.spectral_flatness())
-    png = plots.case_figure(res, spec, sec, lyap, out / f'fig{fig.number}_{law}.png',
+    return res, spec, CaseRun(
+        section=sec, classification=cls, lyapunov=lyap,
+        max_theta_norm=float(np.max(np.abs(sec.theta_norm))) if sec.theta_norm.size
+        else math.nan, net_slide_min=float(net.min()), net_slide_final=float(net[-1]),
+        overturned=res.overturned, spectral_flatness=spec.spectral_flatness())
+
+
+def _member(args: tuple) -> CaseRun:
+    case, settings = args
+    # the history at every 10th step is enough for the slide's minimum; the trajectory is
+    # the same whatever is recorded
+    return _case_run(case, settings, record_every=10)[2]
+
+
+def members_of(case: Case, settings: Settings) -> list[Case]:
+    """The ensemble of a single case: ``A_h + k * member_shift`` for ``k < members`` (the
+    case itself first): realizations as close as round-off, which a chaotic case tells
+    apart within tens of periods."""
+    return [case.with_(A_h=case.A_h + k * settings.member_shift)
+            for k in range(max(1, settings.members))]
+
+
+def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Outcome:
+    case = fig.base.with_(rocking_impact=law)
+    res, spec, run_ = _case_run(case, settings)
+    others = members_of(case, settings)[1:]
+    if others:
+        import concurrent.futures as cf
+        import os
+        workers = min(len(others), settings.workers or os.cpu_count() or 1)
+        if workers > 1:
+            with cf.ProcessPoolExecutor(workers) as pool:
+                rest = list(pool.map(_member, [(m, settings) for m in others]))
+        else:
+            rest = [_member((m, settings)) for m in others]
+    else:
+        rest = []
+    run_.members = [run_] + rest
+    T = case.period_tau
+    png = plots.case_figure(res, spec, run_.section, run_.lyapunov,
+                            out / f'fig{fig.number}_{law}.png',
                             title=f'Fig. {fig.number} ({law} impact law): {fig.title}; '
-                                  f'{cls.label}', period=T, slide=math.isfinite(case.mu_s))
+                                  f'{run_.classification.label}', period=T,
+                            slide=math.isfinite(case.mu_s))
     return Outcome(fig, law, run_, png)
+
+
+SHARE_YES = 0.75  # a finding holds when at least this share of the members satisfies it ...
+SHARE_NO = 0.25   # ... fails at most this share; in between the ensemble is split
+
+
+def judge(rule: Callable[[dict], tuple[bool | None, str]], ctx: dict
+          ) -> tuple[bool | None, str]:
+    """A rule's verdict. On a single case with an ensemble it is judged on every member:
+    yes when at least SHARE_YES of them satisfy it, no when at most SHARE_NO, else split
+    (None); the text says the share and what the case itself (the first member) shows."""
+    result = ctx['self']
+    members = getattr(result, 'members', None)
+    if not members or len(members) < 2:
+        return rule(ctx)
+    verdicts = [rule({**ctx, 'self': m})[0] for m in members]
+    _, text = rule(ctx)
+    judged = [v for v in verdicts if v is not None]
+    if not judged:
+        return None, text
+    share = sum(judged) / len(judged)
+    ok = True if share >= SHARE_YES else False if share <= SHARE_NO else None
+    split = '' if ok is not None else ', split'
+    return ok, f'{sum(judged)} of {len(judged)} members{split}; this case: {text}'
+
+
+def ensemble_summary(r: CaseRun) -> str:
+    """What the members did: overturns, response types, the exponent's spread per tau."""
+    members = r.members or [r]
+    n = len(members)
+    over = sum(m.overturned for m in members)
+    kinds: dict[str, int] = {}
+    for m in members:
+        kinds[m.classification.label] = kinds.get(m.classification.label, 0) + 1
+    lam = np.array([m.lyapunov.per_time for m in members if not m.overturned])
+    lam = lam[np.isfinite(lam)]
+    spread = (f'lambda_1 per unit tau median {np.median(lam):.3f}, range {lam.min():.3f} to '
+              f'{lam.max():.3f}' if lam.size else 'no exponent (all overturn)')
+    return (f'{n} members: overturn in {over} of {n}; ' +
+            ', '.join(f'{k} x{v}' for k, v in sorted(kinds.items())) + f'; {spread}')
 
 
 def run_sweep(fig: Figure, law: str, settings: Settings, out: pathlib.Path,
@@ -509,7 +588,7 @@ def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
             other = outcomes.get((need, law))
             if other is not None:
                 ctx[need] = other.result
-        o.checks = [(s.text, *s.check(ctx)) for s in o.figure.statements]
+        o.checks = [(s.text, *judge(s.check, ctx)) for s in o.figure.statements]
     if on_progress is not None:
         on_progress('report', 1.0)
     return write_report(out / 'report.md', figures, outcomes, settings)
@@ -565,7 +644,13 @@ def write_report(path: pathlib.Path, figures: list[Figure],
              + f'; single cases to tau = {settings.tau_end:g}, PSD and Poincare samples over tau '
              f'{settings.psd_start:g}-{settings.tau_end:g}, Lyapunov over '
              f'{settings.lyapunov_periods} periods from tau {settings.psd_start:g} on.',
-             '']
+             '',
+             f'A single case is judged over an ensemble of {settings.members} members, A_h + '
+             f'k x {settings.member_shift:g} for k < {settings.members} (the case itself '
+             'first): in a chaotic case round-off alone changes the outcome, so a finding is '
+             f'"yes" when at least {SHARE_YES:.0%} of the members satisfy its rule, "no" when '
+             f'at most {SHARE_NO:.0%} do, and "n/a" (split) in between; each cell gives the '
+             'share and what the case itself shows.', '']
     summary = {law: [0, 0] for law in ('housner', 'paper', 'undamped')}
     for fig in figures:
         lines += [f'## Fig. {fig.number}: {fig.title}', '']
@@ -584,6 +669,11 @@ def write_report(path: pathlib.Path, figures: list[Figure],
                     summary[law][1] += 1
                 cells.append(f'**{_fmt(ok)}**: {text}')
             lines.append(f'| {st.text} | ' + ' | '.join(cells) + ' |')
+        if fig.parameter is None and settings.members > 1:
+            cells = [ensemble_summary(outcomes[(fig.number, law)].result)
+                     if (fig.number, law) in outcomes else 'not run' for law in fig.laws]
+            lines.append(f'| *the ensemble (A_h + k x {settings.member_shift:g}, k < '
+                         f'{settings.members})* | ' + ' | '.join(cells) + ' |')
         lines.append('')
         lines += [f'![Fig. {fig.number} {law}]({outcomes[(fig.number, law)].png.name})'
                   for law in fig.laws if (fig.number, law) in outcomes]

@@ -149,3 +149,37 @@ def test_sweep_rules_pass_and_fail():
     small = _sweep([P, P], theta=[[0.05] * 5, [0.5] * 5], values=[1.0, 2.0])
     assert _verdict(paper._small_below(1.5, 0.1), small)
     assert not _verdict(paper._small_below(2.5, 0.1), small)
+
+
+# --- verdicts over an ensemble ---------------------------------------------------------------
+def _ensemble(overturned):
+    nominal = _case_run(overturned=overturned[0])
+    nominal.members = [nominal] + [_case_run(overturned=o) for o in overturned[1:]]
+    return nominal
+
+
+@pytest.mark.parametrize('overturned,verdict', [
+    ([True] * 12, True), ([True] * 9 + [False] * 3, True),     # 9 of 12: holds
+    ([True] * 8 + [False] * 4, None),                          # 8 of 12: split
+    ([False] * 9 + [True] * 3, False), ([True] + [False] * 11, False),  # the nominal alone
+])
+def test_an_ensemble_verdict_is_its_share_not_the_nominal_run(overturned, verdict):
+    ok, text = paper.judge(paper._overturns, _ctx(_ensemble(overturned)))
+    assert ok is verdict
+    assert f'{sum(overturned)} of 12 members' in text
+
+
+def test_members_are_round_off_apart_with_the_case_first():
+    settings = paper.Settings(members=4, member_shift=1e-6)
+    members = paper.members_of(FIG3, settings)
+    assert members[0] == FIG3
+    assert [m.A_h - FIG3.A_h for m in members] == pytest.approx([0, 1e-6, 2e-6, 3e-6],
+                                                                abs=1e-12)
+
+
+def test_a_single_case_report_states_each_verdict_s_share(tmp_path):
+    settings = paper.Settings(tau_end=800.0, psd_start=300.0, lyapunov_periods=100,
+                              members=3, workers=1)
+    text = paper.reproduce(tmp_path, settings, only=('3',)).read_text()
+    assert text.count('of 3 members') >= 2  # every finding of Fig. 3
+    assert '*the ensemble (A_h + k x 1e-06, k < 3)*' in text and 'overturn in' in text
