@@ -21,9 +21,9 @@ from rocking_monitor.analysis import plots
 from rocking_monitor.analysis.case import Case, run
 from rocking_monitor.analysis.lyapunov import LyapunovResult, rocking_lyapunov
 from rocking_monitor.analysis.poincare import (
-    APERIODIC,
     CHAOTIC,
     PERIODIC,
+    QUASI_PERIODIC,
     classify,
     overturn_tau,
     section_of,
@@ -181,15 +181,21 @@ def _first_change(expected, tolerance):
     return check
 
 
-def _first_aperiodic(expected, tolerance):
+def _first_chaotic(expected, tolerance):
+    """Where the sweep first turns chaotic, by the exponent (needs a sweep with exponents;
+    an aperiodic point without one is not taken for chaos)."""
     def check(ctx):
         res = ctx['self']
-        first = _first(res, np.isin(res.kind, [APERIODIC, CHAOTIC, 'quasi-periodic']))
-        return abs(first - expected) <= tolerance, f'first aperiodic response at {first:g}'
+        if not np.isfinite(res.lyapunov_per_period).any():
+            return None, 'needs a sweep with exponents'
+        first = _first(res, res.kind == CHAOTIC)
+        return abs(first - expected) <= tolerance, f'first chaotic point at {first:g}'
     return check
 
 
 def _has_mode_sequence(ctx):
+    """(1,1) -> period 2 -> quasi-periodic -> chaotic, in that order as the parameter grows
+    (quasi-periodic and chaotic told apart by the exponent)."""
     res = ctx['self']
     v = _values(res)
     period = np.where(res.kind == PERIODIC, res.m, 0)
@@ -198,17 +204,22 @@ def _has_mode_sequence(ctx):
         if not seq or seq[-1][1] != label:
             seq.append((x, label, m))
     ms = [m for _, _, m in seq]
-    ok = bool(ms) and ms[0] == 1 and 2 in ms and any(
-        label.startswith(('aperiodic', 'chaotic', 'quasi'))
-        for _, label, _ in seq[ms.index(2):])
+    ok = False
+    if ms and ms[0] == 1 and 2 in ms:
+        after = [label for _, label, _ in seq[ms.index(2):]]
+        quasi = after.index(QUASI_PERIODIC) if QUASI_PERIODIC in after else None
+        ok = quasi is not None and CHAOTIC in after[quasi:]
     text = ' -> '.join(f'{label} ({x:g})' for x, label, _ in seq[:8])
     return ok, f'sequence: {text}' + (' ...' if len(seq) > 8 else '')
 
 
-def _aperiodic_somewhere(ctx):
+def _chaotic_somewhere(ctx):
+    """At least two chaotic points, by the exponent (an aperiodic point is not enough)."""
     res = ctx['self']
-    n = int(np.count_nonzero(np.isin(res.kind, [APERIODIC, CHAOTIC])))
-    return n >= 2, f'{n} aperiodic/chaotic points; {_modes(res)}'
+    if not np.isfinite(res.lyapunov_per_period).any():
+        return None, 'needs a sweep with exponents'
+    n = int(np.count_nonzero(res.kind == CHAOTIC))
+    return n >= 2, f'{n} chaotic points; {_modes(res)}'
 
 
 def _no_period_in(period, lo, hi):
@@ -375,7 +386,7 @@ FIGURES: tuple[Figure, ...] = (
                Statement('overturning occurs at Omega = 10', _overturns_somewhere(True)),
                Statement('bifurcation starts at A_v = 1.7', _first_change(1.7, 0.05)),
                Statement('1/2 subharmonic turns chaotic at A_v about 2.3',
-                         _first_aperiodic(2.3, 0.1)),
+                         _first_chaotic(2.3, 0.1)),
            )),
     Figure('10', 'damped chaotic, horizontal + vertical, no sliding',
            Case(A_h=3.0, A_v=2.5, Omega=10.0), LAWS_DAMPED, statements=(
@@ -385,7 +396,7 @@ FIGURES: tuple[Figure, ...] = (
     Figure('11', 'sliding, horizontal only, Omega = 10', Case(Omega=10.0, **SLIDING),
            LAWS_DAMPED, 'A_h', _r(1.0, 10.0, 0.05), (
                Statement('chaotic for several A_h once sliding is allowed',
-                         _aperiodic_somewhere),
+                         _chaotic_somewhere),
                Statement('between A_h 3.5 and 7.7 no (1,3) mode (sliding suppresses it)',
                          _no_period_in(3, 3.5, 7.7)),
            )),
@@ -405,7 +416,7 @@ FIGURES: tuple[Figure, ...] = (
                Statement('bifurcation starts at A_v = 1.7 (as without sliding)',
                          _first_change(1.7, 0.05)),
                Statement('the 1/2 -> chaotic transition starts near A_v = 2.0',
-                         _first_aperiodic(2.0, 0.1)),
+                         _first_chaotic(2.0, 0.1)),
                Statement('no overturning', _overturns_somewhere(False)),
                Statement('smaller amplitudes than without sliding (Fig. 9b)',
                          _smaller_than('9b')),
@@ -433,7 +444,7 @@ HELPERS = {'12-no-sliding': Figure('12-no-sliding', 'Fig. 12 without sliding',
 class Settings:
     """Run lengths: bifurcation points, single cases (the PSD window is the paper's)."""
 
-    sweep: RunLengths = RunLengths(300, 100)
+    sweep: RunLengths = RunLengths(300, 100, 200)  # exponents at every point
     step_scale: int = 1          # take every n-th swept value (1: the paper's resolution)
     tau_end: float = 7096.0
     psd_start: float = 3000.0
@@ -459,7 +470,8 @@ def _case_run(case: Case, settings: Settings, record_every: int = 1):
     n_tr = int(settings.psd_start / T)
     sec = section_of(res, case, n_tr, max(int((settings.tau_end - settings.psd_start) / T), 1))
     lyap = rocking_lyapunov(case, settings.lyapunov_periods, n_transient=n_tr)
-    cls = classify(sec, lyap.per_period if not sec.overturned else None)
+    cls = classify(sec, lyap.per_time if not sec.overturned else None,
+                   lyapunov_stderr=lyap.stderr if math.isfinite(lyap.stderr) else 0.0)
     net = (res.u - res.u[0]) / res.block.R
     return res, spec, CaseRun(
         section=sec, classification=cls, lyapunov=lyap,
@@ -638,7 +650,8 @@ def write_report(path: pathlib.Path, figures: list[Figure],
              '(e = 1) use `undamped`. "yes" means our result satisfies the rule quoted after '
              'the finding; every rule is in `rocking_monitor/analysis/paper.py`.', '',
              f'Run lengths: sweeps {settings.sweep.n_transient} transient + '
-             f'{settings.sweep.n_sampled} sampled periods per point, '
+             f'{settings.sweep.n_sampled} sampled periods per point and the largest exponent '
+             f'over {settings.sweep.n_lyapunov} periods after the transient, '
              + ('the paper\'s grid of swept values' if settings.step_scale == 1 else
                 f'every {settings.step_scale}th value of the paper\'s grid')
              + f'; single cases to tau = {settings.tau_end:g}, PSD and Poincare samples over tau '

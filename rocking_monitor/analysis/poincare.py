@@ -11,8 +11,8 @@ velocity, so a block that slides steadily is not taken for one at rest):
   cycles in it (``n`` = significant impacts, pre-impact ``|dTheta/dtau| >= 0.01``, per
   response period / 2, rounded; the paper's (1, 1) harmonic and (1, 3) one-third
   subharmonic);
-* otherwise ``chaotic`` when the largest Lyapunov exponent (if given) exceeds
-  ``chaos_threshold`` per excitation period, else ``quasi-periodic``; without an exponent,
+* otherwise ``chaotic`` when the largest Lyapunov exponent (if given, per unit tau) less twice
+  its standard error exceeds ``CHAOS_PER_TAU``, else ``quasi-periodic``; without an exponent,
   ``aperiodic``.
 """
 
@@ -30,7 +30,7 @@ from rocking_monitor.core.simulate import SimulationResult
 REST, PERIODIC, QUASI_PERIODIC, CHAOTIC, APERIODIC, OVERTURNED = (
     'rest', 'periodic', 'quasi-periodic', 'chaotic', 'aperiodic', 'overturned')
 RESPONSE_TYPES = (REST, PERIODIC, QUASI_PERIODIC, CHAOTIC, APERIODIC, OVERTURNED)
-CHAOS_THRESHOLD = 0.01  # per excitation period
+CHAOS_PER_TAU = 0.01  # the largest exponent's lower bound above this [1/tau]: chaotic
 
 
 @dataclass
@@ -123,9 +123,11 @@ class Classification:
         return f'periodic ({self.n},{self.m})' if self.kind == PERIODIC else self.kind
 
 
-def classify(sec: Section, lyapunov_per_period: float | None = None, max_period: int = 16,
-             tol: float = 1e-5) -> Classification:
-    """Response type of a section (see the module docstring for the rule)."""
+def classify(sec: Section, lyapunov_per_tau: float | None = None, max_period: int = 16,
+             tol: float = 1e-5, lyapunov_stderr: float = 0.0) -> Classification:
+    """Response type of a section (see the module docstring for the rule). The exponent is
+    per unit tau; chaotic needs its lower bound ``lyapunov_per_tau - 2 lyapunov_stderr``
+    above ``CHAOS_PER_TAU``."""
     if sec.overturned:
         return Classification(OVERTURNED)
     p = sec.points
@@ -136,8 +138,8 @@ def classify(sec: Section, lyapunov_per_period: float | None = None, max_period:
         if np.max(np.abs(p[m:] - p[:-m])) <= tol:
             cycles = sec.impacts / 2.0 / (k / m) if k else 0.0
             return Classification(PERIODIC, n=max(int(round(cycles)), 0), m=m)
-    if lyapunov_per_period is None or not math.isfinite(lyapunov_per_period):
+    if lyapunov_per_tau is None or not math.isfinite(lyapunov_per_tau):
         return Classification(APERIODIC)
-    if lyapunov_per_period > CHAOS_THRESHOLD:
+    if lyapunov_per_tau - 2.0 * lyapunov_stderr > CHAOS_PER_TAU:
         return Classification(CHAOTIC)
     return Classification(QUASI_PERIODIC)

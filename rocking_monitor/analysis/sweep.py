@@ -43,10 +43,13 @@ def run_point(case_dict: dict, lengths: dict) -> dict:
     """One sweep point (a plain function of plain data, so it travels to any worker)."""
     case = Case(**case_dict)
     sec = section(case, lengths['n_transient'], lengths['n_sampled'])
-    lam = math.nan
+    lam, lam_tau, err = math.nan, None, 0.0
     if lengths.get('n_lyapunov', 0) and not sec.overturned:
-        lam = rocking_lyapunov(case, lengths['n_lyapunov'], lengths['n_transient']).per_period
-    cls = classify(sec, lam if math.isfinite(lam) or lam == -math.inf else None)
+        lyap = rocking_lyapunov(case, lengths['n_lyapunov'], lengths['n_transient'])
+        lam, err = lyap.per_period, lyap.stderr
+        lam_tau = lyap.per_time if math.isfinite(lyap.per_time) or \
+            lyap.per_time == -math.inf else None
+    cls = classify(sec, lam_tau, lyapunov_stderr=err if math.isfinite(err) else 0.0)
     theta = np.full(lengths['n_sampled'], np.nan)
     theta_dot = np.full(lengths['n_sampled'], np.nan)
     theta[:sec.theta_norm.size] = sec.theta_norm

@@ -113,10 +113,11 @@ def _poincare(args, case):
     from rocking_monitor.analysis.lyapunov import rocking_lyapunov
     from rocking_monitor.analysis.poincare import classify, section
     sec = section(case, args.transient, args.sampled)
-    lam = None
+    lam, err = None, 0.0
     if args.lyapunov:
-        lam = rocking_lyapunov(case, args.lyapunov, args.transient).per_period
-    cls = classify(sec, lam)
+        lyap = rocking_lyapunov(case, args.lyapunov, args.transient)
+        lam, err = lyap.per_time, lyap.stderr if math.isfinite(lyap.stderr) else 0.0
+    cls = classify(sec, lam, lyapunov_stderr=err)
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     plots.poincare(sec, out / 'poincare.png', title=f'{_title(case)}: {cls.label}')
@@ -167,7 +168,9 @@ def _sweep(args, case):
 def _reproduce(args, case):
     from rocking_monitor.analysis.paper import Settings, reproduce
     from rocking_monitor.analysis.sweep import RunLengths
-    settings = Settings(sweep=RunLengths(500, 300) if args.full else RunLengths(300, 100),
+    # exponents at every sweep point: chaos is told by them, not by a missing period
+    settings = Settings(sweep=RunLengths(500, 300, 1000) if args.full else
+                        RunLengths(300, 100, 200),
                         step_scale=1 if args.full else args.step_scale,
                         lyapunov_periods=10000 if args.full else 3000, workers=args.workers)
     progress = Progress('reproduce', enabled=None if not args.quiet else False)

@@ -120,4 +120,5 @@ def test_chaotic_rocking_has_a_positive_exponent_independent_of_d0():
     b = rocking_lyapunov(CHAOTIC_CASE, 4000, d0=1e-7)
     assert a.per_period > 0.2 and a.stderr * CHAOTIC_CASE.period_tau < 0.05
     assert a.per_period == pytest.approx(b.per_period, abs=0.05)
-    assert classify(section(CHAOTIC_CASE, 300, 300), a.per_period).kind == 'chaotic'
+    sec = section(CHAOTIC_CASE, 300, 300)
+    assert classify(sec, a.per_time, lyapunov_stderr=a.stderr).kind == 'chaotic'

@@ -14,6 +14,7 @@ from rocking_monitor.analysis.poincare import (
     APERIODIC,
     CHAOTIC,
     PERIODIC,
+    QUASI_PERIODIC,
     Classification,
     overturn_tau,
     section_of,
@@ -112,7 +113,7 @@ def test_comparison_rules_need_their_other_case_and_can_fail():
     assert no_slide(_ctx(_case_run()))[0] is None  # missing: said, not passed
 
 
-def _sweep(kind, m=None, overturned=None, theta=None, values=None):
+def _sweep(kind, m=None, overturned=None, theta=None, values=None, lam=None):
     k = len(kind)
     values = np.linspace(1.0, 2.0, k) if values is None else np.asarray(values)
     return SweepResult(
@@ -122,19 +123,26 @@ def _sweep(kind, m=None, overturned=None, theta=None, values=None):
         n=np.ones(k, dtype=int), m=np.array([1] * k if m is None else m),
         overturned=np.zeros(k, bool) if overturned is None else np.array(overturned),
         max_theta_norm=np.zeros(k), net_slide_norm=np.zeros(k),
-        lyapunov_per_period=np.full(k, np.nan))
+        lyapunov_per_period=np.full(k, np.nan) if lam is None else np.asarray(lam))
 
 
 def test_sweep_rules_pass_and_fail():
-    P, A, CH = PERIODIC, APERIODIC, CHAOTIC
+    P, A, CH, Q = PERIODIC, APERIODIC, CHAOTIC, QUASI_PERIODIC
     assert _verdict(paper._only_periodic, _sweep([P, P, 'rest']))
     assert not _verdict(paper._only_periodic, _sweep([P, A, P]))
     assert _verdict(paper._no_periodic, _sweep([A, CH]))
     assert not _verdict(paper._no_periodic, _sweep([A, P]))
     assert _verdict(paper._modes_include(1, 3), _sweep([P, P], m=[1, 3]))
     assert not _verdict(paper._modes_include(1, 3), _sweep([P, P], m=[1, 2]))
-    assert _verdict(paper._aperiodic_somewhere, _sweep([P, A, CH]))
-    assert not _verdict(paper._aperiodic_somewhere, _sweep([P, A, P]))
+    lam = np.full(3, 0.1)
+    assert paper._chaotic_somewhere(_ctx(_sweep([P, A, CH])))[0] is None  # no exponents
+    assert _verdict(paper._chaotic_somewhere, _sweep([P, CH, CH], lam=lam))
+    assert not _verdict(paper._chaotic_somewhere, _sweep([P, A, CH], lam=lam))
+    assert not _verdict(paper._chaotic_somewhere, _sweep([P, Q, Q], lam=lam))
+    seq = _sweep([P, P, Q, CH], m=[1, 2, 0, 0], lam=np.full(4, 0.1))
+    assert _verdict(paper._has_mode_sequence, seq)
+    assert not _verdict(paper._has_mode_sequence, _sweep([P, P, CH, Q], m=[1, 2, 0, 0]))
+    assert not _verdict(paper._has_mode_sequence, _sweep([P, P, Q, CH], m=[1, 3, 0, 0]))
     over = _sweep([P, P, 'overturned', 'overturned'], overturned=[0, 0, 1, 1],
                   values=[1.0, 1.5, 2.0, 2.5])
     assert _verdict(paper._overturns_above(2.0), over)
@@ -142,8 +150,10 @@ def test_sweep_rules_pass_and_fail():
     assert _verdict(paper._overturns_somewhere(True), over)
     assert not _verdict(paper._overturns_somewhere(False), over)
     first = _sweep([P, P, A, A], values=[1.0, 1.5, 2.0, 2.5])
-    assert _verdict(paper._first_aperiodic(2.0, 0.1), first)
-    assert not _verdict(paper._first_aperiodic(1.0, 0.1), first)
+    assert paper._first_chaotic(2.0, 0.1)(_ctx(first))[0] is None  # aperiodic is not chaos
+    chaos = _sweep([P, Q, CH, CH], values=[1.0, 1.5, 2.0, 2.5], lam=np.full(4, 0.1))
+    assert _verdict(paper._first_chaotic(2.0, 0.1), chaos)
+    assert not _verdict(paper._first_chaotic(1.5, 0.1), chaos)
     assert _verdict(paper._no_period_in(2, 1.0, 2.5), first)
     assert not _verdict(paper._no_period_in(1, 1.0, 1.6), first)
     small = _sweep([P, P], theta=[[0.05] * 5, [0.5] * 5], values=[1.0, 2.0])
