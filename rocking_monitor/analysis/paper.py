@@ -497,7 +497,7 @@ def members_of(case: Case, settings: Settings) -> list[Case]:
 
 def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Outcome:
     case = fig.base.with_(rocking_impact=law)
-    res, spec, run_ = _case_run(case, settings)
+    # the members first, from a small parent: forked workers carry its whole memory
     others = members_of(case, settings)[1:]
     if others:
         import concurrent.futures as cf
@@ -510,6 +510,7 @@ def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Ou
             rest = [_member((m, settings)) for m in others]
     else:
         rest = []
+    res, spec, run_ = _case_run(case, settings)
     run_.members = [run_] + rest
     T = case.period_tau
     png = plots.case_figure(res, spec, run_.section, run_.lyapunov,
@@ -572,6 +573,19 @@ def run_sweep(fig: Figure, law: str, settings: Settings, out: pathlib.Path,
     return Outcome(fig, law, res, png)
 
 
+def _give_back_memory() -> None:
+    """Return the freed history of the last case to the system. Without it glibc keeps the
+    heap it grew for each case's arrays (its mmap threshold rises after the first large free),
+    and a full reproduction's peak memory grows figure by figure."""
+    import ctypes
+    import gc
+    gc.collect()
+    try:
+        ctypes.CDLL('libc.so.6').malloc_trim(0)
+    except (OSError, AttributeError):  # not glibc: nothing to trim
+        pass
+
+
 def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
               only: tuple[str, ...] | None = None,
               on_progress: Callable[[str, float], None] | None = None) -> pathlib.Path:
@@ -593,6 +607,7 @@ def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
             outcomes[(fig.number, law)] = run_case(fig, law, settings, out)
         else:
             outcomes[(fig.number, law)] = run_sweep(fig, law, settings, out)
+        _give_back_memory()
     for (_number, law), o in outcomes.items():
         ctx = {'self': o.result, 'period': o.figure.base.period_tau,
                'p': o.figure.base.block().p}

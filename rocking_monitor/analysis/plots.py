@@ -26,6 +26,27 @@ SYMBOL = {'A_h': '$A_h$', 'A_v': '$A_v$', 'Omega': r'$\Omega$', 'mu_s': r'$\mu_s
           'mu_k': r'$\mu_k$'}
 
 
+def envelope(x: np.ndarray, y: np.ndarray, bins: int = 4000) -> tuple[np.ndarray, np.ndarray]:
+    """A long series as the minimum and maximum of each of ``bins`` runs of samples: the
+    same picture as every point at any screen or print width, without drawing millions of
+    them (a history of tau 7096 at the paper's step has 1.8 million). NaN gaps stay gaps."""
+    n = x.size
+    if n <= 2 * bins:
+        return x, y
+    step = n // bins
+    m = (n // step) * step
+    xs = x[:m].reshape(-1, step)
+    ys = y[:m].reshape(-1, step)
+    with np.errstate(all='ignore'):
+        lo = np.nanargmin(np.where(np.isnan(ys), np.inf, ys), axis=1)
+        hi = np.nanargmax(np.where(np.isnan(ys), -np.inf, ys), axis=1)
+    rows = np.arange(xs.shape[0])
+    first, second = np.minimum(lo, hi), np.maximum(lo, hi)
+    px = np.stack([xs[rows, first], xs[rows, second]], axis=1).ravel()
+    py = np.stack([ys[rows, first], ys[rows, second]], axis=1).ravel()
+    return np.concatenate([px, x[m:]]), np.concatenate([py, y[m:]])
+
+
 def _save(fig, path: str | pathlib.Path) -> pathlib.Path:
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -41,11 +62,12 @@ def time_history(result: SimulationResult, path, title: str = '',
     fig, axes = plt.subplots(rows, 1, figsize=(8, 2.6 * rows), sharex=True, squeeze=False)
     tau = result.tau
     sel = slice(None) if tau_range is None else (tau >= tau_range[0]) & (tau <= tau_range[1])
-    axes[0, 0].plot(tau[sel], result.theta_norm[sel], lw=0.6)
+    axes[0, 0].plot(*envelope(tau[sel], result.theta_norm[sel]), lw=0.6)
     axes[0, 0].set_ylabel(r'$\Theta = \theta/\psi$')
     if slide:
         b = result.block
-        axes[1, 0].plot(tau[sel], (result.u[sel] - result.u[0]) / b.R, lw=0.8, color='C2')
+        axes[1, 0].plot(*envelope(tau[sel], (result.u[sel] - result.u[0]) / b.R), lw=0.8,
+                        color='C2')
         axes[1, 0].set_ylabel('net slide $u/R$')
     axes[-1, 0].set_xlabel(r'normalized time $\tau = p t$')
     axes[0, 0].set_title(title)
@@ -149,12 +171,13 @@ def case_figure(result: SimulationResult, spectrum: Spectrum, sec: Section,
     fig = plt.figure(figsize=(11, 7.5))
     grid = fig.add_gridspec(3, 2, height_ratios=[1, 1, 1.4])
     ax = fig.add_subplot(grid[0, :])
-    ax.plot(result.tau, result.theta_norm, lw=0.4)
+    ax.plot(*envelope(result.tau, result.theta_norm), lw=0.4)
     ax.set_ylabel(r'(a) $\Theta$')
     ax.set_xlabel(r'$\tau$')
     if slide:
         ax2 = ax.twinx()
-        ax2.plot(result.tau, (result.u - result.u[0]) / result.block.R, lw=0.8, color='C2')
+        ax2.plot(*envelope(result.tau, (result.u - result.u[0]) / result.block.R), lw=0.8,
+                 color='C2')
         ax2.set_ylabel('net slide $u/R$', color='C2')
     ax = fig.add_subplot(grid[1, :])
     ax.semilogy(spectrum.frequency[1:], spectrum.psd[1:], lw=0.6)
