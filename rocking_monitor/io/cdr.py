@@ -143,6 +143,15 @@ def decode_deck(buf, starts, lengths, kind, out):
         r[D_OK] = 1.0
 
 
+def header_frame_id(payload: bytes) -> bytes:
+    """The ``header.frame_id`` of a CDR message that starts with a ``std_msgs/Header`` (its
+    bytes, without the NUL; empty when absent or cut short)."""
+    if len(payload) < 16:
+        return b''
+    n = int.from_bytes(payload[12:16], 'little')
+    return payload[16:15 + n] if n > 1 else b''
+
+
 def _header(sec: int, nanosec: int, frame_id: str) -> bytes:
     name = frame_id.encode() + b'\x00'
     head = struct.pack('<4siII', b'\x00\x01\x00\x00', sec, nanosec, len(name)) + name

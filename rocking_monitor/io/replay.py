@@ -31,6 +31,7 @@ from rocking_monitor.core.state_fields import FIELD_COLUMN, FLOAT_FIELDS
 from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table
 from rocking_monitor.io.bag_read import (
+    STATE_TYPE,
     BagError,
     DeckRecord,
     bag_files,
@@ -44,7 +45,6 @@ from rocking_monitor.io.rosbag2 import alerts_profile, array_profile, qos_yaml, 
 STATES_TOPIC = f'/{table.NODE_NAME}/states'
 ALERTS_TOPIC = f'/{table.NODE_NAME}/alerts'
 ARRAY_TOPIC = f'/{table.NODE_NAME}/state_array'
-STATE_TYPE = 'rocking_monitor_msgs/msg/RockingState'
 ARRAY_TYPE = 'rocking_monitor_msgs/msg/RockingStateArray'
 ALERT_TYPE = 'rocking_monitor_msgs/msg/RiskAlert'
 # Run-time parameter changes, as the node records them: a std_msgs/String holding JSON

@@ -6,10 +6,8 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rocking_monitor_msgs.msg import RiskAlert, RockingState
+from rocking_monitor_msgs.msg import RockingState
 
-from rocking_monitor.core.monitor import MonitoredObject
-from rocking_monitor.core.output_rules import alert_fields
 from rocking_monitor.core.state_fields import STATE_FIELDS
 from rocking_monitor.io.rosbag2 import qos_profile, qos_yaml
 
@@ -68,17 +66,4 @@ def state_message(row: np.ndarray, name: str, stamp: Time, frame_id: str) -> Roc
     msg.object_name = name
     for field, kind, col in STATE_FIELDS:
         setattr(msg, field, float(row[col]) if kind == 'float64' else int(row[col]))
-    return msg
-
-
-def alert_message(obj: MonitoredObject, row: np.ndarray, level: int, previous: int,
-                  stamp: Time, frame_id: str) -> RiskAlert:
-    """A RiskAlert of ``obj`` at its output row, annunciated at ``level`` after
-    ``previous`` (the fields from :func:`core.output_rules.alert_fields`)."""
-    msg = RiskAlert()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.object_name = obj.name
-    for key, value in alert_fields(obj, row, level, previous).items():
-        setattr(msg, key, value)
     return msg

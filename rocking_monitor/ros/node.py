@@ -44,8 +44,11 @@ from rocking_monitor.io.mcap_record import (
     Recorder,
 )
 from rocking_monitor.io.replay import (
+    ALERT_TYPE,
+    ARRAY_TYPE,
     CHANGES_TOPIC,
     CHANGES_TYPE,
+    STATE_TYPE,
     change_record,
     new_rules,
     reconfigure,
@@ -61,10 +64,6 @@ from rocking_monitor.io.rosbag2 import (
 from rocking_monitor.ros import diagnostics
 from rocking_monitor.ros.convert import offered_qos, qos_from_profile
 from rocking_monitor.ros.descriptors import declare
-
-STATE_TYPE = 'rocking_monitor_msgs/msg/RockingState'
-ARRAY_TYPE = 'rocking_monitor_msgs/msg/RockingStateArray'
-ALERT_TYPE = 'rocking_monitor_msgs/msg/RiskAlert'
 
 
 class RockingMonitorNode(Node):
@@ -111,10 +110,11 @@ class RockingMonitorNode(Node):
         sensor_qos = qos_from_profile(sensor_profile(self.node_cfg['input_queue_depth']))
         self._recorded_qos: dict[str, str] = {}
         self._qos_retry: dict[str, float] = {}
+        self._topic_names: dict = {}
         self.input_type = Imu if self.node_cfg['input_type'] == 'imu' else AccelStamped
-        self._input_kind = cdr.IMU if self.input_type is Imu else cdr.ACCEL_STAMPED
         self._input_datatype = ('sensor_msgs/msg/Imu' if self.input_type is Imu else
                                 'geometry_msgs/msg/AccelStamped')
+        self._input_kind = cdr.DECK_TYPES[self._input_datatype]
         self.input_topic = self.node_cfg['input_topic']
         self.health = diagnostics.InputHealth(self.frame_id)
         self.sub = self.create_subscription(
@@ -203,8 +203,7 @@ class RockingMonitorNode(Node):
     def _on_deck(self, data: bytes, info: dict | None) -> None:
         # two parameters, no default: so rclpy passes the message info (sequence numbers)
         received = time.perf_counter()
-        frame_len = int.from_bytes(data[12:16], 'little') if len(data) >= 16 else 0
-        self.health.arrived(info, data[16:15 + frame_len] if frame_len > 1 else b'')
+        self.health.arrived(info, cdr.header_frame_id(data))
         buf = np.frombuffer(data, dtype=np.uint8)
         start, length = self._deck_span
         length[0] = buf.shape[0]
@@ -261,9 +260,11 @@ class RockingMonitorNode(Node):
 
     def _record(self, pub, datatype: str, payloads: list[bytes], log_ns: int) -> None:
         if self._recording():
-            self.recorder.write_many(pub.topic_name, datatype, payloads,
-                                     [log_ns] * len(payloads),
-                                     qos=self._qos_of(pub.topic_name, pub.qos_profile))
+            topic = self._topic_names.get(pub)
+            if topic is None:  # asked of rcl once, not at every sample
+                topic = self._topic_names[pub] = pub.topic_name
+            self.recorder.write_many(topic, datatype, payloads, [log_ns] * len(payloads),
+                                     qos=self._qos_of(topic, pub.qos_profile))
 
     def _send_alerts(self, changes: list[LevelChange], rows: np.ndarray, sec: int, nsec: int,
                      log_ns: int) -> None:
