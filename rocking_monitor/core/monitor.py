@@ -224,6 +224,17 @@ class Monitor:
         self._object_rows = np.array([object_row(o) for o in objects])
 
     @property
+    def object_rows(self) -> np.ndarray:
+        """The kernel's rows of the objects (n, ``monitor_kernel.OBJ_COLS``)."""
+        return self._object_rows
+
+    @property
+    def last_rows(self) -> np.ndarray:
+        """The last accepted sample per object (n, ``monitor_kernel.LAST_COLS``): what the
+        next sample's segment starts from."""
+        return self._last
+
+    @property
     def settings(self) -> MonitorSettings:
         return self._settings
 

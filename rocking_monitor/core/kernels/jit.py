@@ -48,3 +48,9 @@ kernel = njit(cache=True, fastmath=False, error_model='numpy', nogil=True)
 inline_kernel = njit(cache=True, fastmath=False, error_model='numpy', nogil=True, inline='always')
 """Decorator for the small functions of the per-stage hot path (right-hand side, deck motion):
 inlined at numba's level, so no call, argument passing or reference counting per stage."""
+
+parallel_kernel = njit(cache=True, fastmath=False, error_model='numpy', nogil=True,
+                       parallel=True)
+"""Decorator for the ensemble kernels, whose ``prange`` loops run independent members on
+numba's worker threads (each member's result depends on its index alone, so the outcome does
+not depend on the number of threads)."""

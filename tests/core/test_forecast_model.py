@@ -1,0 +1,198 @@
+"""The forecast's pieces on known answers: Wilson intervals, the autoregression fit and its
+futures, the input window, and members that start from the object's current state."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rocking_monitor.core import Block, codes
+from rocking_monitor.core import forecast as F
+from rocking_monitor.core.kernels import monitor_kernel as k
+from rocking_monitor.core.monitor import Monitor, MonitoredObject
+
+
+def test_wilson_interval_matches_the_closed_form():
+    # 5 of 20: the textbook Wilson 95 % interval
+    lo, hi = F.wilson_interval(5, 20)
+    assert (float(lo), float(hi)) == pytest.approx((0.1119, 0.4687), abs=1e-4)
+    # none of n: [0, z^2 / (n + z^2)]; all of n mirrored
+    z2 = F.WILSON_Z ** 2
+    lo, hi = F.wilson_interval(0, 50)
+    assert float(lo) == 0.0 and float(hi) == pytest.approx(z2 / (50 + z2), rel=1e-12)
+    lo, hi = F.wilson_interval(50, 50)
+    assert float(hi) == 1.0 and float(lo) == pytest.approx(50 / (50 + z2), rel=1e-12)
+
+
+def _simulate_var(coefs, cov, n, seed):
+    """An independent simulation of a zero-mean VAR (numpy, not the kernel)."""
+    rng = np.random.default_rng(seed)
+    p, q, _ = coefs.shape
+    noise = rng.multivariate_normal(np.zeros(q), cov, size=n + 200)
+    x = np.zeros((n + 200, q))
+    for t in range(p, n + 200):
+        x[t] = sum(coefs[j] @ x[t - 1 - j] for j in range(p)) + noise[t]
+    return x[200:]
+
+
+KNOWN = np.array([[[1.2, 0.1], [-0.2, 0.6]], [[-0.5, 0.0], [0.1, -0.3]]])
+KNOWN_COV = np.array([[1.0, 0.4], [0.4, 0.5]])
+
+
+def test_fit_recovers_a_known_autoregression():
+    x = _simulate_var(KNOWN, KNOWN_COV, 20000, seed=1) + np.array([3.0, -1.0])
+    model = F.fit_deck_model(x, max_order=8)
+    assert model.order == 2  # BIC picks the true order
+    assert model.stable
+    np.testing.assert_allclose(model.coefs, KNOWN, atol=0.03)
+    np.testing.assert_allclose(model.residual_cov, KNOWN_COV, rtol=0.05, atol=0.02)
+    np.testing.assert_allclose(model.mean, [3.0, -1.0], atol=0.1)
+
+
+def test_futures_keep_variance_cross_correlation_and_condition_on_the_past():
+    x = _simulate_var(KNOWN, KNOWN_COV, 20000, seed=2)
+    model = F.fit_deck_model(x[:10000], max_order=8)
+    seeds = np.arange(400)
+    fut = F.draw_futures(model, x[:10000], 300, seeds)
+    late = fut[:, 100:].reshape(-1, 2)  # far past the model's memory: the stationary law
+    np.testing.assert_allclose(late.var(axis=0), x.var(axis=0), rtol=0.08)
+    assert np.corrcoef(late.T)[0, 1] == pytest.approx(np.corrcoef(x.T)[0, 1], abs=0.05)
+    # one step ahead the spread is the innovation's, the mean the one-step prediction
+    first = fut[:, 0]
+    np.testing.assert_allclose(first.std(axis=0), np.sqrt(np.diag(model.residual_cov)),
+                               rtol=0.12)
+    predicted = sum(model.coefs[j] @ (x[9999 - j] - model.mean) for j in range(2)) + model.mean
+    np.testing.assert_allclose(first.mean(axis=0), predicted, atol=0.15)
+    assert np.all(first.std(axis=0) < 0.8 * x.std(axis=0))  # sharper than stationary
+    # a burn-in forgets the start: the first step then has the stationary spread
+    free = F.draw_futures(model, x[:10000], 1, seeds, burn=F.burn_in(model, 0.25))
+    np.testing.assert_allclose(free[:, 0].std(axis=0), x.std(axis=0), rtol=0.12)
+    # a member's future depends on its seed alone
+    np.testing.assert_array_equal(F.draw_futures(model, x[:10000], 300, seeds[7:8])[0],
+                                  fut[7])
+
+
+def test_quiet_channels_are_held_at_their_mean():
+    x = _simulate_var(KNOWN, KNOWN_COV, 4000, seed=3)
+    x3 = np.column_stack([x, np.full(4000, -0.25)])
+    model = F.fit_deck_model(x3, max_order=6)
+    fut = F.draw_futures(model, x3, 50, np.arange(5))
+    np.testing.assert_array_equal(fut[:, :, 2], -0.25)
+    assert model.order == 2
+
+
+def _window(dt=0.25, window=60.0):
+    return F.DeckWindow(F.ForecastSettings(window=window, min_window=window / 2, dt=dt,
+                                           max_order=4), 3)
+
+
+def test_window_bins_are_the_same_sample_by_sample_and_in_one_batch():
+    rng = np.random.default_rng(4)
+    t = np.cumsum(rng.uniform(0.005, 0.015, 9000))
+    xs = rng.normal(size=(t.size, 3))
+    one, batch = _window(), _window()
+    for j in range(t.size):
+        one.add(t[j:j + 1], xs[j:j + 1])
+    batch.add(t, xs)
+    b1, w1, g1 = one.recent()
+    b2, w2, g2 = batch.recent()
+    np.testing.assert_array_equal(b1, b2)
+    np.testing.assert_array_equal(w1, w2)
+    assert not g1 and not g2
+    assert b1.shape[0] == 240  # the window's 60 s of 0.25 s bins
+    # the last bin is the mean of its samples
+    last = math.floor(t[-1] / 0.25) - 1
+    inside = np.floor(t / 0.25) == last
+    np.testing.assert_allclose(b1[-1], xs[inside].mean(axis=0), rtol=1e-12)
+    assert batch.last_bin_time == pytest.approx((last + 0.5) * 0.25)
+
+
+def test_a_gap_cuts_the_window_and_is_reported():
+    w = _window()
+    t = np.arange(0.0, 80.0, 0.01)
+    t = t[(t < 40.0) | (t > 42.0)]
+    w.add(t, np.ones((t.size, 3)))
+    bins, _, gaps = w.recent()
+    assert gaps
+    assert bins.shape[0] == pytest.approx((80.0 - 42.0) / 0.25, abs=2)
+    assert np.all(bins == 1.0)
+
+
+def _quiet_monitor(seconds=130.0, rate=20.0):
+    block = Block(0.5, 2.0, mu_s=0.8, mu_k=0.7)
+    monitor = Monitor([MonitoredObject('box', block)])
+    t = np.arange(0.0, seconds, 1.0 / rate)
+    rng = np.random.default_rng(5)
+    noise = 1e-3 * rng.normal(size=(t.size, 2))  # a quiet deck
+    fz = 9.80665 + 1e-3 * rng.normal(size=t.size)
+    settings = F.ForecastSettings(window=120.0, min_window=120.0, horizon=30.0, members=40,
+                                  period=1000.0, max_order=10)
+    fc = F.Forecaster(monitor, settings)
+    monitor.process_batch(t, noise[:, 0], noise[:, 1], fz, store=False)
+    fc.add(t, noise[:, 0], noise[:, 1], fz)
+    assert fc.due(float(t[-1]))
+    return monitor, fc, block
+
+
+@pytest.mark.parametrize('energy_ratio, overturns', [(1.05, True), (0.95, False)])
+def test_members_start_from_the_current_state(energy_ratio, overturns):
+    """On a quiet deck a block rocking outward from theta = psi/2 overturns exactly when its
+    energy ratio exceeds 1 (no impact before it would): every member agrees."""
+    monitor, fc, block = _quiet_monitor()
+    psi, R, g = block.psi, block.R, 9.80665
+    theta = 0.5 * psi
+    # eta = (2/3 R w^2 / g + cos(psi - theta) - cos psi) / (1 - cos psi)
+    w2 = (energy_ratio * (1 - math.cos(psi)) - math.cos(psi - theta) + math.cos(psi)) * (
+        1.5 * g / R)
+    st = monitor.states[0]
+    st[codes.S_MODE], st[codes.S_THETA], st[codes.S_OMEGA] = codes.ROCK, theta, math.sqrt(w2)
+    st[codes.S_SIGMA] = 1.0
+    result = F.compute_forecast(fc.job())
+    o = result.objects[0]
+    assert o.p_overturn == (1.0 if overturns else 0.0)
+    assert o.p_warning == 1.0  # the start is already at WARNING by energy or angle
+    if overturns:
+        assert 0.0 < o.time_to_overturn_mean < 5.0
+        assert o.theta_norm_max_median == pytest.approx(1.0, abs=1e-6)
+    else:
+        assert o.theta_norm_max_p95 < 1.0
+    assert result.validity == F.Validity.VALID, result.reason
+
+
+def test_a_block_at_rest_on_a_quiet_deck_never_moves():
+    monitor, fc, _ = _quiet_monitor()
+    result = F.compute_forecast(fc.job())
+    o = result.objects[0]
+    assert (o.p_overturn, o.p_clearance, o.p_warning) == (0.0, 0.0, 0.0)
+    assert o.theta_norm_max_p95 == 0.0 and o.slide_max_p95 == 0.0
+    assert o.p_overturn_interval[0] == 0.0
+    assert monitor.status[0, k.O_MODE] == codes.REST
+
+
+def test_the_outcome_does_not_depend_on_the_thread_count():
+    import numba
+    monitor, fc, block = _quiet_monitor()
+    st = monitor.states[0]
+    st[codes.S_MODE], st[codes.S_THETA], st[codes.S_OMEGA] = codes.ROCK, 0.1 * block.psi, 0.3
+    st[codes.S_SIGMA] = 1.0
+    job = fc.job()
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = F.compute_forecast(job)
+    finally:
+        numba.set_num_threads(before)
+    many = F.compute_forecast(job)
+    np.testing.assert_array_equal(one.outcomes, many.outcomes)
+    np.testing.assert_array_equal(one.fan, many.fan)
+
+
+def test_settings_refuse_what_cannot_work():
+    with pytest.raises(ValueError, match='members'):
+        F.ForecastSettings(members=0)
+    with pytest.raises(ValueError, match='min_window'):
+        F.ForecastSettings(window=100.0, min_window=200.0)
+    with pytest.raises(ValueError, match='step_tau'):
+        F.ForecastSettings(step_tau=0.5)
+    with pytest.raises(ValueError, match='max_order bins'):
+        F.ForecastSettings(window=10.0, min_window=5.0, max_order=40)
