@@ -28,6 +28,19 @@
     rerun_mode: 'off'  # live Rerun views: off, save (to rerun_path), spawn (a viewer) or serve (gRPC, for a viewer that connects)
     rerun_path: rocking_monitor.rrd  # .rrd file for rerun_mode save
     rerun_draw_rate: 20.0  # [Hz] how often the block and phase trail are drawn
+    forecast_enabled: true  # publish ~/forecast: the ensemble forecast of overturning and sliding (docs/model.md)
+    forecast_window: 600.0  # [s] deck input the forecast's deck model is fitted to
+    forecast_min_window: 120.0  # [s] no forecast from less input (flagged WINDOW_SHORT until forecast_window is full)
+    forecast_horizon: 600.0  # [s] how far ahead the forecast looks
+    forecast_members: 200  # [members] deck futures drawn per forecast
+    forecast_period: 60.0  # [s] a forecast at the first accepted sample of each period of stamps
+    forecast_dt: 0.25  # [s] bin width of the deck model (the input is averaged over it)
+    forecast_max_order: 40  # highest order of the deck model tried (BIC picks)
+    forecast_step_tau: 0.05  # the members' RK4 step (normalized; an object's own step if coarser)
+    forecast_seed: 0  # seed of the members (with the forecast's period index)
+    forecast_threads: 0  # [threads] threads of the forecast process (0: every core but one)
+    forecast_alert_probability: 0.1  # P(overturn) or P(clearance) that raises a WARNING on ~/forecast_alerts
+    forecast_critical_probability: 0.5  # P(overturn) that raises a CRITICAL on ~/forecast_alerts
     objects: [generator, container]  # names of the monitored objects; each has its own parameters under its name
     generator:  # the paper's slender block with sliding (B/H = 1/4)
       width: 1.0  # [m] block width B

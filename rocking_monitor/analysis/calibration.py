@@ -21,7 +21,12 @@ import numpy as np
 
 from rocking_monitor.analysis.seastate import SeaState, deck_motion
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.forecast import ForecastSettings, Forecaster, compute_forecast, wilson_interval
+from rocking_monitor.core.forecast import (
+    Forecaster,
+    ForecastSettings,
+    compute_forecast,
+    wilson_interval,
+)
 from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, MonitoredObject
 
@@ -157,3 +162,34 @@ def expected_events_z(p: np.ndarray, o: np.ndarray) -> float:
     var = float(np.sum(p * (1.0 - p)))
     diff = float(o.sum() - p.sum())
     return diff / math.sqrt(var) if var > 0.0 else (0.0 if abs(diff) < 0.5 else math.inf)
+
+
+# -- the standard check: three objects, three sea states -----------------------------------
+
+def standard_objects() -> list[MonitoredObject]:
+    """A slender and a stocky rocker and a low-friction slider (0.3 m clearance), all facing
+    beam seas (their rocking axis along the deck's y)."""
+    from rocking_monitor.core.block import Block
+    beam = math.pi / 2.0
+    return [MonitoredObject('slender', Block(0.6, 2.0, mu_s=0.6, mu_k=0.55), yaw=beam,
+                            clearance=0.3),
+            MonitoredObject('stocky', Block(0.8, 2.0, mu_s=0.6, mu_k=0.55), yaw=beam,
+                            clearance=0.3),
+            MonitoredObject('slider', Block(1.2, 1.0, mu_s=0.3, mu_k=0.25), yaw=beam,
+                            clearance=0.3)]
+
+
+STANDARD_SEAS = {'benign': 0.4, 'marginal': 2.2, 'severe': 3.0}  # Hs [m]
+
+
+def standard_sea(hs: float, tp: float = 9.0) -> SeaState:
+    """Beam seas on a vessel whose deck IMU sits 5 m forward, 2 m to port and 2 m above the
+    centre of rotation; a Gaussian sea (Rayleigh amplitudes), as the forecast assumes."""
+    return SeaState(hs=hs, tp=tp, heading=math.pi / 2.0, imu_position=(5.0, 2.0, 2.0),
+                    random_amplitudes=True)
+
+
+def standard_settings(**changes) -> ForecastSettings:
+    """The default 10 min window, a 2 min horizon, 100 members."""
+    base = ForecastSettings(window=600.0, min_window=600.0, horizon=120.0, members=100)
+    return replace(base, **changes)

@@ -6,7 +6,8 @@ The model (documented in ``docs/model.md``):
 * Waves: JONSWAP spectrum ``S(w)`` [m^2 s/rad] for significant wave height ``hs`` [m], peak
   period ``tp`` [s] and peakedness ``gamma``, scaled so that ``4 sqrt(m0) = hs``; deep water,
   wave number ``k = w^2 / g``; ``n`` components with random phases (seeded, reproducible)
-  and frequencies jittered inside their bins so the record does not repeat.
+  and frequencies jittered inside their bins so the record does not repeat; with
+  ``random_amplitudes`` Rayleigh amplitudes as well (a Gaussian sea).
 * Vessel (linear, one degree of freedom per motion): heave follows the wave elevation through
   a second-order resonator (natural period ``heave_period``), roll and pitch follow the wave
   slope ``k a`` through resonators of their own natural periods and damping ratios. Heading
@@ -46,6 +47,10 @@ class SeaState:
     imu_position: tuple[float, float, float] = (20.0, 5.0, 8.0)  # [m] from rotation centre
     components: int = 256
     seed: int = 1
+    # Rayleigh amplitudes (each component's squared amplitude exponential about its spectral
+    # share): the record is then a sample of a Gaussian process, whose window statistics
+    # scatter as a real sea's do; False keeps every amplitude at its share (less scatter)
+    random_amplitudes: bool = False
 
     def __post_init__(self) -> None:
         for name in ('hs', 'tp', 'gamma', 'roll_period', 'pitch_period', 'heave_period',
@@ -105,6 +110,8 @@ def deck_motion(sea: SeaState, duration: float, rate: float, t0: float = 0.0,
     w = edges[:-1] + dw * rng.uniform(0.0, 1.0, sea.components)
     amp = np.sqrt(2.0 * jonswap(w, sea.hs, sea.tp, sea.gamma) * dw)
     phase = rng.uniform(0.0, 2.0 * math.pi, sea.components)
+    if sea.random_amplitudes:
+        amp = amp * np.sqrt(rng.exponential(1.0, sea.components))
     k = w ** 2 / g
     ch, sh = math.cos(sea.heading), math.sin(sea.heading)
     # complex amplitudes of each motion per component (elevation eta = a cos(w t + phase))

@@ -22,6 +22,7 @@ recording reproduces the live forecasts bit for bit.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 from enum import IntFlag
@@ -82,13 +83,16 @@ class ForecastSettings:
     period: float = 60.0       # [s] a forecast at the first sample of each period of stamps
     dt: float = 0.25           # [s] bin width of the deck model
     max_order: int = 40        # highest autoregression order tried
-    step_tau: float = 0.02     # the members' RK4 step (normalized), coarser than the monitor's
+    step_tau: float = 0.05     # the members' RK4 step (normalized; bench_forecast: as good)
     seed: int = 0
     fan_members: int = 20      # members whose theta/psi is kept for plots
     fan_dt: float = 1.0        # [s] spacing of the kept theta/psi
     # False draws the futures from the stationary law of the fitted model, ignoring the last
     # seconds of input (the baseline that conditioning must beat)
     conditioned: bool = True
+    # each member's sea is as strong as the window allows, not exactly as strong as the
+    # window's estimate (see level_scales); False uses the plug-in estimate
+    level_uncertainty: bool = True
 
     def __post_init__(self) -> None:
         def positive(name: str, high: float) -> None:
@@ -218,6 +222,35 @@ def burn_in(model: DeckModel, dt: float) -> int:
     return int(min(max(10.0 * decay, 10.0 * model.order), 1e5))
 
 
+def variance_dof(x: np.ndarray) -> float:
+    """Effective degrees of freedom of the variance estimate of ``x`` (N, q): Bartlett's
+    ``N / (1 + 2 sum_k rho_k^2)`` for each channel (lags up to N/4), the smallest over the
+    channels that move (the least certain one)."""
+    n = x.shape[0]
+    y = x - x.mean(axis=0)
+    var = y.var(axis=0)
+    loud = var > max(float(var.max()) * 1e-3, QUIET_STD ** 2)
+    best = math.inf
+    size = 1 << int(math.ceil(math.log2(2 * n)))
+    for ch in np.flatnonzero(loud):
+        spec = np.fft.rfft(y[:, ch], size)
+        acov = np.fft.irfft(spec * np.conj(spec), size)[:n // 4] / n
+        rho = acov[1:] / acov[0]
+        best = min(best, n / (1.0 + 2.0 * float(np.sum(rho * rho))))
+    return best
+
+
+def level_scales(dof: float, seeds: np.ndarray) -> np.ndarray:
+    """Per-member noise multipliers ``sqrt(dof / chi2(dof))``: the sea's variance given its
+    estimate from a window with ``dof`` degrees of freedom (scale-invariant prior), so a
+    short window widens the spread of the members instead of trusting one estimate."""
+    if not math.isfinite(dof):
+        return np.ones(seeds.shape[0])
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(
+        [int(v) & 0xFFFFFFFF for v in seeds[:4]] + [seeds.shape[0]])))
+    return np.sqrt(dof / rng.chisquare(dof, seeds.shape[0]))
+
+
 def wilson_interval(successes: np.ndarray | int, n: int,
                     z: float = WILSON_Z) -> tuple[np.ndarray, np.ndarray]:
     """Wilson score interval ``(low, high)`` of a binomial proportion ``successes / n``."""
@@ -293,6 +326,7 @@ class ForecastJob:
     params: np.ndarray
     objects: np.ndarray
     last: np.ndarray
+    stamp: tuple[int, int] = (0, 0)  # the t0 sample's header stamp (sec, nanosec)
 
 
 @dataclass(frozen=True)
@@ -330,6 +364,7 @@ class ForecastResult:
     outcomes: np.ndarray = field(repr=False)  # (M, n, RES_COLS)
     fan: np.ndarray = field(repr=False)       # (F, n, L) theta/psi every fan_dt
     fan_dt: float = 1.0
+    stamp: tuple[int, int] = (0, 0)  # the t0 sample's header stamp (sec, nanosec)
 
     @property
     def valid(self) -> bool:
@@ -387,12 +422,14 @@ def compute_forecast(job: ForecastJob) -> ForecastResult:
     steps = int(math.ceil((job.t0 + s.horizon - t_first) / s.dt)) + 1
     n = job.states.shape[0]
     seeds = member_seeds(s.seed, job.slot, s.members)
+    scales = (level_scales(variance_dof(job.bins), seeds) if s.level_uncertainty
+              else np.ones(s.members))
     out = np.zeros((s.members, n, e.RES_COLS))
     fan_every = max(1, int(round(s.fan_dt / s.dt)))
     fan = np.full((min(s.fan_members, s.members), n, steps // fan_every + 1), math.nan)
     e.run_ensemble(model.mean, model.coefs, model.chol, tail, t_first, s.dt, steps, burn, seeds,
-                   job.states, forecast_params(job.params, s.step_tau), job.objects, job.last,
-                   job.t0, s.horizon, job.rotation, out, fan, fan_every)
+                   scales, job.states, forecast_params(job.params, s.step_tau), job.objects,
+                   job.last, job.t0, s.horizon, job.rotation, out, fan, fan_every)
     objects = [_summary(name, out[:, i]) for i, name in enumerate(job.names)]
     if any(o.stalled for o in objects):
         validity |= Validity.STALLED
@@ -401,7 +438,7 @@ def compute_forecast(job: ForecastJob) -> ForecastResult:
     return ForecastResult(t0=job.t0, horizon=s.horizon, members=s.members,
                           window_used=job.bins.shape[0] * s.dt, validity=int(validity),
                           order=model.order, objects=objects, outcomes=out, fan=fan,
-                          fan_dt=fan_every * s.dt)
+                          fan_dt=fan_every * s.dt, stamp=job.stamp)
 
 
 def _summary(name: str, res: np.ndarray) -> ObjectForecast:
@@ -440,8 +477,12 @@ class Forecaster:
     accepted sample of each ``period`` of stamps once ``min_window`` of input is there.
     """
 
-    def __init__(self, monitor: Monitor, settings: ForecastSettings | None = None) -> None:
+    def __init__(self, monitor: Monitor, settings: ForecastSettings | None = None,
+                 at: list[float] | None = None) -> None:
         self.monitor = monitor
+        # explicit instants [s] instead of one per period: the first accepted sample at or
+        # after each (offline forecasts at chosen times)
+        self._at = None if at is None else sorted(float(x) for x in at)
         self.settings = settings or ForecastSettings()
         ms = monitor.settings
         self.rotation = k.ROTATION_OFF if ms.deck_rotation == 'off' else (
@@ -475,15 +516,37 @@ class Forecaster:
     def due(self, t: float) -> bool:
         """Whether a forecast starts at the accepted sample stamped ``t`` [s] (call after
         :meth:`add` of that sample and its monitor step)."""
-        slot = math.floor(t / self.settings.period)
+        slot = self._slot_of(t)
         if slot == self._slot:
             return False
         self._slot = slot
+        if slot < 0 and self._at is not None:  # before the first instant asked for
+            return False
         bins, _, _ = self.window.recent()
         return bins.shape[0] * self.settings.dt >= self.settings.min_window
 
-    def job(self) -> ForecastJob:
-        """The forecast's input now (copies: the monitor may go on)."""
+    def next_candidate(self, t: np.ndarray) -> int:
+        """Index of the first stamp in ``t`` [s] in another period than the last forecast
+        instant's (where :meth:`due` may say yes), or -1."""
+        if self._slot is None:
+            return 0 if t.size else -1
+        if self._at is None:
+            slots = np.floor(t / self.settings.period)
+        else:
+            slots = np.searchsorted(np.asarray(self._at), t, side='right') - 1.0
+        hits = np.flatnonzero(slots != self._slot)
+        return int(hits[0]) if hits.size else -1
+
+    def _slot_of(self, t: float) -> int:
+        """The period of stamps ``t`` falls in (or the index of the last explicit instant
+        at or before it; -1 before the first)."""
+        if self._at is None:
+            return math.floor(t / self.settings.period)
+        return bisect.bisect_right(self._at, t) - 1
+
+    def job(self, stamp: tuple[int, int] = (0, 0)) -> ForecastJob:
+        """The forecast's input now (copies: the monitor may go on); ``stamp`` the header
+        stamp of the sample it starts from."""
         bins, within, gaps = self.window.recent()
         m = self.monitor
         return ForecastJob(
@@ -491,4 +554,74 @@ class Forecaster:
             within_var=within, t_last_bin=self.window.last_bin_time, gaps=gaps,
             rotation=self.rotation, names=[o.name for o in m.objects],
             states=m.states.copy(), params=m.params.copy(), objects=m.object_rows.copy(),
-            last=m.last_rows.copy())
+            last=m.last_rows.copy(), stamp=(int(stamp[0]), int(stamp[1])))
+
+
+# -- forecast levels and their alerts ------------------------------------------------------
+
+LEVEL_REST, LEVEL_WARNING, LEVEL_CRITICAL = 0, 3, 4  # the Risk / RiskAlert LEVEL_* values
+
+
+@dataclass(frozen=True)
+class ForecastAlertSettings:
+    """When a forecast raises an alert (probabilities [1])."""
+
+    alert_probability: float = 0.1     # P(overturn) or P(clearance) for WARNING
+    critical_probability: float = 0.5  # P(overturn) for CRITICAL
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.alert_probability <= self.critical_probability <= 1.0:
+            raise ValueError(f'forecast probabilities must satisfy 0 < alert_probability '
+                             f'({self.alert_probability}) <= critical_probability '
+                             f'({self.critical_probability}) <= 1')
+
+
+def forecast_level(o: ObjectForecast, alerts: ForecastAlertSettings) -> int:
+    """The forecast's level for one object (``LEVEL_*``)."""
+    if o.p_overturn >= alerts.critical_probability:
+        return LEVEL_CRITICAL
+    if o.p_overturn >= alerts.alert_probability or o.p_clearance >= alerts.alert_probability:
+        return LEVEL_WARNING
+    return LEVEL_REST
+
+
+def forecast_reason(o: ObjectForecast, result: ForecastResult,
+                    alerts: ForecastAlertSettings) -> str:
+    """Why the forecast is at its level, with the figures (and the validity if not valid)."""
+    lo, hi = o.p_overturn_interval
+    text = (f'forecast: P(overturn within {result.horizon:g} s) {o.p_overturn:.2f} '
+            f'[{lo:.2f}, {hi:.2f}]')
+    level = forecast_level(o, alerts)
+    if level == LEVEL_CRITICAL:
+        text += f' >= {alerts.critical_probability:g}'
+    elif level == LEVEL_WARNING:
+        if o.p_overturn >= alerts.alert_probability:
+            text += f' >= {alerts.alert_probability:g}'
+        else:
+            clo, chi = o.p_clearance_interval
+            text += (f'; P(slide reaches clearance) {o.p_clearance:.2f} [{clo:.2f}, '
+                     f'{chi:.2f}] >= {alerts.alert_probability:g}')
+    if not result.valid:
+        text += f' (not valid: {result.reason})'
+    return text
+
+
+class ForecastLevels:
+    """Each object's forecast level; :meth:`update` says which changed."""
+
+    def __init__(self, n: int, alerts: ForecastAlertSettings | None = None) -> None:
+        self.alerts = alerts or ForecastAlertSettings()
+        self.levels = [LEVEL_REST] * n
+        self._first = True
+
+    def update(self, result: ForecastResult) -> list[tuple[int, int, int]]:
+        """``(index, level, previous)`` for each object whose level changed (every object
+        at the first forecast)."""
+        changes = []
+        for i, o in enumerate(result.objects):
+            level = forecast_level(o, self.alerts)
+            if self._first or level != self.levels[i]:
+                changes.append((i, level, self.levels[i]))
+            self.levels[i] = level
+        self._first = False
+        return changes

@@ -31,6 +31,7 @@ from mcap.records import Channel, Chunk, Metadata, Schema
 from rocking_monitor.core.kernels import monitor_kernel as mk
 from rocking_monitor.core.state_fields import FIELD_COLUMN, STATE_FIELDS
 from rocking_monitor.io import cdr
+from rocking_monitor.io.forecast_msg import FORECAST_TYPE, ForecastDecodeError, decode_forecast
 
 MAGIC = b'\x89MCAP0\r\n'
 _SCHEMA, _CHANNEL, _MESSAGE, _CHUNK, _DATA_END, _FOOTER = 0x03, 0x04, 0x05, 0x06, 0x0F, 0x02
@@ -502,3 +503,25 @@ def read_states(path: str | pathlib.Path, topic: str | None = None, check_crc: b
             out_rows[:, col] = sel[:, cdr.S_FIELDS + j]
         result[raw.decode()] = ObjectStates(name=raw.decode(), t=t, rows=out_rows)
     return result, problems
+
+
+def read_forecasts(path: str | pathlib.Path, check_crc: bool = True
+                   ) -> tuple[list[dict], list[str]]:
+    """The RiskForecast messages of a bag (``io.forecast_msg.decode_forecast`` fields, in
+    log order) and the problems: the files' and each message that cannot be read."""
+    files = bag_files(path)
+    topics, _ = list_topics(path, check_crc)
+    chosen = [t.name for t in topics if t.datatype == FORECAST_TYPE]
+    out: list[dict] = []
+    bad: list[str] = []
+
+    def take(found: FileWalk, buf: np.ndarray, rows: np.ndarray) -> None:
+        for name in chosen:
+            for s, n in _on_topic(found, rows, name)[:, 2:4].tolist():
+                try:
+                    out.append(decode_forecast(buf[s:s + n].tobytes()))
+                except ForecastDecodeError as err:
+                    bad.append(f'{found.path}: {err}')
+
+    problems = _walk_files(files, take, check_crc=check_crc) if chosen else []
+    return out, problems + bad

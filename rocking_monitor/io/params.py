@@ -24,6 +24,7 @@ import yaml
 
 from rocking_monitor.core import schema
 from rocking_monitor.core.block import Block, ModelOptions
+from rocking_monitor.core.forecast import ForecastAlertSettings, ForecastSettings
 from rocking_monitor.core.monitor import MonitoredObject, MonitorSettings, RiskThresholds
 from rocking_monitor.core.output_rules import AlertSettings
 from rocking_monitor.core.schema import Param
@@ -86,6 +87,32 @@ NODE_PARAMS = (
     Param('rerun_path', 'rocking_monitor.rrd', '', '.rrd file for rerun_mode save'),
     Param('rerun_draw_rate', 20.0, 'Hz', 'how often the block and phase trail are drawn',
           low=0.1, high=1000.0),
+    Param('forecast_enabled', True, '', 'publish ~/forecast: the ensemble forecast of '
+          'overturning and sliding (docs/model.md)'),
+    Param('forecast_window', 600.0, 's', 'deck input the forecast\'s deck model is fitted to',
+          low=10.0, high=86400.0),
+    Param('forecast_min_window', 120.0, 's', 'no forecast from less input (flagged '
+          'WINDOW_SHORT until forecast_window is full)', low=10.0, high=86400.0),
+    Param('forecast_horizon', 600.0, 's', 'how far ahead the forecast looks', low=1.0,
+          high=86400.0),
+    Param('forecast_members', 200, 'members', 'deck futures drawn per forecast', low=1,
+          high=100000),
+    Param('forecast_period', 60.0, 's', 'a forecast at the first accepted sample of each '
+          'period of stamps', low=1.0, high=86400.0),
+    Param('forecast_dt', 0.25, 's', 'bin width of the deck model (the input is averaged '
+          'over it)', low=0.01, high=10.0),
+    Param('forecast_max_order', 40, '', 'highest order of the deck model tried (BIC picks)',
+          low=1, high=200),
+    Param('forecast_step_tau', 0.05, '1', "the members' RK4 step (normalized; an object's "
+          'own step if coarser)', low=1e-4, high=0.05),
+    Param('forecast_seed', 0, '', 'seed of the members (with the forecast\'s period index)',
+          low=0, high=2 ** 31 - 1),
+    Param('forecast_threads', 0, 'threads', 'threads of the forecast process (0: every core '
+          'but one)', low=0, high=1024),
+    Param('forecast_alert_probability', 0.1, '1', 'P(overturn) or P(clearance) that raises a '
+          'WARNING on ~/forecast_alerts', low=1e-6, high=1.0),
+    Param('forecast_critical_probability', 0.5, '1', 'P(overturn) that raises a CRITICAL on '
+          '~/forecast_alerts', low=1e-6, high=1.0),
     Param('objects', ['object'], '', 'names of the monitored objects; each has its own '
           'parameters under its name'),
 )
@@ -237,11 +264,27 @@ def monitor_config(flat: dict) -> tuple[dict, list[MonitoredObject], MonitorSett
         raise
     except ValueError as err:
         raise ConfigError(str(err)) from None
+    forecast_settings(node)  # inconsistent forecast settings are refused up front
     settings = MonitorSettings(gravity_included=node['gravity_included'],
                                max_gap=node['max_gap'], max_accel=node['max_accel'],
                                deck_rotation=node['deck_rotation'],
                                rotation_filter=node['rotation_filter'])
     return node, objects, settings
+
+
+def forecast_settings(node: dict) -> tuple[ForecastSettings, ForecastAlertSettings]:
+    """The forecast's settings of validated node values (ConfigError if inconsistent)."""
+    try:
+        return (ForecastSettings(
+            window=node['forecast_window'], min_window=node['forecast_min_window'],
+            horizon=node['forecast_horizon'], members=node['forecast_members'],
+            period=node['forecast_period'], dt=node['forecast_dt'],
+            max_order=node['forecast_max_order'], step_tau=node['forecast_step_tau'],
+            seed=node['forecast_seed']),
+            ForecastAlertSettings(node['forecast_alert_probability'],
+                                  node['forecast_critical_probability']))
+    except ValueError as err:
+        raise ConfigError(str(err).replace('forecast ', 'parameter forecast_', 1)) from None
 
 
 def alert_settings(node: dict) -> AlertSettings:

@@ -24,6 +24,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core.forecast import (
+    Forecaster,
+    ForecastLevels,
+    ForecastResult,
+    compute_forecast,
+    forecast_reason,
+)
 from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk
 from rocking_monitor.core.output_rules import LevelChange, OutputRules, alert_fields
@@ -39,6 +46,7 @@ from rocking_monitor.io.bag_read import (
     scan_metadata,
     walk,
 )
+from rocking_monitor.io.forecast_msg import FORECAST_TYPE, encode_forecast, forecast_values
 from rocking_monitor.io.mcap_record import Recorder
 from rocking_monitor.io.rosbag2 import alerts_profile, array_profile, qos_yaml, states_profile
 
@@ -47,6 +55,8 @@ ALERTS_TOPIC = f'/{table.NODE_NAME}/alerts'
 ARRAY_TOPIC = f'/{table.NODE_NAME}/state_array'
 ARRAY_TYPE = 'rocking_monitor_msgs/msg/RockingStateArray'
 ALERT_TYPE = 'rocking_monitor_msgs/msg/RiskAlert'
+FORECAST_TOPIC = f'/{table.NODE_NAME}/forecast'
+FORECAST_ALERTS_TOPIC = f'/{table.NODE_NAME}/forecast_alerts'
 # Run-time parameter changes, as the node records them: a std_msgs/String holding JSON
 # {"after_accepted": n, "stamp": [sec, nanosec], "changes": {name: value}}; the change applies
 # from the (n + 1)-th accepted sample on, in the node and in a replay alike.
@@ -146,6 +156,11 @@ class ReplayResult:
     not_reported: int
     changes: int = 0  #: recorded run-time parameter changes applied
     alerts: int = 0
+    #: ``(accepted sample, result)`` of each forecast, when ``forecast_enabled``
+    forecasts: list[tuple[int, ForecastResult]] = dataclasses.field(default_factory=list)
+    #: ``(forecast, object index, level, previous)`` at each change of forecast level
+    forecast_changes: list[tuple[int, int, int, int]] = dataclasses.field(
+        default_factory=list)
 
     @property
     def objects(self) -> list[MonitoredObject]:
@@ -165,11 +180,14 @@ class ReplayResult:
 def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
                topic: str | None = None,
                on_progress: Callable[[str, float], None] | None = None,
-               check_crc: bool = True, apply_changes: bool = True) -> ReplayResult:
+               check_crc: bool = True, apply_changes: bool = True,
+               forecast_at: list[float] | None = None) -> ReplayResult:
     """Read the deck topic of ``bag`` and run the monitor over it. ``flat_params`` are node
     parameters (dotted names); None uses the configuration recorded in the bag. The run-time
     parameter changes the node recorded are applied at the sample they applied to live
-    (``apply_changes``), so a replay reproduces a run with changes exactly."""
+    (``apply_changes``), so a replay reproduces a run with changes exactly. With
+    ``forecast_enabled`` the forecasts are made at the node's instants, or at the first
+    accepted sample at or after each stamp of ``forecast_at`` [s]."""
     deck = read_deck(bag, topic, None if on_progress is None else
                      lambda x: on_progress('reading', x), check_crc=check_crc)
     if flat_params is None:
@@ -187,6 +205,12 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
     verdict = np.full(len(deck), -1, dtype=np.int8)
     idx = np.flatnonzero(reported)
     outs, keeps, levels, level_changes = [], [], [], []
+    forecaster = forecast_levels = None
+    if node_cfg['forecast_enabled'] or forecast_at is not None:
+        fsettings, falerts = table.forecast_settings(node_cfg)
+        forecaster = Forecaster(monitor, fsettings, at=forecast_at)
+        forecast_levels = ForecastLevels(len(objects), falerts)
+    forecasts, forecast_changes = [], []
     step = max(1000, len(idx) // 50)
     pos = 0
     pending = list(changes)
@@ -201,11 +225,25 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
             node_cfg = reconfigure(monitor, rules, flat_params)
             continue
         sel = idx[pos:pos + limit]
+        candidate = -1 if forecaster is None else forecaster.next_candidate(deck.t[sel])
+        if candidate >= 0:  # stop right after it: the forecast starts from the state there
+            sel = sel[:candidate + 1]
         # the angular columns count only when settings.deck_rotation asks for them
         v, out = monitor.process_batch(deck.t[sel], deck.f[sel, 0], deck.f[sel, 1],
                                        deck.f[sel, 2], deck.omega[sel, 0], deck.omega[sel, 1])
         verdict[sel] = v
         ok = (v == k.ACCEPTED) | (v == k.ACCEPTED_AFTER_GAP)
+        if forecaster is not None:
+            a = sel[ok]
+            forecaster.add(deck.t[a], deck.f[a, 0], deck.f[a, 1], deck.f[a, 2],
+                           deck.omega[a, 0], deck.omega[a, 1])
+            last = sel[-1]
+            if candidate >= 0 and ok[-1] and forecaster.due(float(deck.t[last])):
+                result = compute_forecast(forecaster.job(
+                    (int(deck.stamp_sec[last]), int(deck.stamp_nanosec[last]))))
+                forecast_changes += [(len(forecasts), *ch)
+                                     for ch in forecast_levels.update(result)]
+                forecasts.append((rules.accepted + int(ok.sum()) - 1, result))
         offset = rules.accepted
         taken = rules.take(out[ok])
         outs.append(out[ok])
@@ -226,7 +264,8 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
                         levels=np.concatenate(levels) if levels else np.zeros((0, n), np.int8),
                         level_changes=level_changes, monitor=monitor, node_cfg=node_cfg,
                         flat_params=dict(flat_params),
-                        not_reported=int(np.count_nonzero(~reported)), changes=len(changes))
+                        not_reported=int(np.count_nonzero(~reported)), changes=len(changes),
+                        forecasts=forecasts, forecast_changes=forecast_changes)
 
 
 def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
@@ -269,6 +308,7 @@ def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
                 result.rows[start:stop], a_sec[start:stop], a_nsec[start:stop]),
                 a_ns[start:stop], qos=qos_yaml([array_profile()]))
     result.alerts = _write_alerts(rec, result, frame)
+    _write_forecasts(rec, result, frame)
     rec.close()
     if not rec.ok:
         raise BagError(rec.error)
@@ -292,6 +332,44 @@ def _write_alerts(rec: Recorder, result: ReplayResult, frame: str) -> int:
                                                          ch.level, ch.previous))
         rec.write(ALERTS_TOPIC, ALERT_TYPE, data, int(deck.log_time_ns[s]), qos=qos)
     return len(result.level_changes)
+
+
+def _write_forecasts(rec: Recorder, result: ReplayResult, frame: str) -> None:
+    """Each forecast's RiskForecast per object, and a RiskAlert on ``forecast_alerts`` at each
+    change of forecast level, as the node sends them."""
+    if not result.forecasts:
+        return
+    deck = result.deck
+    _, alerts = table.forecast_settings(result.node_cfg)
+    state_qos = qos_yaml([states_profile(len(result.objects))])
+    alert_qos = qos_yaml([alerts_profile(len(result.objects))])
+    changes: dict[int, list] = {}
+    for j, i, level, previous in result.forecast_changes:
+        changes.setdefault(j, []).append((i, level, previous))
+    for j, (sample, fr) in enumerate(result.forecasts):
+        s = result.accepted[sample]
+        log_ns = int(deck.log_time_ns[s])
+        sec, nsec = fr.stamp
+        for i, obj in enumerate(result.objects):
+            rec.write(FORECAST_TOPIC, FORECAST_TYPE, encode_forecast(
+                sec, nsec, frame, obj.name, forecast_values(fr, i, alerts)), log_ns,
+                qos=state_qos)
+        for i, level, previous in changes.get(j, []):
+            obj = result.objects[i]
+            rec.write(FORECAST_ALERTS_TOPIC, ALERT_TYPE,
+                      forecast_alert(sec, nsec, frame, obj, result.rows[sample, i], fr,
+                                     i, level, previous, alerts), log_ns, qos=alert_qos)
+
+
+def forecast_alert(sec: int, nsec: int, frame: str, obj: MonitoredObject, row: np.ndarray,
+                   fr: ForecastResult, i: int, level: int, previous: int, alerts) -> bytes:
+    """CDR of the RiskAlert of a change of forecast level (the state's figures at the
+    forecast's start, the forecast's reason)."""
+    return cdr.encode_alert(sec, nsec, frame, obj.name, level=level, previous_level=previous,
+                            changed=True, reason=forecast_reason(fr.objects[i], fr, alerts),
+                            energy_ratio=float(row[k.O_ETA]),
+                            theta_norm=float(row[k.O_THETA_NORM]),
+                            net_slide=float(row[k.O_NET_SLIDE]), clearance=obj.clearance)
 
 
 def write_csv(path: str | pathlib.Path, result: ReplayResult) -> None:

@@ -183,3 +183,42 @@ def object_status(s: ObjectStatus, level: int) -> DiagnosticStatus:
         ('energy_ratio', f'{s.energy_ratio:.4f}'), ('theta_norm', f'{s.theta_norm:.4f}'),
         ('net_slide_m', f'{s.net_slide:.4f}'), ('impacts', s.impacts))]
     return st
+
+
+def forecast_status(stats: dict, worker, forecaster, settings, t_now: float | None
+                    ) -> DiagnosticStatus:
+    """The forecast's DiagnosticStatus: ERROR when its process fails; WARN when the last
+    forecast is not valid (which bits), when forecasts were skipped because one ran past its
+    period, or when none has come for two periods after the window filled; OK otherwise,
+    also while the window fills (said so)."""
+    st = DiagnosticStatus(name=f'{DIAG_NAME}: forecast', hardware_id='forecast')
+    bins, _, _ = forecaster.window.recent()
+    have = bins.shape[0] * settings.dt
+    problems = []
+    if worker.error:
+        problems.append((ERROR, worker.error))
+    if stats['made'] and not stats['last_valid']:
+        problems.append((WARN, f'last forecast not valid: {stats["last_validity"]}'))
+    if stats['skipped_busy']:
+        problems.append((WARN, f'{stats["skipped_busy"]} forecast(s) skipped: an update '
+                               'took longer than forecast_period'))
+    last = stats['last_t']
+    update = worker.last_seconds if math.isfinite(worker.last_seconds) else 0.0
+    if t_now is not None and last is not None and t_now - last > 2.0 * settings.period + update:
+        problems.append((WARN, f'no forecast since {last:.3f} s (two periods)'))
+    problems.sort(key=lambda p: -p[0])
+    level = problems[0][0] if problems else OK
+    st.level = bytes([level])
+    if problems:
+        st.message = '; '.join(text for _, text in problems)
+    elif not stats['made']:
+        st.message = (f'collecting input: {have:.0f} of {settings.min_window:.0f} s before the '
+                      'first forecast')
+    else:
+        st.message = f'forecast valid at {last:.3f} s'
+    st.values = [KeyValue(key=k, value=str(v)) for k, v in (
+        ('forecasts', stats['made']), ('skipped_busy', stats['skipped_busy']),
+        ('window_s', f'{have:.1f}'), ('horizon_s', settings.horizon),
+        ('members', settings.members), ('update_s', f'{worker.last_seconds:.3f}'),
+        ('threads', worker.threads), ('last_t', last))]
+    return st

@@ -10,6 +10,10 @@ differences (never arrival times, so ``use_sim_time`` and replays behave); publi
 * ``~/state_array`` (``RockingStateArray``, every object at every accepted sample),
 * ``~/alerts`` (``RiskAlert``, on a change of the annunciated level and every
   ``alert_period``; transient-local),
+* ``~/forecast`` (``RiskForecast``, each object at every ``forecast_period`` once
+  ``forecast_min_window`` of input is in; computed in its own process,
+  :mod:`rocking_monitor.ros.forecast_worker`) and ``~/forecast_alerts`` (``RiskAlert``, on
+  a change of forecast level; both transient-local),
 * ``/diagnostics`` (:mod:`rocking_monitor.ros.diagnostics`).
 
 States are encoded once per object by compiled code (:class:`io.cdr.StateMessages`) and
@@ -28,15 +32,17 @@ from geometry_msgs.msg import AccelStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
-from rocking_monitor_msgs.msg import RiskAlert, RockingState, RockingStateArray
+from rocking_monitor_msgs.msg import RiskAlert, RiskForecast, RockingState, RockingStateArray
 from sensor_msgs.msg import Imu
 
+from rocking_monitor.core.forecast import Forecaster, ForecastLevels, forecast_reason
 from rocking_monitor.core.input_check import InputCheck
 from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, Risk
 from rocking_monitor.core.output_rules import LevelChange, alert_fields
 from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table
+from rocking_monitor.io.forecast_msg import FORECAST_TYPE, encode_forecast, forecast_values
 from rocking_monitor.io.mcap_record import (
     RELIABLE_QOS,
     SENSOR_QOS,
@@ -50,6 +56,7 @@ from rocking_monitor.io.replay import (
     CHANGES_TYPE,
     STATE_TYPE,
     change_record,
+    forecast_alert,
     new_rules,
     reconfigure,
 )
@@ -64,6 +71,7 @@ from rocking_monitor.io.rosbag2 import (
 from rocking_monitor.ros import diagnostics
 from rocking_monitor.ros.convert import offered_qos, qos_from_profile
 from rocking_monitor.ros.descriptors import declare
+from rocking_monitor.ros.forecast_worker import ForecastWorker
 
 
 class RockingMonitorNode(Node):
@@ -74,6 +82,7 @@ class RockingMonitorNode(Node):
         self.recorder: BackgroundRecorder | None = None
         self.rerun = None
         self.sub = None
+        self.forecast_worker: ForecastWorker | None = None
         super().__init__(table.NODE_NAME, **kwargs)
         # what the params file and the command line set for this node, before any default:
         # a typo there would otherwise be ignored silently
@@ -107,6 +116,7 @@ class RockingMonitorNode(Node):
             event_callbacks=quiet)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10,
                                               event_callbacks=quiet)
+        self._setup_forecast(len(objects), quiet)
         sensor_qos = qos_from_profile(sensor_profile(self.node_cfg['input_queue_depth']))
         self._recorded_qos: dict[str, str] = {}
         self._qos_retry: dict[str, float] = {}
@@ -152,6 +162,73 @@ class RockingMonitorNode(Node):
             f'monitoring {len(objects)} object(s) ({", ".join(o.name for o in objects)}) on '
             f'{self.resolved_input} [{self.input_type.__name__}, sensor-data QoS, depth '
             f'{self.node_cfg["input_queue_depth"]}]')
+
+    def _setup_forecast(self, n: int, quiet) -> None:
+        self.forecaster = None
+        self.forecast_settings, self.forecast_alerts = table.forecast_settings(self.node_cfg)
+        self.forecast_stats = {'made': 0, 'skipped_busy': 0, 'last_t': None,
+                               'last_validity': '', 'last_valid': True}
+        if not self.node_cfg['forecast_enabled']:
+            return
+        self.forecaster = Forecaster(self.monitor, self.forecast_settings)
+        self.forecast_levels = ForecastLevels(n, self.forecast_alerts)
+        self.forecast_worker = ForecastWorker(self.node_cfg['forecast_threads'])
+        self._forecast_rows = None  # the objects' rows at the running forecast's start
+        self.forecast_pub = self.create_publisher(
+            RiskForecast, '~/forecast', qos_from_profile(alerts_profile(n)),
+            event_callbacks=quiet)
+        self.forecast_alert_pub = self.create_publisher(
+            RiskAlert, '~/forecast_alerts', qos_from_profile(alerts_profile(n)),
+            event_callbacks=quiet)
+        self.create_timer(0.2, self._poll_forecast)
+
+    def _start_forecast(self, sec: int, nsec: int) -> None:
+        """From the deck callback, when a forecast is due: hand it to the worker."""
+        if self.forecast_worker.submit(self.forecaster.job((sec, nsec))):
+            self._forecast_rows = self.monitor.status.copy()
+        else:
+            self.forecast_stats['skipped_busy'] += 1
+            self.get_logger().warning(
+                'forecast skipped: the last one is still running (forecast_period '
+                f'{self.forecast_settings.period:g} s is shorter than an update)')
+
+    def _poll_forecast(self) -> None:
+        result = self.forecast_worker.poll()
+        if self.forecast_worker.error and self.forecast_stats.get('logged') != \
+                self.forecast_worker.error:
+            self.forecast_stats['logged'] = self.forecast_worker.error
+            self.get_logger().error(self.forecast_worker.error)
+        if result is None:
+            return
+        st = self.forecast_stats
+        st['made'] += 1
+        st['last_t'], st['last_valid'] = result.t0, result.valid
+        st['last_validity'] = result.reason
+        sec, nsec = result.stamp
+        log_ns = self.get_clock().now().nanoseconds or sec * 1_000_000_000 + nsec
+        msgs = [encode_forecast(sec, nsec, self.frame_id, obj.name,
+                                forecast_values(result, i, self.forecast_alerts))
+                for i, obj in enumerate(self.monitor.objects)]
+        for data in msgs:
+            self.forecast_pub.publish(data)
+        self._record(self.forecast_pub, FORECAST_TYPE, msgs, log_ns)
+        lines = []
+        for i, level, previous in self.forecast_levels.update(result):
+            obj = self.monitor.objects[i]
+            data = forecast_alert(sec, nsec, self.frame_id, obj, self._forecast_rows[i],
+                                  result, i, level, previous, self.forecast_alerts)
+            self.forecast_alert_pub.publish(data)
+            self._record(self.forecast_alert_pub, ALERT_TYPE, [data], log_ns)
+            if max(level, previous) >= Risk.WARNING:
+                why = forecast_reason(result.objects[i], result, self.forecast_alerts)
+                lines.append(f'{obj.name}: forecast {Risk(previous).name} -> '
+                             f'{Risk(level).name} ({why})')
+        if lines:
+            self.get_logger().warning('; '.join(lines))
+        if not result.valid:
+            self.get_logger().info(f'forecast at {result.t0:.3f} s not valid: {result.reason}')
+        if self.rerun is not None:
+            self.rerun.add_forecast(result)
 
     # --- configuration ---------------------------------------------------------------------
     def _flat_parameters(self, overrides: dict | None = None) -> dict:
@@ -232,6 +309,10 @@ class RockingMonitorNode(Node):
             return
         self._last_stamp = (sec, nsec)
         self._send(self.monitor.status, sec, nsec, log_ns)
+        if self.forecaster is not None:
+            self.forecaster.add_sample(t, fx, fy, fz, d[cdr.D_WX], d[cdr.D_WY])
+            if self.forecaster.due(t):
+                self._start_forecast(sec, nsec)
         self.health.processed(time.perf_counter() - received,
                               now_ns * 1e-9 - t if now_ns else None)
 
@@ -366,6 +447,10 @@ class RockingMonitorNode(Node):
         levels = self.rules.levels
         for s, level in zip(self.monitor.statuses, levels):
             arr.status.append(diagnostics.object_status(s, int(level)))
+        if self.forecaster is not None:
+            arr.status.append(diagnostics.forecast_status(
+                self.forecast_stats, self.forecast_worker, self.forecaster,
+                self.forecast_settings, self.monitor.t))
         return arr
 
     def _publish_diagnostics(self) -> None:
@@ -378,6 +463,9 @@ class RockingMonitorNode(Node):
             self.sub = None
 
     def destroy_node(self) -> None:
+        if self.forecast_worker is not None:
+            self.forecast_worker.close()
+            self.forecast_worker = None
         if self.recorder is not None:
             self.recorder.close()
             self.recorder = None

@@ -8,7 +8,7 @@ from collections import deque
 import numpy as np
 
 from rocking_monitor.viz.recording import open_stream
-from rocking_monitor.viz.rerun_log import StreamLogger
+from rocking_monitor.viz.rerun_log import StreamLogger, log_forecast_result
 
 
 class RerunFeed:
@@ -30,12 +30,21 @@ class RerunFeed:
         """Queue the output rows (n, OUT_COLS; a copy) of the sample at ``t`` [s]."""
         self._queue.append((t, rows))
 
+    def add_forecast(self, result) -> None:
+        """Queue a :class:`core.forecast.ForecastResult` (drawn with the next batch)."""
+        self._queue.append((None, result))
+
     def _drain(self) -> None:
         n = len(self._queue)
         if not n:
             return
         for _ in range(n):
             t, rows = self._queue.popleft()
+            if t is None:  # a forecast
+                self._logger.flush()
+                log_forecast_result(self.rec, self._logger.names, rows,
+                                    self._t0 if self._t0 is not None else rows.t0)
+                continue
             if self._t0 is None:
                 self._t0 = t
                 self._logger.t0 = t
@@ -51,3 +60,4 @@ class RerunFeed:
         self._thread.join(timeout=5.0)
         self._drain()
         self.rec.flush()
+

@@ -18,8 +18,13 @@ import rerun as rr
 from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import MonitoredObject
 from rocking_monitor.io import params as table
-from rocking_monitor.io.bag_read import BagError, read_deck, read_states
-from rocking_monitor.viz.rerun_log import StreamLogger, blueprint
+from rocking_monitor.io.bag_read import BagError, read_deck, read_forecasts, read_states
+from rocking_monitor.viz.rerun_log import (
+    StreamLogger,
+    blueprint,
+    log_forecast,
+    log_forecast_result,
+)
 
 MODES = ('save', 'spawn', 'serve')
 
@@ -47,13 +52,15 @@ def open_stream(app_id: str, names: Sequence[str], mode: str = 'save',
 def replay_to_rrd(result, path: str | pathlib.Path, draw_rate: float = 2.0) -> pathlib.Path:
     """A replay's statuses (every accepted sample) as a Rerun recording."""
     _rows_to_rrd('rocking_monitor_replay', path, result.objects,
-                 result.deck.t[result.accepted], result.rows, draw_rate)
+                 result.deck.t[result.accepted], result.rows, draw_rate,
+                 forecasts=[fr for _, fr in result.forecasts])
     return pathlib.Path(path)
 
 
 def _rows_to_rrd(app_id: str, path, objects: Sequence[MonitoredObject], t: np.ndarray,
-                 rows: np.ndarray, draw_rate: float) -> None:
-    """Statuses ``rows`` (m, n, OUT_COLS) at times ``t`` [s] as the default views."""
+                 rows: np.ndarray, draw_rate: float, forecasts=(), forecast_msgs=()) -> None:
+    """Statuses ``rows`` (m, n, OUT_COLS) at times ``t`` [s] as the default views, with the
+    forecasts (``ForecastResult``s, or RiskForecast fields read from a bag)."""
     names = [o.name for o in objects]
     rec, _ = open_stream(app_id, names, 'save', path)
     logger = StreamLogger(rec, names, [o.block for o in objects],
@@ -61,6 +68,12 @@ def _rows_to_rrd(app_id: str, path, objects: Sequence[MonitoredObject], t: np.nd
     for start in range(0, t.size, 20000):
         logger.add_many(t[start:start + 20000], rows[start:start + 20000])
         logger.flush()
+    for fr in forecasts:
+        log_forecast_result(rec, names, fr, logger.t0)
+    for m in forecast_msgs:
+        if m['object_name'] in names:
+            log_forecast(rec, m['object_name'], m['t'] - logger.t0,
+                         (m['p_overturn'], m['p_clearance'], m['p_warning']))
     rec.flush()
 
 
@@ -74,6 +87,8 @@ def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
     same bag), matched to the states by header stamp; without one, those views stay empty.
     Returns the path and the problems met (truncated files, missing deck)."""
     states, problems = read_states(bag, check_crc=check_crc)
+    forecast_msgs, forecast_problems = read_forecasts(bag, check_crc=check_crc)
+    problems = problems + [p for p in forecast_problems if p not in problems]
     names = [o.name for o in objects if o.name in states]
     if not names:
         raise BagError(f'{bag}: no states of the configured objects '
@@ -105,7 +120,7 @@ def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
     except BagError as err:
         problems.append(f'no deck acceleration: {err}')
     _rows_to_rrd('rocking_monitor_view', path, [by_name[n] for n in names], t, rows,
-                 draw_rate)
+                 draw_rate, forecast_msgs=forecast_msgs)
     return pathlib.Path(path), problems
 
 

@@ -13,6 +13,8 @@ Entities per object ``<name>`` (timeline ``deck_time``, seconds from the first s
     <name>/phase/now         Points2D  the present state
     <name>/poincare          Points2D  one point per Poincare crossing
     <name>/events            TextLog   impacts and mode transitions
+    <name>/forecast/p        Scalars   P(overturn), P(clearance), P(WARNING) at each forecast
+    <name>/forecast/fan      LineStrips2D  the members' theta/psi over the horizon (x: s ahead)
 
 2-D views in Rerun have y pointing down, so every 2-D entity is logged with its y negated
 (``Y_UP = -1``): up is up on screen. The Poincare rule (``docs/model.md``): a point at each
@@ -59,6 +61,8 @@ def blueprint(names: Sequence[str]) -> rrb.Blueprint:
                 rrb.TimeSeriesView(origin=f'/{name}/net_slide', name='net slide [m]'),
                 rrb.TimeSeriesView(origin=f'/{name}/deck', name='deck a_h, a_v [m/s^2]'),
                 rrb.TimeSeriesView(origin=f'/{name}/mode_risk', name='mode, risk level'),
+                rrb.TimeSeriesView(origin=f'/{name}/forecast/p',
+                                   name='forecast: P(overturn), P(clearance), P(WARNING)'),
             ),
             rrb.Vertical(
                 rrb.Spatial2DView(origin=f'/{name}/block', name='block on the deck'),
@@ -67,7 +71,10 @@ def blueprint(names: Sequence[str]) -> rrb.Blueprint:
                                       name='phase portrait (Theta, dTheta/dtau)'),
                     rrb.Spatial2DView(origin=f'/{name}/poincare', time_ranges=[_UP_TO_NOW],
                                       name='Poincare section (Theta, dTheta/dtau)')),
-                rrb.TextLogView(origin=f'/{name}/events', name='impacts and transitions'),
+                rrb.Horizontal(
+                    rrb.TextLogView(origin=f'/{name}/events', name='impacts and transitions'),
+                    rrb.Spatial2DView(origin=f'/{name}/forecast/fan',
+                                      name='forecast fan: theta/psi over the horizon [s]')),
             ),
             column_shares=[3, 2], name=name))
     return rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=True)
@@ -82,6 +89,9 @@ def log_styles(rec: rr.RecordingStream, names: Sequence[str]) -> None:
             'risk (' + ', '.join(f'{v} {n}' for v, n in RISK_NAMES.items()) + ')']),
             static=True)
         rec.log(f'{name}/deck', rr.SeriesLines(names=['a_h', 'a_v']), static=True)
+        rec.log(f'{name}/forecast/p', rr.SeriesLines(
+            names=['P(overturn)', 'P(clearance)', 'P(WARNING)'],
+            colors=[(200, 20, 20), (60, 180, 120), (240, 180, 40)]), static=True)
         rec.log(f'{name}/phase/path', rr.Points2D.from_fields(
             radii=rr.Radius.ui_points(1.0), colors=(150, 150, 170)), static=True)
         rec.log(f'{name}/poincare', rr.Points2D.from_fields(
@@ -90,6 +100,32 @@ def log_styles(rec: rr.RecordingStream, names: Sequence[str]) -> None:
             'mode: ' + ', '.join(f'{v} {n}' for v, n in MODE_NAMES.items()) +
             '\n\nrisk: ' + ', '.join(f'{v} {n}' for v, n in RISK_NAMES.items())),
             static=True)
+
+
+FAN_X_SCALE = 0.01  # [1/s] the fan's time axis in the 2-D view, so theta/psi stays readable
+
+
+def log_forecast(rec: rr.RecordingStream, name: str, t: float, p: Sequence[float],
+                 fan: np.ndarray | None = None, fan_dt: float = 1.0) -> None:
+    """One forecast of object ``name`` at ``t`` [s on the timeline]: its probabilities
+    ``p`` (overturn, clearance, WARNING) and, when given, the members' theta/psi ``fan``
+    (F, L) every ``fan_dt`` [s] drawn as strips (x = seconds ahead x ``FAN_X_SCALE``)."""
+    rec.set_time(TIMELINE, duration=t)
+    rec.log(f'{name}/forecast/p', rr.Scalars(np.asarray(p, dtype=float)))
+    if fan is not None and fan.size:
+        x = np.arange(fan.shape[1]) * fan_dt * FAN_X_SCALE
+        strips = [np.stack([x[ok], Y_UP * row[ok]], axis=1)
+                  for row in fan for ok in [np.isfinite(row)] if ok.sum() > 1]
+        rec.log(f'{name}/forecast/fan', rr.LineStrips2D(strips, colors=(120, 120, 200),
+                                                        radii=rr.Radius.ui_points(0.7)))
+
+
+def log_forecast_result(rec, names, result, t0: float) -> None:
+    """Every object's forecast of ``result`` on the timeline (seconds after ``t0``)."""
+    for i, name in enumerate(names):
+        o = result.objects[i]
+        log_forecast(rec, name, result.t0 - t0, (o.p_overturn, o.p_clearance, o.p_warning),
+                     result.fan[:, i], result.fan_dt)
 
 
 def upward_crossings(t: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

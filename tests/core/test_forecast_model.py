@@ -6,21 +6,20 @@ import math
 import numpy as np
 import pytest
 
-from rocking_monitor.core import Block, codes
-from rocking_monitor.core import forecast as F
+from rocking_monitor.core import Block, codes, forecast
 from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, MonitoredObject
 
 
 def test_wilson_interval_matches_the_closed_form():
     # 5 of 20: the textbook Wilson 95 % interval
-    lo, hi = F.wilson_interval(5, 20)
+    lo, hi = forecast.wilson_interval(5, 20)
     assert (float(lo), float(hi)) == pytest.approx((0.1119, 0.4687), abs=1e-4)
     # none of n: [0, z^2 / (n + z^2)]; all of n mirrored
-    z2 = F.WILSON_Z ** 2
-    lo, hi = F.wilson_interval(0, 50)
+    z2 = forecast.WILSON_Z ** 2
+    lo, hi = forecast.wilson_interval(0, 50)
     assert float(lo) == 0.0 and float(hi) == pytest.approx(z2 / (50 + z2), rel=1e-12)
-    lo, hi = F.wilson_interval(50, 50)
+    lo, hi = forecast.wilson_interval(50, 50)
     assert float(hi) == 1.0 and float(lo) == pytest.approx(50 / (50 + z2), rel=1e-12)
 
 
@@ -41,7 +40,7 @@ KNOWN_COV = np.array([[1.0, 0.4], [0.4, 0.5]])
 
 def test_fit_recovers_a_known_autoregression():
     x = _simulate_var(KNOWN, KNOWN_COV, 20000, seed=1) + np.array([3.0, -1.0])
-    model = F.fit_deck_model(x, max_order=8)
+    model = forecast.fit_deck_model(x, max_order=8)
     assert model.order == 2  # BIC picks the true order
     assert model.stable
     np.testing.assert_allclose(model.coefs, KNOWN, atol=0.03)
@@ -51,9 +50,9 @@ def test_fit_recovers_a_known_autoregression():
 
 def test_futures_keep_variance_cross_correlation_and_condition_on_the_past():
     x = _simulate_var(KNOWN, KNOWN_COV, 20000, seed=2)
-    model = F.fit_deck_model(x[:10000], max_order=8)
+    model = forecast.fit_deck_model(x[:10000], max_order=8)
     seeds = np.arange(400)
-    fut = F.draw_futures(model, x[:10000], 300, seeds)
+    fut = forecast.draw_futures(model, x[:10000], 300, seeds)
     late = fut[:, 100:].reshape(-1, 2)  # far past the model's memory: the stationary law
     np.testing.assert_allclose(late.var(axis=0), x.var(axis=0), rtol=0.08)
     assert np.corrcoef(late.T)[0, 1] == pytest.approx(np.corrcoef(x.T)[0, 1], abs=0.05)
@@ -65,25 +64,26 @@ def test_futures_keep_variance_cross_correlation_and_condition_on_the_past():
     np.testing.assert_allclose(first.mean(axis=0), predicted, atol=0.15)
     assert np.all(first.std(axis=0) < 0.8 * x.std(axis=0))  # sharper than stationary
     # a burn-in forgets the start: the first step then has the stationary spread
-    free = F.draw_futures(model, x[:10000], 1, seeds, burn=F.burn_in(model, 0.25))
+    free = forecast.draw_futures(model, x[:10000], 1, seeds, burn=forecast.burn_in(model, 0.25))
     np.testing.assert_allclose(free[:, 0].std(axis=0), x.std(axis=0), rtol=0.12)
     # a member's future depends on its seed alone
-    np.testing.assert_array_equal(F.draw_futures(model, x[:10000], 300, seeds[7:8])[0],
+    np.testing.assert_array_equal(forecast.draw_futures(model, x[:10000], 300, seeds[7:8])[0],
                                   fut[7])
 
 
 def test_quiet_channels_are_held_at_their_mean():
     x = _simulate_var(KNOWN, KNOWN_COV, 4000, seed=3)
     x3 = np.column_stack([x, np.full(4000, -0.25)])
-    model = F.fit_deck_model(x3, max_order=6)
-    fut = F.draw_futures(model, x3, 50, np.arange(5))
+    model = forecast.fit_deck_model(x3, max_order=6)
+    fut = forecast.draw_futures(model, x3, 50, np.arange(5))
     np.testing.assert_array_equal(fut[:, :, 2], -0.25)
     assert model.order == 2
 
 
 def _window(dt=0.25, window=60.0):
-    return F.DeckWindow(F.ForecastSettings(window=window, min_window=window / 2, dt=dt,
-                                           max_order=4), 3)
+    settings = forecast.ForecastSettings(window=window, min_window=window / 2, dt=dt,
+                                         max_order=4)
+    return forecast.DeckWindow(settings, 3)
 
 
 def test_window_bins_are_the_same_sample_by_sample_and_in_one_batch():
@@ -125,9 +125,9 @@ def _quiet_monitor(seconds=130.0, rate=20.0):
     rng = np.random.default_rng(5)
     noise = 1e-3 * rng.normal(size=(t.size, 2))  # a quiet deck
     fz = 9.80665 + 1e-3 * rng.normal(size=t.size)
-    settings = F.ForecastSettings(window=120.0, min_window=120.0, horizon=30.0, members=40,
+    settings = forecast.ForecastSettings(window=120.0, min_window=120.0, horizon=30.0, members=40,
                                   period=1000.0, max_order=10)
-    fc = F.Forecaster(monitor, settings)
+    fc = forecast.Forecaster(monitor, settings)
     monitor.process_batch(t, noise[:, 0], noise[:, 1], fz, store=False)
     fc.add(t, noise[:, 0], noise[:, 1], fz)
     assert fc.due(float(t[-1]))
@@ -147,7 +147,7 @@ def test_members_start_from_the_current_state(energy_ratio, overturns):
     st = monitor.states[0]
     st[codes.S_MODE], st[codes.S_THETA], st[codes.S_OMEGA] = codes.ROCK, theta, math.sqrt(w2)
     st[codes.S_SIGMA] = 1.0
-    result = F.compute_forecast(fc.job())
+    result = forecast.compute_forecast(fc.job())
     o = result.objects[0]
     assert o.p_overturn == (1.0 if overturns else 0.0)
     assert o.p_warning == 1.0  # the start is already at WARNING by energy or angle
@@ -156,12 +156,12 @@ def test_members_start_from_the_current_state(energy_ratio, overturns):
         assert o.theta_norm_max_median == pytest.approx(1.0, abs=1e-6)
     else:
         assert o.theta_norm_max_p95 < 1.0
-    assert result.validity == F.Validity.VALID, result.reason
+    assert result.validity == forecast.Validity.VALID, result.reason
 
 
 def test_a_block_at_rest_on_a_quiet_deck_never_moves():
     monitor, fc, _ = _quiet_monitor()
-    result = F.compute_forecast(fc.job())
+    result = forecast.compute_forecast(fc.job())
     o = result.objects[0]
     assert (o.p_overturn, o.p_clearance, o.p_warning) == (0.0, 0.0, 0.0)
     assert o.theta_norm_max_p95 == 0.0 and o.slide_max_p95 == 0.0
@@ -179,20 +179,20 @@ def test_the_outcome_does_not_depend_on_the_thread_count():
     before = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
-        one = F.compute_forecast(job)
+        one = forecast.compute_forecast(job)
     finally:
         numba.set_num_threads(before)
-    many = F.compute_forecast(job)
+    many = forecast.compute_forecast(job)
     np.testing.assert_array_equal(one.outcomes, many.outcomes)
     np.testing.assert_array_equal(one.fan, many.fan)
 
 
 def test_settings_refuse_what_cannot_work():
     with pytest.raises(ValueError, match='members'):
-        F.ForecastSettings(members=0)
+        forecast.ForecastSettings(members=0)
     with pytest.raises(ValueError, match='min_window'):
-        F.ForecastSettings(window=100.0, min_window=200.0)
+        forecast.ForecastSettings(window=100.0, min_window=200.0)
     with pytest.raises(ValueError, match='step_tau'):
-        F.ForecastSettings(step_tau=0.5)
+        forecast.ForecastSettings(step_tau=0.5)
     with pytest.raises(ValueError, match='max_order bins'):
-        F.ForecastSettings(window=10.0, min_window=5.0, max_order=40)
+        forecast.ForecastSettings(window=10.0, min_window=5.0, max_order=40)

@@ -38,7 +38,6 @@ from rocking_monitor.core.kernels.monitor_kernel import (
     RISK_WARNING,
     ROTATION_ACCEL,
     ROTATION_OFF,
-    ROTATION_RATE,
     risk_level,
 )
 
@@ -50,11 +49,12 @@ CH_FX, CH_FY, CH_AZ, CH_WX, CH_WY = range(5)
 
 
 @kernel
-def draw_future(mean, coefs, chol, tail, steps, seed, burn=0):
+def draw_future(mean, coefs, chol, tail, steps, seed, burn=0, scale=1.0):
     """One future of ``steps`` samples (steps, q) from the autoregression, continuing
     ``tail`` after ``burn`` samples that are thrown away (a burn-in long against the model's
-    memory gives a future independent of ``tail``: the stationary law). Numba's generator is
-    seeded with ``seed`` on the calling thread, so a member depends on its seed alone."""
+    memory gives a future independent of ``tail``: the stationary law), with the noise
+    multiplied by ``scale``. Numba's generator is seeded with ``seed`` on the calling thread,
+    so a member depends on its seed alone."""
     np.random.seed(seed)
     p, q = tail.shape
     steps = steps + burn
@@ -63,7 +63,7 @@ def draw_future(mean, coefs, chol, tail, steps, seed, burn=0):
     z = np.empty(q)
     for j in range(steps):
         for a in range(q):
-            z[a] = np.random.standard_normal()
+            z[a] = scale * np.random.standard_normal()
         for a in range(q):
             x = mean[a]
             for k in range(p):
@@ -145,14 +145,14 @@ def run_future(st, P, obj, last, future, t0, t_first, dt, horizon, rotation, res
 
 
 @parallel_kernel
-def run_ensemble(mean, coefs, chol, tail, t_first, dt, steps, burn, seeds, states, params,
-                 objects, last, t0, horizon, rotation, out, fan, fan_every):
-    """Draw one deck future per seed in ``seeds`` (M,) int64 (after ``burn`` samples, see
-    :func:`draw_future`) and run every object through it (see the module docstring);
-    members run in parallel."""
+def run_ensemble(mean, coefs, chol, tail, t_first, dt, steps, burn, seeds, scales, states,
+                 params, objects, last, t0, horizon, rotation, out, fan, fan_every):
+    """Draw one deck future per seed in ``seeds`` (M,) int64 with its noise scale in
+    ``scales`` (M,) (after ``burn`` samples, see :func:`draw_future`) and run every object
+    through it (see the module docstring); members run in parallel."""
     n = states.shape[0]
     for m in prange(seeds.shape[0]):
-        future = draw_future(mean, coefs, chol, tail, steps, seeds[m], burn)
+        future = draw_future(mean, coefs, chol, tail, steps, seeds[m], burn, scales[m])
         for i in range(n):
             st = states[i].copy()
             fan_row = fan[m, i] if m < fan.shape[0] else np.empty(0)

@@ -1,0 +1,122 @@
+"""The forecast's own process, so an update (seconds of compiled work) never holds the deck
+callback: not through the GIL, and not through the CPU either, since the process runs at a
+lower priority (nice 10) on every core but one.
+
+The node hands it a :class:`core.forecast.ForecastJob` when one is due and it is idle, and
+picks the :class:`core.forecast.ForecastResult` up from a timer. The result is the same as a
+replay's (members are seeded per index; thread count does not matter).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import time
+
+from rocking_monitor.core.forecast import ForecastJob, ForecastResult
+
+NICE = 10
+
+
+def default_threads() -> int:
+    """Every core this process may use but one (at least one)."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        cores = os.cpu_count() or 1
+    return max(1, cores - 1)
+
+
+def _serve(conn, threads: int) -> None:
+    """The worker's loop: a job in, a result (or an error text) out, until None or EOF."""
+    try:
+        os.nice(NICE)
+    except OSError:
+        pass
+    import numba
+
+    from rocking_monitor.core.forecast import compute_forecast
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return
+        if job is None:
+            return
+        start = time.perf_counter()
+        try:
+            result = compute_forecast(job)
+            conn.send(('ok', result, time.perf_counter() - start))
+        except Exception as err:  # reported to the node, which shows it in /diagnostics
+            conn.send(('error', f'{type(err).__name__}: {err}', time.perf_counter() - start))
+
+
+class ForecastWorker:
+    """One forecast at a time in a spawned process (started at the first job)."""
+
+    def __init__(self, threads: int = 0) -> None:
+        self.threads = threads or default_threads()
+        self._proc = None
+        self._conn = None
+        self.busy = False
+        self.error: str | None = None
+        self.last_seconds = float('nan')  # compute time of the last forecast [s]
+
+    def _start(self) -> None:
+        ctx = multiprocessing.get_context('spawn')  # never fork a process with DDS threads
+        self._conn, child = ctx.Pipe()
+        self._proc = ctx.Process(target=_serve, args=(child, self.threads), daemon=True,
+                                 name='rocking_monitor forecast')
+        self._proc.start()
+        child.close()
+
+    def submit(self, job: ForecastJob) -> bool:
+        """Hand a job over; False (and nothing sent) while the last one is still running."""
+        if self.busy:
+            return False
+        if self._proc is None or not self._proc.is_alive():
+            if self._proc is not None:
+                self.error = f'forecast process exited (code {self._proc.exitcode}); restarted'
+            self._start()
+        self._conn.send(job)
+        self.busy = True
+        return True
+
+    def poll(self) -> ForecastResult | None:
+        """The finished result, if any (errors go to :attr:`error`)."""
+        if not self.busy:
+            return None
+        try:
+            if not self._conn.poll():
+                if not self._proc.is_alive():
+                    self.busy = False
+                    self.error = (f'forecast process died (code {self._proc.exitcode}) '
+                                  'during an update')
+                return None
+            status, value, seconds = self._conn.recv()
+        except (EOFError, OSError) as err:
+            self.busy = False
+            self.error = f'forecast process lost: {err}'
+            return None
+        self.busy = False
+        self.last_seconds = seconds
+        if status != 'ok':
+            self.error = f'forecast failed: {value}'
+            return None
+        self.error = None
+        return value
+
+    def close(self) -> None:
+        if self._proc is None:
+            return
+        try:
+            self._conn.send(None)
+        except (OSError, ValueError):
+            pass
+        self._proc.join(timeout=2.0)
+        if self._proc.is_alive():
+            self._proc.terminate()
+            self._proc.join(timeout=2.0)
+        self._conn.close()
+        self._proc = None

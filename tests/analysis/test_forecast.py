@@ -1,0 +1,105 @@
+"""The forecast against synthetic truth: calibration on three sea states, and its limits.
+
+Truth: independent deck records of a Gaussian sea state of known spectrum (``seastate``); the
+forecast is made from each record's first 600 s (the default window) and compared with what
+the monitor does in the next 120 s of the same record. Tolerances are statistical: the pairs
+are few, so a score must lie within what chance allows, not on a number.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from rocking_monitor.analysis import calibration as cal
+from rocking_monitor.analysis.seastate import deck_motion
+from rocking_monitor.core import forecast
+from rocking_monitor.core.monitor import Monitor
+
+PAIRS = {'benign': 8, 'marginal': 40, 'severe': 30}
+
+
+@pytest.fixture(scope='module')
+def runs():
+    settings = cal.standard_settings()
+    objects = cal.standard_objects()
+    return {name: cal.run_calibration(name, cal.standard_sea(hs), objects, settings,
+                                    settings.window, PAIRS[name], first_seed=100)
+            for name, hs in cal.STANDARD_SEAS.items()}
+
+
+def test_benign_sea_gives_exactly_zero_and_nothing_happens(runs):
+    run = runs['benign']
+    assert np.all(run.forecast == 0.0)
+    assert np.all(run.outcome == 0.0)
+
+
+@pytest.mark.parametrize('sea', ['marginal', 'severe'])
+@pytest.mark.parametrize('event', cal.EVENTS)
+def test_forecasts_are_calibrated(runs, sea, event):
+    """The count of events is what the forecasts expect (within 3 sigma of the
+    Poisson-binomial sum) and no reliability bin is off beyond chance (p > 0.002)."""
+    p, o = runs[sea].pooled(event)
+    assert p.size >= 20
+    z = cal.expected_events_z(p, o)
+    assert abs(z) < 3.0, (sea, event, p.sum(), o.sum())
+    for b in cal.reliability(p, o):
+        assert b.p_value > 0.002, (sea, event, b)
+
+
+@pytest.mark.parametrize('sea', ['marginal', 'severe'])
+def test_forecasts_beat_the_base_rate(runs, sea):
+    """Brier skill against the observed frequency (the best constant in hindsight) is
+    positive for sliding to the clearance and for WARNING, where the events are common."""
+    for event in ('clearance', 'warning'):
+        p, o = runs[sea].pooled(event)
+        assert 0.0 < o.mean() < 1.0
+        assert cal.brier_skill(p, o) > 0.1, (sea, event)
+
+
+def _forecast_at(hs, members=100, seed=7, horizon=120.0):
+    """The forecast after 600 s of a sea of height ``hs`` for the stocky rocker placed on
+    the deck at rest now (so it cannot have overturned already); the same phases at every
+    height (the record scales with ``hs``) and the same member seeds."""
+    settings = cal.standard_settings(members=members, horizon=horizon, period=1e4)
+    deck = deck_motion(dataclasses.replace(cal.standard_sea(hs), seed=seed), settings.window,
+                       10.0)
+    monitor = Monitor(cal.standard_objects()[1:2])
+    fc = forecast.Forecaster(monitor, settings)
+    f = deck.f
+    monitor.process_batch(deck.t, f[:, 0], f[:, 1], f[:, 2], store=False)
+    fc.add(deck.t, f[:, 0], f[:, 1], f[:, 2])
+    assert fc.due(float(deck.t[-1]))
+    job = fc.job()
+    placed = Monitor(cal.standard_objects()[1:2])
+    placed.process_batch(deck.t[-1:], f[-1:, 0], f[-1:, 1], f[-1:, 2], store=False)
+    job.states, job.last = placed.states.copy(), placed.last_rows.copy()
+    return placed, forecast.compute_forecast(job)
+
+
+def test_probability_rises_with_wave_height_to_near_one():
+    heights = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0)
+    p = []
+    for hs in heights:
+        monitor, result = _forecast_at(hs)
+        o = result.objects[0]
+        assert result.valid, (hs, result.reason)
+        p.append((o.p_overturn, o.p_warning))
+    p = np.array(p)
+    assert p[0, 1] == 0.0  # far below the rocking threshold: not even a WARNING
+    assert np.all(np.diff(p, axis=0) >= -0.05), p  # never falls beyond member noise
+    assert p[-1, 0] >= 0.95 and p[-1, 1] >= 0.97
+    assert p[-1, 0] > p[3, 0] + 0.3
+
+
+def test_interval_narrows_as_one_over_root_members():
+    widths, ps = [], []
+    for members in (100, 400):
+        _, result = _forecast_at(4.5, members=members)
+        o = result.objects[0]
+        lo, hi = o.p_warning_interval
+        widths.append(hi - lo)
+        ps.append(o.p_warning)
+    assert 0.1 < ps[0] < 0.9, ps
+    assert widths[0] / widths[1] == pytest.approx(2.0, rel=0.15)
+    assert abs(ps[0] - ps[1]) < 0.12

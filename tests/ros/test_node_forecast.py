@@ -1,0 +1,125 @@
+"""The live forecast end to end: the node in-process on a synthetic sea, its ~/forecast and
+~/forecast_alerts heard over DDS, recorded to MCAP (decoded by mcap_ros2, an independent
+reader), and a replay of the recording giving the same forecasts."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+
+from mcap.reader import make_reader  # noqa: E402
+from mcap_ros2.decoder import DecoderFactory  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rocking_monitor_msgs.msg import RiskAlert, RiskForecast  # noqa: E402
+
+from rocking_monitor.analysis import calibration as cal  # noqa: E402
+from rocking_monitor.analysis.seastate import deck_motion  # noqa: E402
+from rocking_monitor.io.bag_read import read_forecasts  # noqa: E402
+from rocking_monitor.io.replay import FORECAST_TOPIC, replay  # noqa: E402
+from tests.ros.helpers import Harness  # noqa: E402
+
+T0 = 1000.0
+FORECAST = [('forecast_window', 20.0), ('forecast_min_window', 20.0),
+            ('forecast_period', 10.0), ('forecast_horizon', 15.0),
+            ('forecast_members', 24), ('forecast_max_order', 5)]
+
+
+def _params(path):
+    ps = [Parameter(name, Parameter.Type.DOUBLE, v) if isinstance(v, float) else
+          Parameter(name, Parameter.Type.INTEGER, v) for name, v in FORECAST]
+    return ps + [Parameter('record_path', Parameter.Type.STRING, str(path))]
+
+
+def _decoded(path, topic):
+    with open(path, 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        return [d.decoded_message for d in reader.iter_decoded_messages(topics=[topic])]
+
+
+@pytest.fixture(scope='module')
+def live_run(ros, tmp_path_factory):
+    """45 s of a rough sea at 20 Hz into the node (paced so that no forecast is skipped);
+    what it published and recorded."""
+    path = tmp_path_factory.mktemp('forecast') / 'live.mcap'
+    deck = deck_motion(dataclasses.replace(cal.standard_sea(4.0), seed=3), 45.0, 20.0,
+                       t0=T0)
+    h = Harness(_params(path))
+    heard, alerts = [], []
+    h.peer.create_subscription(RiskForecast, '/rocking_monitor/forecast', heard.append, 100)
+    h.peer.create_subscription(RiskAlert, '/rocking_monitor/forecast_alerts', alerts.append,
+                               100)
+    try:
+        for t, f in zip(deck.t, deck.f):
+            h.send(float(t), tuple(f))
+            # a deck is real time; here the stamps run far ahead of the clock, so wait for a
+            # running forecast as a real-time deck would
+            h.spin_until(lambda: not h.node.forecast_worker.busy, timeout=120.0)
+        n = len(h.node.monitor.objects)
+        made = h.node.forecast_stats['made']
+        h.spin_until(lambda: len(heard) >= made * n and len(alerts) >= n, timeout=10.0)
+        diag = h.node.diagnostics()
+        stats = dict(h.node.forecast_stats)
+        names = [o.name for o in h.node.monitor.objects]
+    finally:
+        h.close()
+    return path, heard, alerts, diag, stats, names
+
+
+def test_node_publishes_a_forecast_per_object_each_period(live_run):
+    path, heard, alerts, diag, stats, names = live_run
+    # window full at 20 s of bins, then one per 10 s period of stamps: 3 forecasts in 45 s
+    assert stats['made'] == 3 and stats['skipped_busy'] == 0
+    assert sorted({m.object_name for m in heard}) == sorted(names)
+    assert len(heard) == 3 * len(names)
+    stamps = sorted({m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in heard})
+    assert np.diff(stamps) == pytest.approx([10.0, 10.0], abs=0.06)
+    for m in heard:
+        assert m.members == 24 and m.horizon == 15.0 and m.header.frame_id == 'deck_link'
+        for p in ('overturn', 'clearance', 'warning'):
+            lo, mid, hi = (getattr(m, f'p_{p}_low'), getattr(m, f'p_{p}'),
+                           getattr(m, f'p_{p}_high'))
+            assert 0.0 <= lo <= mid <= hi <= 1.0
+            assert math.isclose(mid * 24, round(mid * 24), abs_tol=1e-9)  # member fractions
+        assert m.window == pytest.approx(20.0, abs=0.5)
+        assert m.valid == (m.validity & 31 == 0)
+    # the first forecast of each object is told on ~/forecast_alerts
+    assert {a.object_name for a in alerts} == set(names)
+    assert all(a.reason.startswith('forecast: P(overturn within 15 s)') for a in alerts)
+    status = [s for s in diag.status if s.name.endswith('forecast')][0]
+    values = {kv.key: kv.value for kv in status.values}
+    assert values['forecasts'] == '3'
+
+
+def test_recorded_forecasts_are_read_by_mcap_ros2_as_sent(live_run):
+    path, heard, *_ = live_run
+    decoded = _decoded(path, FORECAST_TOPIC)
+    key = ('object_name', 'p_overturn', 'p_warning', 'p_clearance', 'theta_norm_max_p95',
+           'slide_max_p95', 'validity', 'level', 'model_order')
+    assert sorted(tuple(getattr(m, k) for k in key) for m in decoded) == \
+        sorted(tuple(getattr(m, k) for k in key) for m in heard)
+    ours, problems = read_forecasts(path)
+    assert not problems
+    assert sorted((m['object_name'], m['p_warning'], m['validity']) for m in ours) == \
+        sorted((m.object_name, m.p_warning, m.validity) for m in decoded)
+
+
+def test_replay_of_the_recording_reproduces_the_forecasts(live_run, tmp_path):
+    path, *_ = live_run
+    out = tmp_path / 'replay.mcap'
+    result = replay(path, out)
+    assert len(result.forecasts) == 3
+    live, _ = read_forecasts(path)
+    again, problems = read_forecasts(out)
+    assert not problems
+
+    def key(m):
+        return tuple(np.float64(v).tobytes() if isinstance(v, float) else v
+                     for k, v in sorted(m.items()))
+    assert sorted(map(key, again)) == sorted(map(key, live))
+    alerts_live = _decoded(path, '/rocking_monitor/forecast_alerts')
+    alerts_replay = _decoded(out, '/rocking_monitor/forecast_alerts')
+    assert sorted((a.object_name, a.header.stamp.sec, a.level, a.reason) for a in alerts_live) \
+        == sorted((a.object_name, a.header.stamp.sec, a.level, a.reason) for a in alerts_replay)
