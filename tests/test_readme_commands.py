@@ -30,7 +30,7 @@ def test_the_table_lists_the_commands_tested_here():
     table = readme[readme.index('## Commands'):readme.index('In a colcon workspace')]
     commands = {m.split()[0] for m in re.findall(r'`rocking-monitor (\w[\w-]*)', table)}
     assert commands == {'node', 'demo', 'replay', 'seastate', 'view', 'analyze', 'simulate',
-                        'params', 'make-msgs-pkg'}
+                        'params', 'make-msgs-pkg', 'forecast'}
 
 
 @pytest.fixture(scope='module')
@@ -59,6 +59,34 @@ def test_seastate_replay_list_view_and_republish(work):
          cwd=work)
     assert (work / 'v.rrd').stat().st_size > 0
     _run('replay', str(sea), '--republish', '--rate', '20', '--clock', '--quiet', cwd=work)
+
+
+def test_forecast_from_a_bag_and_the_operability_chart(work):
+    sea = work / 'rough.mcap'
+    _run('seastate', '--hs', '5', '--tp', '9', '--heading-deg', '90', '--duration', '150',
+         '--rate', '20', '--out', str(sea), cwd=work)
+    out = _run('forecast', str(sea), '--every', '30', '--window', '60', '--horizon', '30',
+               '--members', '16', '--out', str(work / 'fc'), '--quiet', cwd=work)
+    assert re.search(r'P\(overturn within 30 s\) [01]\.\d{3} \[', out)
+    rows = (work / 'fc' / 'forecast.csv').read_text().splitlines()
+    header, rows = rows[0].split(','), [r.split(',') for r in rows[1:]]
+    # forecasts at 60, 90, 120 and 150 s of the bag (the window full at 60 s), two objects
+    assert len(rows) == 4 * 2
+    seen = header.index('overturned_within')
+    assert all(r[seen] in ('0', '1') for r in rows[:6])
+    assert rows[-1][seen] == rows[-2][seen] == ''  # the horizon runs past the bag's end
+    assert (work / 'fc' / 'forecast.png').stat().st_size > 10000
+    one = _run('forecast', str(sea), '--at', '100', '--window', '60', '--horizon', '20',
+               '--members', '8', '--out', str(work / 'fc1'), '--quiet', cwd=work)
+    assert one.count('P(overturn within 20 s)') == 2
+    short = subprocess.run([*EXE, 'forecast', str(sea), '--at', '30', '--window', '60',
+                            '--quiet', '--out', str(work / 'fc2')], cwd=work,
+                           capture_output=True, text=True, timeout=240)
+    assert short.returncode == 2 and 'Traceback' not in short.stderr
+    assert 'forecast_min_window' in short.stderr and '150.0 s of deck input' in short.stderr
+    _run('analyze', 'operability', '--hs', '1,6', '--tp', '9', '--duration', '30',
+         '--members', '3', '--workers', '1', '--quiet', '--out', str(work / 'op'), cwd=work)
+    assert (work / 'op' / 'operability_overturn.png').stat().st_size > 10000
 
 
 @pytest.mark.parametrize('args', [

@@ -17,14 +17,13 @@ import math
 import os
 import pathlib
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 
 import numpy as np
 
 from rocking_monitor.analysis.case import Case
 from rocking_monitor.analysis.lyapunov import rocking_lyapunov
+from rocking_monitor.analysis.parallel import run_many
 from rocking_monitor.analysis.poincare import RESPONSE_TYPES, classify, section
 
 FORMAT = 'rocking_monitor.sweep/1'
@@ -136,24 +135,6 @@ def _grid(base: Case, axes: dict[str, Sequence[float]]) -> list[Case]:
             for i in range(flat[0].size if flat else 0)]
 
 
-def _read_checkpoint(path: pathlib.Path, signature: str) -> dict[int, dict]:
-    done: dict[int, dict] = {}
-    if not path.exists():
-        return done
-    with open(path) as f:
-        lines = f.read().splitlines()
-    if not lines or json.loads(lines[0]).get('signature') != signature:
-        raise ValueError(f'checkpoint {path} belongs to another sweep; remove it or choose '
-                         f'another file')
-    for line in lines[1:]:
-        try:
-            entry = json.loads(line)
-        except json.JSONDecodeError:
-            break  # a line cut short by a kill: that point runs again
-        done[entry['index']] = entry['result']
-    return done
-
-
 def sweep(base: Case, axes: dict[str, Sequence[float]], lengths: RunLengths | None = None,
           workers: int | None = None, scheduler: str | None = None,
           checkpoint: str | pathlib.Path | None = None,
@@ -172,58 +153,13 @@ def sweep(base: Case, axes: dict[str, Sequence[float]], lengths: RunLengths | No
     signature = json.dumps({'base': base.to_dict(), 'axes': {k: list(map(float, v))
                                                              for k, v in axes.items()},
                             'lengths': vars(lengths)}, sort_keys=True, default=str)
-    results: dict[int, dict] = {}
-    ck = None
-    if checkpoint is not None:
-        ck_path = pathlib.Path(checkpoint)
-        results = _read_checkpoint(ck_path, signature)
-        fresh = not ck_path.exists()
-        ck = open(ck_path, 'a')
-        if fresh:
-            ck.write(json.dumps({'signature': signature}) + '\n')
-            ck.flush()
-    todo = [i for i in range(len(cases)) if i not in results]
-    total = len(cases)
-
-    def done(i: int, res: dict) -> None:
-        results[i] = res
-        if ck is not None:
-            ck.write(json.dumps({'index': i, 'result': res}) + '\n')
-            ck.flush()
-        if on_progress is not None:
-            on_progress('sweep', len(results) / total)
-
-    args = [(cases[i].to_dict(), vars(lengths)) for i in todo]
-    try:
-        if scheduler:
-            _run_dask(scheduler, todo, args, done)
-        elif (workers or os.cpu_count() or 1) == 1 or len(todo) <= 1:
-            for i, a in zip(todo, args):
-                done(i, run_point(*a))
-        else:
-            n = min(workers or os.cpu_count() or 1, len(todo))
-            with ProcessPoolExecutor(n, mp_context=get_context('spawn')) as pool:
-                futures = {pool.submit(run_point, *a): i for i, a in zip(todo, args)}
-                for fut in as_completed(futures):
-                    done(futures[fut], fut.result())
-    finally:
-        if ck is not None:
-            ck.close()
-    return _collect(base, axes, lengths, [results[i] for i in range(total)],
+    args = [(case.to_dict(), vars(lengths)) for case in cases]
+    res = run_many(run_point, args, signature, checkpoint, workers, scheduler, 'sweep',
+                   on_progress)
+    return _collect(base, axes, lengths, res,
                     {'workers': 'dask ' + scheduler if scheduler else str(workers or
                                                                            os.cpu_count()),
                      'created': datetime.datetime.now(datetime.timezone.utc).isoformat()})
-
-
-def _run_dask(scheduler: str, todo: list[int], args: list, done) -> None:
-    from distributed import Client
-    from distributed import as_completed as dask_completed
-    with Client(scheduler, timeout='20s') as client:
-        futures = client.map(run_point, [a[0] for a in args], [a[1] for a in args],
-                             pure=False)
-        index = {f.key: i for f, i in zip(futures, todo)}
-        for fut in dask_completed(futures):
-            done(index[fut.key], fut.result())
 
 
 def _collect(base: Case, axes: dict, lengths: RunLengths, res: list[dict],

@@ -259,6 +259,8 @@ def add_parsers(sub) -> None:
     p.add_argument('--only', nargs='*', help='figure numbers, e.g. 8b 16')
     p.add_argument('--workers', type=int, default=None)
     p.add_argument('--quiet', action='store_true')
+    from rocking_monitor.cli.forecast import add_operability_parser
+    add_operability_parser(tools)
     for name, parser_ in tools.choices.items():
         parser_.add_argument('--out', default='analysis_output', help='output folder')
         if name in ('history', 'bifurcation'):

@@ -100,7 +100,9 @@ def parser() -> argparse.ArgumentParser:
     prm.add_argument('file')
     prm.set_defaults(func=_params)
     from rocking_monitor.cli import analyze, bags
+    from rocking_monitor.cli.forecast import add_forecast_parser
     bags.add_parsers(sub)
+    add_forecast_parser(sub)
     analyze.add_parsers(sub)
     mk = sub.add_parser('make-msgs-pkg', help='write rocking_monitor_msgs for colcon')
     mk.add_argument('dest', help='folder (e.g. <workspace>/src)')

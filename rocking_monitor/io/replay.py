@@ -187,7 +187,8 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
     parameter changes the node recorded are applied at the sample they applied to live
     (``apply_changes``), so a replay reproduces a run with changes exactly. With
     ``forecast_enabled`` the forecasts are made at the node's instants, or at the first
-    accepted sample at or after each stamp of ``forecast_at`` [s]."""
+    accepted sample at or after each time of ``forecast_at`` [s after the first deck
+    sample]."""
     deck = read_deck(bag, topic, None if on_progress is None else
                      lambda x: on_progress('reading', x), check_crc=check_crc)
     if flat_params is None:
@@ -208,7 +209,9 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
     forecaster = forecast_levels = None
     if node_cfg['forecast_enabled'] or forecast_at is not None:
         fsettings, falerts = table.forecast_settings(node_cfg)
-        forecaster = Forecaster(monitor, fsettings, at=forecast_at)
+        start = float(deck.t[0]) if len(deck) else 0.0
+        forecaster = Forecaster(monitor, fsettings, at=None if forecast_at is None else
+                                [start + x for x in forecast_at])
         forecast_levels = ForecastLevels(len(objects), falerts)
     forecasts, forecast_changes = [], []
     step = max(1000, len(idx) // 50)

@@ -103,3 +103,41 @@ def test_interval_narrows_as_one_over_root_members():
     assert 0.1 < ps[0] < 0.9, ps
     assert widths[0] / widths[1] == pytest.approx(2.0, rel=0.15)
     assert abs(ps[0] - ps[1]) < 0.12
+
+
+def _job(f, t, settings=None):
+    settings = settings or cal.standard_settings(period=1e4)
+    monitor = Monitor(cal.standard_objects()[:1])
+    fc = forecast.Forecaster(monitor, settings)
+    monitor.process_batch(t, f[:, 0], f[:, 1], f[:, 2], store=False)
+    fc.add(t, f[:, 0], f[:, 1], f[:, 2])
+    assert fc.due(float(t[-1]))
+    return fc.job()
+
+
+@pytest.mark.parametrize('seed', [1, 2, 3])
+def test_a_stationary_sea_gives_a_valid_forecast(seed):
+    deck = deck_motion(dataclasses.replace(cal.standard_sea(2.2), seed=seed), 600.0, 10.0)
+    result = forecast.compute_forecast(_job(deck.f, deck.t))
+    assert result.validity == forecast.Validity.VALID, result.reason
+
+
+def test_a_growing_storm_a_gap_vibration_and_a_short_window_are_flagged():
+    V = forecast.Validity
+    deck = deck_motion(cal.standard_sea(2.2), 600.0, 10.0)
+    g = np.array([0.0, 0.0, 9.80665])
+    ramp = np.linspace(0.4, 1.6, deck.t.size)[:, None]  # the sea's amplitude x4 over 10 min
+    storm = g + (deck.f - g) * ramp
+    assert forecast._input_validity(_job(storm, deck.t)) == V.NONSTATIONARY
+    # 2 s without input at 400 s: the window restarts after it
+    keep = (deck.t < 400.0) | (deck.t > 402.0)
+    job = _job(deck.f[keep], deck.t[keep], cal.standard_settings(period=1e4, min_window=150.0))
+    assert forecast._input_validity(job) == V.INPUT_GAPS | V.WINDOW_SHORT
+    assert job.bins.shape[0] * 0.25 == pytest.approx(198.0, abs=1.0)
+    # a 3 Hz vibration of 1 m/s^2 that 0.25 s bins cannot follow
+    shaken = deck.f + np.column_stack([np.sin(2 * np.pi * 3.0 * deck.t), 0 * deck.t,
+                                       0 * deck.t])
+    assert forecast._input_validity(_job(shaken, deck.t)) & V.HIGH_FREQUENCY
+    short = _job(deck.f[deck.t <= 300.0], deck.t[deck.t <= 300.0],
+                 cal.standard_settings(period=1e4, min_window=200.0))
+    assert forecast._input_validity(short) == V.WINDOW_SHORT

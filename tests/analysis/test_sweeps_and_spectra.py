@@ -100,7 +100,7 @@ def test_interrupted_sweep_resumes_from_its_checkpoint(serial, tmp_path):
                       on_progress=lambda s, f: calls.append(f))
     assert len(calls) == VALUES.size - 3
     np.testing.assert_array_equal(res.theta_norm, serial.theta_norm)
-    with pytest.raises(ValueError, match='another sweep'):
+    with pytest.raises(ValueError, match='another run'):
         bifurcation(base, 'A_h', VALUES[:3], LENGTHS, workers=1, checkpoint=ck)
 
 

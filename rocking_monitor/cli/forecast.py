@@ -1,0 +1,243 @@
+"""``rocking-monitor forecast BAG`` and ``rocking-monitor analyze operability``: the
+overturning forecast offline, from a bag or over a grid of sea states."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+from rocking_monitor.cli.progress import Progress
+
+
+def _fail(command: str, message: str) -> int:
+    print(f'rocking-monitor {command}: {message}', file=sys.stderr)
+    return 2
+
+
+def _flat_params(params_file: str | None, bag: pathlib.Path | None) -> dict:
+    """Node parameters: the file's, else the bag's recorded ones, else the built-in
+    example objects."""
+    from rocking_monitor.io import params as table
+    from rocking_monitor.io.replay import recorded_config
+    if params_file:
+        from rocking_monitor.ros.params_file import load_node_config
+        return load_node_config(params_file)[0]
+    if bag is not None:
+        flat = recorded_config(bag)
+        if flat is not None:
+            return flat
+    nested = {'objects': list(table.EXAMPLE_OBJECTS)}
+    nested.update({name: values for name, (_, values) in table.EXAMPLE_OBJECTS.items()})
+    return table.flatten(nested)
+
+
+def actual_outcomes(result, horizon: float) -> np.ndarray:
+    """What happened within each forecast's horizon in the replayed bag: (k, n, 3) 0/1 for
+    overturn, clearance and WARNING; NaN where the bag ends before the horizon."""
+    from rocking_monitor.analysis.calibration import outcomes
+    t = result.deck.t[result.accepted]
+    clearance = np.array([o.clearance for o in result.objects])
+    out = np.full((len(result.forecasts), len(result.objects), 3), math.nan)
+    for j, (sample, fr) in enumerate(result.forecasts):
+        if t[-1] < fr.t0 + horizon:
+            continue
+        stop = int(np.searchsorted(t, fr.t0 + horizon, side='right'))
+        out[j] = outcomes(result.rows[sample:stop], clearance)
+    return out
+
+
+def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
+    from rocking_monitor.analysis.forecast_plots import forecast_history
+    from rocking_monitor.core import codes as c
+    from rocking_monitor.core.kernels import monitor_kernel as k
+    from rocking_monitor.io import params as table
+    from rocking_monitor.io.bag_read import BagError
+    from rocking_monitor.io.replay import run_replay
+    try:
+        flat = dict(_flat_params(args.params_file, args.bag))
+        flat['forecast_enabled'] = True
+        for name, value in (('forecast_horizon', args.horizon),
+                            ('forecast_members', args.members),
+                            ('forecast_period', args.every),
+                            ('forecast_window', args.window)):
+            if value is not None:
+                flat[name] = value
+        if args.window is not None and 'forecast_min_window' not in flat:
+            flat['forecast_min_window'] = min(args.window, 120.0)
+        progress = Progress('forecast', enabled=None if not args.quiet else False)
+        start = time.perf_counter()
+        result = run_replay(args.bag, flat, args.topic, on_progress=progress,
+                            check_crc=not args.ignore_crc,
+                            forecast_at=None if args.at is None else [args.at])
+        progress.done()
+    except (BagError, table.ConfigError) as err:
+        return _fail('forecast', str(err))
+    wall = time.perf_counter() - start
+    if not result.forecasts:
+        fs, _ = table.forecast_settings(result.node_cfg)
+        span = result.deck.t[-1] - result.deck.t[0] if len(result.deck) > 1 else 0.0
+        return _fail('forecast', f'no forecast: the bag holds {span:.1f} s of deck input, a '
+                     f'forecast needs forecast_min_window = {fs.min_window:g} s before it'
+                     + (f' (and --at {args.at} s within the bag)' if args.at is not None
+                        else ''))
+    horizon = result.forecasts[0][1].horizon
+    names = [o.name for o in result.objects]
+    t = np.array([fr.t0 for _, fr in result.forecasts])
+    p = np.array([[(o.p_overturn, o.p_clearance, o.p_warning) for o in fr.objects]
+                  for _, fr in result.forecasts])
+    low = np.array([[(o.p_overturn_interval[0], o.p_clearance_interval[0],
+                      o.p_warning_interval[0]) for o in fr.objects]
+                    for _, fr in result.forecasts])
+    high = np.array([[(o.p_overturn_interval[1], o.p_clearance_interval[1],
+                       o.p_warning_interval[1]) for o in fr.objects]
+                     for _, fr in result.forecasts])
+    actual = actual_outcomes(result, horizon)
+    validity = np.array([fr.validity for _, fr in result.forecasts])
+    rows = result.rows
+    tt = result.deck.t[result.accepted]
+    over_at = []
+    for i in range(len(names)):
+        hit = np.flatnonzero(rows[:, i, k.O_MODE] == c.OVERTURNED)
+        over_at.append(float(tt[hit[0]]) if hit.size else math.nan)
+    out = pathlib.Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        np.savez(out / 'forecast.npz', t=t, names=np.array(names), p=p, low=low, high=high,
+                 actual=actual, validity=validity, horizon=horizon,
+                 members=result.forecasts[0][1].members,
+                 fan=np.stack([fr.fan for _, fr in result.forecasts]),
+                 events=np.array(['overturn', 'clearance', 'warning']))
+        with open(out / 'forecast.csv', 'w') as f:
+            f.write('t_s,object,p_overturn,p_overturn_low,p_overturn_high,p_clearance,'
+                    'p_clearance_low,p_clearance_high,p_warning,p_warning_low,'
+                    'p_warning_high,valid,validity_reason,overturned_within,'
+                    'clearance_within,warning_within\n')
+            for j, (_, fr) in enumerate(result.forecasts):
+                for i, name in enumerate(names):
+                    vals = [v for e in range(3) for v in (p[j, i, e], low[j, i, e],
+                                                          high[j, i, e])]
+                    seen = ['' if math.isnan(a) else str(int(a)) for a in actual[j, i]]
+                    f.write(f'{fr.t0:.9f},{name},' + ','.join(f'{v:.6g}' for v in vals) +
+                            f',{int(fr.valid)},"{fr.reason}",' + ','.join(seen) + '\n')
+        png = forecast_history(t - result.deck.t[0], p, low, high, actual, names, horizon,
+                               out / 'forecast.png',
+                               [x - result.deck.t[0] for x in over_at],
+                               title=f'{args.bag.name}: forecast every '
+                                     f'{flat.get("forecast_period", 60.0):g} s, horizon '
+                                     f'{horizon:g} s')
+    except OSError as err:
+        return _fail('forecast', f'cannot write the output: {err}')
+    print(f'{len(result.forecasts)} forecast(s) of {len(names)} object(s) over '
+          f'{result.deck.t[-1] - result.deck.t[0]:.1f} s of deck input in {wall:.1f} s')
+    for j, (_, fr) in enumerate(result.forecasts[-3:] if args.at is None else
+                                result.forecasts):
+        for o in fr.objects:
+            lo, hi = o.p_overturn_interval
+            print(f'  t {fr.t0:.2f} s  {o.name:>12}: P(overturn within {horizon:g} s) '
+                  f'{o.p_overturn:.3f} [{lo:.3f}, {hi:.3f}]  P(clearance) '
+                  f'{o.p_clearance:.3f}  P(WARNING) {o.p_warning:.3f}'
+                  + ('' if fr.valid else f'  (not valid: {fr.reason})'))
+    print(f'wrote {out}/forecast.csv, forecast.npz, {png.name}')
+    return 0 if not result.deck.problems else 3
+
+
+def add_forecast_parser(sub) -> None:
+    fp = sub.add_parser('forecast', help='the overturning forecast from a bag',
+                        description='Replay a bag through the monitor and forecast, at a '
+                        'time (--at) or every --every seconds along it, the probability '
+                        'that each object overturns, slides to its clearance or reaches '
+                        'WARNING within the horizon; beside what then happened in the bag.')
+    fp.add_argument('bag', type=pathlib.Path)
+    fp.add_argument('--at', type=float, default=None,
+                    help='one forecast at the first sample at or after this time [s after the bag\'s '
+                    'first deck sample]')
+    fp.add_argument('--horizon', type=float, default=None, help='[s] (default: '
+                    'forecast_horizon, 600)')
+    fp.add_argument('--members', type=int, default=None, help='(default: forecast_members, '
+                    '200)')
+    fp.add_argument('--every', type=float, default=None, help='[s] between forecasts along '
+                    'the bag (default: forecast_period, 60)')
+    fp.add_argument('--window', type=float, default=None, help='[s] of input the deck model '
+                    'is fitted to (default: forecast_window, 600)')
+    fp.add_argument('--params-file', help='parameters YAML (default: the bag\'s, else the '
+                    'built-in example objects)')
+    fp.add_argument('--topic', help='deck topic (default: the only Imu/AccelStamped topic)')
+    fp.add_argument('--out', default='forecast_output', help='output folder')
+    fp.add_argument('--quiet', action='store_true')
+    fp.add_argument('--ignore-crc', action='store_true')
+    fp.set_defaults(func=forecast_command)
+
+
+def _values(text: str) -> list[float]:
+    """``a,b,c`` or ``start:stop:step`` (stop included)."""
+    if ':' in text:
+        a, b, s = (float(x) for x in text.split(':'))
+        if s <= 0 or b < a:
+            raise ValueError(f'range {text!r}: need start <= stop and step > 0')
+        return list(np.round(np.arange(a, b + 0.5 * s, s), 10))
+    return [float(x) for x in text.split(',') if x.strip()]
+
+
+def operability_command(args: argparse.Namespace, rest: list[str]) -> int:
+    from rocking_monitor.analysis.forecast_plots import operability_chart
+    from rocking_monitor.analysis.operability import operability
+    from rocking_monitor.analysis.seastate import SeaState
+    from rocking_monitor.io import params as table
+    try:
+        flat = _flat_params(args.params_file, None)
+        _, objects, _ = table.monitor_config(flat)
+        sea = SeaState(roll_period=args.roll_period, imu_position=tuple(args.imu_position))
+        progress = Progress('operability', enabled=None if not args.quiet else False)
+        start = time.perf_counter()
+        op = operability(objects, _values(args.hs), _values(args.tp),
+                         [math.radians(h) for h in _values(args.heading_deg)],
+                         duration=args.duration, members=args.members, sea=sea,
+                         rate=args.rate, workers=args.workers, scheduler=args.scheduler,
+                         checkpoint=args.checkpoint, on_progress=progress)
+        progress.done()
+        out = pathlib.Path(args.out)
+        npz = op.save(out / 'operability.npz')
+        pngs = [operability_chart(op, out / f'operability_{event}.png', args.limit, event)
+                for event in ('overturn', 'clearance')]
+    except (ValueError, table.ConfigError) as err:
+        return _fail('analyze operability', str(err))
+    except OSError as err:
+        return _fail('analyze operability', f'cannot write: {err}')
+    cells = op.hs.size * op.tp.size * op.heading.size
+    print(f'{cells} sea states x {op.members} records of {op.duration:g} s in '
+          f'{time.perf_counter() - start:.1f} s; wrote {npz}, ' +
+          ', '.join(p.name for p in pngs))
+    for i, name in enumerate(op.names):
+        worst = np.unravel_index(np.argmax(op.p_overturn[..., i]), op.p_overturn.shape[:3])
+        print(f'  {name}: P(overturn) from {op.p_overturn[..., i].min():.2f} to '
+              f'{op.p_overturn[..., i].max():.2f} (highest at Hs {op.hs[worst[0]]:g} m, '
+              f'Tp {op.tp[worst[1]]:g} s)')
+    return 0
+
+
+def add_operability_parser(tools) -> None:
+    p = tools.add_parser('operability', help='P(overturn) over a grid of sea states: the '
+                         'limiting sea-state chart')
+    p.add_argument('--params-file', help='the objects (default: the built-in examples)')
+    p.add_argument('--hs', default='1:5:1', help='significant wave heights [m]: a,b or '
+                   'start:stop:step [1:5:1]')
+    p.add_argument('--tp', default='6:14:2', help='peak periods [s] [6:14:2]')
+    p.add_argument('--heading-deg', default='90', help='wave directions from the bow [deg]')
+    p.add_argument('--duration', type=float, default=600.0, help='exposure per record [s]')
+    p.add_argument('--members', type=int, default=50, help='records per sea state [50]')
+    p.add_argument('--rate', type=float, default=10.0, help='deck sample rate [Hz]')
+    p.add_argument('--roll-period', type=float, default=10.0, help='vessel roll period [s]')
+    p.add_argument('--imu-position', type=float, nargs=3, default=(20.0, 5.0, 8.0),
+                   help='where the objects stand from the centre of rotation [m]')
+    p.add_argument('--limit', type=float, default=0.05, help='outline cells whose upper '
+                   '95 %% bound is below this probability')
+    p.add_argument('--workers', type=int, default=None, help='local processes [all cores]')
+    p.add_argument('--scheduler', default=None, help='Dask scheduler address instead')
+    p.add_argument('--checkpoint', default=None, help='resume file (JSON lines)')
+    p.add_argument('--quiet', action='store_true')
+    p.set_defaults(func=operability_command)
