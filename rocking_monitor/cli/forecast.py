@@ -134,8 +134,7 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
         return _fail('forecast', f'cannot write the output: {err}')
     print(f'{len(result.forecasts)} forecast(s) of {len(names)} object(s) over '
           f'{result.deck.t[-1] - result.deck.t[0]:.1f} s of deck input in {wall:.1f} s')
-    for j, (_, fr) in enumerate(result.forecasts[-3:] if args.at is None else
-                                result.forecasts):
+    for _, fr in result.forecasts[-3:] if args.at is None else result.forecasts:
         for o in fr.objects:
             lo, hi = o.p_overturn_interval
             print(f'  t {fr.t0:.2f} s  {o.name:>12}: P(overturn within {horizon:g} s) '
@@ -154,8 +153,8 @@ def add_forecast_parser(sub) -> None:
                         'WARNING within the horizon; beside what then happened in the bag.')
     fp.add_argument('bag', type=pathlib.Path)
     fp.add_argument('--at', type=float, default=None,
-                    help='one forecast at the first sample at or after this time [s after the bag\'s '
-                    'first deck sample]')
+                    help='one forecast at the first sample at or after this time [s after '
+                    'the bag\'s first deck sample]')
     fp.add_argument('--horizon', type=float, default=None, help='[s] (default: '
                     'forecast_horizon, 600)')
     fp.add_argument('--members', type=int, default=None, help='(default: forecast_members, '
