@@ -51,7 +51,8 @@ def deck(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return f[:, 0], f[:, 1], f[:, 2]
 
 
-def params_file(folder: pathlib.Path, n: int, rate: float, record: str) -> pathlib.Path:
+def params_file(folder: pathlib.Path, n: int, rate: float, record: str,
+                extra: dict | None = None) -> pathlib.Path:
     base = yaml.safe_load((ROOT / 'config' / 'deck_equipment.yaml').read_text())
     p = base['/**']['ros__parameters']
     names = [f'obj{i}' for i in range(n)]
@@ -64,6 +65,7 @@ def params_file(folder: pathlib.Path, n: int, rate: float, record: str) -> pathl
     p['publish_every'] = publish_every(rate, n)
     p['input_queue_depth'] = 200
     p['record_path'] = record
+    p.update(extra or {})
     path = folder / f'params_{n}_{rate}.yaml'
     path.write_text(yaml.safe_dump(base))
     return path
@@ -177,36 +179,38 @@ def rss_mib(pid: int) -> float:
     return float('nan')
 
 
-def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool) -> dict:
+def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool,
+            extra: dict | None = None, seconds: float = SECONDS) -> dict:
+    """One case (``extra``: more node parameters); the figures of the module docstring."""
     bag = str(folder / f'rec_{n_obj}_{rate}') if record else ''
-    params = params_file(folder, n_obj, rate, bag)
+    params = params_file(folder, n_obj, rate, bag, extra)
     env = dict(os.environ)
     node = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
                              '--params-file', str(params)], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, env=env)
     listen_out = folder / 'listen.npz'
     pub_out = folder / 'pub.npz'
-    listener = subprocess.Popen([sys.executable, __file__, 'listen', str(SECONDS + 5.0),
+    listener = subprocess.Popen([sys.executable, __file__, 'listen', str(seconds + 5.0),
                                  str(listen_out)], stdout=subprocess.PIPE, text=True, env=env)
     try:
         listener.stdout.readline()  # 'ready': the node is up
         publisher = subprocess.Popen([sys.executable, __file__, 'publish', str(rate),
-                                      str(SECONDS), str(pub_out)], env=env)
+                                      str(seconds), str(pub_out)], env=env)
         time.sleep(1.2)  # the publisher's match wait
         cpu0, wall0 = cpu_seconds(node.pid), time.monotonic()
         # BENCH_PROFILE=out.txt: py-spy samples of every node thread (pip install py-spy)
         spy = os.environ.get('BENCH_PROFILE')
         if spy:
             subprocess.run([str(pathlib.Path(sys.executable).with_name('py-spy')), 'record',
-                            '--pid', str(node.pid), '--duration', str(int(SECONDS * 0.8)),
+                            '--pid', str(node.pid), '--duration', str(int(seconds * 0.8)),
                             '--threads', '--nonblocking', '--rate', '400', '--format', 'raw',
                             '-o', spy],
                            capture_output=True, timeout=60)
-        time.sleep(max(0.0, wall0 + SECONDS * 0.9 - time.monotonic()))
+        time.sleep(max(0.0, wall0 + seconds * 0.9 - time.monotonic()))
         cpu1, wall1 = cpu_seconds(node.pid), time.monotonic()
         rss = rss_mib(node.pid)
-        publisher.wait(timeout=120)
-        listener.wait(timeout=120)
+        publisher.wait(timeout=120 + seconds)
+        listener.wait(timeout=120 + seconds)
     finally:
         node.terminate()
         node.wait(timeout=30)

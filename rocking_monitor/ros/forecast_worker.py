@@ -1,6 +1,7 @@
 """The forecast's own process, so an update (seconds of compiled work) never holds the deck
-callback: not through the GIL, and not through the CPU either, since the process runs at a
-lower priority (nice 10) on every core but one.
+callback: not through the GIL, and not through the CPU either, since the process runs under
+Linux's SCHED_IDLE policy (only on CPU time nothing else wants; nice 19 where that policy is
+not available) with threads for every core but one.
 
 The node hands it a :class:`core.forecast.ForecastJob` when one is due and it is idle, and
 picks the :class:`core.forecast.ForecastResult` up from a timer. The result is the same as a
@@ -15,7 +16,7 @@ import time
 
 from rocking_monitor.core.forecast import ForecastJob, ForecastResult
 
-NICE = 10
+NICE = 19
 
 
 def default_threads() -> int:
@@ -27,12 +28,23 @@ def default_threads() -> int:
     return max(1, cores - 1)
 
 
-def _serve(conn, threads: int) -> None:
-    """The worker's loop: a job in, a result (or an error text) out, until None or EOF."""
+def _lowest_priority() -> None:
+    """SCHED_IDLE for this process and the threads it starts (bench_forecast: with nice 10
+    the node's callback p99 went from 1.3 to 5.3 ms while an update ran; see there)."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+        return
+    except (AttributeError, OSError):
+        pass
     try:
         os.nice(NICE)
     except OSError:
         pass
+
+
+def _serve(conn, threads: int) -> None:
+    """The worker's loop: a job in, a result (or an error text) out, until None or EOF."""
+    _lowest_priority()
     import numba
 
     from rocking_monitor.core.forecast import compute_forecast

@@ -1,0 +1,155 @@
+"""Forecast benchmark: the cost of an update, what a coarser step does to the probabilities,
+and the node's deck callback while a forecast runs.
+
+1. Updates in-process on a marginal Gaussian sea (10 min window, the objects rocking at
+   times): for 1 and 10 objects, 100-1000 members and 5-30 min horizons, the wall time of
+   an update on ONE thread (what the node's forecast process gets on this 2-core machine:
+   every core but one), its CPU time, and members per second per core (object-members per
+   second for 10 objects); the target case (10 x 200 x 10 min) also on every core.
+2. The members' RK4 step: probabilities at step_tau 0.05 (the default) and 0.02 against the
+   monitor's own step 0.004, on the same members: the largest difference over objects and
+   events, beside the Wilson half-width.
+3. The node from outside (bench_node's three processes, 10 objects at 200 Hz, 60 s): the
+   input-to-output latency and the callback's p99 with the forecast off and on (a forecast
+   of 10 x 200 x 10 min every 20 s of stamps once 20 s of input are in; the deck model's
+   order at most 16, as 20 s of input allow), drops counted.
+
+Prints the tables; asserts nothing. ``bench_forecast.py quick`` runs part 1's target case
+and part 3 only.
+"""
+
+import dataclasses
+import os
+import pathlib
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / 'bench'))
+
+from rocking_monitor.analysis import calibration as cal  # noqa: E402
+from rocking_monitor.analysis.seastate import deck_motion  # noqa: E402
+from rocking_monitor.core import forecast  # noqa: E402
+from rocking_monitor.core.block import Block  # noqa: E402
+from rocking_monitor.core.monitor import Monitor, MonitoredObject  # noqa: E402
+
+
+def objects(n: int) -> list[MonitoredObject]:
+    """The calibration's three objects, then variations of them (widths, frictions)."""
+    base = cal.standard_objects()
+    out = list(base[:n])
+    for i in range(len(out), n):
+        b = base[i % 3]
+        out.append(dataclasses.replace(b, name=f'{b.name}_{i}', block=Block(
+            b.block.width * (1.0 + 0.04 * i), b.block.height, mu_s=b.block.mu_s,
+            mu_k=b.block.mu_k)))
+    return out
+
+
+def job(n: int, members: int, horizon: float, step_tau: float = 0.05):
+    settings = forecast.ForecastSettings(members=members, horizon=horizon, period=1e4,
+                                         step_tau=step_tau)
+    deck = deck_motion(dataclasses.replace(cal.standard_sea(2.2), seed=11), 600.0, 20.0)
+    monitor = Monitor(objects(n))
+    fc = forecast.Forecaster(monitor, settings)
+    f = deck.f
+    monitor.process_batch(deck.t, f[:, 0], f[:, 1], f[:, 2], store=False)
+    fc.add(deck.t, f[:, 0], f[:, 1], f[:, 2])
+    assert fc.due(float(deck.t[-1]))
+    return fc.job()
+
+
+def timed(j) -> tuple[float, float, forecast.ForecastResult]:
+    wall, cpu = time.perf_counter(), time.process_time()
+    result = forecast.compute_forecast(j)
+    return time.perf_counter() - wall, time.process_time() - cpu, result
+
+
+def part1(cases) -> None:
+    import numba
+    print('1. one update, in-process, marginal sea (Hs 2.2 m), members from the objects\' '
+          'current state')
+    print(f'{"objects":>7} {"members":>7} {"horizon":>8} {"threads":>7} {"wall s":>7} '
+          f'{"CPU s":>7} {"obj-members/s/core":>18} {"model x real time":>17} '
+          f'{"P(overturn) max":>15}')
+    forecast.compute_forecast(job(1, 2, 5.0))  # compile / load the kernels
+    for n, members, horizon, threads in cases:
+        j = job(n, members, horizon)
+        before = numba.get_num_threads()
+        numba.set_num_threads(threads)
+        try:
+            wall, cpu, result = timed(j)
+        finally:
+            numba.set_num_threads(before)
+        rate = n * members / max(cpu, 1e-9)
+        print(f'{n:7d} {members:7d} {horizon / 60:6.0f} m {threads:7d} {wall:7.2f} {cpu:7.2f} '
+              f'{rate:18.1f} {rate * horizon:17.0f} '
+              f'{max(o.p_overturn for o in result.objects):15.3f}', flush=True)
+
+
+def part2() -> None:
+    print('\n2. the members\' step (10 objects x 200 members x 10 min, one thread)')
+    import numba
+    numba.set_num_threads(1)
+    ref = None
+    print(f'{"step_tau":>8} {"wall s":>7} {"max |dP|":>9} {"where":>24} {"Wilson half":>11}')
+    for step in (0.004, 0.02, 0.05):
+        wall, _, result = timed(job(10, 200, 600.0, step))
+        p = np.array([(o.p_overturn, o.p_clearance, o.p_warning) for o in result.objects])
+        if ref is None:
+            ref = p
+            print(f'{step:8.3f} {wall:7.2f} {"(reference)":>9}')
+            continue
+        d = np.abs(p - ref)
+        i, e = np.unravel_index(np.argmax(d), d.shape)
+        half = 1.96 * np.sqrt(max(ref[i, e] * (1 - ref[i, e]), 1e-12) / 200)
+        where = f'{result.objects[i].name} {("overturn", "clearance", "warning")[e]}'
+        print(f'{step:8.3f} {wall:7.2f} {d.max():9.3f} {where:>24} {half:11.3f}', flush=True)
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+
+
+def part3(seconds: float = 60.0, cases=('off', 'on')) -> None:
+    import bench_node
+    print(f'\n3. the node from outside: 10 objects at 200 Hz for {seconds:g} s '
+          '(latency input publish -> ~/state_array arrival; "cb": the deck callback)')
+    print(f'{"forecast":>8} {"sent":>6} {"got":>6} {"drop":>5} {"p50 ms":>7} {"p99 ms":>7} '
+          f'{"max ms":>7} {"cb p99":>6} {"cb max":>6} {"node CPU %":>10} {"diag":>5}')
+    on = {'forecast_window': 20.0, 'forecast_min_window': 20.0, 'forecast_period': 20.0,
+          'forecast_horizon': 600.0, 'forecast_members': 200, 'forecast_max_order': 16}
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, extra in (('off', {'forecast_enabled': False}), ('on', on)):
+            if label not in cases:
+                continue
+            r = bench_node.measure(pathlib.Path(tmp), 10, 200, False, extra, seconds)
+            p50, p99, mx = r['lat']
+            print(f'{label:>8} {r["sent"]:6d} {r["arrived"]:6d} {r["sent"] - r["arrived"]:5d} '
+                  f'{p50:7.2f} {p99:7.2f} {mx:7.2f} {r["node_p99"]:6.2f} {r["node_max"]:6.2f} '
+                  f'{r["cpu"]:10.1f} {("OK", "WARN", "ERROR", "STALE")[r["node_level"]]:>5}',
+                  flush=True)
+            if r['node_level']:
+                print(f'         worst /diagnostics: {r["node_message"]}')
+    print('("node CPU %" counts the node process only; the forecast runs in its own, niced)')
+
+
+def main() -> None:
+    if sys.argv[1:2] == ['node']:  # node [off|on]: part 3 alone
+        part3(cases=tuple(sys.argv[2:]) or ('off', 'on'))
+        return
+    quick = sys.argv[1:] == ['quick']
+    target = [(10, 200, 600.0, 1), (10, 200, 600.0, os.cpu_count() or 1)]
+    if quick:
+        part1(target)
+    else:
+        part1([(1, m, h, 1) for m in (100, 200, 1000) for h in (300.0, 600.0, 1800.0)]
+              + [(10, 100, 300.0, 1), *target, (10, 200, 1800.0, 1), (10, 1000, 600.0, 1)])
+        part2()
+    part3()
+
+
+if __name__ == '__main__':
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    main()
