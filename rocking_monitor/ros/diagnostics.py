@@ -220,5 +220,6 @@ def forecast_status(stats: dict, worker, forecaster, settings, t_now: float | No
         ('forecasts', stats['made']), ('skipped_busy', stats['skipped_busy']),
         ('window_s', f'{have:.1f}'), ('horizon_s', settings.horizon),
         ('members', settings.members), ('update_s', f'{worker.last_seconds:.3f}'),
-        ('threads', worker.threads), ('last_t', last))]
+        ('threads', worker.threads), ('restarts', getattr(worker, 'restarts', 0)),
+        ('last_t', last))]
     return st

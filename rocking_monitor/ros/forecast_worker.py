@@ -72,6 +72,7 @@ class ForecastWorker:
         self._proc = None
         self._conn = None
         self.busy = False
+        self.restarts = 0  #: times the process had to be started again
         self.error: str | None = None
         self.last_seconds = float('nan')  # compute time of the last forecast [s]
 
@@ -89,7 +90,8 @@ class ForecastWorker:
             return False
         if self._proc is None or not self._proc.is_alive():
             if self._proc is not None:
-                self.error = f'forecast process exited (code {self._proc.exitcode}); restarted'
+                self.restarts += 1
+                self._conn.close()
             self._start()
         self._conn.send(job)
         self.busy = True

@@ -123,3 +123,82 @@ def test_replay_of_the_recording_reproduces_the_forecasts(live_run, tmp_path):
     alerts_replay = _decoded(out, '/rocking_monitor/forecast_alerts')
     assert sorted((a.object_name, a.header.stamp.sec, a.level, a.reason) for a in alerts_live) \
         == sorted((a.object_name, a.header.stamp.sec, a.level, a.reason) for a in alerts_replay)
+
+
+def test_forecast_status_names_each_degraded_condition():
+    from types import SimpleNamespace
+
+    from rocking_monitor.core.forecast import ForecastSettings
+    from rocking_monitor.ros import diagnostics as d
+    settings = ForecastSettings(window=60.0, min_window=60.0, max_order=10)
+    window = SimpleNamespace(recent=lambda: (np.zeros((100, 3)), None, False))
+    fc = SimpleNamespace(window=window)
+    idle = SimpleNamespace(error=None, last_seconds=float('nan'), threads=1)
+    fresh = {'made': 0, 'skipped_busy': 0, 'last_t': None, 'last_valid': True,
+             'last_validity': ''}
+    st = d.forecast_status(fresh, idle, fc, settings, 1000.0)
+    assert st.level == bytes([d.OK]) and 'collecting input: 25 of 60 s' in st.message
+    bad = dict(fresh, made=2, last_t=990.0, last_valid=False,
+               last_validity='non-stationary input', skipped_busy=1)
+    st = d.forecast_status(bad, idle, fc, settings, 1000.0)
+    assert st.level == bytes([d.WARN])
+    assert 'non-stationary input' in st.message and '1 forecast(s) skipped' in st.message
+    dead = SimpleNamespace(error='forecast process died (code -9) during an update',
+                           last_seconds=3.0, threads=1)
+    st = d.forecast_status(dict(fresh, made=1, last_t=700.0), dead, fc, settings, 1000.0)
+    assert st.level == bytes([d.ERROR])
+    assert 'died' in st.message and 'no forecast since 700.000 s' in st.message
+
+
+def test_forecasts_show_in_rerun_from_a_replay_and_from_the_recording(live_run, tmp_path):
+    from rocking_monitor.viz.recording import bag_to_rrd, objects_of, replay_to_rrd
+    from tests.viz.rrd import components, scalars
+    path, heard, *_ = live_run
+    result = replay(path, tmp_path / 'replay.mcap')
+    rrd = replay_to_rrd(result, tmp_path / 'replay.rrd')
+    got = components(str(rrd))
+    name = result.objects[0].name
+    p = scalars(got[f'/{name}/forecast/p'])
+    want = np.array([(fr.objects[0].p_overturn, fr.objects[0].p_clearance,
+                      fr.objects[0].p_warning) for _, fr in result.forecasts])
+    np.testing.assert_array_equal(p, want)
+    t0 = result.deck.t[result.accepted[0]]
+    assert got[f'/{name}/forecast/p']['deck_time'] == pytest.approx(
+        [fr.t0 - t0 for _, fr in result.forecasts], abs=1e-6)
+    strips = got[f'/{name}/forecast/fan']['LineStrips2D:strips']
+    assert len(strips) == 3 and len(strips[0]) == 20  # the fan's 20 members each time
+    objects, _ = objects_of(path)
+    view, problems = bag_to_rrd(path, tmp_path / 'view.rrd', objects)
+    assert not problems
+    seen = scalars(components(str(view))[f'/{name}/forecast/p'])
+    np.testing.assert_array_equal(seen, want)
+
+
+def test_a_killed_forecast_process_is_an_error_then_restarted(ros):
+    import os
+    import signal
+    params = [p for p in _params('') if p.name != 'record_path']
+    params.append(Parameter('forecast_members', Parameter.Type.INTEGER, 400))
+    deck = deck_motion(dataclasses.replace(cal.standard_sea(4.0), seed=4), 45.0, 20.0, t0=T0)
+    h = Harness(params)
+    try:
+        worker = h.node.forecast_worker
+        killed = False
+        for t, f in zip(deck.t, deck.f):
+            h.send(float(t), tuple(f))
+            if worker.busy and not killed:  # the first update is running: kill it
+                os.kill(worker._proc.pid, signal.SIGKILL)
+                killed = True
+                assert h.spin_until(lambda: worker.error is not None, timeout=30.0)
+                status = [s for s in h.node.diagnostics().status
+                          if s.name.endswith('forecast')][0]
+                assert status.level == bytes([2]) and 'died' in status.message
+            h.spin_until(lambda: not worker.busy, timeout=120.0)
+        assert killed
+        assert h.node.forecast_stats['made'] >= 1 and worker.restarts == 1
+        assert worker.error is None
+        status = [s for s in h.node.diagnostics().status if s.name.endswith('forecast')][0]
+        assert status.level == bytes([0]), status.message
+        assert {kv.key: kv.value for kv in status.values}['restarts'] == '1'
+    finally:
+        h.close()
