@@ -454,7 +454,7 @@ class Settings:
     member_shift: float = 1e-6   # [psi g] a round-off-scale change of the amplitude
 
 
-def _case_run(case: Case, settings: Settings, record_every: int = 1):
+def case_run(case: Case, settings: Settings, record_every: int = 1):
     """One member: the run and everything the rules read from it (see ``run_case``)."""
     # one trajectory feeds everything: the history, its spectrum, the section and the
     # overturn are this run; the exponent's reference is this run too, bit for bit
@@ -484,7 +484,7 @@ def _member(args: tuple) -> CaseRun:
     case, settings = args
     # the history at every 10th step is enough for the slide's minimum; the trajectory is
     # the same whatever is recorded
-    return _case_run(case, settings, record_every=10)[2]
+    return case_run(case, settings, record_every=10)[2]
 
 
 def members_of(case: Case, settings: Settings) -> list[Case]:
@@ -510,7 +510,7 @@ def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Ou
             rest = [_member((m, settings)) for m in others]
     else:
         rest = []
-    res, spec, run_ = _case_run(case, settings)
+    res, spec, run_ = case_run(case, settings)
     run_.members = [run_] + rest
     T = case.period_tau
     png = plots.case_figure(res, spec, run_.section, run_.lyapunov,
@@ -594,6 +594,11 @@ def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     figures = [f for f in FIGURES if only is None or f.number in only]
+    sliding = None
+    if only is None or 'sliding' in only:
+        from rocking_monitor.analysis.sliding_chaos import study
+        sliding = study(settings, on_progress=on_progress)
+        _give_back_memory()
     wanted = {n for f in figures for n in f.needs}
     extra = [HELPERS[n] if n in HELPERS else next(f for f in FIGURES if f.number == n)
              for n in sorted(wanted) if n not in {f.number for f in figures}]
@@ -618,7 +623,7 @@ def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
         o.checks = [(s.text, *judge(s.check, ctx)) for s in o.figure.statements]
     if on_progress is not None:
         on_progress('report', 1.0)
-    return write_report(out / 'report.md', figures, outcomes, settings)
+    return write_report(out / 'report.md', figures, outcomes, settings, sliding)
 
 
 REASONS = """\
@@ -658,7 +663,10 @@ def _fmt(ok: bool | None) -> str:
 
 
 def write_report(path: pathlib.Path, figures: list[Figure],
-                 outcomes: dict[tuple[str, str], Outcome], settings: Settings) -> pathlib.Path:
+                 outcomes: dict[tuple[str, str], Outcome], settings: Settings,
+                 sliding: list | None = None) -> pathlib.Path:
+    """The report: a table per figure, the sliding-chaos study (``sliding``: its cells),
+    the summary and the reasons results can differ."""
     lines = ['# The paper reproduced', '',
              'Each finding the paper states beside what we compute, with the spec\'s default '
              'impact law (`housner`) and the paper-literal one (`paper`); undamped figures '
@@ -706,6 +714,9 @@ def write_report(path: pathlib.Path, figures: list[Figure],
         lines += [f'![Fig. {fig.number} {law}]({outcomes[(fig.number, law)].png.name})'
                   for law in fig.laws if (fig.number, law) in outcomes]
         lines.append('')
+    if sliding:
+        from rocking_monitor.analysis.sliding_chaos import report_lines
+        lines += report_lines(sliding) + ['']
     lines += ['## Summary', '']
     for law, (ok, n) in summary.items():
         if n:

@@ -1,0 +1,244 @@
+"""The sliding-chaos question: which impact law and which start make the paper's sliding
+figures (11, 12, 15, 16) chaotic.
+
+The paper reports chaos wherever sliding enters; the model of the spec (Housner's rocking
+impact with the incremental friction impulse) finds the same cases periodic from rest at
+phase 0. This study runs each sliding case under impact-law variants that exist in
+``analysis`` only (never in the node), each named as what it is and with what it violates,
+from several initial states, and classifies every run by its largest Lyapunov exponent.
+
+Variants (``VARIANTS``; Case fields):
+
+* ``model``: the spec's law (D2, D3): Housner's rocking impact, the incremental (Routh /
+  Stronge) friction impulse within the Coulomb cone.
+* ``algebraic impact``: the paper's eqs. 27-31 solved as one linear system with corner
+  restitution 0 (``friction_impact='algebraic'``); violates nothing when the impulse stays
+  in the cone, and takes a stick impulse outside it where the paper's algebra does.
+* ``no-slip impact``: infinite friction during the impact, Coulomb sliding between
+  impacts (``friction_impact='none'``): the corner stops dead; violates the Coulomb cone at
+  every impact that arrives slipping.
+* ``ratio 0.912``: the rocking velocity multiplied by Housner's r = 0.912 (B/H = 1/4), the
+  slip velocity carried over (``rocking_impact='ratio'``): no impulse balance at all.
+* ``paper-literal``: the paper's eqs. 21-31 with the corner restitution e = e_H of eq. 26
+  (``rocking_impact='paper'``, delta = e_H^2 on the rocking energy).
+
+Not built: the paper's printed rock-slide equations (14/15 as printed) -- the spec's
+equations replace them in the kernels, and a second set of equations would be a second
+model in the core.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from rocking_monitor.analysis.case import Case
+from rocking_monitor.analysis.paper import FIGURES, case_run
+from rocking_monitor.analysis.poincare import overturn_tau
+
+
+def _base(number: str) -> Case:
+    return next(f.base for f in FIGURES if f.number == number)
+
+VARIANTS: dict[str, tuple[dict, str]] = {
+    'model': ({}, 'the spec: Housner rocking impact, incremental friction impulse in the '
+              'Coulomb cone'),
+    'algebraic impact': ({'friction_impact': 'algebraic'}, "the paper's eqs. 27-31, corner "
+                         'restitution 0'),
+    'no-slip impact': ({'friction_impact': 'none'}, 'infinite friction during the impact: '
+                       'violates the Coulomb cone whenever an impact arrives slipping'),
+    'ratio 0.912': ({'rocking_impact': 'ratio', 'restitution': 0.912}, 'rocking velocity '
+                    'times r, slip velocity kept: no impulse balance'),
+    'paper-literal': ({'rocking_impact': 'paper'}, "the paper's eqs. 21-31 with e = e_H "
+                      '(delta = e_H^2)'),
+}
+STARTS: dict[str, dict] = {
+    'rest, phase 0': {},
+    'rest, phase 1.5': {'Phi': 1.5},
+    'tilt 0.05': {'theta_norm0': 0.05},
+    'rate 0.05': {'theta_norm_dot0': 0.05},
+}
+# the reproduction's own cases (Fig. 11 is a sweep: its point at A_h 5.0)
+CASES: dict[str, Case] = {'11 (A_h 5.0)': _base('11').with_(A_h=5.0), '12': _base('12'),
+                          '15': _base('15'), '16': _base('16')}
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One run: its class by exponent, the exponent per unit tau with its standard error,
+    whether and when it overturned, and its net slide (in R) at the end."""
+
+    figure: str
+    variant: str
+    start: str
+    label: str
+    exponent: float
+    stderr: float
+    overturned: bool
+    overturn_tau: float
+    net_slide: float
+    slide_min: float
+
+    @property
+    def chaotic(self) -> bool:
+        return self.label.startswith('chaotic')
+
+    def text(self) -> str:
+        if self.overturned:
+            return f'overturned (tau {self.overturn_tau:.0f})'
+        lam = f'{self.exponent:+.3f} +- {self.stderr:.3f}' if math.isfinite(
+            self.exponent) else 'n/a'
+        return f'{self.label}; lambda {lam}; slide {self.net_slide:+.2f} R'
+
+
+def case_of(figure: str, variant: str, start: str) -> Case:
+    return CASES[figure].with_(**VARIANTS[variant][0], **STARTS[start])
+
+
+def run_cell(args: tuple) -> Cell:
+    """One (figure, variant, start) with the reproduction's run lengths (``settings``)."""
+    figure, variant, start, settings = args
+    res, _, run_ = case_run(case_of(figure, variant, start), settings, record_every=10)
+    return Cell(figure, variant, start, run_.classification.label,
+                float(run_.lyapunov.per_time), float(run_.lyapunov.stderr),
+                bool(run_.overturned), float(overturn_tau(res)) if run_.overturned
+                else math.nan, run_.net_slide_final, run_.net_slide_min)
+
+
+def study(settings, workers: int | None = None,
+          on_progress: Callable[[str, float], None] | None = None) -> list[Cell]:
+    """Every figure x variant x start (``settings``: ``analysis.paper.Settings``)."""
+    import concurrent.futures as cf
+    import os
+    jobs = [(f, v, s, settings) for f in CASES for v in VARIANTS for s in STARTS]
+    n = min(len(jobs), workers or settings.workers or os.cpu_count() or 1)
+    cells: list[Cell] = []
+    if n > 1:
+        with cf.ProcessPoolExecutor(n) as pool:
+            for cell in pool.map(run_cell, jobs):
+                cells.append(cell)
+                if on_progress:
+                    on_progress('sliding chaos', len(cells) / len(jobs))
+    else:
+        for job in jobs:
+            cells.append(run_cell(job))
+            if on_progress:
+                on_progress('sliding chaos', len(cells) / len(jobs))
+    return cells
+
+
+def _find(cells: list[Cell], figure: str, variant: str, start: str) -> Cell:
+    return next(c for c in cells if (c.figure, c.variant, c.start) == (figure, variant, start))
+
+
+def _share(cells: list[Cell], test: Callable[[Cell], bool], **where) -> tuple[int, int]:
+    chosen = [c for c in cells if all(getattr(c, k) == v for k, v in where.items())]
+    return sum(1 for c in chosen if test(c)), len(chosen)
+
+
+# The statements measured from outside (issue #16), each as a rule over the study's cells:
+# (text, rule) with rule(cells) -> (confirmed, what we measured).
+def _s_model_16(cells):
+    c = _find(cells, '16', 'model', 'rest, phase 0')
+    return (not c.chaotic and not c.overturned), c.text()
+
+
+def _s_variants_16(cells):
+    got = [_find(cells, '16', v, 'rest, phase 0')
+           for v in ('algebraic impact', 'no-slip impact', 'ratio 0.912')]
+    return all(c.chaotic for c in got), '; '.join(f'{c.variant}: {c.text()}' for c in got)
+
+
+def _s_no_slip_12(cells):
+    k, n = _share(cells, lambda c: c.chaotic, figure='12', variant='no-slip impact')
+    rest = _find(cells, '12', 'no-slip impact', 'rest, phase 0')
+    return (k > 0 and not rest.chaotic), (f'chaotic from {k} of {n} starts; from rest at '
+                                          f'phase 0: {rest.text()}')
+
+
+def _s_paper_literal(cells):
+    k, n = _share(cells, lambda c: c.chaotic, variant='paper-literal')
+    return k == 0, f'{k} of {n} paper-literal runs chaotic'
+
+
+def _s_15_periodic(cells):
+    alive = [c for c in cells if c.figure == '15' and not _find(
+        cells, '16', c.variant, c.start).overturned]
+    k = sum(1 for c in alive if c.label.startswith('periodic'))
+    return (bool(alive) and k == len(alive)), (f'{k} of {len(alive)} Fig. 15 runs periodic '
+                                               '(where Fig. 16 does not overturn)')
+
+
+def _s_model_phase(cells):
+    c = _find(cells, '11 (A_h 5.0)', 'model', 'rest, phase 1.5')
+    return c.chaotic, c.text()
+
+
+STATEMENTS = (
+    ('Fig. 16 in the model, from rest at phase 0, is not chaotic (a chaotic transient, then '
+     'periodic, negative exponent)', _s_model_16),
+    ('the algebraic impact law, a no-slip impact and the 0.912 ratio keep Fig. 16 chaotic',
+     _s_variants_16),
+    ('Fig. 12 turns chaotic with a no-slip impact from some starts off the period-1 orbit, '
+     'not from rest at phase 0', _s_no_slip_12),
+    ('the paper-literal law (delta = e_H^2) removes all sliding chaos', _s_paper_literal),
+    ('Fig. 15 stays periodic under every variant that keeps Fig. 16 from overturning',
+     _s_15_periodic),
+    ('the model is chaotic from rest at phase 1.5 at A_h 5.0 (Fig. 11)', _s_model_phase),
+)
+
+# What the paper says of its sliding figures, as a test per figure on a cell.
+PAPER_FINDINGS: dict[str, Callable[[Cell], bool]] = {
+    '11 (A_h 5.0)': lambda c: c.chaotic,
+    '12': lambda c: c.chaotic,
+    '15': lambda c: c.chaotic,
+    '16': lambda c: c.chaotic and not c.overturned,
+}
+
+
+def most_likely(cells: list[Cell]) -> list[tuple[str, int, int]]:
+    """Per variant, how many (figure, start) runs reproduce the paper's sliding findings,
+    best first."""
+    out = []
+    for v in VARIANTS:
+        chosen = [c for c in cells if c.variant == v]
+        out.append((v, sum(1 for c in chosen if PAPER_FINDINGS[c.figure](c)), len(chosen)))
+    return sorted(out, key=lambda x: -x[1])
+
+
+def report_lines(cells: list[Cell]) -> list[str]:
+    """The report's section: the table, the measured statements confirmed or corrected, and
+    which model fits the paper's sliding figures best."""
+    lines = ['## Sliding chaos: impact law x start x figure', '',
+             'Each sliding case under each impact-law variant (analysis only; never in the '
+             'node) from four starts, classified by its largest Lyapunov exponent (per unit '
+             'tau, with its standard error); one run per cell at the reproduction\'s lengths.',
+             '']
+    for v, (_, what) in VARIANTS.items():
+        lines.append(f'* **{v}**: {what}')
+    lines.append('')
+    starts = list(STARTS)
+    for figure in CASES:
+        lines += [f'### Fig. {figure}', '', '| variant | ' + ' | '.join(starts) + ' |',
+                  '|---|' + '---|' * len(starts)]
+        for v in VARIANTS:
+            lines.append(f'| {v} | ' + ' | '.join(_find(cells, figure, v, s).text()
+                                                 for s in starts) + ' |')
+        lines.append('')
+    lines += ['### The statements measured from outside, checked with this core', '']
+    for text, rule in STATEMENTS:
+        ok, what = rule(cells)
+        lines.append(f'* {"**confirmed**" if ok else "**not confirmed**"}: {text}. '
+                     f'Measured: {what}.')
+    ranking = most_likely(cells)
+    lines += ['', '### Which model the paper most likely used for its sliding figures', '',
+              'Runs (figure x start) that show what the paper reports (chaos in Figs. 11 at '
+              'A_h 5.0, 12, 15 and 16; Fig. 16 not overturning), per variant: ' +
+              ', '.join(f'{v} {k}/{n}' for v, k, n in ranking) + '.']
+    best = ranking[0]
+    lines.append(f'The best fit is **{best[0]}** ({best[1]} of {best[2]}); '
+                 + ('no variant reproduces them all: the paper\'s sliding figures are not the '
+                    'output of any one of these laws from one start.' if best[1] < best[2]
+                    else 'it reproduces every one.'))
+    return lines
