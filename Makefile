@@ -34,6 +34,7 @@ bench: setup
 	$(PY) bench/bench_replay.py
 	ROS_DOMAIN_ID=$$(( ($$$$ % 100) + 100 )) $(PY) bench/bench_node.py
 	$(PY) bench/bench_sweep.py
+	ROS_DOMAIN_ID=$$(( ($$$$ % 100) + 100 )) $(PY) bench/bench_forecast.py
 
 report: setup
 	$(PY) tools/write_report.py

@@ -141,3 +141,32 @@ def test_a_growing_storm_a_gap_vibration_and_a_short_window_are_flagged():
     short = _job(deck.f[deck.t <= 300.0], deck.t[deck.t <= 300.0],
                  cal.standard_settings(period=1e4, min_window=200.0))
     assert forecast._input_validity(short) == V.WINDOW_SHORT
+
+
+def test_drawn_futures_have_the_window_s_spectrum_and_zero_crossing_period():
+    """Futures of a sea state's deck channels (far enough ahead to forget the start) against
+    the window they were fitted to: the variance, the zero-upcrossing period and the
+    spectral peak of the roll-driven channel, and its correlation with the vertical."""
+    deck = deck_motion(dataclasses.replace(cal.standard_sea(2.2), seed=21), 600.0, 10.0)
+    job = _job(deck.f, deck.t)
+    model = forecast.fit_deck_model(job.bins, 40)
+    fut = forecast.draw_futures(model, job.bins, 2400, np.arange(40))[:, 200:]
+    y, fy = job.bins[:, 1], fut[:, :, 1]
+
+    def upcrossing_period(x):
+        x = x - x.mean()
+        return 0.25 * x.size / max(1, np.count_nonzero((x[:-1] < 0) & (x[1:] >= 0)))
+
+    def peak_period(x):
+        spec = np.abs(np.fft.rfft(x - x.mean())) ** 2
+        f = np.fft.rfftfreq(x.size, 0.25)
+        k = np.convolve(spec, np.ones(9) / 9, mode='same')[1:].argmax() + 1
+        return 1.0 / f[k]
+
+    assert fy.var() == pytest.approx(y.var(), rel=0.2)
+    assert np.mean([upcrossing_period(r) for r in fy]) == pytest.approx(
+        upcrossing_period(y), rel=0.08)
+    assert np.median([peak_period(r) for r in fy]) == pytest.approx(peak_period(y), rel=0.15)
+    r_win = np.corrcoef(job.bins[:, 1], job.bins[:, 2])[0, 1]
+    r_fut = np.corrcoef(fy.ravel(), fut[:, :, 2].ravel())[0, 1]
+    assert r_fut == pytest.approx(r_win, abs=0.1)
