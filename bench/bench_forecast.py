@@ -41,6 +41,7 @@ from rocking_monitor.analysis import calibration as cal  # noqa: E402
 from rocking_monitor.analysis.seastate import deck_motion  # noqa: E402
 from rocking_monitor.core import forecast  # noqa: E402
 from rocking_monitor.core.block import Block  # noqa: E402
+from rocking_monitor.core.kernels import ensemble  # noqa: E402
 from rocking_monitor.core.monitor import Monitor, MonitoredObject  # noqa: E402
 
 
@@ -102,19 +103,27 @@ def part2() -> None:
     import numba
     numba.set_num_threads(1)
     ref = None
-    print(f'{"step_tau":>8} {"wall s":>7} {"max |dP|":>9} {"where":>24} {"Wilson half":>11}')
+    print(f'{"step_tau":>8} {"wall s":>7} {"max |dP|":>9} {"where":>24} {"Wilson half":>11} '
+          f'{"max |d theta95|":>15} {"members differing":>17}')
     for step in (0.004, 0.02, 0.05):
         wall, _, result = timed(job(10, 200, 600.0, step))
         p = np.array([(o.p_overturn, o.p_clearance, o.p_warning) for o in result.objects])
+        theta = np.array([o.theta_norm_max_p95 for o in result.objects])
         if ref is None:
-            ref = p
+            ref, ref_theta, ref_out = p, theta, result.outcomes
             print(f'{step:8.3f} {wall:7.2f} {"(reference)":>9}')
             continue
+        # the integration does differ (the peaks), the members' outcomes do not
+        events = [ensemble.RES_OVERTURNED, ensemble.RES_CLEARANCE, ensemble.RES_WARNING]
+        differing = int(np.count_nonzero(np.any(
+            (result.outcomes[:, :, events] > 0.5) != (ref_out[:, :, events] > 0.5), axis=2)))
         d = np.abs(p - ref)
         i, e = np.unravel_index(np.argmax(d), d.shape)
         half = 1.96 * np.sqrt(max(ref[i, e] * (1 - ref[i, e]), 1e-12) / 200)
         where = f'{result.objects[i].name} {("overturn", "clearance", "warning")[e]}'
-        print(f'{step:8.3f} {wall:7.2f} {d.max():9.3f} {where:>24} {half:11.3f}', flush=True)
+        print(f'{step:8.3f} {wall:7.2f} {d.max():9.3f} {where:>24} {half:11.3f} '
+              f'{np.abs(theta - ref_theta).max():15.2e} {differing:>11d} of '
+              f'{result.outcomes.shape[0] * result.outcomes.shape[1]}', flush=True)
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
 
 

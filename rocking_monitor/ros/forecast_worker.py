@@ -111,7 +111,9 @@ class ForecastWorker:
             status, value, seconds = self._conn.recv()
         except (EOFError, OSError) as err:
             self.busy = False
-            self.error = f'forecast process lost: {err}'
+            self._proc.join(timeout=1.0)
+            self.error = (f'forecast process died (code {self._proc.exitcode}) during an '
+                          f'update ({type(err).__name__})')
             return None
         self.busy = False
         self.last_seconds = seconds

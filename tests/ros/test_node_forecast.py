@@ -198,7 +198,8 @@ def test_a_killed_forecast_process_is_an_error_then_restarted(ros):
         assert h.node.forecast_stats['made'] >= 1 and worker.restarts == 1
         assert worker.error is None
         status = [s for s in h.node.diagnostics().status if s.name.endswith('forecast')][0]
-        assert status.level == bytes([0]), status.message
+        # no longer an error (a 20 s window of a rough sea may still be flagged otherwise)
+        assert status.level != bytes([2]) and 'died' not in status.message, status.message
         assert {kv.key: kv.value for kv in status.values}['restarts'] == '1'
     finally:
         h.close()
