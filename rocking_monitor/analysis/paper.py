@@ -594,11 +594,14 @@ def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     figures = [f for f in FIGURES if only is None or f.number in only]
-    sliding = None
+    sliding = horizons = None
     if only is None or 'sliding' in only:
         from rocking_monitor.analysis.sliding_chaos import study
         sliding = study(settings, on_progress=on_progress)
         _give_back_memory()
+    if only is None or 'horizon' in only:
+        from rocking_monitor.analysis import horizon
+        horizons = horizon.study(settings, on_progress=on_progress)
     wanted = {n for f in figures for n in f.needs}
     extra = [HELPERS[n] if n in HELPERS else next(f for f in FIGURES if f.number == n)
              for n in sorted(wanted) if n not in {f.number for f in figures}]
@@ -623,7 +626,7 @@ def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
         o.checks = [(s.text, *judge(s.check, ctx)) for s in o.figure.statements]
     if on_progress is not None:
         on_progress('report', 1.0)
-    return write_report(out / 'report.md', figures, outcomes, settings, sliding)
+    return write_report(out / 'report.md', figures, outcomes, settings, sliding, horizons)
 
 
 REASONS = """\
@@ -664,9 +667,10 @@ def _fmt(ok: bool | None) -> str:
 
 def write_report(path: pathlib.Path, figures: list[Figure],
                  outcomes: dict[tuple[str, str], Outcome], settings: Settings,
-                 sliding: list | None = None) -> pathlib.Path:
+                 sliding: list | None = None, horizons: list | None = None) -> pathlib.Path:
     """The report: a table per figure, the sliding-chaos study (``sliding``: its cells),
-    the summary and the reasons results can differ."""
+    the undamped findings against the run length (``horizons``: its rows), the summary
+    and the reasons results can differ."""
     lines = ['# The paper reproduced', '',
              'Each finding the paper states beside what we compute, with the spec\'s default '
              'impact law (`housner`) and the paper-literal one (`paper`); undamped figures '
@@ -717,6 +721,9 @@ def write_report(path: pathlib.Path, figures: list[Figure],
     if sliding:
         from rocking_monitor.analysis.sliding_chaos import report_lines
         lines += report_lines(sliding) + ['']
+    if horizons:
+        from rocking_monitor.analysis import horizon
+        lines += horizon.report_lines(horizons) + ['']
     lines += ['## Summary', '']
     for law, (ok, n) in summary.items():
         if n:

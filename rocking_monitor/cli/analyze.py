@@ -257,7 +257,8 @@ def add_parsers(sub) -> None:
     p.add_argument('--full', action='store_true', help='paper resolution, longer runs')
     p.add_argument('--step-scale', type=int, default=1, help='use every n-th swept value')
     p.add_argument('--only', nargs='*', help='figure numbers, e.g. 8b 16; sliding: the '
-                   'sliding-chaos study')
+                   'sliding-chaos study; horizon: the undamped findings against run '
+                   'length')
     p.add_argument('--workers', type=int, default=None)
     p.add_argument('--quiet', action='store_true')
     from rocking_monitor.cli.forecast import add_operability_parser

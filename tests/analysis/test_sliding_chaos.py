@@ -66,3 +66,19 @@ def test_variants_and_starts_build_the_cases_they_name():
     assert (c.rocking_impact, c.restitution, c.theta_norm0) == ('ratio', 0.912, 0.05)
     assert sc.case_of('15', 'paper-literal', 'rate 0.05').rocking_impact == 'paper'
     assert sc.case_of('15', 'model', R0) == sc.CASES['15']
+
+
+def test_horizon_rows_count_verdicts_that_change_with_the_run_length():
+    from rocking_monitor.analysis import horizon
+
+    def row(t, verdict, overturned):
+        return horizon.HorizonRow('5', 'A_v = 2 or higher overturns in all cases', t,
+                                  t * 0.4, verdict, 'measured', overturned, 16)
+    steady = [row(150, False, 3), row(300, False, 5)]
+    lines = horizon.report_lines(steady)
+    assert '0 of 1 undamped findings change their verdict' in '\n'.join(lines)
+    assert 'Fig. 5: points that overturn, by transient: 150 periods 3 of 16, 300 periods 5 '\
+        'of 16.' in lines
+    flips = horizon.report_lines([row(150, False, 3), row(300, True, 16)])
+    assert '1 of 1 undamped findings change their verdict with the run length: Fig. 5' in \
+        '\n'.join(flips)

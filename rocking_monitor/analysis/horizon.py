@@ -1,0 +1,97 @@
+"""How the undamped findings depend on the run length.
+
+With e = 1 the stroboscopic map of the rocking block preserves area: there is no attractor
+and no steady state, and overturning is a first-passage event whose chance grows with the
+time allowed. A finding such as "all A_v >= 2 overturn" is then a statement about a horizon.
+This study runs the undamped sweeps (Figs. 2 and 5) at half, once, twice and ten times
+the reproduction's transient and judges each of their findings at each length.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+import numpy as np
+
+from rocking_monitor.analysis.paper import FIGURES, LAWS_UNDAMPED, judge
+from rocking_monitor.analysis.sweep import RunLengths, bifurcation
+
+FACTORS = (0.5, 1.0, 2.0, 10.0)  # of the reproduction's sweep transient
+
+
+@dataclasses.dataclass(frozen=True)
+class HorizonRow:
+    """One finding of one undamped sweep at one run length."""
+
+    figure: str
+    statement: str
+    transient: int      # periods dropped before sampling
+    horizon_tau: float  # the run's end at the sweep's base frequency
+    verdict: bool | None
+    measured: str
+    overturned: int     # points of the sweep that overturned
+    points: int
+
+
+def study(settings, on_progress: Callable[[str, float], None] | None = None
+          ) -> list[HorizonRow]:
+    """Every undamped sweep's findings at each of ``FACTORS`` x ``settings.sweep``'s
+    transient (no exponents: the findings judged here are about amplitude and
+    overturning)."""
+    figures = [f for f in FIGURES if f.laws == LAWS_UNDAMPED and f.parameter is not None]
+    rows: list[HorizonRow] = []
+    jobs = [(f, factor) for f in figures for factor in FACTORS]
+    for k, (fig, factor) in enumerate(jobs):
+        if on_progress is not None:
+            on_progress(f'horizon fig {fig.number} x{factor:g}', k / len(jobs))
+        lengths = RunLengths(max(1, int(round(settings.sweep.n_transient * factor))),
+                             settings.sweep.n_sampled, 0)
+        start, stop, step = fig.values
+        values = np.round(np.arange(start, stop + 1e-9, step * settings.step_scale), 10)
+        case = fig.base.with_(rocking_impact=LAWS_UNDAMPED[0])
+        res = bifurcation(case, fig.parameter, values, lengths, workers=settings.workers)
+        ctx = {'self': res, 'period': case.period_tau, 'p': case.block().p}
+        horizon = (lengths.n_transient + lengths.n_sampled) * case.period_tau
+        for st in fig.statements:
+            if st.check.__name__ in ('_no_periodic',):
+                continue  # told by exponents in the main tables, not measured here
+            ok, text = judge(st.check, ctx)
+            rows.append(HorizonRow(fig.number, st.text, lengths.n_transient, horizon, ok,
+                                   text, int(np.count_nonzero(res.overturned)),
+                                   int(res.overturned.size)))
+    return rows
+
+
+def report_lines(rows: list[HorizonRow]) -> list[str]:
+    lines = ['## Undamped findings against the run length', '',
+             'With e = 1 the stroboscopic map preserves area: there is no attractor and no '
+             'steady state, and overturning is a first-passage event, more likely the longer '
+             'the run. So each undamped sweep is run again at half, twice and ten times the '
+             'transient above, and its findings judged at each length (the damped sweeps '
+             'settle on attractors; their convergence with the transient is not studied '
+             'here).', '',
+             '| figure | finding (paper) | ' + ' | '.join(
+                 f'{t} periods (tau {h:.0f})' for t, h in sorted(
+                     {(r.transient, r.horizon_tau) for r in rows})) + ' |']
+    lengths = sorted({r.transient for r in rows})
+    lines.append('|---|---|' + '---|' * len(lengths))
+    keys = list(dict.fromkeys((r.figure, r.statement) for r in rows))
+    for fig, text in keys:
+        cells = []
+        for t in lengths:
+            r = next(x for x in rows if (x.figure, x.statement, x.transient) == (fig, text, t))
+            verdict = {True: 'yes', False: 'no', None: 'n/a'}[r.verdict]
+            cells.append(f'**{verdict}**: {r.measured} ({r.overturned} of {r.points} points '
+                         'overturn)')
+        lines.append(f'| {fig} | {text} | ' + ' | '.join(cells) + ' |')
+    changed = [k for k in keys if len({r.verdict for r in rows
+                                       if (r.figure, r.statement) == k}) > 1]
+    lines += ['', f'{len(changed)} of {len(keys)} undamped findings change their verdict with '
+              'the run length' + (': ' + '; '.join(f'Fig. {f} "{t}"' for f, t in changed)
+                                  if changed else '') + '.']
+    for fig in dict.fromkeys(r.figure for r in rows):
+        counts = {r.transient: (r.overturned, r.points) for r in rows if r.figure == fig}
+        lines.append(f'Fig. {fig}: points that overturn, by transient: ' + ', '.join(
+            f'{t} periods {k} of {n}' for t, (k, n) in sorted(counts.items())) + '.')
+    return lines
