@@ -2,7 +2,11 @@
 
 The deck moves harmonically as in the paper's case with sliding (Omega = 10, A_h = 3,
 A_v = 2.5 for the B = 1 m, H = 4 m block; the same deck motion reaches every object). The
-node records its input and outputs to MCAP and logs its views to a Rerun recording.
+node records its input and outputs to MCAP and logs its views to a Rerun recording. Its
+forecast looks 30 s ahead from 10 s of input every 5 s, in 0.05 s bins (``DEMO_FORECAST``),
+so forecasts come within the demo's run (the node's defaults: 600 s of input, every 60 s,
+0.25 s bins for wave-frequency motion). The IMU adds a little white noise
+(``SENSOR_NOISE``): a pure tone has no innovation for the forecast's deck model to learn.
 """
 
 from __future__ import annotations
@@ -17,6 +21,12 @@ from rocking_monitor.core.codes import Mode
 from rocking_monitor.core.monitor import Risk
 
 PAPER_CASE = dict(A_h=3.0, A_v=2.5, Omega=10.0)
+# the paper's excitation is a 3 Hz tone (Omega = 10 for this block), faster than the default
+# 0.25 s bins resolve: 0.05 s bins here
+DEMO_FORECAST = {'forecast_window': 10.0, 'forecast_min_window': 10.0, 'forecast_period': 5.0,
+                 'forecast_horizon': 30.0, 'forecast_members': 64, 'forecast_max_order': 10,
+                 'forecast_dt': 0.05}
+SENSOR_NOISE = 0.02  # [m/s^2] white noise on each axis, as an accelerometer has
 DEFAULT_PARAMS = pathlib.Path(__file__).resolve().parents[2] / 'config' / 'deck_equipment.yaml'
 
 
@@ -36,7 +46,7 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from rclpy.qos import qos_profile_sensor_data
-    from rocking_monitor_msgs.msg import RockingState
+    from rocking_monitor_msgs.msg import RiskForecast, RockingState
     from sensor_msgs.msg import Imu
 
     from rocking_monitor.io import params as table
@@ -57,7 +67,9 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
         node = RockingMonitorNode(parameter_overrides=[
             Parameter('record_path', Parameter.Type.STRING, str(mcap_path)),
             Parameter('rerun_mode', Parameter.Type.STRING, 'save'),
-            Parameter('rerun_path', Parameter.Type.STRING, str(rrd_path))])
+            Parameter('rerun_path', Parameter.Type.STRING, str(rrd_path))] + [
+            Parameter(k, Parameter.Type.DOUBLE if isinstance(v, float) else
+                      Parameter.Type.INTEGER, v) for k, v in DEMO_FORECAST.items()])
     except table.ConfigError as err:
         print(f'rocking-monitor demo: invalid configuration: {err}', file=sys.stderr)
         rclpy.try_shutdown()
@@ -74,6 +86,17 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
 
     listener.create_subscription(RockingState, '/rocking_monitor/states', on_state,
                                  qos_profile_sensor_data)
+
+    def on_forecast(msg: RiskForecast) -> None:
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - start_stamp
+        valid = '' if msg.valid else f' (not valid: {msg.validity_reason})'
+        print(f'forecast from t={t:5.1f} s  {msg.object_name}: P(overturn within '
+              f'{msg.horizon:g} s) {msg.p_overturn:.2f} [{msg.p_overturn_low:.2f}, '
+              f'{msg.p_overturn_high:.2f}]  P(slide to clearance) {msg.p_clearance:.2f}  '
+              f'P(WARNING) {msg.p_warning:.2f}  level {Risk(msg.level).name}{valid}',
+              flush=True)
+
+    listener.create_subscription(RiskForecast, '/rocking_monitor/forecast', on_forecast, 50)
     executor = SingleThreadedExecutor()
     for n in (node, deck, listener):
         executor.add_node(n)
@@ -85,9 +108,12 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     n_samples = int(duration * rate)
     print(f'demo: {n_samples} deck samples at {rate:g} Hz ({duration:g} s); objects: '
           f'{", ".join(names)}; recording to {out}')
+    import numpy as np
+    noise = np.random.default_rng(0).normal(0.0, SENSOR_NOISE, (n_samples + 1, 3))
     start = time.monotonic()
     # stamped as a deck IMU does: by the (here shared) clock at acquisition
     start_stamp = node.get_clock().now().nanoseconds * 1e-9
+    forecasts_made = 0
     try:
         for k in range(n_samples + 1):
             t = k / rate
@@ -95,8 +121,9 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
             msg = Imu()
             msg.header.stamp = seconds_to_stamp(start_stamp + t)
             msg.header.frame_id = node.frame_id
-            msg.linear_acceleration.x, msg.linear_acceleration.y = f_x, f_y
-            msg.linear_acceleration.z = f_z
+            msg.linear_acceleration.x = f_x + noise[k, 0]
+            msg.linear_acceleration.y = f_y + noise[k, 1]
+            msg.linear_acceleration.z = f_z + noise[k, 2]
             pub.publish(msg)
             while time.monotonic() < start + (k + 1) / rate:
                 executor.spin_once(timeout_sec=max(0.0, start + (k + 1) / rate -
@@ -109,6 +136,12 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
                 print(f't={t:5.1f} s  {line}', flush=True)
         for _ in range(20):
             executor.spin_once(timeout_sec=0.02)
+        # the forecast running when the deck stopped: let it come (bounded)
+        end = time.monotonic() + 15.0
+        while node.forecast_worker is not None and node.forecast_worker.busy and \
+                time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.1)
+        forecasts_made = node.forecast_stats['made']
     except KeyboardInterrupt:
         pass
     finally:
@@ -129,6 +162,8 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
         if kv.key in ('received', 'processed', 'dropped_sequence_gaps', 'latency_p99_ms',
                       'latency_max_ms'):
             print(f'  {kv.key}: {kv.value}')
+    print(f'  forecasts: {forecasts_made} (every {DEMO_FORECAST["forecast_period"]:g} s '
+          f'once {DEMO_FORECAST["forecast_min_window"]:g} s of input are in)')
     print(f'outputs in {out}:\n  {mcap_path.name} (MCAP: deck input and every output)\n'
           f'  {rrd_path.name} (Rerun recording: open with `rerun {rrd_path}`)')
     return 0

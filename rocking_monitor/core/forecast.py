@@ -39,6 +39,8 @@ NONSTATIONARY_RATIO = 2.5  # variance of one half of the window over the other's
 HIGH_FREQUENCY_FRACTION = 0.2  # within-bin variance over the total that the bins miss
 HIGH_FREQUENCY_FLOOR = 0.1  # [m/s^2] within-bin std below this cannot matter (0.01 g)
 QUIET_STD = 1e-6  # [m/s^2 or rad/s] a channel below this is held at its mean
+UNIT_ROOT_SLACK = 1.01  # a fit this close to the unit circle is a spectral line: pulled in
+STABLE_RADIUS = 0.999   # ... to this companion radius
 
 
 class Validity(IntFlag):
@@ -198,10 +200,18 @@ def fit_deck_model(x: np.ndarray, max_order: int) -> DeckModel:
     a = b.T.reshape(qa, p, qa).transpose(1, 0, 2)
     resid = target - z @ b
     cov = resid.T @ resid / max(resid.shape[0] - p * qa, 1)
+    radius = _companion_radius(a)
+    if 1.0 <= radius < UNIT_ROOT_SLACK:
+        # a deck tone (a spectral line) is a unit root, and least squares puts it just
+        # outside the circle as often as inside: scaling lag k by rho^(k+1) scales every root
+        # by rho, so the tone carries on instead of growing
+        rho = STABLE_RADIUS / radius
+        a = a * (rho ** np.arange(1, p + 1))[:, None, None]
+        radius = _companion_radius(a)
     coefs = np.zeros((p, q, q))
     coefs[np.ix_(range(p), active, active)] = a
     chol[np.ix_(active, active)] = _lower_factor(cov)
-    return DeckModel(mean, coefs, chol, p, _companion_radius(a) < 1.0)
+    return DeckModel(mean, coefs, chol, p, radius < 1.0)
 
 
 def draw_futures(model: DeckModel, tail: np.ndarray, steps: int, seeds: np.ndarray,

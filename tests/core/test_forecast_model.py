@@ -196,3 +196,18 @@ def test_settings_refuse_what_cannot_work():
         forecast.ForecastSettings(step_tau=0.5)
     with pytest.raises(ValueError, match='max_order bins'):
         forecast.ForecastSettings(window=10.0, min_window=5.0, max_order=40)
+
+
+def test_a_deck_tone_gives_a_stable_model_whose_futures_carry_the_tone_on():
+    """A sinusoid with little noise is a unit root: the fit is pulled just inside the unit
+    circle (not flagged), and the futures keep the tone's amplitude and phase."""
+    rng = np.random.default_rng(6)
+    t = np.arange(2000) * 0.05
+    tone = 7.0 * np.sin(2 * np.pi * 3.0 * t)
+    x = np.column_stack([tone + 0.05 * rng.normal(size=t.size), 0.05 * rng.normal(size=t.size)])
+    model = forecast.fit_deck_model(x, max_order=10)
+    assert model.stable
+    fut = forecast.draw_futures(model, x, 200, np.arange(20))
+    ahead = 7.0 * np.sin(2 * np.pi * 3.0 * (t[-1] + 0.05 * np.arange(1, 201)))
+    err = np.abs(fut[:, :, 0] - ahead).max()
+    assert err < 0.1 * 7.0
