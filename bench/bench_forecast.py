@@ -14,8 +14,9 @@ and the node's deck callback while a forecast runs.
    of 10 x 200 x 10 min every 20 s of stamps once 20 s of input are in; the deck model's
    order at most 16, as 20 s of input allow), drops counted.
 
-4. Calibration at length (``bench_forecast.py calibration``, about 10 min): 100 pairs of
-   history and continuation per sea state (benign, marginal, severe), the forecast
+4. Calibration at length (``bench_forecast.py calibration [PAIRS]``, about 10 min at 60):
+   pairs of history and continuation per sea state (marginal, severe; the benign sea's
+   forecasts and events are all zero, tested), the forecast
    conditioned on the last seconds and not (the stationary law of the same fit), at a 2 min
    and a 30 s horizon: events expected and seen with z, Brier score, skill against the
    observed frequency, and the reliability diagram as a PNG.
@@ -150,14 +151,16 @@ def part3(seconds: float = 60.0, cases=('off', 'on')) -> None:
     print('("node CPU %" counts the node process only; the forecast runs in its own, niced)')
 
 
-def part4(pairs: int = 100, out: str = 'bench_forecast_reliability.png') -> None:
+def part4(pairs: int = 60, out: str = 'bench_forecast_reliability.png') -> None:
     from rocking_monitor.analysis.forecast_plots import reliability_diagram
     print(f'\n4. calibration: {pairs} independent pairs per sea, 10 min history, '
-          '100 members; the three standard objects')
+          '100 members; the three standard objects; skill against the observed frequency')
     print(f'{"sea":>9} {"horizon":>7} {"conditioned":>11} {"event":>10} {"n":>4} '
           f'{"expected":>8} {"seen":>5} {"z":>6} {"Brier":>7} {"skill":>6}')
     diagrams = {}
     for name, hs in cal.STANDARD_SEAS.items():
+        if name == 'benign':
+            continue
         for horizon in (120.0, 30.0):
             for conditioned in (True, False):
                 settings = cal.standard_settings(horizon=horizon, conditioned=conditioned)
@@ -169,7 +172,7 @@ def part4(pairs: int = 100, out: str = 'bench_forecast_reliability.png') -> None
                           f'{p.size:4d} {p.sum():8.1f} {int(o.sum()):5d} '
                           f'{cal.expected_events_z(p, o):6.2f} {cal.brier(p, o):7.4f} '
                           f'{cal.brier_skill(p, o):6.3f}', flush=True)
-                    if conditioned and horizon == 120.0 and name != 'benign':
+                    if conditioned and horizon == 120.0:
                         diagrams[f'{name}: {event}'] = cal.reliability(p, o)
     path = reliability_diagram(diagrams, out, title=f'reliability, {pairs} pairs per sea, '
                                '2 min horizon')
@@ -178,7 +181,7 @@ def part4(pairs: int = 100, out: str = 'bench_forecast_reliability.png') -> None
 
 def main() -> None:
     if sys.argv[1:2] == ['calibration']:
-        part4()
+        part4(int(sys.argv[2]) if len(sys.argv) > 2 else 60)
         return
     if sys.argv[1:2] == ['node']:  # node [off|on]: part 3 alone
         part3(cases=tuple(sys.argv[2:]) or ('off', 'on'))
