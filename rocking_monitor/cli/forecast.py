@@ -6,17 +6,13 @@ from __future__ import annotations
 import argparse
 import math
 import pathlib
-import sys
 import time
 
 import numpy as np
 
+from rocking_monitor.cli.analyze import _range
+from rocking_monitor.cli.bags import _fail
 from rocking_monitor.cli.progress import Progress
-
-
-def _fail(command: str, message: str) -> int:
-    print(f'rocking-monitor {command}: {message}', file=sys.stderr)
-    return 2
 
 
 def _flat_params(params_file: str | None, bag: pathlib.Path | None) -> dict:
@@ -173,12 +169,9 @@ def add_forecast_parser(sub) -> None:
 
 
 def _values(text: str) -> list[float]:
-    """``a,b,c`` or ``start:stop:step`` (stop included)."""
+    """``a,b,c`` or ``start:stop:step`` (stop included, as the sweeps read it)."""
     if ':' in text:
-        a, b, s = (float(x) for x in text.split(':'))
-        if s <= 0 or b < a:
-            raise ValueError(f'range {text!r}: need start <= stop and step > 0')
-        return list(np.round(np.arange(a, b + 0.5 * s, s), 10))
+        return list(_range(text))
     return [float(x) for x in text.split(',') if x.strip()]
 
 
