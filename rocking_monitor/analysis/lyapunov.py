@@ -118,14 +118,15 @@ class _Pair:
         self._log = np.zeros((0, EVENT_COLS))
         self._cnt = np.zeros(3, dtype=np.int64)
 
-    def advance(self, n_periods: int = 1) -> float:
+    def advance(self, n_periods: int = 1, reference_only: bool = False) -> float:
         """Both trajectories ``n_periods`` on, one period at a time to ``k T`` exactly, as
         :func:`core.simulate` steps a run with strobes: so the reference *is* the case's
-        run (:func:`analysis.case.run`), bit for bit, and only the perturbation is new."""
+        run (:func:`analysis.case.run`), bit for bit, and only the perturbation is new.
+        ``reference_only``: the reference alone (the perturbed one is to be reset to it)."""
         for _ in range(n_periods):
             self.k += 1
             self.t = self.k * self.period
-            for st in (self.ref, self.pert):
+            for st in (self.ref,) if reference_only else (self.ref, self.pert):
                 advance(st, self.P, self.exc, self.t, self._out, self._log, self._cnt, 1)
         return n_periods * self.period * self.p
 
@@ -175,11 +176,11 @@ def rocking_lyapunov(case: Case, n_periods: int = 2000, n_transient: int = 200,
         raise ValueError(f'n_periods must be >= 10 (got {n_periods!r})')
     pair = _Pair(case, d0)
     if n_transient:
-        pair.advance(n_transient)
+        pair.advance(n_transient, reference_only=True)
         pair.pert[:] = pair.ref
     tries = 0
     while not pair.kick(np.array([0.3, 1.0, 0.5])):
-        pair.advance(1)
+        pair.advance(1, reference_only=True)
         pair.pert[:] = pair.ref
         tries += 1
         if tries > 50 or pair.overturned():

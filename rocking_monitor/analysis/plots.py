@@ -113,9 +113,17 @@ def phase_portrait(result: SimulationResult, path, title: str = '',
 
 
 def bifurcation(res: SweepResult, path, title: str = ''):
-    """Poincare Theta against the swept parameter; overturned points leave a gap (marked)."""
+    """Poincare Theta against the swept parameter; overturned points leave a gap (marked),
+    points reached through a chaotic transient are marked on the axis. With exponents, a
+    lower panel gives the largest exponent per unit tau (every member's at the points run as
+    an ensemble)."""
     (name, values), = res.axes.items()
-    fig, ax = plt.subplots(figsize=(8, 4))
+    lam = res.lyapunov_per_period / res.base.period_tau
+    with_lam = bool(np.isfinite(lam).any())
+    fig, axes = plt.subplots(2 if with_lam else 1, 1, figsize=(8, 5.5 if with_lam else 4),
+                             sharex=True, squeeze=False,
+                             gridspec_kw={'height_ratios': [2, 1]} if with_lam else None)
+    ax = axes[0, 0]
     k = res.theta_norm.shape[1]
     x = np.repeat(values, k)
     ax.plot(x, res.theta_norm.ravel(), ',', color='k')
@@ -124,10 +132,26 @@ def bifurcation(res: SweepResult, path, title: str = ''):
     if over.any():
         ax.plot(values[over], np.zeros(over.sum()), 'x', color='C3', ms=3,
                 label='overturned (gap)')
+    tc = np.asarray(res.transient_chaotic, dtype=bool)
+    if tc.any():
+        ax.plot(values[tc], np.full(tc.sum(), 0.03), '|', color='C1', ms=6,
+                transform=ax.get_xaxis_transform(), label='after a chaotic transient')
+    if over.any() or tc.any():
         ax.legend(fontsize=7)
-    ax.set_xlabel(SYMBOL.get(name, name))
     ax.set_ylabel(r'$\Theta$ at the Poincare samples')
     ax.set_title(title)
+    if with_lam:
+        low = axes[1, 0]
+        for m in res.members[1:]:
+            sel = res.ensembled if res.ensembled is not None else np.ones(values.size, bool)
+            low.plot(values[sel], (m.lyapunov_per_period / res.base.period_tau)[sel], '.',
+                     ms=1.5, color='0.6')
+        low.plot(values, lam, '.', ms=2.5, color='k')
+        low.axhline(0.0, color='k', lw=0.5)
+        low.set_ylabel(r'$\lambda_1$ per unit $\tau$')
+        low.set_xlabel(SYMBOL.get(name, name))
+    else:
+        ax.set_xlabel(SYMBOL.get(name, name))
     return _save(fig, path)
 
 

@@ -21,51 +21,121 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rocking_monitor.analysis.case import Case
+from rocking_monitor.analysis.case import Case, run
 from rocking_monitor.analysis.lyapunov import rocking_lyapunov
 from rocking_monitor.analysis.parallel import run_many
-from rocking_monitor.analysis.poincare import RESPONSE_TYPES, classify, section
+from rocking_monitor.analysis.poincare import (
+    OVERTURNED,
+    PERIODIC,
+    RESPONSE_TYPES,
+    REST,
+    Classification,
+    classify,
+    overturn_tau,
+    section_of,
+)
+from rocking_monitor.analysis.transient import Transient, transient_of
 
-FORMAT = 'rocking_monitor.sweep/1'
+FORMAT = 'rocking_monitor.sweep/2'
 
 
 @dataclass(frozen=True)
 class RunLengths:
-    """Periods of transient and of sampling per point, and of the Lyapunov run (0: none)."""
+    """Periods of transient and of sampling per point, and of the Lyapunov run (0: none).
+    ``doubled``: also classify the samples after twice the transient, from the same run
+    (the convergence check: a sweep whose verdicts change then had too short a
+    transient)."""
 
     n_transient: int = 300
     n_sampled: int = 100
     n_lyapunov: int = 0
+    doubled: bool = False
+    exponent_everywhere: bool = True  # False: only where the samples are not periodic,
+    #                                   at rest or overturned (where the exponent decides)
 
 
-def run_point(case_dict: dict, lengths: dict) -> dict:
-    """One sweep point (a plain function of plain data, so it travels to any worker)."""
-    case = Case(**case_dict)
-    sec = section(case, lengths['n_transient'], lengths['n_sampled'])
+ARRAYS = ('theta_norm', 'theta_norm_dot', 'kind', 'n', 'm', 'overturned', 'max_theta_norm',
+          'net_slide_norm', 'lyapunov_per_period', 'transient_periods', 'transient_lambda',
+          'transient_chaotic')
+
+
+def _record(res, case: Case, n_transient: int, n_sampled: int, lyap,
+            known: tuple[Classification, Transient | None] | None = None) -> dict:
+    """What a sweep keeps of one point, from the run ``res``, classifying the
+    ``n_sampled`` samples after ``n_transient`` periods (``lyap``: the exponent, or None).
+    ``known``: a classification of the same run with its transient, reused when this one
+    agrees (the transient is measured on the whole run, so it is the same)."""
+    sec = section_of(res, case, n_transient, n_sampled)
     lam, lam_tau, err = math.nan, None, 0.0
-    if lengths.get('n_lyapunov', 0) and not sec.overturned:
-        lyap = rocking_lyapunov(case, lengths['n_lyapunov'], lengths['n_transient'])
+    if lyap is not None and not sec.overturned:
         lam, err = lyap.per_period, lyap.stderr
         lam_tau = lyap.per_time if math.isfinite(lyap.per_time) or \
             lyap.per_time == -math.inf else None
     cls = classify(sec, lam_tau, lyapunov_stderr=err if math.isfinite(err) else 0.0)
-    theta = np.full(lengths['n_sampled'], np.nan)
-    theta_dot = np.full(lengths['n_sampled'], np.nan)
+    transient = known[1] if known is not None and known[0] == cls else \
+        transient_of(res, case, cls)
+    theta = np.full(n_sampled, np.nan)
+    theta_dot = np.full(n_sampled, np.nan)
     theta[:sec.theta_norm.size] = sec.theta_norm
     theta_dot[:sec.theta_norm_dot.size] = sec.theta_norm_dot
     return {'theta_norm': theta.tolist(), 'theta_norm_dot': theta_dot.tolist(),
             'kind': cls.kind, 'n': cls.n, 'm': cls.m, 'overturned': sec.overturned,
             'tau_overturn': sec.tau_overturn, 'max_theta_norm': sec.max_theta_norm,
             'net_slide_norm': sec.net_slide_norm, 'impacts': sec.impacts,
-            'lyapunov_per_period': lam}
+            'lyapunov_per_period': lam,
+            'transient_periods': -1 if transient is None else transient.periods,
+            'transient_lambda': math.nan if transient is None else
+            transient.lyapunov_per_tau,
+            'transient_chaotic': transient is not None and transient.chaotic,
+            '_known': (cls, transient)}
+
+
+def run_point(case_dict: dict, lengths: dict) -> dict:
+    """One sweep point (a plain function of plain data, so it travels to any worker): one
+    run feeds the section, the overturn and the transient; the exponent's reference is the
+    same run, bit for bit. With ``doubled`` the run goes on to twice the transient and the
+    record carries the classification there under ``'doubled'`` (with the same exponent:
+    a steady exponent does not depend on where its measurement starts)."""
+    case = Case(**case_dict)
+    n_tr, n_s = lengths['n_transient'], lengths['n_sampled']
+    doubled = lengths.get('doubled', False)
+    end = (2 * n_tr if doubled else n_tr) + n_s
+    res = run(case, (end + 0.5) * case.period_tau, record_every=10 ** 9)
+    lyap = None
+    overturned_early = res.overturned and overturn_tau(res) <= (n_tr + n_s) * case.period_tau
+    needed = lengths.get('exponent_everywhere', True) or classify(
+        section_of(res, case, n_tr, n_s)).kind not in (PERIODIC, REST, OVERTURNED)
+    if lengths.get('n_lyapunov', 0) and not overturned_early and needed:
+        lyap = rocking_lyapunov(case, lengths['n_lyapunov'], n_tr)
+    rec = _record(res, case, n_tr, n_s, lyap)
+    known = rec.pop('_known')
+    if doubled:
+        rec['doubled'] = _record(res, case, 2 * n_tr, n_s, lyap, known)
+        del rec['doubled']['_known']
+    return rec
+
+
+def sensitive(kind: np.ndarray, transient_chaotic: np.ndarray) -> np.ndarray:
+    """The points in chaotic windows, where round-off alone can change the outcome:
+    chaotic, quasi-periodic, aperiodic or overturned, or reached through a chaotic
+    transient. A periodic orbit or rest reached regularly is an attractor a round-off
+    change cannot leave."""
+    return ~np.isin(kind, (PERIODIC, REST)) | np.asarray(transient_chaotic, dtype=bool)
 
 
 @dataclass
 class SweepResult:
     """Per point (flattened grid order): Poincare samples ``theta_norm`` and
     ``theta_norm_dot`` (points x n_sampled; NaN after overturning), response ``kind``, ``n``,
-    ``m``, ``overturned``, ``max_theta_norm``, ``net_slide_norm``, ``lyapunov_per_period``.
-    ``axes`` maps each swept parameter to its values; ``shape`` is the grid's."""
+    ``m``, ``overturned``, ``max_theta_norm``, ``net_slide_norm``, ``lyapunov_per_period``,
+    the transient before the final state (``transient_periods``, -1: none, the response
+    never settles; its exponent per tau ``transient_lambda``; ``transient_chaotic``).
+    ``axes`` maps each swept parameter to its values; ``shape`` is the grid's.
+
+    ``members``: the ensemble (this sweep first), each member the sweep with every point in
+    a chaotic window (``ensembled``) replaced by a realization of it with
+    ``A_h + k * member_shift``; ``doubled``: the same sweep classified after twice the
+    transient (its own members too)."""
 
     base: Case
     axes: dict[str, np.ndarray]
@@ -79,7 +149,22 @@ class SweepResult:
     max_theta_norm: np.ndarray
     net_slide_norm: np.ndarray
     lyapunov_per_period: np.ndarray
+    transient_periods: np.ndarray | None = None
+    transient_lambda: np.ndarray | None = None
+    transient_chaotic: np.ndarray | None = None
     metadata: dict = field(default_factory=dict)
+    members: list[SweepResult] = field(default_factory=list)
+    ensembled: np.ndarray | None = None
+    doubled: SweepResult | None = None
+
+    def __post_init__(self) -> None:
+        k = self.kind.size
+        if self.transient_periods is None:
+            self.transient_periods = np.full(k, -1)
+        if self.transient_lambda is None:
+            self.transient_lambda = np.full(k, np.nan)
+        if self.transient_chaotic is None:
+            self.transient_chaotic = np.zeros(k, dtype=bool)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -89,8 +174,12 @@ class SweepResult:
         return np.array([f'periodic ({n},{m})' if k == 'periodic' else k
                          for k, n, m in zip(self.kind, self.n, self.m)])
 
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {k: getattr(self, k) for k in ARRAYS}
+
     def save(self, path: str | pathlib.Path) -> pathlib.Path:
-        """Write an NPZ with every array and a JSON ``metadata`` entry describing the run."""
+        """Write an NPZ with every array (members ``m<k>_``, the doubled transient
+        ``d_``) and a JSON ``metadata`` entry describing the run."""
         path = pathlib.Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         meta = {'format': FORMAT, 'base_case': self.base.to_dict(),
@@ -98,14 +187,17 @@ class SweepResult:
                 'lengths': vars(self.lengths), 'units': {
                     'theta_norm': 'theta/psi [1]', 'theta_norm_dot': 'dTheta/dtau [1]',
                     'net_slide_norm': 'net slide / R [1]',
-                    'lyapunov_per_period': 'largest exponent per excitation period [1]'},
-                **self.metadata}
-        np.savez_compressed(path, metadata=json.dumps(meta), theta_norm=self.theta_norm,
-                            theta_norm_dot=self.theta_norm_dot, kind=self.kind, n=self.n,
-                            m=self.m, overturned=self.overturned,
-                            max_theta_norm=self.max_theta_norm,
-                            net_slide_norm=self.net_slide_norm,
-                            lyapunov_per_period=self.lyapunov_per_period,
+                    'lyapunov_per_period': 'largest exponent per excitation period [1]',
+                    'transient_lambda': 'largest exponent over the transient per tau [1]',
+                    'transient_periods': 'excitation periods before the final state '
+                                         '(-1: it never settles)'},
+                'members': len(self.members), **self.metadata}
+        out = _prefixed(self, '')
+        if self.doubled is not None:
+            out.update(_prefixed(self.doubled, 'd_'))
+        if self.ensembled is not None:
+            out['ensembled'] = self.ensembled
+        np.savez_compressed(path, metadata=json.dumps(meta), **out,
                             **{f'axis_{k}': v for k, v in self.axes.items()})
         return path
 
@@ -113,18 +205,37 @@ class SweepResult:
     def load(cls, path: str | pathlib.Path) -> SweepResult:
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z['metadata']))
-            if meta.get('format') != FORMAT:
+            if meta.get('format') not in (FORMAT, 'rocking_monitor.sweep/1'):
                 raise ValueError(f'{path}: not a rocking_monitor sweep file '
                                  f'(format {meta.get("format")!r})')
             arrays = {k: z[k] for k in z.files if k != 'metadata'}
         axes = {k: np.asarray(v) for k, v in meta['axes'].items()}
         extra = {k: v for k, v in meta.items()
-                 if k not in ('format', 'base_case', 'axes', 'lengths', 'units')}
-        return cls(base=Case(**meta['base_case']), axes=axes,
-                   lengths=RunLengths(**meta['lengths']),
-                   **{k: arrays[k] for k in ('theta_norm', 'theta_norm_dot', 'kind', 'n', 'm',
-                                             'overturned', 'max_theta_norm', 'net_slide_norm',
-                                             'lyapunov_per_period')}, metadata=extra)
+                 if k not in ('format', 'base_case', 'axes', 'lengths', 'units', 'members')}
+        base, lengths = Case(**meta['base_case']), RunLengths(**meta['lengths'])
+
+        def build(prefix: str) -> SweepResult:
+            res = cls(base=base, axes=axes, lengths=lengths, metadata=extra,
+                      **{k: arrays.get(prefix + k) for k in ARRAYS})
+            n = meta.get('members', 0)
+            if n > 1:
+                res.members = [res] + [cls(base=base, axes=axes, lengths=lengths,
+                                           **{k: arrays[f'{prefix}m{j}_{k}'] for k in ARRAYS})
+                                       for j in range(1, n)]
+                res.ensembled = arrays.get('ensembled')
+            return res
+
+        res = build('')
+        if 'd_kind' in arrays:
+            res.doubled = build('d_')
+        return res
+
+
+def _prefixed(res: SweepResult, prefix: str) -> dict[str, np.ndarray]:
+    out = {prefix + k: v for k, v in res.arrays().items()}
+    for j, m in enumerate(res.members[1:], start=1):
+        out.update({f'{prefix}m{j}_{k}': v for k, v in m.arrays().items()})
+    return out
 
 
 def _grid(base: Case, axes: dict[str, Sequence[float]]) -> list[Case]:
@@ -138,10 +249,18 @@ def _grid(base: Case, axes: dict[str, Sequence[float]]) -> list[Case]:
 def sweep(base: Case, axes: dict[str, Sequence[float]], lengths: RunLengths | None = None,
           workers: int | None = None, scheduler: str | None = None,
           checkpoint: str | pathlib.Path | None = None,
-          on_progress: Callable[[str, float], None] | None = None) -> SweepResult:
+          on_progress: Callable[[str, float], None] | None = None,
+          members: int = 1, member_shift: float = 1e-6, member_start: int = 0
+          ) -> SweepResult:
     """Run ``base`` over the grid of ``axes`` (``{'A_h': values}`` for a bifurcation diagram,
     two entries for a response map). ``workers`` local processes (default: all cores; 1 runs
-    in this process), or a Dask cluster at ``scheduler`` (``tcp://host:port``)."""
+    in this process), or a Dask cluster at ``scheduler`` (``tcp://host:port``).
+
+    ``members`` > 1: every point in a chaotic window (:func:`sensitive`) is run again
+    ``members - 1`` times with ``A_h + k * member_shift`` [psi g], a round-off-scale change,
+    so that a verdict can be given as a share of realizations (``SweepResult.members``);
+    their checkpoint is ``checkpoint`` with ``.members`` added. ``member_start`` > 0 shifts
+    every point by ``member_start * member_shift`` first (another set of realizations)."""
     lengths = lengths or RunLengths()
     if not axes:
         raise ValueError('sweep needs at least one parameter to vary')
@@ -149,17 +268,63 @@ def sweep(base: Case, axes: dict[str, Sequence[float]], lengths: RunLengths | No
         base.with_(**{name: float(np.asarray(values).ravel()[0])})  # validates the name
         if np.asarray(values).size == 0:
             raise ValueError(f'no values given for {name}')
-    cases = _grid(base, axes)
+    if isinstance(members, bool) or not isinstance(members, int) or members < 1:
+        raise ValueError(f'members must be an integer >= 1 (got {members!r})')
+    if not (math.isfinite(member_shift) and member_shift > 0.0):
+        raise ValueError(f'member_shift must be > 0 (got {member_shift!r})')
+    if isinstance(member_start, bool) or not isinstance(member_start, int) or \
+            member_start < 0:
+        raise ValueError(f'member_start must be an integer >= 0 (got {member_start!r})')
+    cases = [c.with_(A_h=c.A_h + member_start * member_shift) if member_start else c
+             for c in _grid(base, axes)]
     signature = json.dumps({'base': base.to_dict(), 'axes': {k: list(map(float, v))
                                                              for k, v in axes.items()},
-                            'lengths': vars(lengths)}, sort_keys=True, default=str)
+                            'lengths': vars(lengths), **({'member_start': member_start}
+                                                         if member_start else {})},
+                           sort_keys=True, default=str)
     args = [(case.to_dict(), vars(lengths)) for case in cases]
     res = run_many(run_point, args, signature, checkpoint, workers, scheduler, 'sweep',
                    on_progress)
-    return _collect(base, axes, lengths, res,
-                    {'workers': 'dask ' + scheduler if scheduler else str(workers or
-                                                                           os.cpu_count()),
-                     'created': datetime.datetime.now(datetime.timezone.utc).isoformat()})
+    meta = {'workers': 'dask ' + scheduler if scheduler else str(workers or os.cpu_count()),
+            'created': datetime.datetime.now(datetime.timezone.utc).isoformat()}
+    nominal = [res]
+    points = np.zeros(len(res), dtype=bool)
+    if members > 1:
+        points = sensitive(np.array([r['kind'] for r in res]),
+                           np.array([r['transient_chaotic'] for r in res]))
+        if lengths.doubled:
+            points |= sensitive(np.array([r['doubled']['kind'] for r in res]),
+                                np.array([r['doubled']['transient_chaotic'] for r in res]))
+        idx = np.flatnonzero(points)
+        margs = [(cases[i].with_(A_h=cases[i].A_h + k * member_shift).to_dict(),
+                  vars(lengths)) for i in idx for k in range(1, members)]
+        extra = run_many(run_point, margs, json.dumps(
+            {'sweep': signature, 'members': members, 'shift': member_shift}),
+            None if checkpoint is None else str(checkpoint) + '.members', workers,
+            scheduler, 'sweep members', on_progress)
+        for k in range(1, members):
+            rk = list(res)
+            for j, i in enumerate(idx):
+                rk[i] = extra[j * (members - 1) + k - 1]
+            nominal.append(rk)
+        meta.update(member_shift=member_shift, member_start=member_start,
+                    ensembled_points=int(idx.size))
+    out = _ensemble(base, axes, lengths, nominal, meta, points if members > 1 else None)
+    if lengths.doubled:
+        out.doubled = _ensemble(base, axes, lengths,
+                                [[r['doubled'] for r in rk] for rk in nominal], meta,
+                                points if members > 1 else None)
+    return out
+
+
+def _ensemble(base: Case, axes: dict, lengths: RunLengths, records: list[list[dict]],
+              meta: dict, points: np.ndarray | None) -> SweepResult:
+    first = _collect(base, axes, lengths, records[0], meta)
+    if len(records) > 1:
+        first.members = [first] + [_collect(base, axes, lengths, r, meta)
+                                   for r in records[1:]]
+        first.ensembled = points
+    return first
 
 
 def _collect(base: Case, axes: dict, lengths: RunLengths, res: list[dict],
@@ -177,6 +342,11 @@ def _collect(base: Case, axes: dict, lengths: RunLengths, res: list[dict],
         max_theta_norm=np.array([r['max_theta_norm'] for r in res]),
         net_slide_norm=np.array([r['net_slide_norm'] for r in res]),
         lyapunov_per_period=np.array([r['lyapunov_per_period'] for r in res], dtype=float),
+        transient_periods=np.array([r.get('transient_periods', -1) for r in res]),
+        transient_lambda=np.array([r.get('transient_lambda', math.nan) for r in res],
+                                  dtype=float),
+        transient_chaotic=np.array([r.get('transient_chaotic', False) for r in res],
+                                   dtype=bool),
         metadata=meta)
 
 
