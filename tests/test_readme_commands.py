@@ -123,6 +123,11 @@ def test_node_starts_and_stops_cleanly(work):
 
 @pytest.mark.timeout(600)
 def test_reproduce_one_figure(work):
-    _run('analyze', 'reproduce', '--only', '8b', '--out', str(work / 'rep'), '--quiet',
-         cwd=work, timeout=500)
-    assert (work / 'rep' / 'report.md').is_file()
+    _run('analyze', 'reproduce', '--only', '8b', '--members', '3', '--member-start', '1',
+         '--out', str(work / 'rep'), '--quiet', cwd=work, timeout=500)
+    report = (work / 'rep' / 'report.md').read_text()
+    assert 'A_h + k x 1e-06, 1 <= k < 4' in report and 'transient doubles' in report
+    same = _run('analyze', 'compare', str(work / 'rep'), str(work / 'rep' / 'verdicts.json'),
+                cwd=work)
+    agree = re.search(r'(\d+) of (\d+) shared verdicts agree', same)
+    assert agree and agree[1] == agree[2] and int(agree[1]) >= 4, same  # 2 laws x 2, x2

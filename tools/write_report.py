@@ -3,12 +3,17 @@
 Runs ``rocking-monitor analyze reproduce`` in a subprocess (default run lengths) into
 ``build/report``, then writes the report to ``docs/`` with a header naming the commit it was
 computed at, the date, the wall time and the peak memory, and without the image links (the
-PNGs stay in ``build/report``). The tree must be clean: a report of uncommitted code would
+PNGs stay in ``build/report``). It runs the reproduction again over a second set of
+realizations (``--member-start 12``) into ``build/report_second`` and the chaotic Fig. 3 run
+compiled for a generic CPU, and says in the report how the verdicts compare; the verdicts go
+to ``docs/paper_verdicts.json`` (``analyze compare`` checks another machine's against them).
+The tree must be clean: a report of uncommitted code would
 name a commit that did not compute it. ``tests/analysis/test_report_current.py`` fails when
 ``core/`` or ``analysis/`` changed after the commit the report names.
 """
 
 import datetime
+import json
 import pathlib
 import re
 import resource
@@ -17,6 +22,60 @@ import sys
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+SECOND_START = 12  # the second set: A_h + k x 1e-6 for 12 <= k < 24
+
+CPU_CHECK = '''
+import sys, numpy as np
+from rocking_monitor.analysis.case import Case, run
+case = Case(A_h=3.958, Omega=15.708, rocking_impact='undamped')  # Fig. 3: chaotic
+res = run(case, 2000.0, record_every=10 ** 9)
+np.save(sys.argv[1], np.stack([res.strobe_theta, res.strobe_theta_dot, res.strobe_u_dot]))
+'''
+
+
+def cpu_targets_agree() -> tuple[bool, int]:
+    """The chaotic Fig. 3 run's Poincare samples compiled for this CPU and for a generic
+    x86-64 one (no AVX, no FMA; its own numba cache): bit for bit the same?"""
+    import os
+    import tempfile
+
+    import numpy as np
+    with tempfile.TemporaryDirectory() as tmp:
+        got = []
+        for name, env in (('host', {}), ('generic', {'NUMBA_CPU_NAME': 'generic',
+                                                     'NUMBA_CACHE_DIR': f'{tmp}/cache'})):
+            path = f'{tmp}/{name}.npy'
+            subprocess.run([sys.executable, '-c', CPU_CHECK, path], cwd=ROOT, check=True,
+                           env={**os.environ, **env})
+            got.append(np.load(path))
+    return bool(np.array_equal(got[0], got[1])), int(got[0].shape[1])
+
+
+def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
+    """The report's section on what two machines would see."""
+    sys.path.insert(0, str(ROOT))
+    from rocking_monitor.analysis.paper import compare_verdicts
+    shared, diffs = compare_verdicts(first, second)
+    same, n = cpu_targets_agree()
+    lines = ['## Two machines, two sets of realizations', '',
+             f'The compiled core computes the chaotic Fig. 3 run ({n} Poincare samples) '
+             + ('bit for bit the same' if same else 'DIFFERENTLY')
+             + ' for this CPU and for a generic x86-64 target (no AVX, no FMA: numba '
+             'contracts no multiply-add without fastmath), so machines with the same locked '
+             'versions compute the same trajectories. What can differ between machines '
+             '(another libm or LLVM) is a round-off change, and that is what a second set of '
+             f'realizations is: the whole reproduction run again with A_h + k x 1e-6 for '
+             f'{SECOND_START} <= k < {2 * SECOND_START} (`analyze reproduce --member-start '
+             f'{SECOND_START}`) gives the same verdict for {shared - len(diffs)} of {shared} '
+             'findings (`analyze compare`).', '']
+    if diffs:
+        lines += ['Those that differ:', ''] + [f'* {d}' for d in diffs] + ['']
+    lines += ['To check on another machine: run `rocking-monitor analyze reproduce --out '
+              'DIR` there and `rocking-monitor analyze compare DIR docs/paper_verdicts.json`.',
+              '', '']
+    return '\n'.join(lines)
 
 
 def main() -> int:
@@ -34,13 +93,26 @@ def main() -> int:
                     '--out', str(out)], cwd=ROOT, check=True)
     seconds = time.monotonic() - start
     peak_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    # the same reproduction over another set of realizations (what a second machine's
+    # round-off gives), and the compiled core on a generic CPU target
+    second = ROOT / 'build' / 'report_second'
+    start2 = time.monotonic()
+    subprocess.run([sys.executable, '-m', 'rocking_monitor.cli.main', 'analyze', 'reproduce',
+                    '--member-start', str(SECOND_START), '--out', str(second)], cwd=ROOT,
+                   check=True)
+    seconds2 = time.monotonic() - start2
     body = (out / 'report.md').read_text()
     body = re.sub(r'^!\[[^\]]*\]\([^)]*\)\n', '', body, flags=re.MULTILINE)
+    body = body.replace('## Summary', machines_section(out, second) + '## Summary', 1)
+    verdicts = json.loads((out / 'verdicts.json').read_text())
+    verdicts['commit'] = commit
+    (ROOT / 'docs' / 'paper_verdicts.json').write_text(json.dumps(verdicts, indent=1) + '\n')
     header = (f'<!-- report-commit: {commit} -->\n'
               f'<!-- Generated by `make report` (`rocking-monitor analyze reproduce`, default '
               f'run lengths) at commit {commit[:12]} on {datetime.date.today()}: {seconds:.0f} '
-              f's on this machine, peak memory {peak_mb:.0f} MB. The figures are in '
-              f'build/report/. -->\n\n')
+              f's on this machine, peak memory {peak_mb:.0f} MB (the second set of '
+              f'realizations another {seconds2:.0f} s). The figures are in build/report/. '
+              f'-->\n\n')
     (ROOT / 'docs' / 'paper_reproduction.md').write_text(header + body)
     print(f'wrote docs/paper_reproduction.md ({seconds:.0f} s, peak {peak_mb:.0f} MB)')
     return 0

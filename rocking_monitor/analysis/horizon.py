@@ -36,7 +36,7 @@ class HorizonRow:
 
 def study(settings, on_progress: Callable[[str, float], None] | None = None
           ) -> list[HorizonRow]:
-    """Every undamped sweep's findings at each of ``FACTORS`` x ``settings.sweep``'s
+    """Every undamped sweep's findings at each of ``FACTORS`` x ``settings.sweep_undamped``'s
     transient (no exponents: the findings judged here are about amplitude and
     overturning)."""
     figures = [f for f in FIGURES if f.laws == LAWS_UNDAMPED and f.parameter is not None]
@@ -45,8 +45,8 @@ def study(settings, on_progress: Callable[[str, float], None] | None = None
     for k, (fig, factor) in enumerate(jobs):
         if on_progress is not None:
             on_progress(f'horizon fig {fig.number} x{factor:g}', k / len(jobs))
-        lengths = RunLengths(max(1, int(round(settings.sweep.n_transient * factor))),
-                             settings.sweep.n_sampled, 0)
+        lengths = RunLengths(max(1, int(round(settings.sweep_undamped.n_transient * factor))),
+                             settings.sweep_undamped.n_sampled, 0)
         start, stop, step = fig.values
         values = np.round(np.arange(start, stop + 1e-9, step * settings.step_scale), 10)
         case = fig.base.with_(rocking_impact=LAWS_UNDAMPED[0])
@@ -69,8 +69,8 @@ def report_lines(rows: list[HorizonRow]) -> list[str]:
              'steady state, and overturning is a first-passage event, more likely the longer '
              'the run. So each undamped sweep is run again at half, twice and ten times the '
              'transient above, and its findings judged at each length (the damped sweeps '
-             'settle on attractors; their convergence with the transient is not studied '
-             'here).', '',
+             'settle on attractors; their convergence with the transient is the table '
+             'above).', '',
              '| figure | finding (paper) | ' + ' | '.join(
                  f'{t} periods (tau {h:.0f})' for t, h in sorted(
                      {(r.transient, r.horizon_tau) for r in rows})) + ' |']

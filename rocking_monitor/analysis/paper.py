@@ -30,6 +30,8 @@ from rocking_monitor.analysis.poincare import (
 )
 from rocking_monitor.analysis.spectrum import response_psd
 from rocking_monitor.analysis.sweep import RunLengths, SweepResult, bifurcation
+from rocking_monitor.analysis.transient import Transient, transient_of
+from rocking_monitor.analysis.transient import label as transient_label
 
 SLIDING = dict(mu_s=0.35, mu_k=0.3)
 LAWS_DAMPED = ('housner', 'paper')
@@ -69,6 +71,12 @@ class CaseRun:
     overturned: bool
     spectral_flatness: float
     members: list[CaseRun] = field(default_factory=list)  # the ensemble, this run first
+    transient: Transient | None = None  # before the final state (None: it never settles)
+
+    @property
+    def label(self) -> str:
+        """The response type, prefixed by a chaotic transient when one came first."""
+        return transient_label(self.classification, self.transient)
 
 
 @dataclass
@@ -78,6 +86,9 @@ class Outcome:
     result: SweepResult | CaseRun
     png: pathlib.Path
     checks: list[tuple[str, bool | None, str]] = field(default_factory=list)
+    doubled_checks: list[tuple[str, bool | None, str]] = field(default_factory=list)
+    transient_checks: list[tuple[str, bool | None, str]] = field(default_factory=list)
+    #                   ^ a sweep's verdicts after its transient alone, before convergence
 
 
 # --- rules used by the statements -------------------------------------------------------
@@ -186,7 +197,7 @@ def _first_chaotic(expected, tolerance):
     an aperiodic point without one is not taken for chaos)."""
     def check(ctx):
         res = ctx['self']
-        if not np.isfinite(res.lyapunov_per_period).any():
+        if not res.lengths.n_lyapunov:
             return None, 'needs a sweep with exponents'
         first = _first(res, res.kind == CHAOTIC)
         return abs(first - expected) <= tolerance, f'first chaotic point at {first:g}'
@@ -216,7 +227,7 @@ def _has_mode_sequence(ctx):
 def _chaotic_somewhere(ctx):
     """At least two chaotic points, by the exponent (an aperiodic point is not enough)."""
     res = ctx['self']
-    if not np.isfinite(res.lyapunov_per_period).any():
+    if not res.lengths.n_lyapunov:
         return None, 'needs a sweep with exponents'
     n = int(np.count_nonzero(res.kind == CHAOTIC))
     return n >= 2, f'{n} chaotic points; {_modes(res)}'
@@ -263,27 +274,34 @@ def _chaotic(ctx):
     lower = lyap.per_time - 2.0 * lyap.stderr
     ok = (r.classification.kind != PERIODIC and not r.overturned and math.isfinite(lower)
           and lower > CHAOS_PER_TAU)
-    return ok, (f'{r.classification.label}; '
+    return ok, (f'{r.label}; '
                 f'{_exponent_text(lyap, ctx["period"], ctx.get("p", math.nan))}')
 
 
 def _overturns(ctx):
     r = ctx['self']
-    return r.overturned, ('overturned' if r.overturned else
-                          f'no overturning; {r.classification.label}')
+    return r.overturned, (r.label if r.overturned else f'no overturning; {r.label}')
 
 
 def _lyapunov_is(value):
     """The paper's exponent, taken per unit tau (its unit is not stated; one unit for
-    every figure, never whichever fits)."""
+    every figure, never whichever fits). A block that overturns has no steady exponent:
+    the paper's can only have been measured on the motion before the overturn, so that
+    is what ours is then (the transient's, from tau = 0)."""
     def check(ctx):
         r = ctx['self']
-        lt = r.lyapunov.per_time
+        lyap, where = r.lyapunov, ''
+        tr = r.transient
+        if r.overturned and tr is not None and math.isfinite(tr.lyapunov_per_tau):
+            lyap = LyapunovResult(tr.lyapunov_per_tau, tr.lyapunov_per_tau * ctx['period'],
+                                  tr.stderr, np.array([]), np.array([]), 0, False)
+            where = f' over the {tr.tau:.0f} tau before the overturn'
+        lt, err = lyap.per_time, lyap.stderr if math.isfinite(lyap.stderr) else 0.0
         if not math.isfinite(lt):
-            return False, 'not defined: the block overturns'
-        ok = abs(lt - value) <= max(2.0 * r.lyapunov.stderr, 0.1 * value)
-        return ok, (f'ours {_exponent_text(r.lyapunov, ctx["period"], ctx.get("p", math.nan))}'
-                    f' (paper: {value}, taken per unit tau)')
+            return False, 'not defined: the block overturns before it can be measured'
+        ok = abs(lt - value) <= max(2.0 * err, 0.1 * value)
+        return ok, (f'ours {_exponent_text(lyap, ctx["period"], ctx.get("p", math.nan))}'
+                    f'{where} (paper: {value}, taken per unit tau)')
     return check
 
 
@@ -444,14 +462,25 @@ HELPERS = {'12-no-sliding': Figure('12-no-sliding', 'Fig. 12 without sliding',
 class Settings:
     """Run lengths: bifurcation points, single cases (the PSD window is the paper's)."""
 
-    sweep: RunLengths = RunLengths(300, 100, 200)  # exponents at every point
+    # damped sweeps: an exponent wherever it decides the class (not at a periodic orbit
+    # reached to 1e-5), and the classes after twice the transient too (convergence)
+    sweep: RunLengths = RunLengths(600, 100, 200, doubled=True, exponent_everywhere=False)
+    # undamped ones (no attractor; their run length is studied in analysis/horizon.py)
+    sweep_undamped: RunLengths = RunLengths(300, 100, 200, doubled=True,
+                                            exponent_everywhere=False)
     step_scale: int = 1          # take every n-th swept value (1: the paper's resolution)
     tau_end: float = 7096.0
     psd_start: float = 3000.0
     lyapunov_periods: int = 3000
     workers: int | None = None
-    members: int = 12            # ensemble of a single case: A_h + k * member_shift, k < members
+    members: int = 12            # ensemble of a case or of a sweep's points in chaotic
+    #                              windows: A_h + k * member_shift, k < members
     member_shift: float = 1e-6   # [psi g] a round-off-scale change of the amplitude
+    member_start: int = 0        # first k: another start is another set of realizations
+
+    def lengths_for(self, law: str) -> RunLengths:
+        """The sweep run lengths for an impact law (undamped or damped)."""
+        return self.sweep_undamped if law in LAWS_UNDAMPED else self.sweep
 
 
 def case_run(case: Case, settings: Settings, record_every: int = 1):
@@ -472,12 +501,14 @@ def case_run(case: Case, settings: Settings, record_every: int = 1):
     lyap = rocking_lyapunov(case, settings.lyapunov_periods, n_transient=n_tr)
     cls = classify(sec, lyap.per_time if not sec.overturned else None,
                    lyapunov_stderr=lyap.stderr if math.isfinite(lyap.stderr) else 0.0)
+    transient = transient_of(res, case, cls)
     net = (res.u - res.u[0]) / res.block.R
     return res, spec, CaseRun(
         section=sec, classification=cls, lyapunov=lyap,
         max_theta_norm=float(np.max(np.abs(sec.theta_norm))) if sec.theta_norm.size
         else math.nan, net_slide_min=float(net.min()), net_slide_final=float(net[-1]),
-        overturned=res.overturned, spectral_flatness=spec.spectral_flatness())
+        overturned=res.overturned, spectral_flatness=spec.spectral_flatness(),
+        transient=transient)
 
 
 def _member(args: tuple) -> CaseRun:
@@ -488,17 +519,18 @@ def _member(args: tuple) -> CaseRun:
 
 
 def members_of(case: Case, settings: Settings) -> list[Case]:
-    """The ensemble of a single case: ``A_h + k * member_shift`` for ``k < members`` (the
-    case itself first): realizations as close as round-off, which a chaotic case tells
-    apart within tens of periods."""
-    return [case.with_(A_h=case.A_h + k * settings.member_shift)
-            for k in range(max(1, settings.members))]
+    """The ensemble of a single case: ``A_h + k * member_shift`` for ``member_start <= k
+    < member_start + members`` (by default the case itself first): realizations as close
+    as round-off, which a chaotic case tells apart within tens of periods."""
+    start = settings.member_start
+    return [case.with_(A_h=case.A_h + k * settings.member_shift) if k else case
+            for k in range(start, start + max(1, settings.members))]
 
 
 def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Outcome:
     case = fig.base.with_(rocking_impact=law)
     # the members first, from a small parent: forked workers carry its whole memory
-    others = members_of(case, settings)[1:]
+    first, *others = members_of(case, settings)
     if others:
         import concurrent.futures as cf
         import os
@@ -510,13 +542,13 @@ def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Ou
             rest = [_member((m, settings)) for m in others]
     else:
         rest = []
-    res, spec, run_ = case_run(case, settings)
+    res, spec, run_ = case_run(first, settings)
     run_.members = [run_] + rest
     T = case.period_tau
     png = plots.case_figure(res, spec, run_.section, run_.lyapunov,
                             out / f'fig{fig.number}_{law}.png',
                             title=f'Fig. {fig.number} ({law} impact law): {fig.title}; '
-                                  f'{run_.classification.label}', period=T,
+                                  f'{run_.label}', period=T,
                             slide=math.isfinite(case.mu_s))
     return Outcome(fig, law, run_, png)
 
@@ -551,14 +583,63 @@ def ensemble_summary(r: CaseRun) -> str:
     n = len(members)
     over = sum(m.overturned for m in members)
     kinds: dict[str, int] = {}
+    lengths = []
     for m in members:
-        kinds[m.classification.label] = kinds.get(m.classification.label, 0) + 1
+        chaotic_first = m.transient is not None and m.transient.chaotic
+        key = f'chaotic transient, then {m.classification.label}' if chaotic_first else \
+            m.classification.label
+        kinds[key] = kinds.get(key, 0) + 1
+        if chaotic_first:
+            lengths.append(m.transient.tau)
     lam = np.array([m.lyapunov.per_time for m in members if not m.overturned])
     lam = lam[np.isfinite(lam)]
     spread = (f'lambda_1 per unit tau median {np.median(lam):.3f}, range {lam.min():.3f} to '
-              f'{lam.max():.3f}' if lam.size else 'no exponent (all overturn)')
+              f'{lam.max():.3f}' if lam.size else 'no steady exponent (all overturn)')
+    before = np.array([m.transient.lyapunov_per_tau for m in members
+                       if m.overturned and m.transient is not None])
+    before = before[np.isfinite(before)]
+    if before.size:
+        spread += (f'; before the overturn median {np.median(before):.3f}, range '
+                   f'{before.min():.3f} to {before.max():.3f}')
+    transients = (f'; chaotic transients of {min(lengths):.0f} to {max(lengths):.0f} tau'
+                  if lengths else '')
     return (f'{n} members: overturn in {over} of {n}; ' +
-            ', '.join(f'{k} x{v}' for k, v in sorted(kinds.items())) + f'; {spread}')
+            ', '.join(f'{k} x{v}' for k, v in sorted(kinds.items())) + transients +
+            f'; {spread}')
+
+
+def sweep_summary(res: SweepResult) -> str:
+    """A sweep's chaotic windows: where ensembles ran and where their members disagree,
+    the chaotic transients, and the points that change class when the transient doubles."""
+    v = _values(res)
+    parts = []
+    if res.ensembled is not None and len(res.members) > 1:
+        idx = np.flatnonzero(res.ensembled)
+        labels = np.array([m.labels() for m in res.members])  # members x points
+        split = [i for i in idx if len(set(labels[:, i])) > 1]
+        text = (f'ensembles of {len(res.members)} at {idx.size} of {v.size} points; the '
+                f'members disagree on the response type at {len(split)}')
+        if split:
+            i = split[0]
+            kinds, counts = np.unique(labels[:, i], return_counts=True)
+            text += f' (e.g. {v[i]:g}: ' + ', '.join(
+                f'{k} x{c}' for k, c in sorted(zip(kinds, counts), key=lambda x: -x[1])) + ')'
+        parts.append(text)
+    chaotic = np.flatnonzero(res.transient_chaotic)
+    if chaotic.size:
+        j = chaotic[np.argmax(res.transient_periods[chaotic])]
+        parts.append(f'a chaotic transient before the final state at {chaotic.size} points '
+                     f'(longest {res.transient_periods[j] * res.base.period_tau:.0f} tau, at '
+                     f'{v[j]:g})')
+    else:
+        parts.append('no chaotic transients')
+    if res.doubled is not None:
+        changed = np.flatnonzero(res.labels() != res.doubled.labels())
+        parts.append(f'with the transient doubled {changed.size} points change class' + (
+            ' (' + ', '.join(f'{v[i]:g}: {a} -> {b}' for i, a, b in zip(
+                changed[:3], res.labels()[changed[:3]], res.doubled.labels()[changed[:3]]))
+            + (' ...' if changed.size > 3 else '') + ')' if changed.size else ''))
+    return '; '.join(parts)
 
 
 def run_sweep(fig: Figure, law: str, settings: Settings, out: pathlib.Path,
@@ -566,11 +647,25 @@ def run_sweep(fig: Figure, law: str, settings: Settings, out: pathlib.Path,
     start, stop, step = fig.values
     values = np.round(np.arange(start, stop + 1e-9, step * settings.step_scale), 10)
     res = bifurcation(fig.base.with_(rocking_impact=law), fig.parameter, values,
-                      settings.sweep, workers=settings.workers, on_progress=on_progress)
+                      settings.lengths_for(law), workers=settings.workers,
+                      on_progress=on_progress,
+                      members=settings.members, member_shift=settings.member_shift,
+                      member_start=settings.member_start)
     res.save(out / f'fig{fig.number}_{law}.npz')
     png = plots.bifurcation(res, out / f'fig{fig.number}_{law}.png',
                             title=f'Fig. {fig.number} ({law} impact law): {fig.title}')
     return Outcome(fig, law, res, png)
+
+
+def _converged(check: tuple, doubled: tuple, n_transient: int) -> tuple:
+    """A sweep finding's verdict: its own when twice the transient gives the same, else
+    none (not converged), with both."""
+    text, ok, measured = check
+    ok2 = doubled[1]
+    if ok == ok2:
+        return check
+    return (text, None, f'not converged: {_fmt(ok)} after {n_transient} periods ({measured}), '
+                        f'{_fmt(ok2)} after {2 * n_transient}')
 
 
 def _give_back_memory() -> None:
@@ -624,6 +719,16 @@ def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
             if other is not None:
                 ctx[need] = other.result
         o.checks = [(s.text, *judge(s.check, ctx)) for s in o.figure.statements]
+        if isinstance(o.result, SweepResult) and o.result.doubled is not None:
+            dctx = {**ctx, 'self': o.result.doubled}
+            for need in o.figure.needs:
+                other = ctx.get(need)
+                if other is not None:
+                    dctx[need] = getattr(other, 'doubled', None) or other
+            o.doubled_checks = [(s.text, *judge(s.check, dctx)) for s in o.figure.statements]
+            o.transient_checks = o.checks
+            o.checks = [_converged(c, d, settings.lengths_for(law).n_transient)
+                        for c, d in zip(o.checks, o.doubled_checks)]
     if on_progress is not None:
         on_progress('report', 1.0)
     return write_report(out / 'report.md', figures, outcomes, settings, sliding, horizons)
@@ -661,8 +766,50 @@ REASONS = """\
 """
 
 
+def _members_text(settings: Settings) -> str:
+    k0, k1 = settings.member_start, settings.member_start + settings.members
+    return f'A_h + k x {settings.member_shift:g}, ' + (f'k < {k1}' if k0 == 0 else
+                                                       f'{k0} <= k < {k1}')
+
+
 def _fmt(ok: bool | None) -> str:
     return {True: 'yes', False: 'no', None: 'n/a'}[ok]
+
+
+def convergence_lines(figures: list[Figure], outcomes: dict[tuple[str, str], Outcome],
+                      settings: Settings) -> list[str]:
+    """The sweeps' findings judged after the transient and after twice it (one run: the
+    classification of the samples after each)."""
+    rows = []
+    for fig in figures:
+        for law in fig.laws:
+            o = outcomes.get((fig.number, law))
+            if o is None or not o.doubled_checks:
+                continue
+            for (text, ok, _), (_, ok2, measured2) in zip(o.transient_checks or o.checks,
+                                                          o.doubled_checks):
+                rows.append((fig.number, law, text, ok, ok2, measured2))
+    if not rows:
+        return []
+    changed = [r for r in rows if r[3] != r[4]]
+    lines = ['## Sweeps: the findings when the transient doubles', '',
+             f'Every sweep point is classified on the {settings.sweep.n_sampled} samples '
+             'after its transient and, from the same run, on those after twice it. A finding '
+             'whose verdict changes between the two had too short a transient (a slow '
+             'approach to an orbit, or a chaotic transient still going on): its verdict in '
+             'the tables above is "n/a" (not converged).', '',
+             '| figure | law | finding (paper) | after the transient | after twice it |',
+             '|---|---|---|---|---|']
+    for number, law, text, ok, ok2, measured2 in rows:
+        n_tr = settings.lengths_for(law).n_transient
+        lines.append(f'| {number} | {law} | {text} | **{_fmt(ok)}** ({n_tr}) | '
+                     f'**{_fmt(ok2)}** ({2 * n_tr})' + (f': {measured2}' if ok != ok2 else '')
+                     + ' |')
+    lines += ['', f'{len(changed)} of {len(rows)} sweep findings change their verdict when '
+              'the transient doubles' + (': ' + '; '.join(
+                  f'Fig. {r[0]} {r[1]} "{r[2]}"' for r in changed) if changed else '') + '.',
+              '']
+    return lines
 
 
 def write_report(path: pathlib.Path, figures: list[Figure],
@@ -676,21 +823,34 @@ def write_report(path: pathlib.Path, figures: list[Figure],
              'impact law (`housner`) and the paper-literal one (`paper`); undamped figures '
              '(e = 1) use `undamped`. "yes" means our result satisfies the rule quoted after '
              'the finding; every rule is in `rocking_monitor/analysis/paper.py`.', '',
-             f'Run lengths: sweeps {settings.sweep.n_transient} transient + '
-             f'{settings.sweep.n_sampled} sampled periods per point and the largest exponent '
-             f'over {settings.sweep.n_lyapunov} periods after the transient, '
+             f'Run lengths: damped sweeps {settings.sweep.n_transient} transient '
+             f'(undamped {settings.sweep_undamped.n_transient}) + {settings.sweep.n_sampled} '
+             f'sampled periods per point, classified again after twice the transient, and '
+             f'the largest exponent over {settings.sweep.n_lyapunov} periods after the '
+             'transient where it decides the class (a point whose samples are not periodic, '
+             'at rest or overturned), '
              + ('the paper\'s grid of swept values' if settings.step_scale == 1 else
                 f'every {settings.step_scale}th value of the paper\'s grid')
              + f'; single cases to tau = {settings.tau_end:g}, PSD and Poincare samples over tau '
              f'{settings.psd_start:g}-{settings.tau_end:g}, Lyapunov over '
              f'{settings.lyapunov_periods} periods from tau {settings.psd_start:g} on.',
              '',
-             f'A single case is judged over an ensemble of {settings.members} members, A_h + '
-             f'k x {settings.member_shift:g} for k < {settings.members} (the case itself '
-             'first): in a chaotic case round-off alone changes the outcome, so a finding is '
-             f'"yes" when at least {SHARE_YES:.0%} of the members satisfy its rule, "no" when '
-             f'at most {SHARE_NO:.0%} do, and "n/a" (split) in between; each cell gives the '
-             'share and what the case itself shows.', '']
+             f'A single case is judged over an ensemble of {settings.members} members, '
+             f'{_members_text(settings)} ('
+             + ('the case itself first' if settings.member_start == 0 else
+                'another set of realizations than the default one, whose first is the case '
+                'itself')
+             + '): in a chaotic case round-off alone changes the outcome, so a finding is '
+             f'"yes" when at least {SHARE_YES:.0%} of the members satisfy its rule, "no" '
+             f'when at most {SHARE_NO:.0%} do, and "n/a" (split) in between; each cell gives '
+             'the share and what the first member shows. A sweep is judged the same way: '
+             'every point in a chaotic window (chaotic, quasi-periodic, overturned, or '
+             'reached through a chaotic transient) is run as such an ensemble, member k of '
+             'the sweep takes member k at each of them, and a sweep finding is judged on '
+             'every member of the sweep. A chaotic transient (a positive exponent, measured '
+             'from tau = 0, over at least 20 periods before the response settles or '
+             'overturns) is named in the response type: "chaotic transient (T tau), then '
+             'X".', '']
     summary = {law: [0, 0] for law in ('housner', 'paper', 'undamped')}
     for fig in figures:
         lines += [f'## Fig. {fig.number}: {fig.title}', '']
@@ -712,12 +872,17 @@ def write_report(path: pathlib.Path, figures: list[Figure],
         if fig.parameter is None and settings.members > 1:
             cells = [ensemble_summary(outcomes[(fig.number, law)].result)
                      if (fig.number, law) in outcomes else 'not run' for law in fig.laws]
-            lines.append(f'| *the ensemble (A_h + k x {settings.member_shift:g}, k < '
-                         f'{settings.members})* | ' + ' | '.join(cells) + ' |')
+            lines.append(f'| *the ensemble ({_members_text(settings)})* | '
+                         + ' | '.join(cells) + ' |')
+        elif fig.parameter is not None:
+            cells = [sweep_summary(outcomes[(fig.number, law)].result)
+                     if (fig.number, law) in outcomes else 'not run' for law in fig.laws]
+            lines.append('| *chaotic windows and transients* | ' + ' | '.join(cells) + ' |')
         lines.append('')
         lines += [f'![Fig. {fig.number} {law}]({outcomes[(fig.number, law)].png.name})'
                   for law in fig.laws if (fig.number, law) in outcomes]
         lines.append('')
+    lines += convergence_lines(figures, outcomes, settings)
     if sliding:
         from rocking_monitor.analysis.sliding_chaos import report_lines
         lines += report_lines(sliding) + ['']
@@ -730,4 +895,62 @@ def write_report(path: pathlib.Path, figures: list[Figure],
             lines.append(f'* `{law}`: {ok} of {n} checked findings reproduced.')
     lines += ['', REASONS]
     path.write_text('\n'.join(lines) + '\n')
+    write_verdicts(path.with_name(VERDICTS), outcomes, settings, sliding)
     return path
+
+
+VERDICTS = 'verdicts.json'
+
+
+def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
+                   settings: Settings, sliding: list | None = None) -> pathlib.Path:
+    """Every verdict of the report as JSON (``compare_verdicts`` reads two of them): per
+    figure, law and finding, the verdict ("yes", "no", "n/a") and what was measured; the
+    sweeps' after twice the transient as ``transient x2``; the sliding-chaos statements."""
+    import json
+    rows = []
+    for (number, law), o in outcomes.items():
+        for text, ok, measured in o.checks:
+            rows.append({'figure': number, 'law': law, 'finding': text,
+                         'verdict': _fmt(ok), 'measured': measured})
+        for text, ok, measured in o.doubled_checks:
+            rows.append({'figure': number, 'law': law + ', transient x2', 'finding': text,
+                         'verdict': _fmt(ok), 'measured': measured})
+    if sliding:
+        from rocking_monitor.analysis.sliding_chaos import STATEMENTS
+        for text, rule in STATEMENTS:
+            ok, measured = rule(sliding)
+            rows.append({'figure': 'sliding chaos', 'law': 'study', 'finding': text,
+                         'verdict': _fmt(ok), 'measured': measured})
+    path.write_text(json.dumps({'members': settings.members,
+                                'member_start': settings.member_start,
+                                'verdicts': rows}, indent=1) + '\n')
+    return path
+
+
+def compare_verdicts(a: str | pathlib.Path, b: str | pathlib.Path) -> tuple[int, list[str]]:
+    """The verdicts two reproductions share and those that differ (``a`` and ``b``: their
+    ``verdicts.json`` or the folders holding it). A finding in one only counts as a
+    difference."""
+    import json
+
+    def load(p) -> dict:
+        p = pathlib.Path(p)
+        p = p / VERDICTS if p.is_dir() else p
+        try:
+            data = json.loads(p.read_text())
+            return {(r['figure'], r['law'], r['finding']): r for r in data['verdicts']}
+        except (OSError, ValueError, KeyError, TypeError) as err:
+            raise ValueError(f'{p}: not a reproduction\'s {VERDICTS} ({err})') from None
+
+    va, vb = load(a), load(b)
+    diffs = []
+    for key in sorted(set(va) | set(vb)):
+        ra, rb = va.get(key), vb.get(key)
+        if ra is None or rb is None:
+            diffs.append(f'Fig. {key[0]} ({key[1]}) "{key[2]}": only in '
+                         f'{"the second" if ra is None else "the first"}')
+        elif ra['verdict'] != rb['verdict']:
+            diffs.append(f'Fig. {key[0]} ({key[1]}) "{key[2]}": {ra["verdict"]} '
+                         f'({ra["measured"]}) vs {rb["verdict"]} ({rb["measured"]})')
+    return len(set(va) & set(vb)), diffs

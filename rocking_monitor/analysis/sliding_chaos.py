@@ -79,17 +79,25 @@ class Cell:
     overturn_tau: float
     net_slide: float
     slide_min: float
+    chaotic_transient_tau: float = math.nan  # a chaotic transient's length (NaN: none)
 
     @property
     def chaotic(self) -> bool:
+        """Chaotic in its steady state (a chaotic transient alone is not)."""
         return self.label.startswith('chaotic')
 
+    @property
+    def chaotic_transient(self) -> bool:
+        return math.isfinite(self.chaotic_transient_tau)
+
     def text(self) -> str:
+        first = (f'chaotic transient ({self.chaotic_transient_tau:.0f} tau), then '
+                 if self.chaotic_transient else '')
         if self.overturned:
-            return f'overturned (tau {self.overturn_tau:.0f})'
+            return f'{first}overturned (tau {self.overturn_tau:.0f})'
         lam = f'{self.exponent:+.3f} +- {self.stderr:.3f}' if math.isfinite(
             self.exponent) else 'n/a'
-        return f'{self.label}; lambda {lam}; slide {self.net_slide:+.2f} R'
+        return f'{first}{self.label}; lambda {lam}; slide {self.net_slide:+.2f} R'
 
 
 def case_of(figure: str, variant: str, start: str) -> Case:
@@ -103,7 +111,9 @@ def run_cell(args: tuple) -> Cell:
     return Cell(figure, variant, start, run_.classification.label,
                 float(run_.lyapunov.per_time), float(run_.lyapunov.stderr),
                 bool(run_.overturned), float(overturn_tau(res)) if run_.overturned
-                else math.nan, run_.net_slide_final, run_.net_slide_min)
+                else math.nan, run_.net_slide_final, run_.net_slide_min,
+                run_.transient.tau if run_.transient is not None and run_.transient.chaotic
+                else math.nan)
 
 
 def study(settings, workers: int | None = None,
@@ -141,7 +151,7 @@ def _share(cells: list[Cell], test: Callable[[Cell], bool], **where) -> tuple[in
 # (text, rule) with rule(cells) -> (confirmed, what we measured).
 def _s_model_16(cells):
     c = _find(cells, '16', 'model', 'rest, phase 0')
-    return (not c.chaotic and not c.overturned), c.text()
+    return (not c.chaotic and not c.overturned and c.chaotic_transient), c.text()
 
 
 def _s_variants_16(cells):

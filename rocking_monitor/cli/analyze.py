@@ -168,11 +168,16 @@ def _sweep(args, case):
 def _reproduce(args, case):
     from rocking_monitor.analysis.paper import Settings, reproduce
     from rocking_monitor.analysis.sweep import RunLengths
-    # exponents at every sweep point: chaos is told by them, not by a missing period
-    settings = Settings(sweep=RunLengths(500, 300, 1000) if args.full else
-                        RunLengths(300, 100, 200),
+    # the defaults are Settings' own (exponents at every sweep point, the doubled
+    # transient, the ensembles); --full lengthens every run
+    default = Settings()
+    full = dict(sweep=RunLengths(1200, 300, 1000, True, False),
+                sweep_undamped=RunLengths(500, 300, 1000, True, False)) if args.full else {}
+    settings = Settings(**full,
                         step_scale=1 if args.full else args.step_scale,
-                        lyapunov_periods=10000 if args.full else 3000, workers=args.workers)
+                        lyapunov_periods=10000 if args.full else default.lyapunov_periods,
+                        workers=args.workers, members=args.members,
+                        member_start=args.member_start)
     progress = Progress('reproduce', enabled=None if not args.quiet else False)
     report = reproduce(args.out, settings, tuple(args.only) if args.only else None,
                        on_progress=progress)
@@ -198,14 +203,27 @@ def _title(case) -> str:
             f'{case.Omega}{slide}, impact law {law}')
 
 
+def _compare(args, case) -> int:
+    from rocking_monitor.analysis.paper import compare_verdicts
+    shared, diffs = compare_verdicts(args.first, args.second)
+    for d in diffs:
+        print(d)
+    print(f'{shared - sum(1 for d in diffs if "only in" not in d)} of {shared} shared '
+          f'verdicts agree' + (f'; {len(diffs)} differences' if diffs else ''))
+    return 1 if diffs else 0
+
+
 RUNNERS = {'history': _history, 'psd': _psd, 'poincare': _poincare, 'lyapunov': _lyapunov,
-           'bifurcation': _sweep, 'map': _sweep, 'reproduce': _reproduce}
+           'bifurcation': _sweep, 'map': _sweep, 'reproduce': _reproduce,
+           'compare': _compare}
 
 
 def analyze_command(args: argparse.Namespace, rest: list[str]) -> int:
     try:
-        case = _case(args) if args.command != 'reproduce' else None
-        RUNNERS[args.command](args, case)
+        case = _case(args) if args.command not in ('reproduce', 'compare') else None
+        rc = RUNNERS[args.command](args, case)
+        if args.command == 'compare':  # the one tool whose answer is its exit status
+            return rc
     except ValueError as err:
         print(f'rocking-monitor analyze {args.command}: {err}', file=sys.stderr)
         return 2
@@ -260,7 +278,16 @@ def add_parsers(sub) -> None:
                    'sliding-chaos study; horizon: the undamped findings against run '
                    'length')
     p.add_argument('--workers', type=int, default=None)
+    p.add_argument('--members', type=int, default=12, help='realizations per case and per '
+                   'sweep point in a chaotic window [12]')
+    p.add_argument('--member-start', type=int, default=0, help='first realization k '
+                   '(A_h + k x 1e-6); another start is another set of realizations, as a '
+                   'second machine\'s round-off would give [0]')
     p.add_argument('--quiet', action='store_true')
+    p = tools.add_parser('compare', help='the verdicts of two reproductions (exit 1 when '
+                         'any differs)')
+    p.add_argument('first', help='a reproduction\'s folder or its verdicts.json')
+    p.add_argument('second', help='another one')
     from rocking_monitor.cli.forecast import add_operability_parser
     add_operability_parser(tools)
     for name, parser_ in tools.choices.items():

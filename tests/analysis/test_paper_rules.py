@@ -1,6 +1,7 @@
 """The paper reproduction's foundations (#16): one trajectory per case, the overturn time
 from the event log, and every verdict rule with a case it must pass and one it must fail."""
 
+import json
 import math
 from types import SimpleNamespace
 
@@ -13,6 +14,7 @@ from rocking_monitor.analysis.lyapunov import LyapunovResult, _Pair
 from rocking_monitor.analysis.poincare import (
     APERIODIC,
     CHAOTIC,
+    OVERTURNED,
     PERIODIC,
     QUASI_PERIODIC,
     Classification,
@@ -38,6 +40,9 @@ def test_the_exponent_reference_is_the_run_itself_bit_for_bit(record_every):
         got.append((pair.ref[c.S_THETA], pair.ref[c.S_OMEGA], pair.ref[c.S_V]))
     want = np.stack([res.strobe_theta[:n], res.strobe_theta_dot[:n], res.strobe_u_dot[:n]], 1)
     np.testing.assert_array_equal(np.array(got), want)
+    alone = _Pair(FIG3, 1e-9)  # the transient steps the reference alone: the same run
+    alone.advance(n, reference_only=True)
+    np.testing.assert_array_equal(alone.ref, pair.ref)
 
 
 def test_a_section_stops_at_the_overturn_of_the_event_log():
@@ -117,7 +122,7 @@ def _sweep(kind, m=None, overturned=None, theta=None, values=None, lam=None):
     k = len(kind)
     values = np.linspace(1.0, 2.0, k) if values is None else np.asarray(values)
     return SweepResult(
-        base=FIG3, axes={'A_h': values}, lengths=RunLengths(10, 10),
+        base=FIG3, axes={'A_h': values}, lengths=RunLengths(10, 10, 0 if lam is None else 10),
         theta_norm=np.full((k, 5), 0.1) if theta is None else np.asarray(theta),
         theta_norm_dot=np.zeros((k, 5)), kind=np.array(kind),
         n=np.ones(k, dtype=int), m=np.array([1] * k if m is None else m),
@@ -193,3 +198,101 @@ def test_a_single_case_report_states_each_verdict_s_share(tmp_path):
     text = paper.reproduce(tmp_path, settings, only=('3',)).read_text()
     assert text.count('of 3 members') >= 2  # every finding of Fig. 3
     assert '*the ensemble (A_h + k x 1e-06, k < 3)*' in text and 'overturn in' in text
+
+
+# --- sweeps judged over their ensembles, and after twice the transient ------------------------
+def _sweep_members(overturned_by_member):
+    """A sweep of three points whose last (its chaotic window) overturns in the members
+    given; the other two stand in every member."""
+    members = [_sweep([CHAOTIC, PERIODIC, CHAOTIC], overturned=[False, False, o])
+               for o in overturned_by_member]
+    first = members[0]
+    first.members = members
+    first.ensembled = np.array([True, False, True])
+    return first
+
+
+@pytest.mark.parametrize('overturned, verdict', [
+    ([True] * 10 + [False] * 2, True), ([True] * 6 + [False] * 6, None),
+    ([True] + [False] * 11, False)])
+def test_a_sweep_verdict_is_the_share_of_its_realizations(overturned, verdict):
+    ok, text = paper.judge(paper._overturns_somewhere(True), _ctx(_sweep_members(overturned)))
+    assert ok is verdict and f'{sum(overturned)} of 12 members' in text
+
+
+def test_sweep_summary_names_the_windows_the_splits_and_the_transients():
+    res = _sweep_members([True, False, False])
+    res.members[1].kind = np.array([QUASI_PERIODIC, PERIODIC, CHAOTIC])
+    res.transient_chaotic = np.array([False, True, False])
+    res.transient_periods = np.array([-1, 400, -1])
+    res.doubled = _sweep([CHAOTIC, PERIODIC, PERIODIC], m=[1, 1, 4])
+    text = paper.sweep_summary(res)
+    assert 'ensembles of 3 at 2 of 3 points' in text
+    assert 'disagree on the response type at 1 (e.g. 1: chaotic x2, quasi-periodic x1)' in text
+    assert f'longest {400 * FIG3.period_tau:.0f} tau, at 1.5' in text
+    assert 'with the transient doubled 1 points change class (2: chaotic -> periodic (1,4))' \
+        in text
+
+
+def test_the_convergence_table_counts_the_verdicts_that_change():
+    fig = paper.Figure('9x', 'test', FIG3, ('housner',), 'A_v', (0, 1, 1))
+    o = paper.Outcome(fig, 'housner', _sweep([PERIODIC]), None,
+                      checks=[('a', True, ''), ('b', False, ''), ('c', None, '')],
+                      doubled_checks=[('a', True, ''), ('b', True, 'now so'), ('c', None, '')])
+    lines = paper.convergence_lines([fig], {('9x', 'housner'): o}, paper.Settings())
+    text = '\n'.join(lines)
+    assert '1 of 3 sweep findings change their verdict' in text
+    assert '| 9x | housner | b | **no** (600) | **yes** (1200): now so |' in text
+    assert paper._converged(o.checks[0], o.doubled_checks[0], 600) == o.checks[0]
+    assert paper._converged(o.checks[1], o.doubled_checks[1], 600) == (
+        'b', None, 'not converged: no after 600 periods (), yes after 1200')
+    assert paper.convergence_lines([fig], {}, paper.Settings()) == []
+
+
+def test_an_overturning_case_s_exponent_is_the_one_before_the_overturn():
+    from rocking_monitor.analysis.transient import Transient
+    rule = paper._lyapunov_is(0.31)
+    r = _case_run(OVERTURNED, lam=math.nan, overturned=True)
+    assert _verdict(rule, r) is False  # nothing measured: not defined
+    r.transient = Transient(3000, 1200.0, 0.30, 0.02)
+    ok, text = rule(_ctx(r))
+    assert ok is True and 'over the 1200 tau before the overturn' in text
+    r.transient = Transient(3000, 1200.0, 0.04, 0.02)
+    assert _verdict(rule, r) is False
+    assert r.label == 'overturned'  # a transient within its uncertainty of zero
+    r.transient = Transient(3000, 1200.0, 0.30, 0.02)
+    assert r.label == 'chaotic transient (1200 tau), then overturned'
+
+
+def test_another_member_start_is_another_set_of_realizations():
+    members = paper.members_of(FIG3, paper.Settings(members=3, member_start=12))
+    assert [m.A_h - FIG3.A_h for m in members] == pytest.approx([12e-6, 13e-6, 14e-6],
+                                                                abs=1e-12)
+
+
+def _verdicts(path, rows):
+    path.mkdir()
+    (path / paper.VERDICTS).write_text(json.dumps({'verdicts': [
+        {'figure': f, 'law': 'housner', 'finding': t, 'verdict': v, 'measured': 'm'}
+        for f, t, v in rows]}))
+    return path
+
+
+def test_comparing_two_reproductions_names_every_verdict_that_differs(tmp_path):
+    a = _verdicts(tmp_path / 'a', [('3', 'chaotic', 'yes'), ('7', 'overturns', 'no'),
+                                   ('9b', 'x', 'n/a')])
+    same = _verdicts(tmp_path / 'same', [('3', 'chaotic', 'yes'), ('7', 'overturns', 'no'),
+                                         ('9b', 'x', 'n/a')])
+    other = _verdicts(tmp_path / 'other', [('3', 'chaotic', 'yes'), ('7', 'overturns', 'yes')])
+    assert paper.compare_verdicts(a, same) == (3, [])
+    shared, diffs = paper.compare_verdicts(a, other / paper.VERDICTS)
+    assert shared == 2 and len(diffs) == 2
+    assert any('Fig. 7' in d and 'no (m) vs yes (m)' in d for d in diffs)
+    assert any('Fig. 9b' in d and 'only in the first' in d for d in diffs)
+    (tmp_path / 'bad.json').write_text('{"verdicts": 3}')
+    with pytest.raises(ValueError, match='not a reproduction'):
+        paper.compare_verdicts(a, tmp_path / 'bad.json')
+    from rocking_monitor.cli.main import main
+    assert main(['analyze', 'compare', str(a), str(same)]) == 0
+    assert main(['analyze', 'compare', str(a), str(other)]) == 1
+    assert main(['analyze', 'compare', str(a), str(tmp_path / 'bad.json')]) == 2

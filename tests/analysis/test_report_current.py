@@ -29,3 +29,18 @@ def test_the_committed_report_is_not_older_than_the_code_it_reports_on():
     newer = _git('merge-base', '--is-ancestor', last, report_commit).returncode == 0
     assert newer, (f'core/ or analysis/ changed in {last[:12]}, after the report\'s commit '
                    f'{report_commit[:12]}: run `make report` and commit docs/')
+
+
+def test_the_committed_verdicts_are_the_report_s():
+    """docs/paper_verdicts.json (what another machine's reproduction is compared with) comes
+    from the same run as the report, and holds each of its verdicts."""
+    import json
+    verdicts = json.loads((ROOT / 'docs' / 'paper_verdicts.json').read_text())
+    report = REPORT.read_text()
+    assert verdicts['commit'] == re.search(r'report-commit: ([0-9a-f]{40})', report).group(1)
+    assert verdicts['member_start'] == 0 and verdicts['members'] >= 12
+    main = [v for v in verdicts['verdicts'] if v['figure'] != 'sliding chaos'
+            and 'transient x2' not in v['law']]
+    assert len(main) >= 40
+    for v in main:
+        assert f'**{v["verdict"]}**: {v["measured"]}' in report, v

@@ -10,6 +10,7 @@ from rocking_monitor.analysis import sliding_chaos as sc
 CHAOS = dict(label='chaotic', exponent=0.3)
 OVER = dict(overturned=True, overturn_tau=120.0, label='overturned')
 R0 = 'rest, phase 0'
+TRANSIENT = dict(chaotic_transient_tau=290.0)
 
 
 def _cells(changes):
@@ -28,7 +29,8 @@ def _cells(changes):
 
 
 @pytest.mark.parametrize('rule, passing, failing', [
-    (sc._s_model_16, {}, {('16', 'model', R0): CHAOS}),
+    (sc._s_model_16, {('16', 'model', R0): TRANSIENT}, {('16', 'model', R0): CHAOS}),
+    (sc._s_model_16, {('16', 'model', R0): TRANSIENT}, {}),  # periodic with no chaos first
     (sc._s_variants_16, {('16', v, R0): CHAOS for v in ('algebraic impact', 'no-slip impact',
                                                         'ratio 0.912')},
      {('16', 'algebraic impact', R0): CHAOS}),
