@@ -57,7 +57,8 @@ def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
     """The report's section on what two machines would see."""
     sys.path.insert(0, str(ROOT))
     from rocking_monitor.analysis.paper import compare_verdicts
-    shared, diffs = compare_verdicts(first, second)
+    cmp = compare_verdicts(first, second)
+    diffs = cmp.lines()
     same, n = cpu_targets_agree()
     lines = ['## Two machines, two sets of realizations', '',
              f'The compiled core computes the chaotic Fig. 3 run ({n} Poincare samples) '
@@ -68,8 +69,10 @@ def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
              '(another libm or LLVM) is a round-off change, and that is what a second set of '
              f'realizations is: the whole reproduction run again with A_h + k x 1e-6 for '
              f'{SECOND_START} <= k < {2 * SECOND_START} (`analyze reproduce --member-start '
-             f'{SECOND_START}`) gives the same verdict for {shared - len(diffs)} of {shared} '
-             'findings (`analyze compare`).', '']
+             f'{SECOND_START}`) gives the same verdict for {cmp.agree} of {cmp.shared} '
+             'findings (`analyze compare`; the sliding-chaos study is the same in both by '
+             'construction, and each sweep verdict already includes twice its transient). '
+             f'Opposite verdicts (yes in one set, no in the other): {cmp.opposite}.', '']
     if diffs:
         lines += ['Those that differ:', ''] + [f'* {d}' for d in diffs] + ['']
     lines += ['To check on another machine: run `rocking-monitor analyze reproduce --out '

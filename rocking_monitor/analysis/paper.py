@@ -478,6 +478,15 @@ class Settings:
     member_shift: float = 1e-6   # [psi g] a round-off-scale change of the amplitude
     member_start: int = 0        # first k: another start is another set of realizations
 
+    def __post_init__(self) -> None:
+        for name in ('members', 'member_start', 'step_scale', 'lyapunov_periods'):
+            value = getattr(self, name)
+            low = 0 if name == 'member_start' else 1
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f'{name} must be an integer >= {low} (got {value!r})')
+        if not (math.isfinite(self.member_shift) and self.member_shift > 0.0):
+            raise ValueError(f'member_shift must be > 0 (got {self.member_shift!r})')
+
     def lengths_for(self, law: str) -> RunLengths:
         """The sweep run lengths for an impact law (undamped or damped)."""
         return self.sweep_undamped if law in LAWS_UNDAMPED else self.sweep
@@ -928,10 +937,34 @@ def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
     return path
 
 
-def compare_verdicts(a: str | pathlib.Path, b: str | pathlib.Path) -> tuple[int, list[str]]:
-    """The verdicts two reproductions share and those that differ (``a`` and ``b``: their
-    ``verdicts.json`` or the folders holding it). A finding in one only counts as a
-    difference."""
+@dataclass
+class Comparison:
+    """Two reproductions' figure verdicts: how many findings both judged (``shared``), those
+    judged differently (``differ``) and those only one has (``missing``). The verdicts after
+    twice the transient are already in each sweep's verdict (n/a when they change), and the
+    sliding-chaos study does not depend on the set of realizations: neither is compared."""
+
+    shared: int
+    differ: list[tuple[tuple, tuple, tuple]]  # (figure, law, finding), (verdict, measured) x2
+    missing: list[str]
+
+    @property
+    def agree(self) -> int:
+        return self.shared - len(self.differ)
+
+    @property
+    def opposite(self) -> int:
+        """Differences that are "yes" in one and "no" in the other (not a split)."""
+        return sum(1 for _, x, y in self.differ if {x[0], y[0]} == {'yes', 'no'})
+
+    def lines(self) -> list[str]:
+        return [f'Fig. {k[0]} ({k[1]}) "{k[2]}": {x[0]} ({x[1]}) vs {y[0]} ({y[1]})'
+                for k, x, y in self.differ] + self.missing
+
+
+def compare_verdicts(a: str | pathlib.Path, b: str | pathlib.Path) -> Comparison:
+    """The figure verdicts of two reproductions (``a`` and ``b``: their ``verdicts.json``
+    or the folders holding it)."""
     import json
 
     def load(p) -> dict:
@@ -939,18 +972,17 @@ def compare_verdicts(a: str | pathlib.Path, b: str | pathlib.Path) -> tuple[int,
         p = p / VERDICTS if p.is_dir() else p
         try:
             data = json.loads(p.read_text())
-            return {(r['figure'], r['law'], r['finding']): r for r in data['verdicts']}
+            rows = {(r['figure'], r['law'], r['finding']): (str(r['verdict']),
+                                                           str(r['measured']))
+                    for r in data['verdicts']}
         except (OSError, ValueError, KeyError, TypeError) as err:
             raise ValueError(f'{p}: not a reproduction\'s {VERDICTS} ({err})') from None
+        return {k: v for k, v in rows.items()
+                if k[0] != 'sliding chaos' and not k[1].endswith('transient x2')}
 
     va, vb = load(a), load(b)
-    diffs = []
-    for key in sorted(set(va) | set(vb)):
-        ra, rb = va.get(key), vb.get(key)
-        if ra is None or rb is None:
-            diffs.append(f'Fig. {key[0]} ({key[1]}) "{key[2]}": only in '
-                         f'{"the second" if ra is None else "the first"}')
-        elif ra['verdict'] != rb['verdict']:
-            diffs.append(f'Fig. {key[0]} ({key[1]}) "{key[2]}": {ra["verdict"]} '
-                         f'({ra["measured"]}) vs {rb["verdict"]} ({rb["measured"]})')
-    return len(set(va) & set(vb)), diffs
+    differ = [(k, va[k], vb[k]) for k in sorted(set(va) & set(vb)) if va[k][0] != vb[k][0]]
+    missing = [f'Fig. {k[0]} ({k[1]}) "{k[2]}": only in '
+               f'{"the first" if k in va else "the second"}'
+               for k in sorted(set(va) ^ set(vb))]
+    return Comparison(len(set(va) & set(vb)), differ, missing)

@@ -11,6 +11,7 @@ case, the swept values, the run lengths) in a JSON ``metadata`` entry.
 
 from __future__ import annotations
 
+import dataclasses
 import datetime
 import json
 import math
@@ -30,6 +31,7 @@ from rocking_monitor.analysis.poincare import (
     RESPONSE_TYPES,
     REST,
     Classification,
+    Section,
     classify,
     overturn_tau,
     section_of,
@@ -65,7 +67,7 @@ def _record(res, case: Case, n_transient: int, n_sampled: int, lyap,
     ``n_sampled`` samples after ``n_transient`` periods (``lyap``: the exponent, or None).
     ``known``: a classification of the same run with its transient, reused when this one
     agrees (the transient is measured on the whole run, so it is the same)."""
-    sec = section_of(res, case, n_transient, n_sampled)
+    sec = _window(res, case, n_transient, n_sampled)
     lam, lam_tau, err = math.nan, None, 0.0
     if lyap is not None and not sec.overturned:
         lam, err = lyap.per_period, lyap.stderr
@@ -90,6 +92,24 @@ def _record(res, case: Case, n_transient: int, n_sampled: int, lyap,
             '_known': (cls, transient)}
 
 
+def _window(res, case: Case, n_transient: int, n_sampled: int) -> Section:
+    """The section of the samples in ``[n_transient, n_transient + n_sampled)``, with the
+    overturn, the largest angle and the net slide as they stood at the window's end: a run
+    that goes on past it (``doubled``) must not lend the first window a later overturn."""
+    sec = section_of(res, case, n_transient, n_sampled)
+    k_end = n_transient + n_sampled  # the window ends at strobe k_end - 1, time k_end T
+    if res.strobe_t.size <= k_end:
+        return sec  # the run ends with the window
+    end_tau = k_end * case.period_tau
+    over = sec.overturned and sec.tau_overturn <= end_tau
+    block = res.block
+    upto = res.tau <= end_tau
+    return dataclasses.replace(
+        sec, overturned=over, tau_overturn=sec.tau_overturn if over else math.nan,
+        max_theta_norm=float(np.max(np.abs(res.theta[upto]))) / block.psi,
+        net_slide_norm=float(res.strobe_u[k_end - 1] - res.u[0]) / block.R)
+
+
 def run_point(case_dict: dict, lengths: dict) -> dict:
     """One sweep point (a plain function of plain data, so it travels to any worker): one
     run feeds the section, the overturn and the transient; the exponent's reference is the
@@ -100,11 +120,14 @@ def run_point(case_dict: dict, lengths: dict) -> dict:
     n_tr, n_s = lengths['n_transient'], lengths['n_sampled']
     doubled = lengths.get('doubled', False)
     end = (2 * n_tr if doubled else n_tr) + n_s
-    res = run(case, (end + 0.5) * case.period_tau, record_every=10 ** 9)
+    # a doubled run records every step: the first window's largest angle is read from it
+    res = run(case, (end + 0.5) * case.period_tau, record_every=1 if doubled else 10 ** 9)
     lyap = None
     overturned_early = res.overturned and overturn_tau(res) <= (n_tr + n_s) * case.period_tau
-    needed = lengths.get('exponent_everywhere', True) or classify(
-        section_of(res, case, n_tr, n_s)).kind not in (PERIODIC, REST, OVERTURNED)
+    windows = [n_tr, 2 * n_tr] if doubled else [n_tr]
+    needed = lengths.get('exponent_everywhere', True) or any(
+        classify(_window(res, case, w, n_s)).kind not in (PERIODIC, REST, OVERTURNED)
+        for w in windows)
     if lengths.get('n_lyapunov', 0) and not overturned_early and needed:
         lyap = rocking_lyapunov(case, lengths['n_lyapunov'], n_tr)
     rec = _record(res, case, n_tr, n_s, lyap)

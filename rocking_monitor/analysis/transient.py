@@ -42,9 +42,9 @@ TRANSIENT_MIN_PERIODS = 20  # shorter transients are too short for an exponent
 
 @dataclass(frozen=True)
 class Transient:
-    """``periods`` excitation periods (``tau`` in normalized time) before the final state;
-    ``lyapunov_per_tau`` the largest exponent over them with its standard error (NaN: not
-    measured, the transient being shorter than ``TRANSIENT_MIN_PERIODS``)."""
+    """The final state reached at ``tau`` (normalized time), in the ``periods``-th excitation
+    period; ``lyapunov_per_tau`` the largest exponent over those periods with its standard
+    error (NaN: not measured, the transient being shorter than ``TRANSIENT_MIN_PERIODS``)."""
 
     periods: int
     tau: float
@@ -80,34 +80,34 @@ def rest_index(points: np.ndarray, threshold: float = 1e-9) -> int:
     return 0 if moving.size == 0 else int(moving[-1]) + 1
 
 
-def transient_periods(res: SimulationResult, case: Case, cls: Classification,
-                      tol: float = 1e-5) -> int | None:
-    """Excitation periods before ``res`` reached the state ``cls`` describes: settled on its
-    periodic orbit, at rest, overturned. None for a response that never settles (chaotic,
-    quasi-periodic, aperiodic)."""
+def transient_tau(res: SimulationResult, case: Case, cls: Classification,
+                  tol: float = 1e-5) -> float | None:
+    """When (in tau) ``res`` reached the state ``cls`` describes: the first Poincare sample on
+    its periodic orbit or at lasting rest (sample ``k`` is at ``(k + 1) T``), or the overturn.
+    None for a response that never settles (chaotic, quasi-periodic, aperiodic)."""
     if cls.kind == OVERTURNED:
-        t_over = section_of(res, case, 0, 1).tau_overturn
-        return int(t_over / case.period_tau)
+        return section_of(res, case, 0, 1).tau_overturn
     if cls.kind not in (PERIODIC, REST):
         return None
     sec = section_of(res, case, 0, max(res.strobe_t.size, 1))
-    return settle_index(sec.points, cls.m, tol) if cls.kind == PERIODIC else \
+    k = settle_index(sec.points, cls.m, tol) if cls.kind == PERIODIC else \
         rest_index(sec.points)
+    return (k + 1) * case.period_tau
 
 
 def transient_of(res: SimulationResult, case: Case, cls: Classification,
                  tol: float = 1e-5) -> Transient | None:
     """The transient of the run ``res`` of ``case`` (classified ``cls``), with its exponent
     when it is long enough to measure one. ``res`` must start at tau = 0 (``case.run``)."""
-    k = transient_periods(res, case, cls, tol)
-    if k is None:
+    tau = transient_tau(res, case, cls, tol)
+    if tau is None:
         return None
-    T = case.period_tau
+    k = math.ceil(tau / case.period_tau - 1e-9)  # the periods it took, the last one begun
     if k < TRANSIENT_MIN_PERIODS:
-        return Transient(k, k * T)
+        return Transient(k, tau)
     # the pair from tau = 0 over the transient; after an overturn nothing is measured
-    lyap = rocking_lyapunov(case, max(k, 10), n_transient=0)
-    return Transient(k, k * T, lyap.per_time, lyap.stderr)
+    lyap = rocking_lyapunov(case, k, n_transient=0)
+    return Transient(k, tau, lyap.per_time, lyap.stderr)
 
 
 def label(cls: Classification, transient: Transient | None) -> str:

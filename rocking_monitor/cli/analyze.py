@@ -168,8 +168,8 @@ def _sweep(args, case):
 def _reproduce(args, case):
     from rocking_monitor.analysis.paper import Settings, reproduce
     from rocking_monitor.analysis.sweep import RunLengths
-    # the defaults are Settings' own (exponents at every sweep point, the doubled
-    # transient, the ensembles); --full lengthens every run
+    # the defaults are Settings' own (an exponent wherever it decides a sweep point's
+    # class, the doubled transient, the ensembles); --full lengthens every run
     default = Settings()
     full = dict(sweep=RunLengths(1200, 300, 1000, True, False),
                 sweep_undamped=RunLengths(500, 300, 1000, True, False)) if args.full else {}
@@ -205,12 +205,12 @@ def _title(case) -> str:
 
 def _compare(args, case) -> int:
     from rocking_monitor.analysis.paper import compare_verdicts
-    shared, diffs = compare_verdicts(args.first, args.second)
-    for d in diffs:
-        print(d)
-    print(f'{shared - sum(1 for d in diffs if "only in" not in d)} of {shared} shared '
-          f'verdicts agree' + (f'; {len(diffs)} differences' if diffs else ''))
-    return 1 if diffs else 0
+    cmp = compare_verdicts(args.first, args.second)
+    for line in cmp.lines():
+        print(line)
+    print(f'{cmp.agree} of {cmp.shared} shared verdicts agree'
+          + (f'; {len(cmp.missing)} findings in one only' if cmp.missing else ''))
+    return 1 if cmp.differ or cmp.missing else 0
 
 
 RUNNERS = {'history': _history, 'psd': _psd, 'poincare': _poincare, 'lyapunov': _lyapunov,

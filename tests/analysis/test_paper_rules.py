@@ -284,15 +284,28 @@ def test_comparing_two_reproductions_names_every_verdict_that_differs(tmp_path):
     same = _verdicts(tmp_path / 'same', [('3', 'chaotic', 'yes'), ('7', 'overturns', 'no'),
                                          ('9b', 'x', 'n/a')])
     other = _verdicts(tmp_path / 'other', [('3', 'chaotic', 'yes'), ('7', 'overturns', 'yes')])
-    assert paper.compare_verdicts(a, same) == (3, [])
-    shared, diffs = paper.compare_verdicts(a, other / paper.VERDICTS)
-    assert shared == 2 and len(diffs) == 2
-    assert any('Fig. 7' in d and 'no (m) vs yes (m)' in d for d in diffs)
-    assert any('Fig. 9b' in d and 'only in the first' in d for d in diffs)
-    (tmp_path / 'bad.json').write_text('{"verdicts": 3}')
-    with pytest.raises(ValueError, match='not a reproduction'):
-        paper.compare_verdicts(a, tmp_path / 'bad.json')
+    cmp = paper.compare_verdicts(a, same)
+    assert (cmp.shared, cmp.agree, cmp.differ, cmp.missing) == (3, 3, [], [])
+    cmp = paper.compare_verdicts(a, other / paper.VERDICTS)
+    assert (cmp.shared, cmp.agree, cmp.opposite) == (2, 1, 1)
+    assert cmp.lines() == ['Fig. 7 (housner) "overturns": no (m) vs yes (m)',
+                           'Fig. 9b (housner) "x": only in the first']
+    split = _verdicts(tmp_path / 'split', [('3', 'chaotic', 'n/a'), ('7', 'overturns', 'no'),
+                                           ('9b', 'x', 'n/a')])
+    assert paper.compare_verdicts(a, split).opposite == 0  # yes against split: no reversal
+    for bad in ('{"verdicts": 3}', '{"verdicts": [{"figure": "3", "law": "housner", '
+                '"finding": "chaotic", "measured": "m"}]}'):  # no verdict
+        (tmp_path / 'bad.json').write_text(bad)
+        with pytest.raises(ValueError, match='not a reproduction'):
+            paper.compare_verdicts(a, tmp_path / 'bad.json')
     from rocking_monitor.cli.main import main
     assert main(['analyze', 'compare', str(a), str(same)]) == 0
     assert main(['analyze', 'compare', str(a), str(other)]) == 1
     assert main(['analyze', 'compare', str(a), str(tmp_path / 'bad.json')]) == 2
+
+
+@pytest.mark.parametrize('field, value', [('members', 0), ('member_start', -1),
+                                          ('member_shift', 0.0), ('step_scale', 0)])
+def test_bad_reproduction_settings_are_refused_before_anything_runs(field, value):
+    with pytest.raises(ValueError, match=field):
+        paper.Settings(**{field: value})

@@ -16,7 +16,13 @@ from rocking_monitor.analysis.poincare import (
     classify,
     section_of,
 )
-from rocking_monitor.analysis.sweep import RunLengths, SweepResult, bifurcation, sensitive
+from rocking_monitor.analysis.sweep import (
+    RunLengths,
+    SweepResult,
+    bifurcation,
+    run_point,
+    sensitive,
+)
 from rocking_monitor.analysis.transient import (
     TRANSIENT_MIN_PERIODS,
     Transient,
@@ -93,7 +99,8 @@ def test_an_overturn_ends_the_transient_and_a_quick_one_is_not_chaotic():
     res, cls = _classified(case, 60 * case.period_tau, 10)
     assert cls.kind == OVERTURNED
     tr = transient_of(res, case, cls)
-    assert tr.periods == 3 and math.isnan(tr.lyapunov_per_tau) and not tr.chaotic
+    assert tr.periods == 4 and tr.tau == section_of(res, case, 0, 1).tau_overturn
+    assert math.isnan(tr.lyapunov_per_tau) and not tr.chaotic
 
 
 def test_a_response_that_never_settles_has_no_transient():
@@ -152,3 +159,27 @@ def test_a_sweep_ensemble_runs_only_its_chaotic_windows(fig16_sweep, tmp_path):
     assert back.transient_chaotic.tolist() == res.transient_chaotic.tolist()
     with pytest.raises(ValueError, match='members must be an integer >= 1'):
         bifurcation(FIG16, 'A_h', [3.0], members=0)
+
+
+def test_member_k_of_a_sweep_is_realization_k_of_its_points(fig16_sweep):
+    """At the ensembled point member k is the point run with A_h + k x 1e-6, nothing else."""
+    lengths = vars(RunLengths(300, 40, 40, doubled=True))
+    for k in (1, 2):
+        alone = run_point(FIG16.with_(A_h=FIG16.A_h + k * 1e-6).to_dict(), lengths)
+        np.testing.assert_array_equal(fig16_sweep.members[k].theta_norm[0], alone['theta_norm'])
+        assert fig16_sweep.doubled.members[k].kind[0] == alone['doubled']['kind']
+
+
+def test_a_later_overturn_is_not_lent_to_the_first_window():
+    """Undamped A_h 8 overturns in period 104: after the first window (50 + 20 periods), in
+    the doubled one (100 + 20). The first is judged on what stood at its end."""
+    case = Case(A_h=8.0, Omega=15.708, rocking_impact='undamped')
+    res = bifurcation(case, 'A_h', [8.0], RunLengths(50, 20, 0, doubled=True), workers=1)
+    assert not res.overturned[0] and res.kind[0] != OVERTURNED
+    assert res.doubled.overturned[0] and res.doubled.kind[0] == OVERTURNED
+    short = bifurcation(case, 'A_h', [8.0], RunLengths(50, 20, 0), workers=1)  # ends there
+    assert short.kind[0] == res.kind[0] and not short.overturned[0]
+    np.testing.assert_array_equal(short.theta_norm, res.theta_norm)
+    assert res.net_slide_norm[0] == short.net_slide_norm[0]
+    assert res.max_theta_norm[0] == pytest.approx(short.max_theta_norm[0], rel=1e-3)
+    assert res.doubled.max_theta_norm[0] > 1.0  # it went over
