@@ -283,25 +283,56 @@ def _overturns(ctx):
     return r.overturned, (r.label if r.overturned else f'no overturning; {r.label}')
 
 
+def _measured_exponent(r, period: float) -> tuple[LyapunovResult, str]:
+    """The exponent the paper could have measured on ``r``: the steady one, or for a block
+    that overturns the one over the motion before the overturn (the transient's, from
+    tau = 0), with where it was taken."""
+    tr = r.transient
+    if r.overturned and tr is not None and math.isfinite(tr.lyapunov_per_tau):
+        return (LyapunovResult(tr.lyapunov_per_tau, tr.lyapunov_per_tau * period, tr.stderr,
+                               np.array([]), np.array([]), 0, False),
+                f' over the {tr.tau:.0f} tau before the overturn')
+    return r.lyapunov, ''
+
+
 def _lyapunov_is(value):
     """The paper's exponent, taken per unit tau (its unit is not stated; one unit for
     every figure, never whichever fits). A block that overturns has no steady exponent:
     the paper's can only have been measured on the motion before the overturn, so that
-    is what ours is then (the transient's, from tau = 0)."""
+    is what ours is then.
+
+    Over an ensemble the exponent is not judged member by member: each member's is one
+    finite-time estimate of the same quantity, and so is the paper's. The paper's value is
+    reproduced when it lies within twice the spread of the members' estimates (their
+    standard deviation, or their own uncertainty where larger) of the members' mean, or
+    within 10 % of it; when that spread is wider than the value itself the ensemble does
+    not pin the exponent down and the verdict is n/a."""
     def check(ctx):
-        r = ctx['self']
-        lyap, where = r.lyapunov, ''
-        tr = r.transient
-        if r.overturned and tr is not None and math.isfinite(tr.lyapunov_per_tau):
-            lyap = LyapunovResult(tr.lyapunov_per_tau, tr.lyapunov_per_tau * ctx['period'],
-                                  tr.stderr, np.array([]), np.array([]), 0, False)
-            where = f' over the {tr.tau:.0f} tau before the overturn'
+        lyap, where = _measured_exponent(ctx['self'], ctx['period'])
         lt, err = lyap.per_time, lyap.stderr if math.isfinite(lyap.stderr) else 0.0
         if not math.isfinite(lt):
             return False, 'not defined: the block overturns before it can be measured'
         ok = abs(lt - value) <= max(2.0 * err, 0.1 * value)
         return ok, (f'ours {_exponent_text(lyap, ctx["period"], ctx.get("p", math.nan))}'
                     f'{where} (paper: {value}, taken per unit tau)')
+
+    def over_ensemble(ctx, members):
+        _, text = check(ctx)
+        measured = [_measured_exponent(m, ctx['period'])[0] for m in members]
+        lam = np.array([m.per_time for m in measured if math.isfinite(m.per_time)])
+        if lam.size < 2:  # no spread to judge against: member by member
+            return _share_of(check, ctx, members)
+        errs = [m.stderr for m in measured if math.isfinite(m.per_time)]
+        errs = [e for e in errs if math.isfinite(e)]
+        mean, sd = float(lam.mean()), float(lam.std(ddof=1))
+        width = 2.0 * max(sd, float(np.median(errs)) if errs else 0.0)
+        head = (f'{lam.size} of {len(members)} members measured, lambda_1 mean {mean:.3f} '
+                f'+- {width:.3f} (2 sd) per unit tau ({mean * ctx["period"]:.3f} per period)')
+        if width > abs(value):
+            return None, f'{head}: too wide to test {value}; this case: {text}'
+        return abs(mean - value) <= max(width, 0.1 * abs(value)), f'{head}; this case: {text}'
+
+    check.over_ensemble = over_ensemble
     return check
 
 
@@ -570,11 +601,19 @@ def judge(rule: Callable[[dict], tuple[bool | None, str]], ctx: dict
           ) -> tuple[bool | None, str]:
     """A rule's verdict. On a single case with an ensemble it is judged on every member:
     yes when at least SHARE_YES of them satisfy it, no when at most SHARE_NO, else split
-    (None); the text says the share and what the case itself (the first member) shows."""
-    result = ctx['self']
-    members = getattr(result, 'members', None)
+    (None); the text says the share and what the case itself (the first member) shows. A
+    rule that estimates one quantity from all the members (``rule.over_ensemble``) judges
+    them together instead."""
+    members = getattr(ctx['self'], 'members', None)
     if not members or len(members) < 2:
         return rule(ctx)
+    if hasattr(rule, 'over_ensemble'):
+        return rule.over_ensemble(ctx, members)
+    return _share_of(rule, ctx, members)
+
+
+def _share_of(rule: Callable[[dict], tuple[bool | None, str]], ctx: dict, members: list
+              ) -> tuple[bool | None, str]:
     verdicts = [rule({**ctx, 'self': m})[0] for m in members]
     _, text = rule(ctx)
     judged = [v for v in verdicts if v is not None]
@@ -674,7 +713,7 @@ def _converged(check: tuple, doubled: tuple, n_transient: int) -> tuple:
     if ok == ok2:
         return check
     return (text, None, f'not converged: {_fmt(ok)} after {n_transient} periods ({measured}), '
-                        f'{_fmt(ok2)} after {2 * n_transient}')
+                        f'{_fmt(ok2)} after {2 * n_transient} ({doubled[2]})')
 
 
 def _give_back_memory() -> None:
@@ -957,9 +996,41 @@ class Comparison:
         """Differences that are "yes" in one and "no" in the other (not a split)."""
         return sum(1 for _, x, y in self.differ if {x[0], y[0]} == {'yes', 'no'})
 
+    @property
+    def within_sampling(self) -> int:
+        """Differences between two shares that two ensembles of their size could give for
+        the same underlying share (Fisher's exact test, p >= 0.05): a threshold crossed by
+        sampling, not a change of physics."""
+        return sum(1 for _, x, y in self.differ if _share_p(x[1], y[1]) >= 0.05)
+
     def lines(self) -> list[str]:
-        return [f'Fig. {k[0]} ({k[1]}) "{k[2]}": {x[0]} ({x[1]}) vs {y[0]} ({y[1]})'
-                for k, x, y in self.differ] + self.missing
+        out = []
+        for k, x, y in self.differ:
+            p = _share_p(x[1], y[1])
+            note = '' if math.isnan(p) else (
+                f' [the shares: Fisher exact p = {p:.2f}, '
+                f'{"within sampling" if p >= 0.05 else "not sampling alone"}]')
+            out.append(f'Fig. {k[0]} ({k[1]}) "{k[2]}": {x[0]} ({x[1]}) vs {y[0]} ({y[1]})'
+                       + note)
+        return out + self.missing
+
+
+def _share_p(a: str, b: str) -> float:
+    """Two-sided Fisher exact p of two measured shares ("k of n members ..."), NaN unless
+    both texts start with one."""
+    import re
+    ma, mb = (re.match(r'(\d+) of (\d+) members', t) for t in (a, b))
+    if not (ma and mb):
+        return math.nan
+    k1, n1, k2, n2 = (int(v) for v in (*ma.groups(), *mb.groups()))
+    k, n = k1 + k2, n1 + n2
+
+    def prob(i: int) -> float:  # hypergeometric: i of the k successes in the first sample
+        return math.comb(k, i) * math.comb(n - k, n1 - i) / math.comb(n, n1)
+
+    seen = prob(k1)
+    return min(1.0, sum(q for i in range(max(0, k - n2), min(k, n1) + 1)
+                        if (q := prob(i)) <= seen * (1 + 1e-9)))
 
 
 def compare_verdicts(a: str | pathlib.Path, b: str | pathlib.Path) -> Comparison:

@@ -209,6 +209,9 @@ def _compare(args, case) -> int:
     for line in cmp.lines():
         print(line)
     print(f'{cmp.agree} of {cmp.shared} shared verdicts agree'
+          + (f'; of the {len(cmp.differ)} that differ, {cmp.opposite} opposite (yes against '
+             f'no), {cmp.within_sampling} within the sampling of their shares'
+             if cmp.differ else '')
           + (f'; {len(cmp.missing)} findings in one only' if cmp.missing else ''))
     return 1 if cmp.differ or cmp.missing else 0
 

@@ -245,7 +245,7 @@ def test_the_convergence_table_counts_the_verdicts_that_change():
     assert '| 9x | housner | b | **no** (600) | **yes** (1200): now so |' in text
     assert paper._converged(o.checks[0], o.doubled_checks[0], 600) == o.checks[0]
     assert paper._converged(o.checks[1], o.doubled_checks[1], 600) == (
-        'b', None, 'not converged: no after 600 periods (), yes after 1200')
+        'b', None, 'not converged: no after 600 periods (), yes after 1200 (now so)')
     assert paper.convergence_lines([fig], {}, paper.Settings()) == []
 
 
@@ -264,6 +264,56 @@ def test_an_overturning_case_s_exponent_is_the_one_before_the_overturn():
     assert r.label == 'chaotic transient (1200 tau), then overturned'
 
 
+def _exponent_ensemble(lams, stderr=0.01):
+    members = [_case_run(CHAOTIC, lam=v, stderr=stderr) for v in lams]
+    members[0].members = members
+    return members[0]
+
+
+def test_an_ensemble_s_exponent_is_judged_on_all_members_together():
+    rule = paper._lyapunov_is(0.31)
+    rng = np.random.default_rng(7)
+    spread = 0.28 + 0.06 * rng.standard_normal(12)
+    # half the members miss 0.31 by more than their own uncertainty: member by member the
+    # ensemble would be split, while 0.31 is well inside the spread of the estimates
+    assert sum(abs(v - 0.31) > max(0.02, 0.031) for v in spread) >= 4
+    ok, text = paper.judge(rule, _ctx(_exponent_ensemble(spread)))
+    assert ok is True and '12 of 12 members measured, lambda_1 mean 0.2' in text
+    assert paper.judge(paper._lyapunov_is(1.1), _ctx(_exponent_ensemble(spread)))[0] is False
+    narrow = np.full(12, 0.45) + 0.001 * rng.standard_normal(12)  # well pinned, and not 0.31
+    assert paper.judge(rule, _ctx(_exponent_ensemble(narrow)))[0] is False
+    wide = np.linspace(-0.5, 1.5, 12)  # a spread wider than the value: nothing to test
+    ok, text = paper.judge(rule, _ctx(_exponent_ensemble(wide)))
+    assert ok is None and 'too wide to test 0.31' in text
+    # the members' own uncertainty counts where it is wider than their spread
+    assert paper.judge(rule, _ctx(_exponent_ensemble(narrow, stderr=0.1)))[0] is True
+
+
+def test_an_ensemble_exponent_of_overturning_members_is_the_one_before_the_overturn():
+    from rocking_monitor.analysis.transient import Transient
+    rule = paper._lyapunov_is(0.31)
+    members = [_case_run(OVERTURNED, lam=math.nan, overturned=True) for _ in range(4)]
+    for m, v in zip(members, (0.29, 0.33, 0.30, 0.32)):
+        m.transient = Transient(3000, 1200.0, v, 0.02)
+    members[0].members = members
+    ok, text = paper.judge(rule, _ctx(members[0]))
+    assert ok is True and 'mean 0.310' in text
+    for m in members[1:]:  # one measured member: no spread, judged member by member
+        m.transient = None
+    ok, text = paper.judge(rule, _ctx(members[0]))
+    assert ok is False and '1 of 4 members' in text
+
+
+@pytest.mark.parametrize('k1,n1,k2,n2', [(10, 12, 8, 12), (12, 12, 0, 12), (3, 12, 11, 12),
+                                         (0, 5, 0, 7), (7, 9, 2, 14)])
+def test_the_share_test_is_fisher_s_exact_test(k1, n1, k2, n2):
+    from scipy.stats import fisher_exact
+    want = fisher_exact([[k1, n1 - k1], [k2, n2 - k2]])[1]
+    got = paper._share_p(f'{k1} of {n1} members; x', f'{k2} of {n2} members, split; y')
+    assert got == pytest.approx(want, rel=1e-9)
+    assert math.isnan(paper._share_p('3 of 10 members', 'ours lambda_1 = 0.3'))
+
+
 def test_another_member_start_is_another_set_of_realizations():
     members = paper.members_of(FIG3, paper.Settings(members=3, member_start=12))
     assert [m.A_h - FIG3.A_h for m in members] == pytest.approx([12e-6, 13e-6, 14e-6],
@@ -273,8 +323,8 @@ def test_another_member_start_is_another_set_of_realizations():
 def _verdicts(path, rows):
     path.mkdir()
     (path / paper.VERDICTS).write_text(json.dumps({'verdicts': [
-        {'figure': f, 'law': 'housner', 'finding': t, 'verdict': v, 'measured': 'm'}
-        for f, t, v in rows]}))
+        {'figure': f, 'law': 'housner', 'finding': t, 'verdict': v, 'measured': m}
+        for f, t, v, *rest in rows for m in (rest[0] if rest else 'm',)]}))
     return path
 
 
@@ -293,6 +343,14 @@ def test_comparing_two_reproductions_names_every_verdict_that_differs(tmp_path):
     split = _verdicts(tmp_path / 'split', [('3', 'chaotic', 'n/a'), ('7', 'overturns', 'no'),
                                            ('9b', 'x', 'n/a')])
     assert paper.compare_verdicts(a, split).opposite == 0  # yes against split: no reversal
+    near = _verdicts(tmp_path / 'near', [('3', 'chaotic', 'yes', '10 of 12 members; z')])
+    nearer = _verdicts(tmp_path / 'nearer', [('3', 'chaotic', 'n/a', '8 of 12 members; z')])
+    far = _verdicts(tmp_path / 'far', [('3', 'chaotic', 'no', '1 of 12 members; z')])
+    cmp = paper.compare_verdicts(near, nearer)
+    assert cmp.within_sampling == 1 and 'p = 0.64, within sampling' in cmp.lines()[0]
+    cmp = paper.compare_verdicts(near, far)
+    assert cmp.within_sampling == 0 and 'not sampling alone' in cmp.lines()[0]
+    assert paper.compare_verdicts(a, other).within_sampling == 0  # no shares to test
     for bad in ('{"verdicts": 3}', '{"verdicts": [{"figure": "3", "law": "housner", '
                 '"finding": "chaotic", "measured": "m"}]}'):  # no verdict
         (tmp_path / 'bad.json').write_text(bad)
