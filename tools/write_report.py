@@ -73,9 +73,10 @@ def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
              'findings (`analyze compare`; the sliding-chaos study is the same in both by '
              'construction, and each sweep verdict already includes twice its transient). '
              f'Opposite verdicts (yes in one set, no in the other): {cmp.opposite}. '
-             f'Differences between two shares that two ensembles of 12 could give for the '
-             f'same underlying share (Fisher\'s exact test, p >= 0.05: a threshold crossed '
-             f'by sampling): {cmp.within_sampling} of {len(cmp.differ)}.', '']
+             f'Of the {cmp.testable} differences with a share in both sets, '
+             f'{cmp.within_sampling} are shares that two ensembles of 12 could give for the '
+             f'same underlying share (Fisher\'s exact test, p >= 0.05 in every window: a '
+             f'threshold crossed by sampling, not a change).', '']
     if diffs:
         lines += ['Those that differ:', ''] + [f'* {d}' for d in diffs] + ['']
     lines += ['To check on another machine: run `rocking-monitor analyze reproduce --out '

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import pathlib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -958,12 +958,15 @@ def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
     import json
     rows = []
     for (number, law), o in outcomes.items():
-        for text, ok, measured in o.checks:
+        windows = [o.transient_checks, o.doubled_checks] if o.doubled_checks else [o.checks]
+        for i, (text, ok, measured) in enumerate(o.checks):
             rows.append({'figure': number, 'law': law, 'finding': text,
-                         'verdict': _fmt(ok), 'measured': measured})
+                         'verdict': _fmt(ok), 'measured': measured,
+                         'shares': [leading_share(w[i][2]) for w in windows]})
         for text, ok, measured in o.doubled_checks:
             rows.append({'figure': number, 'law': law + ', transient x2', 'finding': text,
-                         'verdict': _fmt(ok), 'measured': measured})
+                         'verdict': _fmt(ok), 'measured': measured,
+                         'shares': [leading_share(measured)]})
     if sliding:
         from rocking_monitor.analysis.sliding_chaos import STATEMENTS
         for text, rule in STATEMENTS:
@@ -984,7 +987,8 @@ class Comparison:
     sliding-chaos study does not depend on the set of realizations: neither is compared."""
 
     shared: int
-    differ: list[tuple[tuple, tuple, tuple]]  # (figure, law, finding), (verdict, measured) x2
+    differ: list[tuple[tuple, tuple, tuple]]  # (figure, law, finding), (verdict, measured,
+    #                                            shares per window) x2
     missing: list[str]
 
     @property
@@ -998,15 +1002,20 @@ class Comparison:
 
     @property
     def within_sampling(self) -> int:
-        """Differences between two shares that two ensembles of their size could give for
-        the same underlying share (Fisher's exact test, p >= 0.05): a threshold crossed by
-        sampling, not a change of physics."""
-        return sum(1 for _, x, y in self.differ if _share_p(x[1], y[1]) >= 0.05)
+        """Differences whose shares two ensembles of their size could give for the same
+        underlying shares (Fisher's exact test, p >= 0.05 in every window): a threshold
+        crossed by sampling, not a change of physics."""
+        return sum(1 for _, x, y in self.differ if share_p(x[2], y[2]) >= 0.05)
+
+    @property
+    def testable(self) -> int:
+        """Differences with a share on both sides in at least one window."""
+        return sum(1 for _, x, y in self.differ if not math.isnan(share_p(x[2], y[2])))
 
     def lines(self) -> list[str]:
         out = []
         for k, x, y in self.differ:
-            p = _share_p(x[1], y[1])
+            p = share_p(x[2], y[2])
             note = '' if math.isnan(p) else (
                 f' [the shares: Fisher exact p = {p:.2f}, '
                 f'{"within sampling" if p >= 0.05 else "not sampling alone"}]')
@@ -1015,14 +1024,18 @@ class Comparison:
         return out + self.missing
 
 
-def _share_p(a: str, b: str) -> float:
-    """Two-sided Fisher exact p of two measured shares ("k of n members ..."), NaN unless
-    both texts start with one."""
+Share = tuple[int, int] | None  # (members satisfying a rule, members judged)
+
+
+def leading_share(text: str) -> Share:
+    """The share a verdict's text starts with ("k of n members ..."), None if none."""
     import re
-    ma, mb = (re.match(r'(\d+) of (\d+) members', t) for t in (a, b))
-    if not (ma and mb):
-        return math.nan
-    k1, n1, k2, n2 = (int(v) for v in (*ma.groups(), *mb.groups()))
+    m = re.match(r'(\d+) of (\d+) members', text)
+    return (int(m.group(1)), int(m.group(2))) if m else None
+
+
+def fisher_p(k1: int, n1: int, k2: int, n2: int) -> float:
+    """Two-sided Fisher exact p that k1 of n1 and k2 of n2 come from one share."""
     k, n = k1 + k2, n1 + n2
 
     def prob(i: int) -> float:  # hypergeometric: i of the k successes in the first sample
@@ -1031,6 +1044,13 @@ def _share_p(a: str, b: str) -> float:
     seen = prob(k1)
     return min(1.0, sum(q for i in range(max(0, k - n2), min(k, n1) + 1)
                         if (q := prob(i)) <= seen * (1 + 1e-9)))
+
+
+def share_p(a: Sequence[Share], b: Sequence[Share]) -> float:
+    """The smallest Fisher p over the windows (the transient, twice it) where both have a
+    share; NaN where none has."""
+    ps = [fisher_p(x[0], x[1], y[0], y[1]) for x, y in zip(a, b) if x and y]
+    return min(ps) if ps else math.nan
 
 
 def compare_verdicts(a: str | pathlib.Path, b: str | pathlib.Path) -> Comparison:
@@ -1043,9 +1063,11 @@ def compare_verdicts(a: str | pathlib.Path, b: str | pathlib.Path) -> Comparison
         p = p / VERDICTS if p.is_dir() else p
         try:
             data = json.loads(p.read_text())
-            rows = {(r['figure'], r['law'], r['finding']): (str(r['verdict']),
-                                                           str(r['measured']))
-                    for r in data['verdicts']}
+            rows = {(r['figure'], r['law'], r['finding']): (
+                str(r['verdict']), str(r['measured']),
+                tuple(tuple(w) if w else None for w in r['shares']) if 'shares' in r
+                else (leading_share(str(r['measured'])),))
+                for r in data['verdicts']}
         except (OSError, ValueError, KeyError, TypeError) as err:
             raise ValueError(f'{p}: not a reproduction\'s {VERDICTS} ({err})') from None
         return {k: v for k, v in rows.items()

@@ -198,6 +198,10 @@ def test_a_single_case_report_states_each_verdict_s_share(tmp_path):
     text = paper.reproduce(tmp_path, settings, only=('3',)).read_text()
     assert text.count('of 3 members') >= 2  # every finding of Fig. 3
     assert '*the ensemble (A_h + k x 1e-06, k < 3)*' in text and 'overturn in' in text
+    rows = json.loads((tmp_path / paper.VERDICTS).read_text())['verdicts']
+    shared = [r for r in rows if paper.leading_share(r['measured'])]
+    assert shared and all(r['shares'] == [list(paper.leading_share(r['measured']))]
+                          for r in shared)
 
 
 # --- sweeps judged over their ensembles, and after twice the transient ------------------------
@@ -232,6 +236,19 @@ def test_sweep_summary_names_the_windows_the_splits_and_the_transients():
     assert f'longest {400 * FIG3.period_tau:.0f} tau, at 1.5' in text
     assert 'with the transient doubled 1 points change class (2: chaotic -> periodic (1,4))' \
         in text
+
+
+def test_a_sweep_verdict_records_the_share_of_each_window(tmp_path):
+    fig = paper.Figure('9x', 'test', FIG3, ('housner',), 'A_v', (0, 1, 1))
+    first = [('b', True, '11 of 12 members; x')]
+    doubled = [('b', None, '5 of 12 members, split; x')]
+    o = paper.Outcome(fig, 'housner', _sweep([PERIODIC]), None, transient_checks=first,
+                      doubled_checks=doubled,
+                      checks=[paper._converged(first[0], doubled[0], 300)])
+    paper.write_verdicts(tmp_path / 'v.json', {('9x', 'housner'): o}, paper.Settings())
+    rows = json.loads((tmp_path / 'v.json').read_text())['verdicts']
+    assert [(r['law'], r['verdict'], r['shares']) for r in rows] == [
+        ('housner', 'n/a', [[11, 12], [5, 12]]), ('housner, transient x2', 'n/a', [[5, 12]])]
 
 
 def test_the_convergence_table_counts_the_verdicts_that_change():
@@ -309,9 +326,14 @@ def test_an_ensemble_exponent_of_overturning_members_is_the_one_before_the_overt
 def test_the_share_test_is_fisher_s_exact_test(k1, n1, k2, n2):
     from scipy.stats import fisher_exact
     want = fisher_exact([[k1, n1 - k1], [k2, n2 - k2]])[1]
-    got = paper._share_p(f'{k1} of {n1} members; x', f'{k2} of {n2} members, split; y')
-    assert got == pytest.approx(want, rel=1e-9)
-    assert math.isnan(paper._share_p('3 of 10 members', 'ours lambda_1 = 0.3'))
+    a = paper.leading_share(f'{k1} of {n1} members; x')
+    b = paper.leading_share(f'{k2} of {n2} members, split; y')
+    assert (a, b) == ((k1, n1), (k2, n2))
+    assert paper.fisher_p(*a, *b) == pytest.approx(want, rel=1e-9)
+    assert paper.leading_share('ours lambda_1 = 0.3') is None
+    # over windows (the transient, twice it) the most discrepant one counts
+    assert paper.share_p([(11, 12), a], [(11, 12), b]) == pytest.approx(min(1.0, want))
+    assert math.isnan(paper.share_p([a, None], [None, b]))
 
 
 def test_another_member_start_is_another_set_of_realizations():
@@ -351,6 +373,19 @@ def test_comparing_two_reproductions_names_every_verdict_that_differs(tmp_path):
     cmp = paper.compare_verdicts(near, far)
     assert cmp.within_sampling == 0 and 'not sampling alone' in cmp.lines()[0]
     assert paper.compare_verdicts(a, other).within_sampling == 0  # no shares to test
+    assert (cmp.testable, paper.compare_verdicts(a, other).testable) == (1, 0)
+    # a sweep's not-converged verdict has no share of its own: its windows' shares count
+    unsettled = tmp_path / 'unsettled'
+    unsettled.mkdir()
+    (unsettled / paper.VERDICTS).write_text(json.dumps({'verdicts': [
+        {'figure': '3', 'law': 'housner', 'finding': 'chaotic', 'verdict': 'n/a',
+         'measured': 'not converged: ...', 'shares': [[11, 12], [5, 12]]}]}))
+    settled = _verdicts(tmp_path / 'settled', [('3', 'chaotic', 'yes', '11 of 12 members')])
+    (settled / paper.VERDICTS).write_text((settled / paper.VERDICTS).read_text().replace(
+        '"measured": "11 of 12 members"', '"measured": "11 of 12 members", '
+        '"shares": [[11, 12], [10, 12]]'))
+    cmp = paper.compare_verdicts(settled, unsettled)
+    assert cmp.testable == 1 and 'p = 0.09, within sampling' in cmp.lines()[0]
     for bad in ('{"verdicts": 3}', '{"verdicts": [{"figure": "3", "law": "housner", '
                 '"finding": "chaotic", "measured": "m"}]}'):  # no verdict
         (tmp_path / 'bad.json').write_text(bad)
