@@ -73,7 +73,7 @@ def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
              'findings (`analyze compare`; the sliding-chaos study is the same in both by '
              'construction, and each sweep verdict already includes twice its transient). '
              f'Opposite verdicts (yes in one set, no in the other): {cmp.opposite}. '
-             f'Of the {cmp.testable} differences with a share in both sets, '
+             f'Differences with a share in both sets: {cmp.testable}; of them '
              f'{cmp.within_sampling} are shares that two ensembles of 12 could give for the '
              f'same underlying share (Fisher\'s exact test, p >= 0.05 in every window: a '
              f'threshold crossed by sampling, not a change).', '']
