@@ -327,7 +327,8 @@ def _lyapunov_is(value):
         mean, sd = float(lam.mean()), float(lam.std(ddof=1))
         width = 2.0 * max(sd, float(np.median(errs)) if errs else 0.0)
         head = (f'{lam.size} of {len(members)} members measured, lambda_1 mean {mean:.3f} '
-                f'+- {width:.3f} (2 sd) per unit tau ({mean * ctx["period"]:.3f} per period)')
+                f'+- {width:.3f} (twice the spread) per unit tau '
+                f'({mean * ctx["period"]:.3f} per period)')
         if width > abs(value):
             return None, f'{head}: too wide to test {value}; this case: {text}'
         return abs(mean - value) <= max(width, 0.1 * abs(value)), f'{head}; this case: {text}'
