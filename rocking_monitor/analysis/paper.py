@@ -29,7 +29,13 @@ from rocking_monitor.analysis.poincare import (
     section_of,
 )
 from rocking_monitor.analysis.spectrum import response_psd
-from rocking_monitor.analysis.sweep import RunLengths, SweepResult, bifurcation
+from rocking_monitor.analysis.sweep import (
+    RunLengths,
+    SweepResult,
+    bifurcation,
+    check_ensemble,
+    realization,
+)
 from rocking_monitor.analysis.transient import Transient, transient_of
 from rocking_monitor.analysis.transient import label as transient_label
 
@@ -511,13 +517,11 @@ class Settings:
     member_start: int = 0        # first k: another start is another set of realizations
 
     def __post_init__(self) -> None:
-        for name in ('members', 'member_start', 'step_scale', 'lyapunov_periods'):
+        check_ensemble(self.members, self.member_shift, self.member_start)
+        for name in ('step_scale', 'lyapunov_periods'):
             value = getattr(self, name)
-            low = 0 if name == 'member_start' else 1
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise ValueError(f'{name} must be an integer >= {low} (got {value!r})')
-        if not (math.isfinite(self.member_shift) and self.member_shift > 0.0):
-            raise ValueError(f'member_shift must be > 0 (got {self.member_shift!r})')
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f'{name} must be an integer >= 1 (got {value!r})')
 
     def lengths_for(self, law: str) -> RunLengths:
         """The sweep run lengths for an impact law (undamped or damped)."""
@@ -564,7 +568,7 @@ def members_of(case: Case, settings: Settings) -> list[Case]:
     < member_start + members`` (by default the case itself first): realizations as close
     as round-off, which a chaotic case tells apart within tens of periods."""
     start = settings.member_start
-    return [case.with_(A_h=case.A_h + k * settings.member_shift) if k else case
+    return [realization(case, k, settings.member_shift)
             for k in range(start, start + max(1, settings.members))]
 
 

@@ -61,13 +61,12 @@ ARRAYS = ('theta_norm', 'theta_norm_dot', 'kind', 'n', 'm', 'overturned', 'max_t
           'transient_chaotic')
 
 
-def _record(res, case: Case, n_transient: int, n_sampled: int, lyap,
+def _record(res, case: Case, sec: Section, n_sampled: int, lyap,
             known: tuple[Classification, Transient | None] | None = None) -> dict:
-    """What a sweep keeps of one point, from the run ``res``, classifying the
-    ``n_sampled`` samples after ``n_transient`` periods (``lyap``: the exponent, or None).
-    ``known``: a classification of the same run with its transient, reused when this one
-    agrees (the transient is measured on the whole run, so it is the same)."""
-    sec = _window(res, case, n_transient, n_sampled)
+    """What a sweep keeps of one point, from the run ``res`` and the section ``sec`` of
+    its window of ``n_sampled`` samples (``lyap``: the exponent, or None). ``known``: a
+    classification of the same run with its transient, reused when this one agrees (the
+    transient is measured on the whole run, so it is the same)."""
     lam, lam_tau, err = math.nan, None, 0.0
     if lyap is not None and not sec.overturned:
         lam, err = lyap.per_period, lyap.stderr
@@ -124,18 +123,32 @@ def run_point(case_dict: dict, lengths: dict) -> dict:
     res = run(case, (end + 0.5) * case.period_tau, record_every=1 if doubled else 10 ** 9)
     lyap = None
     overturned_early = res.overturned and overturn_tau(res) <= (n_tr + n_s) * case.period_tau
-    windows = [n_tr, 2 * n_tr] if doubled else [n_tr]
+    sections = [_window(res, case, w, n_s) for w in ([n_tr, 2 * n_tr] if doubled else [n_tr])]
     needed = lengths.get('exponent_everywhere', True) or any(
-        classify(_window(res, case, w, n_s)).kind not in (PERIODIC, REST, OVERTURNED)
-        for w in windows)
+        classify(sec).kind not in (PERIODIC, REST, OVERTURNED) for sec in sections)
     if lengths.get('n_lyapunov', 0) and not overturned_early and needed:
         lyap = rocking_lyapunov(case, lengths['n_lyapunov'], n_tr)
-    rec = _record(res, case, n_tr, n_s, lyap)
+    rec = _record(res, case, sections[0], n_s, lyap)
     known = rec.pop('_known')
     if doubled:
-        rec['doubled'] = _record(res, case, 2 * n_tr, n_s, lyap, known)
+        rec['doubled'] = _record(res, case, sections[1], n_s, lyap, known)
         del rec['doubled']['_known']
     return rec
+
+
+def check_ensemble(members: int, member_shift: float, member_start: int) -> None:
+    """Refuse an ensemble that is not one: ``members`` >= 1 and ``member_start`` >= 0
+    integers, ``member_shift`` > 0 [psi g]."""
+    for name, value, low in (('members', members, 1), ('member_start', member_start, 0)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+            raise ValueError(f'{name} must be an integer >= {low} (got {value!r})')
+    if not (math.isfinite(member_shift) and member_shift > 0.0):
+        raise ValueError(f'member_shift must be > 0 (got {member_shift!r})')
+
+
+def realization(case: Case, k: int, member_shift: float) -> Case:
+    """Realization ``k`` of ``case``: ``A_h + k * member_shift`` (``k`` = 0: the case)."""
+    return case.with_(A_h=case.A_h + k * member_shift) if k else case
 
 
 def sensitive(kind: np.ndarray, transient_chaotic: np.ndarray) -> np.ndarray:
@@ -291,15 +304,8 @@ def sweep(base: Case, axes: dict[str, Sequence[float]], lengths: RunLengths | No
         base.with_(**{name: float(np.asarray(values).ravel()[0])})  # validates the name
         if np.asarray(values).size == 0:
             raise ValueError(f'no values given for {name}')
-    if isinstance(members, bool) or not isinstance(members, int) or members < 1:
-        raise ValueError(f'members must be an integer >= 1 (got {members!r})')
-    if not (math.isfinite(member_shift) and member_shift > 0.0):
-        raise ValueError(f'member_shift must be > 0 (got {member_shift!r})')
-    if isinstance(member_start, bool) or not isinstance(member_start, int) or \
-            member_start < 0:
-        raise ValueError(f'member_start must be an integer >= 0 (got {member_start!r})')
-    cases = [c.with_(A_h=c.A_h + member_start * member_shift) if member_start else c
-             for c in _grid(base, axes)]
+    check_ensemble(members, member_shift, member_start)
+    cases = [realization(c, member_start, member_shift) for c in _grid(base, axes)]
     signature = json.dumps({'base': base.to_dict(), 'axes': {k: list(map(float, v))
                                                              for k, v in axes.items()},
                             'lengths': vars(lengths), **({'member_start': member_start}
@@ -319,8 +325,8 @@ def sweep(base: Case, axes: dict[str, Sequence[float]], lengths: RunLengths | No
             points |= sensitive(np.array([r['doubled']['kind'] for r in res]),
                                 np.array([r['doubled']['transient_chaotic'] for r in res]))
         idx = np.flatnonzero(points)
-        margs = [(cases[i].with_(A_h=cases[i].A_h + k * member_shift).to_dict(),
-                  vars(lengths)) for i in idx for k in range(1, members)]
+        margs = [(realization(cases[i], k, member_shift).to_dict(), vars(lengths))
+                 for i in idx for k in range(1, members)]
         extra = run_many(run_point, margs, json.dumps(
             {'sweep': signature, 'members': members, 'shift': member_shift}),
             None if checkpoint is None else str(checkpoint) + '.members', workers,
