@@ -3,9 +3,10 @@
 A :class:`Case` names everything a run depends on: the block (``width``, ``height`` [m],
 friction, restitution), the excitation in the paper's units (``A_h``, ``A_v`` multiples of
 ``psi g``; ``Omega`` the frequency ratio ``omega / p``; phases ``Phi`` [rad]), the model
-options (impact laws, overturning criterion, step ``step_tau``) and the initial state
-(``theta_norm0 = theta / psi`` and ``theta_norm_dot0 = dTheta/dtau``). Cases are frozen,
-hashable and turn into plain dicts, so a sweep's file can say exactly what produced it.
+options (impact laws, overturning criterion, ROCK_SLIDE's equations, step ``step_tau``)
+and the initial state (``theta_norm0 = theta / psi`` and ``theta_norm_dot0 =
+dTheta/dtau``). Cases are frozen, hashable and turn into plain dicts, so a sweep's file can
+say exactly what produced it.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ class Case:
     rocking_impact: str = DEFAULT['rocking_impact']
     friction_impact: str = DEFAULT['friction_impact']
     overturning: str = DEFAULT['overturning']
+    rock_slide_equations: str = 'spec'
     step_tau: float = DEFAULT['step_tau']
     theta_norm0: float = 0.0
     theta_norm_dot0: float = 0.0
@@ -52,7 +54,9 @@ class Case:
     def options(self) -> ModelOptions:
         return ModelOptions(rocking_impact=self.rocking_impact,
                             friction_impact=self.friction_impact,
-                            overturning=self.overturning, step_tau=self.step_tau)
+                            overturning=self.overturning,
+                            rock_slide_equations=self.rock_slide_equations,
+                            step_tau=self.step_tau)
 
     def excitation(self) -> Harmonic:
         return Harmonic.paper(self.block(), A_h=self.A_h, Omega=self.Omega, A_v=self.A_v,

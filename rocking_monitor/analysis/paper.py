@@ -973,9 +973,8 @@ def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
                          'verdict': _fmt(ok), 'measured': measured,
                          'shares': [leading_share(measured)]})
     if sliding:
-        from rocking_monitor.analysis.sliding_chaos import STATEMENTS
-        for text, rule in STATEMENTS:
-            ok, measured = rule(sliding)
+        from rocking_monitor.analysis.sliding_chaos import statements
+        for text, ok, measured in statements(sliding):
             rows.append({'figure': 'sliding chaos', 'law': 'study', 'finding': text,
                          'verdict': _fmt(ok), 'measured': measured})
     path.write_text(json.dumps({'members': settings.members,

@@ -22,9 +22,12 @@ Variants (``VARIANTS``; Case fields):
 * ``paper-literal``: the paper's eqs. 21-31 with the corner restitution e = e_H of eq. 26
   (``rocking_impact='paper'``, delta = e_H^2 on the rocking energy).
 
-Not built: the paper's printed rock-slide equations (14/15 as printed) -- the spec's
-equations replace them in the kernels, and a second set of equations would be a second
-model in the core.
+The paper's printed rock-slide equations (``EQUATIONS``; ``Case.rock_slide_equations``):
+``printed`` (eqs. 14/15 exactly as printed, eq. 16's gamma = 3/4) and ``printed-friction``
+(the spec's equations with only eq. 15's spurious friction factor). Figs. 12, 15 and 16
+are run with each, under every impact-law variant and from every start, and each run is
+reported by whether and when it overturns (no exponent: the statement is about
+overturning), with the share of time in ROCK_SLIDE, the only mode they change.
 """
 
 from __future__ import annotations
@@ -33,9 +36,12 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from rocking_monitor.analysis.case import Case
-from rocking_monitor.analysis.paper import FIGURES, case_run
+import numpy as np
+
+from rocking_monitor.analysis.case import Case, run
+from rocking_monitor.analysis.paper import FIGURES, MIN_ONE_WAY_SLIDE, case_run
 from rocking_monitor.analysis.poincare import overturn_tau
+from rocking_monitor.core import codes
 
 
 def _base(number: str) -> Case:
@@ -62,6 +68,14 @@ STARTS: dict[str, dict] = {
 # the reproduction's own cases (Fig. 11 is a sweep: its point at A_h 5.0)
 CASES: dict[str, Case] = {'11 (A_h 5.0)': _base('11').with_(A_h=5.0), '12': _base('12'),
                           '15': _base('15'), '16': _base('16')}
+EQUATIONS: dict[str, str] = {
+    'printed': "eqs. 14/15 as printed: no overall 1/psi in f_1, no psi^2 on Theta'^2, gamma "
+               '= 3/4 in 1 + gamma s^2 + ..., and the factor S(Theta) cos psi(1 - |Theta|) on '
+               'the friction',
+    'printed-friction': "the spec's equations with only eq. 15's factor S(Theta) cos "
+                        'psi(1 - |Theta|) on the friction',
+}
+PRINTED_FIGURES = ('12', '15', '16')
 
 
 @dataclass(frozen=True)
@@ -100,8 +114,41 @@ class Cell:
         return f'{first}{self.label}; lambda {lam}; slide {self.net_slide:+.2f} R'
 
 
-def case_of(figure: str, variant: str, start: str) -> Case:
-    return CASES[figure].with_(**VARIANTS[variant][0], **STARTS[start])
+@dataclass(frozen=True)
+class PrintedRun:
+    """One run with the paper's printed rock-slide equations: whether and when it
+    overturned, the share of its samples in ROCK_SLIDE, and, if it stands, its largest
+    ``|Theta|`` over the last tenth of the run and its net slide at the end (in R; both NaN
+    once overturned)."""
+
+    figure: str
+    equations: str
+    variant: str
+    start: str
+    overturned: bool
+    overturn_tau: float
+    rock_slide_share: float
+    late_amplitude: float
+    net_slide: float
+
+    def text(self) -> str:
+        if self.overturned:
+            return f'overturned (tau {self.overturn_tau:.0f})'
+        return (f'stands, |Theta| <= {self.late_amplitude:.3f}; slide {self.net_slide:+.2f} R; '
+                f'ROCK_SLIDE {100 * self.rock_slide_share:.2g} % of the time')
+
+
+@dataclass(frozen=True)
+class Study:
+    """The study's runs: the impact-law table (``cells``) and the printed equations'."""
+
+    cells: list[Cell]
+    printed: list[PrintedRun]
+
+
+def case_of(figure: str, variant: str, start: str, equations: str = 'spec') -> Case:
+    return CASES[figure].with_(**VARIANTS[variant][0], **STARTS[start],
+                               rock_slide_equations=equations)
 
 
 def run_cell(args: tuple) -> Cell:
@@ -116,26 +163,57 @@ def run_cell(args: tuple) -> Cell:
                 else math.nan)
 
 
+def run_printed(args: tuple) -> PrintedRun:
+    """One (figure, equations, variant, start) to the reproduction's single-case length."""
+    figure, equations, variant, start, settings = args
+    res = run(case_of(figure, variant, start, equations), settings.tau_end + 1e-6,
+              record_every=10)
+    share = float(np.mean(np.asarray(res.mode) == codes.ROCK_SLIDE))
+    if res.overturned:
+        return PrintedRun(figure, equations, variant, start, True, float(overturn_tau(res)),
+                          share, math.nan, math.nan)
+    late = np.asarray(res.tau) >= 0.9 * settings.tau_end
+    return PrintedRun(figure, equations, variant, start, False, math.nan, share,
+                      float(np.max(np.abs(np.asarray(res.theta_norm)[late]))),
+                      float((res.u[-1] - res.u[0]) / res.block.R))
+
+
+def _run_all(job: tuple):
+    return run_cell(job[1:]) if job[0] == 'cell' else run_printed(job[1:])
+
+
 def study(settings, workers: int | None = None,
-          on_progress: Callable[[str, float], None] | None = None) -> list[Cell]:
-    """Every figure x variant x start (``settings``: ``analysis.paper.Settings``)."""
+          on_progress: Callable[[str, float], None] | None = None) -> Study:
+    """Every figure x variant x start, and the printed equations' figures x equations x
+    variant x start (``settings``: ``analysis.paper.Settings``)."""
     import concurrent.futures as cf
     import os
-    jobs = [(f, v, s, settings) for f in CASES for v in VARIANTS for s in STARTS]
+    jobs = ([('cell', f, v, s, settings) for f in CASES for v in VARIANTS for s in STARTS]
+            + [('printed', f, e, v, s, settings) for f in PRINTED_FIGURES for e in EQUATIONS
+               for v in VARIANTS for s in STARTS])
     n = min(len(jobs), workers or settings.workers or os.cpu_count() or 1)
-    cells: list[Cell] = []
-    if n > 1:
-        with cf.ProcessPoolExecutor(n) as pool:
-            for cell in pool.map(run_cell, jobs):
-                cells.append(cell)
-                if on_progress:
-                    on_progress('sliding chaos', len(cells) / len(jobs))
-    else:
-        for job in jobs:
-            cells.append(run_cell(job))
+    done: list = []
+    with cf.ProcessPoolExecutor(n) if n > 1 else _Serial() as pool:
+        for item in pool.map(_run_all, jobs):
+            done.append(item)
             if on_progress:
-                on_progress('sliding chaos', len(cells) / len(jobs))
-    return cells
+                on_progress('sliding chaos', len(done) / len(jobs))
+    return Study([x for x in done if isinstance(x, Cell)],
+                 [x for x in done if isinstance(x, PrintedRun)])
+
+
+class _Serial:
+    """``ProcessPoolExecutor``'s ``map`` in this process (one worker)."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    @staticmethod
+    def map(fn, jobs):
+        return map(fn, jobs)
 
 
 def _find(cells: list[Cell], figure: str, variant: str, start: str) -> Cell:
@@ -198,6 +276,46 @@ STATEMENTS = (
     ('the model is chaotic from rest at phase 1.5 at A_h 5.0 (Fig. 11)', _s_model_phase),
 )
 
+def _s_printed_overturn(runs: list[PrintedRun]):
+    k = sum(1 for r in runs if r.overturned)
+    per = ', '.join(f'Fig. {f} {sum(1 for r in runs if r.figure == f and r.overturned)} of '
+                    f'{sum(1 for r in runs if r.figure == f)}' for f in PRINTED_FIGURES)
+    standing = [r for r in runs if not r.overturned]
+    why = '' if not standing else (
+        f'; the {len(standing)} that stand settle to |Theta| <= '
+        f'{max(r.late_amplitude for r in standing):.3f} and spend at most '
+        f'{100 * max(r.rock_slide_share for r in standing):.2g} % of the time in ROCK_SLIDE, '
+        'the one mode the printed equations change')
+    return (bool(runs) and k == len(runs)), f'{k} of {len(runs)} runs overturn ({per}){why}'
+
+
+def _s_printed_not_the_papers(runs: list[PrintedRun]):
+    chosen = [r for r in runs if r.figure in ('15', '16')]
+    k = sum(1 for r in chosen if r.overturned)
+    sliding = [r for r in chosen if not r.overturned and abs(r.net_slide) >= MIN_ONE_WAY_SLIDE]
+    slides = ', '.join(f'{r.net_slide:+.2f} R' for r in chosen if not r.overturned)
+    return (bool(chosen) and not sliding), (
+        f'{k} of {len(chosen)} runs of Figs. 15 and 16 overturn, and {len(sliding)} of the '
+        f'{len(chosen) - k} that stand slide one way by {MIN_ONE_WAY_SLIDE} R or more'
+        + (f' (net slides {slides})' if slides else '')
+        + '; the paper shows both standing and sliding one way')
+
+
+PRINTED_STATEMENTS = (
+    ("the paper's printed rock-slide equations (eqs. 14/15 as printed, or only eq. 15's "
+     'friction factor) overturn Figs. 12, 15 and 16 from every start under every impact law',
+     _s_printed_overturn),
+    ('so the paper cannot have computed its Figs. 15 and 16 with them (no run stands and '
+     'slides one way, as both figures do in the paper)', _s_printed_not_the_papers),
+)
+
+
+def statements(result: Study) -> list[tuple[str, bool, str]]:
+    """Every measured statement: ``(text, confirmed, what was measured)``."""
+    return ([(text, *rule(result.cells)) for text, rule in STATEMENTS]
+            + [(text, *rule(result.printed)) for text, rule in PRINTED_STATEMENTS])
+
+
 # What the paper says of its sliding figures, as a test per figure on a cell.
 PAPER_FINDINGS: dict[str, Callable[[Cell], bool]] = {
     '11 (A_h 5.0)': lambda c: c.chaotic,
@@ -217,9 +335,35 @@ def most_likely(cells: list[Cell]) -> list[tuple[str, int, int]]:
     return sorted(out, key=lambda x: -x[1])
 
 
-def report_lines(cells: list[Cell]) -> list[str]:
-    """The report's section: the table, the measured statements confirmed or corrected, and
-    which model fits the paper's sliding figures best."""
+def printed_lines(runs: list[PrintedRun]) -> list[str]:
+    """The printed equations' tables: per figure, equations x impact law by start."""
+    if not runs:
+        return []
+    lines = ["### The paper's printed rock-slide equations", '',
+             'Figs. 12, 15 and 16 with the rock-slide equations as the paper prints them '
+             '(`rock_slide_equations`, analysis only), under each impact-law variant, from '
+             'each start, to the single cases\' length; each run overturns or stands.', '']
+    for e, what in EQUATIONS.items():
+        lines.append(f'* **{e}**: {what}')
+    lines.append('')
+    starts = list(STARTS)
+    for figure in PRINTED_FIGURES:
+        lines += [f'#### Fig. {figure}, printed equations', '',
+                  '| equations | variant | ' + ' | '.join(starts) + ' |',
+                  '|---|---|' + '---|' * len(starts)]
+        for e in EQUATIONS:
+            for v in VARIANTS:
+                row = [next(r for r in runs if (r.figure, r.equations, r.variant, r.start)
+                            == (figure, e, v, st)).text() for st in starts]
+                lines.append(f'| {e} | {v} | ' + ' | '.join(row) + ' |')
+        lines.append('')
+    return lines
+
+
+def report_lines(result: Study) -> list[str]:
+    """The report's section: the tables, the measured statements confirmed or corrected,
+    and which model fits the paper's sliding figures best."""
+    cells = result.cells
     lines = ['## Sliding chaos: impact law x start x figure', '',
              'Each sliding case under each impact-law variant (analysis only; never in the '
              'node) from four starts, classified by its largest Lyapunov exponent (per unit '
@@ -236,9 +380,9 @@ def report_lines(cells: list[Cell]) -> list[str]:
             lines.append(f'| {v} | ' + ' | '.join(_find(cells, figure, v, s).text()
                                                  for s in starts) + ' |')
         lines.append('')
+    lines += printed_lines(result.printed)
     lines += ['### The statements measured from outside, checked with this core', '']
-    for text, rule in STATEMENTS:
-        ok, what = rule(cells)
+    for text, ok, what in statements(result):
         lines.append(f'* {"**confirmed**" if ok else "**not confirmed**"}: {text}. '
                      f'Measured: {what}.')
     ranking = most_likely(cells)

@@ -24,6 +24,8 @@ CASE_HELP = (('width', float, 'block width B [m]'),
              ('restitution', str, "'auto' or a number in [0, 1]"),
              ('rocking_impact', str, 'auto | housner | ratio | undamped | paper'),
              ('friction_impact', str, 'incremental | algebraic | none'),
+             ('rock_slide_equations', str, "spec | printed | printed-friction (the paper's "
+              'printed eqs. 14/15, not physical: docs/model.md)'),
              ('step_tau', float, 'RK4 step in tau'),
              ('theta_norm0', float, 'initial Theta'),
              ('theta_norm_dot0', float, 'initial dTheta/dtau'))

@@ -155,6 +155,7 @@ class Block:
 ROCKING_IMPACT_LAWS = ('auto', 'housner', 'ratio', 'undamped', 'paper')
 FRICTION_IMPACT_LAWS = ('incremental', 'algebraic', 'none')
 OVERTURNING_CRITERIA = ('psi', 'flat')
+ROCK_SLIDE_EQUATIONS = ('spec', 'printed', 'printed-friction')
 METHODS = ('rk4', 'dopri5', 'dop853')
 RK4_MAX_STEP_TAU = 0.05  # fixed steps: the longest that still meets the event tests
 ADAPTIVE_MAX_STEP_TAU = 2.0  # adaptive: the largest step allowed (error control does the rest)
@@ -173,6 +174,14 @@ class ModelOptions:
     friction_impact:
         With the impulse law: ``'incremental'`` (Routh/Stronge, D3 default), ``'algebraic'``
         (eqs. 27-31) or ``'none'`` (no slip at impact).
+    rock_slide_equations:
+        ROCK_SLIDE's equations of motion: ``'spec'`` (the corrected eqs. 12-15 of spec §8,
+        the only physical choice and the only one the node offers); for the study of what
+        the paper computed (``analysis.sliding_chaos``), ``'printed'`` (eqs. 14/15 exactly
+        as printed, with eq. 16's gamma = 3/4: no overall 1/psi, no psi^2 on the centripetal
+        term, the denominator 1 + gamma s^2 + ...) or ``'printed-friction'`` (the spec's
+        equations with eq. 15's spurious factor ``S(Theta) cos psi(1 - |Theta|)`` on the
+        friction force). Both violate the moment balance: see docs/model.md.
     overturning:
         ``'psi'``: overturned at ``|theta| >= psi`` (D6 default); ``'flat'``: at
         ``|theta| >= pi/2``, or lift-off while ``|theta| > psi``.
@@ -200,6 +209,7 @@ class ModelOptions:
     rocking_impact: str = DEFAULT['rocking_impact']
     friction_impact: str = DEFAULT['friction_impact']
     overturning: str = DEFAULT['overturning']
+    rock_slide_equations: str = 'spec'
     method: str = 'rk4'
     step_tau: float = DEFAULT['step_tau']
     rtol: float = 1e-9
@@ -214,6 +224,7 @@ class ModelOptions:
         _choice('rocking_impact', self.rocking_impact, ROCKING_IMPACT_LAWS)
         _choice('friction_impact', self.friction_impact, FRICTION_IMPACT_LAWS)
         _choice('overturning', self.overturning, OVERTURNING_CRITERIA)
+        _choice('rock_slide_equations', self.rock_slide_equations, ROCK_SLIDE_EQUATIONS)
         _choice('method', self.method, METHODS)
         step = _finite_positive('step_tau', self.step_tau)
         if self.method == 'rk4' and step > RK4_MAX_STEP_TAU:
@@ -284,6 +295,9 @@ def parameter_vector(block: Block, options: ModelOptions | None = None) -> np.nd
     P[c.P_MAX_BURST] = options.max_burst_impacts
     P[c.P_BURST_WINDOW] = options.burst_window_tau / block.p
     P[c.P_EXC_STEPS] = options.steps_per_period
+    P[c.P_ROCK_SLIDE_EQS] = {'spec': c.ROCK_SLIDE_EQS_SPEC, 'printed': c.ROCK_SLIDE_EQS_PRINTED,
+                             'printed-friction': c.ROCK_SLIDE_EQS_PRINTED_FRICTION}[
+                                 options.rock_slide_equations]
     # Event tolerances well inside the spec's |Theta| <= 1e-9 (and its velocity equivalent):
     # regula falsi gets there in a few more iterations, and a residual angle at an impact
     # would otherwise change the potential energy when the pivot switches sides.

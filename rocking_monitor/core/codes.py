@@ -88,6 +88,11 @@ FRICTION_IMPACT_INCREMENTAL = 0  # D3 default: Routh/Stronge incremental impulse
 FRICTION_IMPACT_ALGEBRAIC = 1    # eqs. 27-31 in the W-matrix form
 FRICTION_IMPACT_NONE = 2         # no slip at impact: the corner stops dead (plastic Housner)
 
+# ROCK_SLIDE's equations (analysis only: the node's schema never offers anything but the spec's)
+ROCK_SLIDE_EQS_SPEC = 0              # spec §8: the corrected eqs. 12-15
+ROCK_SLIDE_EQS_PRINTED = 1           # the paper's eqs. 14/15 as printed, gamma = 3/4 (eq. 16)
+ROCK_SLIDE_EQS_PRINTED_FRICTION = 2  # the spec's, with eq. 15's friction factor S(Theta) cos
+
 OVERTURN_PSI = 0   # D6 default: |theta| >= psi
 OVERTURN_FLAT = 1  # |theta| >= pi/2, or lift-off while |theta| > psi
 
@@ -148,7 +153,8 @@ P_V_TOL = 24       # event tolerance on slip velocity [m/s]
 P_F_TOL = 25       # event tolerance on force margins per unit mass [m/s^2]
 P_BURST_WINDOW = 26  # the burst's window [s] (physical time, not the step)
 P_EXC_STEPS = 27   # steps per period of the fastest harmonic excitation (the step bound)
-N_PARAM = 28
+P_ROCK_SLIDE_EQS = 28  # ROCK_SLIDE_EQS_*
+N_PARAM = 29
 
 # Event functions, in the order the stage returns them (positive while nothing happens).
 EV_IMPACT = 0      # sigma theta

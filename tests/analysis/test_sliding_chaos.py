@@ -54,11 +54,89 @@ def test_the_best_fitting_variant_is_the_one_that_shows_the_paper_findings():
     ranking = sc.most_likely(_cells(fits))
     assert ranking[0] == ('no-slip impact', 16, 16)
     assert all(k == 0 for v, k, _ in ranking[1:])
-    lines = sc.report_lines(_cells(fits))
+    lines = sc.report_lines(sc.Study(_cells(fits), []))
     assert any('The best fit is **no-slip impact** (16 of 16)' in line for line in lines)
     # an overturned Fig. 16 does not count as the paper's finding even when chaotic before
     over16 = {**fits, ('16', 'no-slip impact', R0): dict(CHAOS, overturned=True)}
     assert sc.most_likely(_cells(over16))[0][1] == 15
+
+
+def _printed(changes):
+    """Every printed-equations run overturned at tau 5, except where ``changes`` (keyed by
+    (figure, equations, variant, start)) says otherwise."""
+    out = []
+    for f in sc.PRINTED_FIGURES:
+        for e in sc.EQUATIONS:
+            for v in sc.VARIANTS:
+                for s in sc.STARTS:
+                    kw = dict(overturned=True, overturn_tau=5.0, rock_slide_share=0.4,
+                              late_amplitude=math.nan, net_slide=math.nan)
+                    kw.update(changes.get((f, e, v, s), {}))
+                    out.append(sc.PrintedRun(f, e, v, s, **kw))
+    return out
+
+
+STANDS = dict(overturned=False, overturn_tau=math.nan, rock_slide_share=1e-4,
+              late_amplitude=0.062, net_slide=-0.03)
+SLIDES = dict(STANDS, net_slide=0.4, rock_slide_share=0.2)
+
+
+@pytest.mark.parametrize('rule, failing', [
+    (sc._s_printed_overturn, {('12', 'printed', 'model', 'tilt 0.05'): STANDS}),
+    (sc._s_printed_not_the_papers, {('16', 'printed-friction', 'paper-literal', R0): SLIDES}),
+], ids=lambda x: getattr(x, '__name__', ''))
+def test_each_printed_statement_passes_and_fails_where_it_should(rule, failing):
+    assert rule(_printed({}))[0] is True
+    ok, measured = rule(_printed(failing))
+    assert ok is False and ('of 120' in measured or 'of 80' in measured)
+    assert rule([])[0] is False  # no runs confirm nothing
+    assert any(r is rule for _, r in sc.PRINTED_STATEMENTS)
+
+
+def test_a_fig_12_run_that_stands_does_not_change_the_verdict_on_figs_15_and_16():
+    runs = _printed({('12', 'printed', 'model', 'tilt 0.05'): STANDS})
+    assert sc._s_printed_not_the_papers(runs)[0] is True
+    # a Fig. 15 run that stands but barely slides is not the paper's figure either
+    ok, measured = sc._s_printed_not_the_papers(_printed({('15', 'printed', 'model', R0):
+                                                          STANDS}))
+    assert ok is True and '79 of 80' in measured and '0 of the 1 that stand' in measured
+    # a Fig. 12 run that slides does not count: the rule is about Figs. 15 and 16
+    assert sc._s_printed_not_the_papers(_printed({('12', 'printed', 'model', R0):
+                                                  SLIDES}))[0] is True
+    ok, measured = sc._s_printed_overturn(runs)
+    assert measured.startswith('119 of 120 runs overturn (Fig. 12 39 of 40')
+    assert '|Theta| <= 0.062' in measured and 'at most 0.01 % of the time' in measured
+
+
+def test_the_report_has_the_printed_tables_and_every_statement():
+    result = sc.Study(_cells({}), _printed({('15', 'printed', 'model', R0): STANDS}))
+    text = '\n'.join(sc.report_lines(result))
+    assert "### The paper's printed rock-slide equations" in text
+    for f in sc.PRINTED_FIGURES:
+        assert f'#### Fig. {f}, printed equations' in text
+    assert ('| printed | model | stands, |Theta| <= 0.062; slide -0.03 R; ROCK_SLIDE 0.01 % '
+            'of the time |') in text
+    said = sc.statements(result)
+    assert len(said) == len(sc.STATEMENTS) + len(sc.PRINTED_STATEMENTS)
+    for statement, ok, _ in said:
+        assert f'{"**confirmed**" if ok else "**not confirmed**"}: {statement}.' in text
+
+
+def test_printed_runs_with_the_real_core_overturn_fig_16_and_report_the_time():
+    """The real kernel with the printed equations: Fig. 16 from rest overturns within the
+    first periods, while with the spec's equations the same case stands."""
+    from rocking_monitor.analysis.case import run
+    from rocking_monitor.analysis.paper import Settings
+    short = Settings(tau_end=60.0, psd_start=30.0)
+    got = sc.run_printed(('16', 'printed', 'model', R0, short))
+    assert got.overturned and 0 < got.overturn_tau < 60 and math.isnan(got.late_amplitude)
+    assert math.isnan(got.net_slide)
+    assert got.rock_slide_share > 0
+    assert not run(sc.case_of('16', 'model', R0), 60.0).overturned
+    # Fig. 12 from a small tilt settles on pure rocking and stands even with them
+    stands = sc.run_printed(('12', 'printed', 'model', 'tilt 0.05', short))
+    assert not stands.overturned and 0 < stands.late_amplitude < 0.2
+    assert abs(stands.net_slide) < 0.1 and stands.rock_slide_share < 0.01
 
 
 def test_variants_and_starts_build_the_cases_they_name():
@@ -68,6 +146,7 @@ def test_variants_and_starts_build_the_cases_they_name():
     assert (c.rocking_impact, c.restitution, c.theta_norm0) == ('ratio', 0.912, 0.05)
     assert sc.case_of('15', 'paper-literal', 'rate 0.05').rocking_impact == 'paper'
     assert sc.case_of('15', 'model', R0) == sc.CASES['15']
+    assert sc.case_of('12', 'model', R0, 'printed').rock_slide_equations == 'printed'
 
 
 def test_horizon_rows_count_verdicts_that_change_with_the_run_length():

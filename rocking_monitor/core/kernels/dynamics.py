@@ -79,19 +79,60 @@ def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd, P):
     s phi_dd) / D``. Returns ``(alpha, u_ddot, f_y, normal_margin)``: angular acceleration
     [rad/s^2], base acceleration [m/s^2], normal force per unit mass [m/s^2], and ``D f_y``
     whose sign decides lift-off.
+
+    ``P[P_ROCK_SLIDE_EQS]`` other than the spec's (analysis only) swaps in the paper's
+    printed equations, see :func:`printed_rock_slide`; the kinematics of the pivot
+    (``u_ddot`` from ``x_ddot`` and ``alpha``) stay exact.
     """
     R = P[c.P_R]
     mu = P[c.P_MU_K]
     q = P[c.P_PSI] - sigma * theta
     s = math.sin(q)
     co = math.cos(q)
-    normal = g_eff - R * co * omega * omega - R * sigma * s * phi_dd
-    den = 1.0 + 3.0 * s * s + 3.0 * sigma * nu * mu * s * co
-    f_y = normal / den
-    alpha = -3.0 / R * sigma * (s + sigma * nu * mu * co) * f_y - phi_dd
-    x_ddot = -a_h - nu * mu * f_y
+    eqs = P[c.P_ROCK_SLIDE_EQS]
+    if eqs == c.ROCK_SLIDE_EQS_PRINTED:
+        alpha, x_ddot, f_y, normal = printed_rock_slide(sigma, nu, s, co, omega, a_h, g_eff,
+                                                        phi_dd, P)
+    else:
+        normal = g_eff - R * co * omega * omega - R * sigma * s * phi_dd
+        den = 1.0 + 3.0 * s * s + 3.0 * sigma * nu * mu * s * co
+        f_y = normal / den
+        alpha = -3.0 / R * sigma * (s + sigma * nu * mu * co) * f_y - phi_dd
+        friction = nu * mu * f_y
+        if eqs == c.ROCK_SLIDE_EQS_PRINTED_FRICTION:
+            friction *= sigma * co  # eq. 15's spurious S(Theta) cos psi(1 - |Theta|)
+        x_ddot = -a_h - friction
     u_ddot = x_ddot + R * (co * alpha + sigma * s * omega * omega)
     return alpha, u_ddot, f_y, normal
+
+
+@inline_kernel
+def printed_rock_slide(sigma, nu, s, co, omega, a_h, g_eff, phi_dd, P):
+    """The paper's eqs. 12-16 exactly as printed, in SI (analysis only: not physical).
+
+    ``Theta'' = -f_1``, ``X'' = -f_2 - 4/3 a_h/g`` with ``gamma = 3/4`` (eq. 16),
+    ``N = 1 + a_v/g - gamma c Theta'^2``, ``D = 1 + gamma s^2 + gamma S(Theta) S(x_o') mu_k
+    c s``, ``f_1 = S(Theta) (s + S(Theta) S(x_o') mu_k c) N / D`` and ``f_2 = S(Theta)
+    S(x_o') mu_k c N / (gamma D)``. With ``theta = psi Theta``, ``t = tau / p`` and
+    ``x = R X``: ``alpha = -psi p^2 f_1`` and ``x_ddot = -a_h - R p^2 f_2``. Against the
+    spec (§8, eq. 14 (a)-(c), eq. 15) this lacks the overall 1/psi in f_1 and the psi^2 on
+    the centripetal term, has the wrong gamma in D and the factor ``S(Theta) c`` on the
+    friction. The deck's rotation enters as in the spec. Returns ``(alpha, x_ddot, g N /
+    D, g N)`` [rad/s^2, m/s^2, m/s^2, m/s^2]; the last decides lift-off.
+    """
+    R = P[c.P_R]
+    psi = P[c.P_PSI]
+    mu = P[c.P_MU_K]
+    gamma = 0.75
+    # g N: Theta'^2 = omega^2 / (p psi)^2 and g gamma / p^2 = R, so g gamma c Theta'^2 = R c
+    # omega^2 / psi^2 (the spec's term is R c omega^2)
+    normal = g_eff - R * co * omega * omega / (psi * psi) - R * sigma * s * phi_dd
+    den = 1.0 + gamma * s * s + gamma * sigma * nu * mu * co * s
+    p2 = P[c.P_P] * P[c.P_P]
+    scale = normal / (P[c.P_G] * den)  # N / D
+    alpha = -psi * p2 * sigma * (s + sigma * nu * mu * co) * scale - phi_dd
+    x_ddot = -a_h - R * p2 * sigma * nu * mu * co * scale / gamma
+    return alpha, x_ddot, normal / den, normal
 
 
 @inline_kernel
