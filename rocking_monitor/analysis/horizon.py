@@ -4,7 +4,9 @@ With e = 1 the stroboscopic map of the rocking block preserves area: there is no
 and no steady state, and overturning is a first-passage event whose chance grows with the
 time allowed. A finding such as "all A_v >= 2 overturn" is then a statement about a horizon.
 This study runs the undamped sweeps (Figs. 2 and 5) at half, once, twice and ten times
-the reproduction's transient and judges each of their findings at each length.
+the reproduction's transient and judges each of their findings at each length, on the
+reproduction's ensemble: every point in a chaotic window is run as its members, and a
+finding's verdict is the share of the member sweeps that satisfy it (as in the main tables).
 """
 
 from __future__ import annotations
@@ -37,8 +39,8 @@ class HorizonRow:
 def study(settings, on_progress: Callable[[str, float], None] | None = None
           ) -> list[HorizonRow]:
     """Every undamped sweep's findings at each of ``FACTORS`` x ``settings.sweep_undamped``'s
-    transient (no exponents: the findings judged here are about amplitude and
-    overturning)."""
+    transient, judged on ``settings``' ensemble (no exponents: the findings judged here are
+    about amplitude and overturning)."""
     figures = [f for f in FIGURES if f.laws == LAWS_UNDAMPED and f.parameter is not None]
     rows: list[HorizonRow] = []
     jobs = [(f, factor) for f in figures for factor in FACTORS]
@@ -50,7 +52,9 @@ def study(settings, on_progress: Callable[[str, float], None] | None = None
         start, stop, step = fig.values
         values = np.round(np.arange(start, stop + 1e-9, step * settings.step_scale), 10)
         case = fig.base.with_(rocking_impact=LAWS_UNDAMPED[0])
-        res = bifurcation(case, fig.parameter, values, lengths, workers=settings.workers)
+        res = bifurcation(case, fig.parameter, values, lengths, workers=settings.workers,
+                          members=settings.members, member_shift=settings.member_shift,
+                          member_start=settings.member_start)
         ctx = {'self': res, 'period': case.period_tau, 'p': case.block().p}
         horizon = (lengths.n_transient + lengths.n_sampled) * case.period_tau
         for st in fig.statements:
@@ -68,9 +72,10 @@ def report_lines(rows: list[HorizonRow]) -> list[str]:
              'With e = 1 the stroboscopic map preserves area: there is no attractor and no '
              'steady state, and overturning is a first-passage event, more likely the longer '
              'the run. So each undamped sweep is run again at half, twice and ten times the '
-             'transient above, and its findings judged at each length (the damped sweeps '
-             'settle on attractors; their convergence with the transient is the table '
-             'above).', '',
+             'transient above, and its findings judged at each length on the same ensemble '
+             'as the main tables (the damped sweeps settle on attractors; their convergence '
+             'with the transient is the table above). The main tables give the undamped '
+             'verdicts at the transient they state.', '',
              '| figure | finding (paper) | ' + ' | '.join(
                  f'{t} periods (tau {h:.0f})' for t, h in sorted(
                      {(r.transient, r.horizon_tau) for r in rows})) + ' |']

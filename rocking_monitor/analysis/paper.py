@@ -503,9 +503,11 @@ class Settings:
     # damped sweeps: an exponent wherever it decides the class (not at a periodic orbit
     # reached to 1e-5), and the classes after twice the transient too (convergence)
     sweep: RunLengths = RunLengths(600, 100, 200, doubled=True, exponent_everywhere=False)
-    # undamped ones (no attractor; their run length is studied in analysis/horizon.py)
-    sweep_undamped: RunLengths = RunLengths(300, 100, 200, doubled=True,
-                                            exponent_everywhere=False)
+    # undamped ones: judged at this horizon, with no doubled transient. With e = 1 there is
+    # no attractor to converge to, so a verdict that changes when the run doubles is a
+    # statement about the horizon, not a transient too short; analysis/horizon.py judges
+    # those findings at four run lengths instead (issue #16, item 5)
+    sweep_undamped: RunLengths = RunLengths(300, 100, 200, exponent_everywhere=False)
     step_scale: int = 1          # take every n-th swept value (1: the paper's resolution)
     tau_end: float = 7096.0
     psd_start: float = 3000.0
@@ -878,7 +880,9 @@ def write_report(path: pathlib.Path, figures: list[Figure],
              'the finding; every rule is in `rocking_monitor/analysis/paper.py`.', '',
              f'Run lengths: damped sweeps {settings.sweep.n_transient} transient '
              f'(undamped {settings.sweep_undamped.n_transient}) + {settings.sweep.n_sampled} '
-             f'sampled periods per point, classified again after twice the transient, and '
+             f'sampled periods per point, the damped ones classified again after twice the '
+             'transient (the undamped ones have no attractor: their findings against the run '
+             'length are in the section "Undamped findings against the run length"), and '
              f'the largest exponent over {settings.sweep.n_lyapunov} periods after the '
              'transient where it decides the class (a point whose samples are not periodic, '
              'at rest or overturned), '
@@ -948,7 +952,7 @@ def write_report(path: pathlib.Path, figures: list[Figure],
             lines.append(f'* `{law}`: {ok} of {n} checked findings reproduced.')
     lines += ['', REASONS]
     path.write_text('\n'.join(lines) + '\n')
-    write_verdicts(path.with_name(VERDICTS), outcomes, settings, sliding)
+    write_verdicts(path.with_name(VERDICTS), outcomes, settings, sliding, horizons)
     return path
 
 
@@ -956,10 +960,12 @@ VERDICTS = 'verdicts.json'
 
 
 def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
-                   settings: Settings, sliding: list | None = None) -> pathlib.Path:
+                   settings: Settings, sliding=None, horizons: list | None = None
+                   ) -> pathlib.Path:
     """Every verdict of the report as JSON (``compare_verdicts`` reads two of them): per
     figure, law and finding, the verdict ("yes", "no", "n/a") and what was measured; the
-    sweeps' after twice the transient as ``transient x2``; the sliding-chaos statements."""
+    sweeps' after twice the transient as ``transient x2``; the undamped findings at each
+    horizon (``horizons``: law ``undamped at N periods``); the sliding-chaos statements."""
     import json
     rows = []
     for (number, law), o in outcomes.items():
@@ -972,6 +978,10 @@ def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
             rows.append({'figure': number, 'law': law + ', transient x2', 'finding': text,
                          'verdict': _fmt(ok), 'measured': measured,
                          'shares': [leading_share(measured)]})
+    for h in horizons or ():
+        rows.append({'figure': h.figure, 'law': f'undamped at {h.transient} periods',
+                     'finding': h.statement, 'verdict': _fmt(h.verdict),
+                     'measured': h.measured, 'shares': [leading_share(h.measured)]})
     if sliding:
         from rocking_monitor.analysis.sliding_chaos import statements
         for text, ok, measured in statements(sliding):

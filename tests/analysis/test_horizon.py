@@ -1,0 +1,61 @@
+"""The undamped findings against the run length: judged on the reproduction's ensemble with
+the real core, written to verdicts.json and compared like every other verdict; the
+undamped sweeps themselves are judged at their stated horizon, without a doubled window."""
+
+import json
+
+import pytest
+
+from rocking_monitor.analysis import horizon, paper
+from rocking_monitor.analysis.sweep import RunLengths
+
+TINY = paper.Settings(sweep_undamped=RunLengths(20, 10, 0, exponent_everywhere=False),
+                      step_scale=30, members=3, workers=1)
+
+
+@pytest.fixture(scope='module')
+def rows():
+    return horizon.study(TINY)
+
+
+def test_each_undamped_finding_is_judged_at_every_length_on_the_ensemble(rows):
+    lengths = sorted({r.transient for r in rows})
+    assert lengths == [10, 20, 40, 200]  # 0.5, 1, 2 and 10 times the transient
+    assert {r.figure for r in rows} == {'2', '5'}
+    per_length = {t: [r for r in rows if r.transient == t] for t in lengths}
+    assert len({len(v) for v in per_length.values()}) == 1  # the same findings at each
+    for r in rows:
+        share = paper.leading_share(r.measured)
+        assert share is not None and share[1] == TINY.members, r.measured
+        # the verdict follows the share by the rule of the main tables
+        k, n = share
+        want = True if k / n >= paper.SHARE_YES else False if k / n <= paper.SHARE_NO else None
+        assert r.verdict is want
+        assert 0 <= r.overturned <= r.points
+    # a longer run can only let more points overturn at the nominal realization's points
+    # (first passage): not guaranteed point by point, but over a tenfold horizon it grows
+    for fig in ('2', '5'):
+        over = {r.transient: r.overturned for r in rows if r.figure == fig}
+        assert over[200] >= over[10]
+
+
+def test_horizon_verdicts_are_written_and_compared_like_the_figures(rows, tmp_path):
+    a = paper.write_verdicts(tmp_path / 'a.json', {}, TINY, None, rows)
+    data = json.loads(a.read_text())
+    laws = {r['law'] for r in data['verdicts']}
+    assert laws == {f'undamped at {t} periods' for t in (10, 20, 40, 200)}
+    same = paper.compare_verdicts(a, a)
+    assert same.shared == len(rows) and not same.differ
+    flipped = data['verdicts'][0]
+    flipped['verdict'] = 'n/a' if flipped['verdict'] != 'n/a' else 'yes'
+    b = tmp_path / 'b.json'
+    b.write_text(json.dumps(data))
+    got = paper.compare_verdicts(a, b)
+    assert [d[0][1] for d in got.differ] == [flipped['law']]
+
+
+def test_undamped_sweeps_have_no_doubled_window_and_damped_ones_do():
+    s = paper.Settings()
+    assert s.sweep.doubled and not s.sweep_undamped.doubled
+    assert s.lengths_for('undamped') is s.sweep_undamped
+    assert s.lengths_for('housner') is s.sweep
