@@ -848,9 +848,9 @@ def convergence_lines(figures: list[Figure], outcomes: dict[tuple[str, str], Out
         return []
     changed = [r for r in rows if r[3] != r[4]]
     lines = ['## Sweeps: the findings when the transient doubles', '',
-             f'Every sweep point is classified on the {settings.sweep.n_sampled} samples '
-             'after its transient and, from the same run, on those after twice it. A finding '
-             'whose verdict changes between the two had too short a transient (a slow '
+             f'Every damped sweep point is classified on the {settings.sweep.n_sampled} '
+             'samples after its transient and, from the same run, on those after twice it. '
+             'A finding whose verdict changes between the two had too short a transient (a slow '
              'approach to an orbit, or a chaotic transient still going on): its verdict in '
              'the tables above is "n/a" (not converged).', '',
              '| figure | law | finding (paper) | after the transient | after twice it |',
@@ -869,8 +869,9 @@ def convergence_lines(figures: list[Figure], outcomes: dict[tuple[str, str], Out
 
 def write_report(path: pathlib.Path, figures: list[Figure],
                  outcomes: dict[tuple[str, str], Outcome], settings: Settings,
-                 sliding: list | None = None, horizons: list | None = None) -> pathlib.Path:
-    """The report: a table per figure, the sliding-chaos study (``sliding``: its cells),
+                 sliding=None, horizons: list | None = None) -> pathlib.Path:
+    """The report: a table per figure, the sliding-chaos study (``sliding``: a
+    ``sliding_chaos.Study``),
     the undamped findings against the run length (``horizons``: its rows), the summary
     and the reasons results can differ."""
     lines = ['# The paper reproduced', '',
@@ -965,7 +966,8 @@ def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
     """Every verdict of the report as JSON (``compare_verdicts`` reads two of them): per
     figure, law and finding, the verdict ("yes", "no", "n/a") and what was measured; the
     sweeps' after twice the transient as ``transient x2``; the undamped findings at each
-    horizon (``horizons``: law ``undamped at N periods``); the sliding-chaos statements."""
+    horizon other than the main tables' own (``horizons``: law ``undamped at N periods``);
+    the sliding-chaos statements (``sliding``: ``sliding_chaos.Study``)."""
     import json
     rows = []
     for (number, law), o in outcomes.items():
@@ -979,6 +981,8 @@ def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
                          'verdict': _fmt(ok), 'measured': measured,
                          'shares': [leading_share(measured)]})
     for h in horizons or ():
+        if h.transient == settings.sweep_undamped.n_transient:
+            continue  # the main table's own verdict: counted there, not twice
         rows.append({'figure': h.figure, 'law': f'undamped at {h.transient} periods',
                      'finding': h.statement, 'verdict': _fmt(h.verdict),
                      'measured': h.measured, 'shares': [leading_share(h.measured)]})
@@ -995,10 +999,11 @@ def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
 
 @dataclass
 class Comparison:
-    """Two reproductions' figure verdicts: how many findings both judged (``shared``), those
-    judged differently (``differ``) and those only one has (``missing``). The verdicts after
-    twice the transient are already in each sweep's verdict (n/a when they change), and the
-    sliding-chaos study does not depend on the set of realizations: neither is compared."""
+    """Two reproductions' figure verdicts and undamped findings at each run length: how many
+    findings both judged (``shared``), those judged differently (``differ``) and those only
+    one has (``missing``). The verdicts after twice the transient are already in each damped
+    sweep's verdict (n/a when they change), and the sliding-chaos study does not depend on
+    the set of realizations: neither is compared."""
 
     shared: int
     differ: list[tuple[tuple, tuple, tuple]]  # (figure, law, finding), (verdict, measured,

@@ -117,9 +117,10 @@ class Cell:
 @dataclass(frozen=True)
 class PrintedRun:
     """One run with the paper's printed rock-slide equations: whether and when it
-    overturned, the share of its samples in ROCK_SLIDE, and, if it stands, its largest
-    ``|Theta|`` over the last tenth of the run and its net slide at the end (in R; both NaN
-    once overturned)."""
+    overturned, or froze (``frozen``: ``'lift-off'`` or ``'stalled'``, with ``end_tau``), the
+    share of its samples in ROCK_SLIDE, and, if it stands to the end, its largest ``|Theta|``
+    over the last tenth of the run and its net slide (in R: at the end, and the least and
+    the most along the run; all NaN otherwise)."""
 
     figure: str
     equations: str
@@ -130,10 +131,29 @@ class PrintedRun:
     rock_slide_share: float
     late_amplitude: float
     net_slide: float
+    slide_min: float = math.nan
+    slide_max: float = math.nan
+    frozen: str = ''
+    end_tau: float = math.nan
+
+    @property
+    def stands(self) -> bool:
+        return not (self.overturned or self.frozen)
+
+    @property
+    def slides_one_way(self) -> bool:
+        """Standing with a net slide of at least ``MIN_ONE_WAY_SLIDE`` R that never went
+        back more than 2 % of it (the paper's rule, either way)."""
+        if not self.stands or abs(self.net_slide) < MIN_ONE_WAY_SLIDE:
+            return False
+        back = -self.slide_min if self.net_slide > 0 else self.slide_max
+        return back < 0.02 * abs(self.net_slide)
 
     def text(self) -> str:
         if self.overturned:
             return f'overturned (tau {self.overturn_tau:.0f})'
+        if self.frozen:
+            return f'{self.frozen} (tau {self.end_tau:.0f})'
         return (f'stands, |Theta| <= {self.late_amplitude:.3f}; slide {self.net_slide:+.2f} R; '
                 f'ROCK_SLIDE {100 * self.rock_slide_share:.2g} % of the time')
 
@@ -169,13 +189,18 @@ def run_printed(args: tuple) -> PrintedRun:
     res = run(case_of(figure, variant, start, equations), settings.tau_end + 1e-6,
               record_every=10)
     share = float(np.mean(np.asarray(res.mode) == codes.ROCK_SLIDE))
+    key = (figure, equations, variant, start)
     if res.overturned:
-        return PrintedRun(figure, equations, variant, start, True, float(overturn_tau(res)),
-                          share, math.nan, math.nan)
+        return PrintedRun(*key, True, float(overturn_tau(res)), share, math.nan, math.nan)
+    frozen = {codes.LIFTOFF: 'lift-off', codes.STALLED: 'stalled'}.get(int(res.final.mode), '')
+    if frozen:  # the run ends where the object froze: no late window to speak of
+        return PrintedRun(*key, False, math.nan, share, math.nan, math.nan, frozen=frozen,
+                          end_tau=float(res.tau[-1]))
     late = np.asarray(res.tau) >= 0.9 * settings.tau_end
-    return PrintedRun(figure, equations, variant, start, False, math.nan, share,
+    slide = (np.asarray(res.u) - res.u[0]) / res.block.R
+    return PrintedRun(*key, False, math.nan, share,
                       float(np.max(np.abs(np.asarray(res.theta_norm)[late]))),
-                      float((res.u[-1] - res.u[0]) / res.block.R))
+                      float(slide[-1]), float(slide.min()), float(slide.max()))
 
 
 def _run_all(job: tuple):
@@ -276,27 +301,44 @@ STATEMENTS = (
     ('the model is chaotic from rest at phase 1.5 at A_h 5.0 (Fig. 11)', _s_model_phase),
 )
 
+def _incomplete(runs: list[PrintedRun], figures: tuple[str, ...]) -> str:
+    """What is missing from the printed-equations table for ``figures`` ('' if nothing)."""
+    want = {(f, e, v, s) for f in figures for e in EQUATIONS for v in VARIANTS for s in STARTS}
+    have = {(r.figure, r.equations, r.variant, r.start) for r in runs}
+    return f'incomplete: {len(want & have)} of {len(want)} runs' if want - have else ''
+
+
 def _s_printed_overturn(runs: list[PrintedRun]):
+    missing = _incomplete(runs, PRINTED_FIGURES)
+    if missing:
+        return None, missing
     k = sum(1 for r in runs if r.overturned)
     per = ', '.join(f'Fig. {f} {sum(1 for r in runs if r.figure == f and r.overturned)} of '
                     f'{sum(1 for r in runs if r.figure == f)}' for f in PRINTED_FIGURES)
-    standing = [r for r in runs if not r.overturned]
+    frozen = [r for r in runs if r.frozen]
+    standing = [r for r in runs if r.stands]
     why = '' if not standing else (
         f'; the {len(standing)} that stand settle to |Theta| <= '
         f'{max(r.late_amplitude for r in standing):.3f} and spend at most '
         f'{100 * max(r.rock_slide_share for r in standing):.2g} % of the time in ROCK_SLIDE, '
         'the one mode the printed equations change')
-    return (bool(runs) and k == len(runs)), f'{k} of {len(runs)} runs overturn ({per}){why}'
+    if frozen:
+        why += f'; {len(frozen)} froze (' + ', '.join(sorted({r.frozen for r in frozen})) + ')'
+    return k == len(runs), f'{k} of {len(runs)} runs overturn ({per}){why}'
 
 
 def _s_printed_not_the_papers(runs: list[PrintedRun]):
     chosen = [r for r in runs if r.figure in ('15', '16')]
+    missing = _incomplete(chosen, ('15', '16'))
+    if missing:
+        return None, missing
     k = sum(1 for r in chosen if r.overturned)
-    sliding = [r for r in chosen if not r.overturned and abs(r.net_slide) >= MIN_ONE_WAY_SLIDE]
-    slides = ', '.join(f'{r.net_slide:+.2f} R' for r in chosen if not r.overturned)
-    return (bool(chosen) and not sliding), (
+    standing = [r for r in chosen if r.stands]
+    sliding = [r for r in standing if r.slides_one_way]
+    slides = ', '.join(f'{r.net_slide:+.2f} R' for r in standing)
+    return not sliding, (
         f'{k} of {len(chosen)} runs of Figs. 15 and 16 overturn, and {len(sliding)} of the '
-        f'{len(chosen) - k} that stand slide one way by {MIN_ONE_WAY_SLIDE} R or more'
+        f'{len(standing)} that stand slide one way by {MIN_ONE_WAY_SLIDE} R or more'
         + (f' (net slides {slides})' if slides else '')
         + '; the paper shows both standing and sliding one way')
 
@@ -310,8 +352,9 @@ PRINTED_STATEMENTS = (
 )
 
 
-def statements(result: Study) -> list[tuple[str, bool, str]]:
-    """Every measured statement: ``(text, confirmed, what was measured)``."""
+def statements(result: Study) -> list[tuple[str, bool | None, str]]:
+    """Every measured statement: ``(text, confirmed, what was measured)``; confirmed is None
+    when the runs it needs are not all there."""
     return ([(text, *rule(result.cells)) for text, rule in STATEMENTS]
             + [(text, *rule(result.printed)) for text, rule in PRINTED_STATEMENTS])
 
@@ -383,7 +426,8 @@ def report_lines(result: Study) -> list[str]:
     lines += printed_lines(result.printed)
     lines += ['### The statements measured from outside, checked with this core', '']
     for text, ok, what in statements(result):
-        lines.append(f'* {"**confirmed**" if ok else "**not confirmed**"}: {text}. '
+        verdict = {True: 'confirmed', False: 'not confirmed', None: 'n/a'}[ok]
+        lines.append(f'* **{verdict}**: {text}. '
                      f'Measured: {what}.')
     ranking = most_likely(cells)
     lines += ['', '### Which model the paper most likely used for its sliding figures', '',

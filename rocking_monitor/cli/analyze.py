@@ -174,7 +174,8 @@ def _reproduce(args, case):
     # class, the doubled transient, the ensembles); --full lengthens every run
     default = Settings()
     full = dict(sweep=RunLengths(1200, 300, 1000, True, False),
-                sweep_undamped=RunLengths(500, 300, 1000, True, False)) if args.full else {}
+                sweep_undamped=RunLengths(500, 300, 1000, exponent_everywhere=False)
+                ) if args.full else {}
     settings = Settings(**full,
                         step_scale=1 if args.full else args.step_scale,
                         lyapunov_periods=10000 if args.full else default.lyapunov_periods,

@@ -32,20 +32,21 @@ def test_each_undamped_finding_is_judged_at_every_length_on_the_ensemble(rows):
         want = True if k / n >= paper.SHARE_YES else False if k / n <= paper.SHARE_NO else None
         assert r.verdict is want
         assert 0 <= r.overturned <= r.points
-    # a longer run can only let more points overturn at the nominal realization's points
-    # (first passage): not guaranteed point by point, but over a tenfold horizon it grows
+    # the nominal realization run longer is the same trajectory continued: a point that
+    # overturned within the shorter run has overturned in the longer one too
     for fig in ('2', '5'):
         over = {r.transient: r.overturned for r in rows if r.figure == fig}
-        assert over[200] >= over[10]
+        assert over[10] <= over[20] <= over[40] <= over[200]
 
 
 def test_horizon_verdicts_are_written_and_compared_like_the_figures(rows, tmp_path):
     a = paper.write_verdicts(tmp_path / 'a.json', {}, TINY, None, rows)
     data = json.loads(a.read_text())
     laws = {r['law'] for r in data['verdicts']}
-    assert laws == {f'undamped at {t} periods' for t in (10, 20, 40, 200)}
+    # the run length of the main tables is judged there: not written twice
+    assert laws == {f'undamped at {t} periods' for t in (10, 40, 200)}
     same = paper.compare_verdicts(a, a)
-    assert same.shared == len(rows) and not same.differ
+    assert same.shared == sum(1 for r in rows if r.transient != 20) and not same.differ
     flipped = data['verdicts'][0]
     flipped['verdict'] = 'n/a' if flipped['verdict'] != 'n/a' else 'yes'
     b = tmp_path / 'b.json'

@@ -77,8 +77,10 @@ def _printed(changes):
 
 
 STANDS = dict(overturned=False, overturn_tau=math.nan, rock_slide_share=1e-4,
-              late_amplitude=0.062, net_slide=-0.03)
-SLIDES = dict(STANDS, net_slide=0.4, rock_slide_share=0.2)
+              late_amplitude=0.062, net_slide=-0.03, slide_min=-0.05, slide_max=0.01)
+SLIDES = dict(STANDS, net_slide=0.4, slide_min=-0.001, slide_max=0.41, rock_slide_share=0.2)
+LIFTS = dict(STANDS, late_amplitude=math.nan, net_slide=math.nan, frozen='lift-off',
+             end_tau=12.0)
 
 
 @pytest.mark.parametrize('rule, failing', [
@@ -89,8 +91,28 @@ def test_each_printed_statement_passes_and_fails_where_it_should(rule, failing):
     assert rule(_printed({}))[0] is True
     ok, measured = rule(_printed(failing))
     assert ok is False and ('of 120' in measured or 'of 80' in measured)
-    assert rule([])[0] is False  # no runs confirm nothing
+    assert rule([])[0] is None  # no runs: neither confirmed nor not
     assert any(r is rule for _, r in sc.PRINTED_STATEMENTS)
+
+
+def test_printed_statements_need_every_run_and_count_frozen_and_wandering_runs_right():
+    some = [r for r in _printed({}) if r.figure != '12']
+    ok, measured = sc._s_printed_overturn(some)
+    assert ok is None and measured == 'incomplete: 80 of 120 runs'
+    assert sc._s_printed_not_the_papers(some)[0] is True  # it needs Figs. 15 and 16 only
+    assert sc._s_printed_not_the_papers(some[1:])[0] is None
+    # a lift-off neither overturns nor stands
+    ok, measured = sc._s_printed_overturn(_printed({('16', 'printed', 'model', R0): LIFTS}))
+    assert ok is False and '119 of 120' in measured and '1 froze (lift-off)' in measured
+    assert 'that stand' not in measured
+    # a slide that went back and forth is not one way, however far it ends
+    wanders = dict(SLIDES, slide_min=-0.3)
+    assert sc._s_printed_not_the_papers(_printed({('15', 'printed', 'model', R0):
+                                                  wanders}))[0] is True
+    backwards = dict(SLIDES, net_slide=-0.4, slide_min=-0.41, slide_max=0.001)
+    assert sc._s_printed_not_the_papers(_printed({('15', 'printed', 'model', R0):
+                                                  backwards}))[0] is False
+    assert sc.PrintedRun('16', 'printed', 'model', R0, **LIFTS).text() == 'lift-off (tau 12)'
 
 
 def test_a_fig_12_run_that_stands_does_not_change_the_verdict_on_figs_15_and_16():

@@ -53,6 +53,23 @@ def test_printed_equations_are_eqs_14_and_15_as_the_paper_prints_them():
         assert x_ddot / (b.R * b.p ** 2) == pytest.approx(want_xx, rel=1e-12, abs=1e-12)
 
 
+def test_the_deck_rotation_enters_the_printed_equations_as_it_enters_the_spec():
+    """The paper has no deck rotation: both variants take it as the spec does, in the normal
+    force (its moment about the CM, ``-R sigma s phi_dd``) and in the relative rate."""
+    b = BLOCK
+    sigma, nu, th, om, phi_dd = 1.0, -1.0, 0.1, 0.2, 0.3
+    s, co = math.sin(b.psi - th), math.cos(b.psi - th)
+    for equations, centripetal in (('printed', 1.0 / b.psi ** 2), ('printed-friction', 1.0)):
+        P = _params(equations)
+        still = rock_slide_accels(sigma, nu, th, om, 0.0, b.g, 0.0, P)
+        turning = rock_slide_accels(sigma, nu, th, om, 0.0, b.g, phi_dd, P)
+        assert still[3] == pytest.approx(b.g - b.R * co * om ** 2 * centripetal, rel=1e-12)
+        assert turning[3] - still[3] == pytest.approx(-b.R * sigma * s * phi_dd, rel=1e-12)
+        # alpha scales with the normal force, less the deck's own angular acceleration
+        assert turning[0] + phi_dd == pytest.approx(still[0] * turning[3] / still[3],
+                                                    rel=1e-12)
+
+
 def test_printed_friction_changes_only_the_friction_force_by_s_theta_cos():
     P_spec, P_fric = _params('spec'), _params('printed-friction')
     b = BLOCK

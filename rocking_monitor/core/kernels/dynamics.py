@@ -110,7 +110,9 @@ def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd, P):
 def printed_rock_slide(sigma, nu, s, co, omega, a_h, g_eff, phi_dd, P):
     """The paper's eqs. 12-16 exactly as printed, in SI (analysis only: not physical).
 
-    ``Theta'' = -f_1``, ``X'' = -f_2 - 4/3 a_h/g`` with ``gamma = 3/4`` (eq. 16),
+    ``Theta'' = -f_1``, ``X'' = -f_2 - 4/3 a_h/g`` with ``gamma = 3/4`` (eq. 16), ``S(Theta) =
+    sigma`` and ``S(x_o') = nu``, the sign of the pivot's slip velocity (the corrected eq. 20:
+    the printed one lacks ``Theta'``),
     ``N = 1 + a_v/g - gamma c Theta'^2``, ``D = 1 + gamma s^2 + gamma S(Theta) S(x_o') mu_k
     c s``, ``f_1 = S(Theta) (s + S(Theta) S(x_o') mu_k c) N / D`` and ``f_2 = S(Theta)
     S(x_o') mu_k c N / (gamma D)``. With ``theta = psi Theta``, ``t = tau / p`` and
