@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 
-.PHONY: setup demo test lint bench report screenshot clean
+.PHONY: setup demo test lint bench report other-toolchain screenshot clean
 
 setup: $(VENV)/.installed
 	@bash tools/build_msgs.sh $(VENV)
@@ -38,6 +38,9 @@ bench: setup
 
 report: setup
 	$(PY) tools/write_report.py
+
+other-toolchain: setup
+	$(PY) tools/other_toolchain.py
 
 screenshot: setup
 	@command -v chromium >/dev/null || (apt-get install -y -q chromium >/dev/null || sudo apt-get install -y -q chromium)

@@ -25,6 +25,10 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 SECOND_START = 12  # the second set: A_h + k x 1e-6 for 12 <= k < 24
+# another compiler and numpy than requirements.txt's (numba 0.68.1, LLVM 22, numpy 2.4.6)
+OTHER_TOOLCHAIN = ('numba==0.61.2', 'numpy==2.2.6')
+OTHER_EXTRAS = ('scipy', 'matplotlib')  # what `analyze reproduce` needs besides
+OTHER_VENV = ROOT / 'build' / 'other_toolchain'
 
 CPU_CHECK = '''
 import sys, numpy as np
@@ -53,6 +57,48 @@ def cpu_targets_agree() -> tuple[bool, int]:
     return bool(np.array_equal(got[0], got[1])), int(got[0].shape[1])
 
 
+def other_toolchain_python() -> pathlib.Path | None:
+    """A virtual environment with ``OTHER_TOOLCHAIN`` (made once under build/, again if an
+    earlier try left it broken), or None when it cannot be installed (no package index)."""
+    python = OTHER_VENV / 'bin' / 'python'
+    if python.exists() and subprocess.run([str(python), '-c', 'import numba, scipy, matplotlib'],
+                                          capture_output=True).returncode == 0:
+        return python
+    if subprocess.run([sys.executable, '-m', 'venv', '--clear', str(OTHER_VENV)]).returncode:
+        return None
+    if subprocess.run([str(python), '-m', 'pip', 'install', '-q', *OTHER_TOOLCHAIN,
+                       *OTHER_EXTRAS]).returncode:
+        return None
+    return python
+
+
+def other_toolchain_agrees() -> str:
+    """The chaotic Fig. 3 run compiled by another numba, LLVM and numpy: the same bits?"""
+    import os
+    import tempfile
+
+    import numpy as np
+    python = other_toolchain_python()
+    if python is None:
+        return f'not checked ({", ".join(OTHER_TOOLCHAIN)} could not be installed)'
+    versions = subprocess.run([str(python), '-c', 'import numba, numpy, llvmlite.binding as b; '
+                               'print(numba.__version__, ".".join(map(str, '
+                               'b.llvm_version_info)), numpy.__version__)'],
+                              capture_output=True, text=True, check=True).stdout.split()
+    with tempfile.TemporaryDirectory() as tmp:
+        got = []
+        for exe, env in ((sys.executable, {}),
+                         (str(python), {'PYTHONPATH': str(ROOT),
+                                        'NUMBA_CACHE_DIR': f'{tmp}/cache'})):
+            path = f'{tmp}/{len(got)}.npy'
+            subprocess.run([exe, '-c', CPU_CHECK, path], cwd=ROOT, check=True,
+                           env={**os.environ, **env})
+            got.append(np.load(path))
+    same = bool(np.array_equal(got[0], got[1]))
+    return (f'{"bit for bit the same" if same else "DIFFERENTLY"} with numba {versions[0]}, '
+            f'LLVM {versions[1]} and numpy {versions[2]}')
+
+
 def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
     """The report's section on what two machines would see."""
     sys.path.insert(0, str(ROOT))
@@ -60,13 +106,16 @@ def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
     cmp = compare_verdicts(first, second)
     diffs = cmp.lines()
     same, n = cpu_targets_agree()
+    toolchain = other_toolchain_agrees()
     lines = ['## Two machines, two sets of realizations', '',
              f'The compiled core computes the chaotic Fig. 3 run ({n} Poincare samples) '
              + ('bit for bit the same' if same else 'DIFFERENTLY')
              + ' for this CPU and for a generic x86-64 target (no AVX, no FMA: numba '
-             'contracts no multiply-add without fastmath), so machines with the same locked '
+             'contracts no multiply-add without fastmath), and '
+             f'{toolchain} (`make other-toolchain` runs the whole reproduction with them and '
+             'compares its verdicts), so machines with the same locked '
              'versions compute the same trajectories. What can differ between machines '
-             '(another libm or LLVM) is a round-off change, and that is what a second set of '
+             '(another libm) is a round-off change, and that is what a second set of '
              f'realizations is: the whole reproduction run again with A_h + k x 1e-6 for '
              f'{SECOND_START} <= k < {2 * SECOND_START} (`analyze reproduce --member-start '
              f'{SECOND_START}`) gives the same verdict for {cmp.agree} of {cmp.shared} '
@@ -74,10 +123,11 @@ def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
              'each run length; the sliding-chaos study is the same in both by construction, '
              'and each damped sweep verdict already includes twice its transient). '
              f'Opposite verdicts (yes in one set, no in the other): {cmp.opposite}. '
-             f'Differences with a share in both sets: {cmp.testable}; of them '
-             f'{cmp.within_sampling} are shares that two ensembles of 12 could give for the '
-             f'same underlying share (Fisher\'s exact test, p >= 0.05 in every window: a '
-             f'threshold crossed by sampling, not a change).', '']
+             f'Differences with a share in both sets: {cmp.testable}; '
+             f'{cmp.within_sampling} of them {"is" if cmp.within_sampling == 1 else "are"} '
+             'shares that two ensembles of 12 could give for the same underlying share '
+             "(Fisher's exact test, p >= 0.05 in every window: a threshold crossed by "
+             'sampling, not a change).', '']
     if diffs:
         lines += ['Those that differ:', ''] + [f'* {d}' for d in diffs] + ['']
     lines += ['To check on another machine: run `rocking-monitor analyze reproduce --out '

@@ -138,14 +138,26 @@ def _modes_include(*periods):
     return check
 
 
+def _standing_amplitude(theta_norm: np.ndarray) -> tuple[float, str]:
+    """The largest ``|Theta|`` over the Poincare samples of the points that stand (samples
+    after an overturn are NaN), and its text. Where every sample is gone, every point
+    overturned: the amplitude is the overturning angle's, 1 ("all overturn"). NaN for no
+    points at all."""
+    a = np.abs(np.asarray(theta_norm, dtype=float))
+    if a.size == 0:
+        return math.nan, 'nan'
+    standing = a[np.isfinite(a)]
+    if standing.size == 0:
+        return 1.0, 'all overturn'
+    return float(standing.max()), f'{standing.max():.3f}'
+
+
 def _small_below(limit_value, amplitude):
     def check(ctx):
         res = ctx['self']
-        v = _values(res)
-        sel = v < limit_value
-        amp = float(np.nanmax(np.abs(res.theta_norm[sel]))) if sel.any() else math.nan
+        amp, text = _standing_amplitude(res.theta_norm[_values(res) < limit_value])
         return amp < amplitude, f'max |Theta| at the Poincare samples below {limit_value}: ' \
-                                f'{amp:.3f}'
+                                f'{text}'
     return check
 
 
@@ -181,9 +193,9 @@ def _grows_with_parameter(ctx):
     v = _values(res)
     mid = 0.5 * (v[0] + v[-1])
     lo, hi = v < mid, v >= mid
-    amp = lambda sel: float(np.nanmax(np.abs(res.theta_norm[sel])))  # noqa: E731
-    ok = amp(hi) > amp(lo) and res.overturned[hi].mean() >= res.overturned[lo].mean()
-    return ok, (f'max |Theta| {amp(lo):.3f} below {mid:g}, {amp(hi):.3f} above; '
+    (a_lo, t_lo), (a_hi, t_hi) = (_standing_amplitude(res.theta_norm[s]) for s in (lo, hi))
+    ok = bool(a_hi > a_lo and res.overturned[hi].mean() >= res.overturned[lo].mean())
+    return ok, (f'max |Theta| {t_lo} below {mid:g}, {t_hi} above; '
                 f'overturned fraction {res.overturned[lo].mean():.2f} / '
                 f'{res.overturned[hi].mean():.2f}; ' + _overturn_summary(res))
 
@@ -255,9 +267,9 @@ def _smaller_than(other_key, factor=1.0):
         res, other = ctx['self'], ctx.get(other_key)
         if other is None:
             return None, f'needs {other_key}'
-        a = float(np.nanmax(np.abs(res.theta_norm))) if isinstance(res, SweepResult) else \
+        a = _standing_amplitude(res.theta_norm)[0] if isinstance(res, SweepResult) else \
             res.max_theta_norm
-        b = float(np.nanmax(np.abs(other.theta_norm))) if isinstance(other, SweepResult) \
+        b = _standing_amplitude(other.theta_norm)[0] if isinstance(other, SweepResult) \
             else other.max_theta_norm
         return a < factor * b, f'max |Theta| {a:.3f} here vs {b:.3f} in {other_key}'
     return check

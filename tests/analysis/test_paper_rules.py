@@ -166,6 +166,28 @@ def test_sweep_rules_pass_and_fail():
     assert not _verdict(paper._small_below(2.5, 0.1), small)
 
 
+def test_amplitude_rules_read_a_half_where_every_point_overturned_as_overturned():
+    """Samples after an overturn are NaN: a range where every point overturned has the
+    overturning angle's amplitude, said so, and no NaN warning on the way."""
+    import warnings
+    P, OV = PERIODIC, 'overturned'
+    gone = [np.nan] * 5
+    up = _sweep([P, P, OV, OV], theta=[[0.05] * 5, [0.2] * 5, gone, gone],
+                overturned=[False, False, True, True], values=[1.0, 1.5, 2.0, 2.5])
+    down = _sweep([OV, OV, P, P], theta=[gone, gone, [0.05] * 5, [0.2] * 5],
+                  overturned=[True, True, False, False], values=[1.0, 1.5, 2.0, 2.5])
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        ok, text = paper._grows_with_parameter(_ctx(up))
+        assert ok is True and 'max |Theta| 0.200 below 1.75, all overturn above' in text
+        assert paper._grows_with_parameter(_ctx(down))[0] is False
+        ok, text = paper._small_below(1.75, 0.1)(_ctx(down))
+        assert ok is False and text.endswith('below 1.75: all overturn')
+        assert paper._small_below(1.75, 0.3)(_ctx(up))[0] is True
+    assert paper._standing_amplitude(np.array([[0.1, np.nan], [0.3, 0.2]]))[0] == 0.3
+    assert np.isnan(paper._standing_amplitude(np.empty((0, 5)))[0])
+
+
 # --- verdicts over an ensemble ---------------------------------------------------------------
 def _ensemble(overturned):
     nominal = _case_run(overturned=overturned[0])
