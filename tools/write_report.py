@@ -124,8 +124,9 @@ def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
              'and each damped sweep verdict already includes twice its transient). '
              f'Opposite verdicts (yes in one set, no in the other): {cmp.opposite}. '
              f'Differences with a share in both sets: {cmp.testable}; '
-             f'{cmp.within_sampling} of them {"is" if cmp.within_sampling == 1 else "are"} '
-             'shares that two ensembles of 12 could give for the same underlying share '
+             f'{cmp.within_sampling} of them '
+             f'{"is a pair" if cmp.within_sampling == 1 else "are pairs"} of shares that two '
+             'ensembles of 12 could give for the same underlying share '
              "(Fisher's exact test, p >= 0.05 in every window: a threshold crossed by "
              'sampling, not a change).', '']
     if diffs:
