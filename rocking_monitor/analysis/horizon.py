@@ -77,7 +77,7 @@ def report_lines(rows: list[HorizonRow]) -> list[str]:
              'with the transient is the table above). The main tables give the undamped '
              'verdicts at the transient they state.', '',
              '| figure | finding (paper) | ' + ' | '.join(
-                 f'{t} periods (tau {h:.0f})' for t, h in sorted(
+                 f'{t} periods (run to tau {h:.0f})' for t, h in sorted(
                      {(r.transient, r.horizon_tau) for r in rows})) + ' |']
     lengths = sorted({r.transient for r in rows})
     lines.append('|---|---|' + '---|' * len(lengths))

@@ -78,6 +78,7 @@ class CaseRun:
     spectral_flatness: float
     members: list[CaseRun] = field(default_factory=list)  # the ensemble, this run first
     transient: Transient | None = None  # before the final state (None: it never settles)
+    net_slide_max: float = math.nan     # [R] the largest net slide along the run
 
     @property
     def label(self) -> str:
@@ -366,18 +367,34 @@ def _period_is(m):
 def _amplitude_about(value, rel):
     def check(ctx):
         r = ctx['self']
-        a = float(np.max(np.abs(r.section.theta_norm))) if r.section.theta_norm.size else \
-            math.nan
+        if not r.section.theta_norm.size:
+            return False, 'no Poincare samples: overturned before they start'
+        a = float(np.max(np.abs(r.section.theta_norm)))
         return abs(a - value) <= rel * value, f'max |Theta| at the Poincare samples {a:.3f}'
     return check
 
 
-def _slides_one_way(ctx):
-    r = ctx['self']
-    ok = (r.net_slide_final >= MIN_ONE_WAY_SLIDE
-          and r.net_slide_min > -0.02 * abs(r.net_slide_final))
-    return ok, (f'net slide u/R: final {r.net_slide_final:.3f} (at least {MIN_ONE_WAY_SLIDE} '
-                f'needed), minimum {r.net_slide_min:.4f}')
+def slid_one_way(final: float, least: float, most: float, positive: bool) -> bool:
+    """A net slide (in R) of at least ``MIN_ONE_WAY_SLIDE`` that never went back by more
+    than 2 % of it: ``least``/``most`` are the smallest and largest net slide along the run;
+    ``positive``: only in the +x direction ("sliding always positive"), else either way."""
+    if final >= MIN_ONE_WAY_SLIDE:
+        return least > -0.02 * final
+    return not positive and final <= -MIN_ONE_WAY_SLIDE and most < 0.02 * -final
+
+
+def _slides_one_way_rule(positive: bool):
+    def check(ctx):
+        r = ctx['self']
+        ok = slid_one_way(r.net_slide_final, r.net_slide_min, r.net_slide_max, positive)
+        return ok, (f'net slide u/R: final {r.net_slide_final:.3f} (at least '
+                    f'{MIN_ONE_WAY_SLIDE} needed{", positive" if positive else ", either way"}'
+                    f'), least {r.net_slide_min:.4f}, most {r.net_slide_max:.4f}')
+    return check
+
+
+_slides_one_way = _slides_one_way_rule(positive=True)
+_slides_either_way = _slides_one_way_rule(positive=False)
 
 
 def _no_slide_period(key, m):
@@ -412,8 +429,8 @@ FIGURES: tuple[Figure, ...] = (
            )),
     Figure('4', 'undamped overturning twin of Fig. 3', Case(A_h=3.957, Omega=15.708),
            LAWS_UNDAMPED, statements=(
-               Statement('overturns (A_h differs from Fig. 3 in the fifth significant '
-                         'figure)', _overturns),
+               Statement('overturns (A_h 3.957, Fig. 3\'s 3.958: "a unit difference in the '
+                         'fifth significant figure")', _overturns),
            )),
     Figure('5', 'undamped, vertical excitation added (caption: Omega 15.807, read as the '
            'text\'s 15.708)', Case(A_h=3.0, Omega=15.708),
@@ -499,7 +516,7 @@ FIGURES: tuple[Figure, ...] = (
                Statement('chaotic response', _chaotic),
                Statement('largest Lyapunov exponent 1.76 (up from 1.04 without sliding)',
                          _lyapunov_is(1.76)),
-               Statement('sliding occurs in one direction only', _slides_one_way),
+               Statement('sliding occurs in one direction only', _slides_either_way),
                Statement('rocking amplitude reduced significantly compared with Fig. 10',
                          _smaller_than('10', 0.8)),
            ), needs=('10',)),
@@ -567,7 +584,7 @@ def case_run(case: Case, settings: Settings, record_every: int = 1):
         max_theta_norm=float(np.max(np.abs(sec.theta_norm))) if sec.theta_norm.size
         else math.nan, net_slide_min=float(net.min()), net_slide_final=float(net[-1]),
         overturned=res.overturned, spectral_flatness=spec.spectral_flatness(),
-        transient=transient)
+        transient=transient, net_slide_max=float(net.max()))
 
 
 def _member(args: tuple) -> CaseRun:
@@ -805,13 +822,15 @@ REASONS = """\
 ## Why our results can differ from the paper's
 
 * **Impact law.** The paper's printed impact equations (eqs. 21-31) contain typos; the spec
-  corrects them (spec section 8). Its figures appear to have been computed with its literal
-  law, in which e from eq. 26 enters eq. 24 so that pure rocking loses 1 - e_H^4 of its
-  energy per impact instead of Housner's 1 - e_H^2 (spec D2b). We therefore run every damped
-  figure with both laws and say which one reproduces each finding.
-* **Sensitivity.** Near-critical and chaotic responses change with the fourth digit of the
-  restitution and with the initial state (the paper's Figs. 3 and 4 differ in the fifth
-  significant figure of A_h). The paper does not give its initial conditions; we start every
+  corrects them (spec section 8). Read literally, e from eq. 26 enters eq. 24 so that pure
+  rocking loses 1 - e_H^4 of its energy per impact instead of Housner's 1 - e_H^2 (spec
+  D2b). Which law the paper used is not stated, so every damped figure is run with both and
+  the tables say which one reproduces each finding (the summary gives the totals; the
+  sliding-chaos study does the same per figure for the impact laws with friction).
+* **Sensitivity.** Near-critical and chaotic responses change under a 1e-6 change of A_h
+  (the ensembles above) and with the initial state (the paper's Figs. 3 and 4 differ by
+  0.001 in A_h, 3.958 against 3.957, which the paper calls the fifth significant figure).
+  The paper does not give its initial conditions; we start every
   run at rest at tau = 0 with the excitation phase 0.
 * **Transients.** Long chaotic transients that end on a periodic orbit are common here; the
   paper's PSD window (tau 3000-7096) and our Poincare samples (taken in the same window for

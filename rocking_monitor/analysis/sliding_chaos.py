@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocking_monitor.analysis.case import Case, run
-from rocking_monitor.analysis.paper import FIGURES, MIN_ONE_WAY_SLIDE, case_run
+from rocking_monitor.analysis.paper import FIGURES, MIN_ONE_WAY_SLIDE, case_run, slid_one_way
 from rocking_monitor.analysis.poincare import overturn_tau
 from rocking_monitor.core import codes
 
@@ -109,7 +109,7 @@ class Cell:
                  if self.chaotic_transient else '')
         if self.overturned:
             return f'{first}overturned (tau {self.overturn_tau:.0f})'
-        lam = f'{self.exponent:+.3f} +- {self.stderr:.3f}' if math.isfinite(
+        lam = f'{self.exponent:+.3f} +- {2.0 * self.stderr:.3f}' if math.isfinite(
             self.exponent) else 'n/a'
         return f'{first}{self.label}; lambda {lam}; slide {self.net_slide:+.2f} R'
 
@@ -144,10 +144,8 @@ class PrintedRun:
     def slides_one_way(self) -> bool:
         """Standing with a net slide of at least ``MIN_ONE_WAY_SLIDE`` R that never went
         back more than 2 % of it (the paper's rule, either way)."""
-        if not self.stands or abs(self.net_slide) < MIN_ONE_WAY_SLIDE:
-            return False
-        back = -self.slide_min if self.net_slide > 0 else self.slide_max
-        return back < 0.02 * abs(self.net_slide)
+        return self.stands and slid_one_way(self.net_slide, self.slide_min, self.slide_max,
+                                            positive=False)
 
     def text(self) -> str:
         if self.overturned:
@@ -403,6 +401,19 @@ def printed_lines(runs: list[PrintedRun]) -> list[str]:
     return lines
 
 
+def per_figure(cells: list[Cell]) -> list[tuple[str, list[str], int, int]]:
+    """Per figure, the variants whose runs show what the paper reports from the most starts:
+    ``(figure, variants, starts that fit, starts)``; no variant when none fits from any."""
+    out = []
+    for figure, test in PAPER_FINDINGS.items():
+        fits = {v: sum(1 for c in cells if c.figure == figure and c.variant == v and test(c))
+                for v in VARIANTS}
+        best = max(fits.values(), default=0)
+        out.append((figure, [v for v, k in fits.items() if k == best and best > 0], best,
+                    len(STARTS)))
+    return out
+
+
 def report_lines(result: Study) -> list[str]:
     """The report's section: the tables, the measured statements confirmed or corrected,
     and which model fits the paper's sliding figures best."""
@@ -410,7 +421,9 @@ def report_lines(result: Study) -> list[str]:
     lines = ['## Sliding chaos: impact law x start x figure', '',
              'Each sliding case under each impact-law variant (analysis only; never in the '
              'node) from four starts, classified by its largest Lyapunov exponent (per unit '
-             'tau, with its standard error); one run per cell at the reproduction\'s lengths.',
+             'tau, +- twice its standard error as in the tables above); one run per cell at '
+             'the reproduction\'s lengths, not an ensemble: a cell whose exponent is within '
+             'its +- of 0.01 is borderline.',
              '']
     for v, (_, what) in VARIANTS.items():
         lines.append(f'* **{v}**: {what}')
@@ -435,7 +448,11 @@ def report_lines(result: Study) -> list[str]:
               'A_h 5.0, 12, 15 and 16; Fig. 16 not overturning), per variant: ' +
               ', '.join(f'{v} {k}/{n}' for v, k, n in ranking) + '.']
     best = ranking[0]
-    lines.append(f'The best fit is **{best[0]}** ({best[1]} of {best[2]}); '
+    lines.append('Per figure, the variants that show it from the most starts: ' + '; '.join(
+        f'Fig. {f}: ' + (f'{" or ".join(vs)} ({k} of {n} starts)' if vs else
+                         f'none, from any of the {n} starts')
+        for f, vs, k, n in per_figure(cells)) + '.')
+    lines.append(f'Over all four, the best fit is **{best[0]}** ({best[1]} of {best[2]}); '
                  + ('no variant reproduces them all: the paper\'s sliding figures are not the '
                     'output of any one of these laws from one start.' if best[1] < best[2]
                     else 'it reproduces every one.'))

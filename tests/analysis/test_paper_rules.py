@@ -65,12 +65,14 @@ def _lyap(per_time, stderr=0.01):
 
 
 def _case_run(kind=PERIODIC, m=1, lam=-0.5, stderr=0.01, overturned=False, theta=0.1,
-              slide_final=0.0, slide_min=0.0, max_theta=0.2):
+              slide_final=0.0, slide_min=0.0, max_theta=0.2, slide_max=None):
     sec = SimpleNamespace(theta_norm=np.full(10, theta))
     return paper.CaseRun(section=sec, classification=Classification(kind, 1, m),
                          lyapunov=_lyap(lam, stderr), max_theta_norm=max_theta,
                          net_slide_min=slide_min, net_slide_final=slide_final,
-                         overturned=overturned, spectral_flatness=0.1)
+                         overturned=overturned, spectral_flatness=0.1,
+                         net_slide_max=max(0.0, slide_final) if slide_max is None
+                         else slide_max)
 
 
 def _ctx(result, **others):
@@ -98,6 +100,11 @@ SINGLE = [
     ('slides one way', paper._slides_one_way, _case_run(slide_final=2.0, slide_min=-0.01),
      [_case_run(slide_final=1e-4), _case_run(slide_final=2.0, slide_min=-0.5),
       _case_run(slide_final=-2.0, slide_min=-2.0)]),
+    ('slides one way, either', paper._slides_either_way,
+     _case_run(slide_final=-2.0, slide_min=-2.0, slide_max=0.01),
+     [_case_run(slide_final=-1e-4, slide_min=-1e-4), _case_run(slide_final=-2.0,
+                                                              slide_min=-2.0, slide_max=0.5),
+      _case_run(slide_final=2.0, slide_min=-0.5)]),
 ]
 
 
@@ -161,6 +168,10 @@ def test_sweep_rules_pass_and_fail():
     assert not _verdict(paper._first_chaotic(1.5, 0.1), chaos)
     assert _verdict(paper._no_period_in(2, 1.0, 2.5), first)
     assert not _verdict(paper._no_period_in(1, 1.0, 1.6), first)
+    doubling = _sweep([P, 'rest', P, P], m=[1, 1, 2, 2], values=[1.0, 1.5, 2.0, 2.5])
+    assert _verdict(paper._first_change(2.0, 0.1), doubling)  # rest is not a departure
+    assert not _verdict(paper._first_change(1.5, 0.1), doubling)
+    assert not _verdict(paper._first_change(2.0, 0.1), _sweep([P, P], values=[1.0, 2.0]))
     small = _sweep([P, P], theta=[[0.05] * 5, [0.5] * 5], values=[1.0, 2.0])
     assert _verdict(paper._small_below(1.5, 0.1), small)
     assert not _verdict(paper._small_below(2.5, 0.1), small)

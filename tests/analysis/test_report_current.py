@@ -25,9 +25,10 @@ def test_the_committed_report_is_not_older_than_the_code_it_reports_on():
     if _git('cat-file', '-e', f'{report_commit}^{{commit}}').returncode != 0:
         pytest.skip('a shallow clone: the report\'s commit is not in the history')
     last = _git('log', '-1', '--format=%H', '--', 'rocking_monitor/core',
-                'rocking_monitor/analysis').stdout.strip()
+                'rocking_monitor/analysis', 'tools/write_report.py').stdout.strip()
     newer = _git('merge-base', '--is-ancestor', last, report_commit).returncode == 0
-    assert newer, (f'core/ or analysis/ changed in {last[:12]}, after the report\'s commit '
+    assert newer, (f'core/, analysis/ or the report writer changed in {last[:12]}, after the '
+                   f'report\'s commit '
                    f'{report_commit[:12]}: run `make report` and commit docs/')
 
 

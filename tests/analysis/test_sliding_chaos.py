@@ -55,7 +55,20 @@ def test_the_best_fitting_variant_is_the_one_that_shows_the_paper_findings():
     assert ranking[0] == ('no-slip impact', 16, 16)
     assert all(k == 0 for v, k, _ in ranking[1:])
     lines = sc.report_lines(sc.Study(_cells(fits), []))
-    assert any('The best fit is **no-slip impact** (16 of 16)' in line for line in lines)
+    assert any('the best fit is **no-slip impact** (16 of 16)' in line for line in lines)
+    per = next(line for line in lines if line.startswith('Per figure'))
+    assert 'Fig. 12: no-slip impact (4 of 4 starts)' in per
+    # a figure no variant shows, and one that two variants show from as many starts
+    mixed = {('12', 'model', 'tilt 0.05'): CHAOS, ('12', 'ratio 0.912', R0): CHAOS,
+             ('16', 'model', R0): CHAOS, ('16', 'algebraic impact', 'rate 0.05'): CHAOS,
+             ('16', 'algebraic impact', R0): CHAOS}
+    got = {f: (vs, k) for f, vs, k, _ in sc.per_figure(_cells(mixed))}
+    assert got['12'] == (['model', 'ratio 0.912'], 1)
+    assert got['16'] == (['algebraic impact'], 2)
+    assert got['15'] == ([], 0)
+    text = '\n'.join(sc.report_lines(sc.Study(_cells(mixed), [])))
+    assert 'Fig. 15: none, from any of the 4 starts' in text
+    assert 'Fig. 12: model or ratio 0.912 (1 of 4 starts)' in text
     # an overturned Fig. 16 does not count as the paper's finding even when chaotic before
     over16 = {**fits, ('16', 'no-slip impact', R0): dict(CHAOS, overturned=True)}
     assert sc.most_likely(_cells(over16))[0][1] == 15
