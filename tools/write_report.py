@@ -4,7 +4,7 @@ Runs ``rocking-monitor analyze reproduce`` in a subprocess (default run lengths)
 ``build/report``, then writes the report to ``docs/`` with a header naming the commit it was
 computed at, the date, the wall time and the peak memory, and without the image links (the
 PNGs stay in ``build/report``). It runs the reproduction again over a second set of
-realizations (``--member-start 12``) into ``build/report_second`` and the chaotic Fig. 3 run
+realizations (``--member-start 24``) into ``build/report_second`` and the chaotic Fig. 3 run
 compiled for a generic CPU, and says in the report how the verdicts compare; the verdicts go
 to ``docs/paper_verdicts.json`` (``analyze compare`` checks another machine's against them).
 The tree must be clean: a report of uncommitted code would
@@ -24,7 +24,10 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
-SECOND_START = 12  # the second set: A_h + k x 1e-6 for 12 <= k < 24
+MEMBERS = 12       # paper.Settings.members, the default ensemble (a test keeps them equal) ...
+SECOND_START = 24  # ... so the second set, A_h + k x 1e-6 for 24 <= k < 36, shares no
+#                    member with the first even where a borderline share doubles both
+#                    (k < 24 and k < 48)
 # another compiler and numpy than requirements.txt's (numba 0.68.1, LLVM 22, numpy 2.4.6)
 OTHER_TOOLCHAIN = ('numba==0.61.2', 'numpy==2.2.6')
 OTHER_EXTRAS = ('scipy', 'matplotlib')  # what `analyze reproduce` needs besides
@@ -117,7 +120,10 @@ def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
              'versions compute the same trajectories. What can differ between machines '
              '(another libm) is a round-off change, and that is what a second set of '
              f'realizations is: the whole reproduction run again with A_h + k x 1e-6 for '
-             f'{SECOND_START} <= k < {2 * SECOND_START} (`analyze reproduce --member-start '
+             f'{SECOND_START} <= k < {SECOND_START + MEMBERS} (k < {SECOND_START + 2 * MEMBERS} '
+             f'where a share near a line doubles the ensemble, the first set\'s k < '
+             f'{2 * MEMBERS}: no member is in both) '
+             f'(`analyze reproduce --member-start '
              f'{SECOND_START}`) gives the same verdict for {cmp.agree} of {cmp.shared} '
              'findings (`analyze compare`: the figure verdicts and the undamped findings at '
              'each run length; the sliding-chaos study is the same in both by construction, '
@@ -126,7 +132,7 @@ def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
              f'Differences with a share in both sets: {cmp.testable}; '
              f'{cmp.within_sampling} of them '
              f'{"is a pair" if cmp.within_sampling == 1 else "are pairs"} of shares that two '
-             'ensembles of 12 could give for the same underlying share '
+             f'ensembles of their sizes could give for the same underlying share '
              "(Fisher's exact test, p >= 0.05 in every window: a threshold crossed by "
              'sampling, not a change).', '']
     if diffs:

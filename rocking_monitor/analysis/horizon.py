@@ -6,7 +6,8 @@ time allowed. A finding such as "all A_v >= 2 overturn" is then a statement abou
 This study runs the undamped sweeps (Figs. 2 and 5) at half, once, twice and ten times
 the reproduction's transient and judges each of their findings at each length, on the
 reproduction's ensemble: every point in a chaotic window is run as its members, and a
-finding's verdict is the share of the member sweeps that satisfy it (as in the main tables).
+finding's verdict is the share of the member sweeps that satisfy it (as in the main tables),
+judged again on twice the members where that share lies near a line (``paper.borderline``).
 """
 
 from __future__ import annotations
@@ -16,8 +17,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rocking_monitor.analysis.paper import FIGURES, LAWS_UNDAMPED, judge
-from rocking_monitor.analysis.sweep import RunLengths, bifurcation
+from rocking_monitor.analysis.paper import (
+    FIGURES,
+    LAWS_UNDAMPED,
+    borderline,
+    judge,
+    leading_share,
+)
+from rocking_monitor.analysis.sweep import RunLengths, bifurcation, extend_members
 
 FACTORS = (0.5, 1.0, 2.0, 10.0)  # of the reproduction's sweep transient
 
@@ -57,10 +64,14 @@ def study(settings, on_progress: Callable[[str, float], None] | None = None
                           member_start=settings.member_start)
         ctx = {'self': res, 'period': case.period_tau, 'p': case.block().p}
         horizon = (lengths.n_transient + lengths.n_sampled) * case.period_tau
-        for st in fig.statements:
-            if st.check.__name__ in ('_no_periodic',):
-                continue  # told by exponents in the main tables, not measured here
-            ok, text = judge(st.check, ctx)
+        # told by exponents in the main tables, not measured here
+        statements = [st for st in fig.statements if st.check.__name__ != '_no_periodic']
+        verdicts = [judge(st.check, ctx) for st in statements]
+        if settings.extend_borderline and len(res.members) > 1 and any(
+                borderline(leading_share(text)) for _, text in verdicts):
+            extend_members(res, settings.members, workers=settings.workers)
+            verdicts = [judge(st.check, ctx) for st in statements]
+        for st, (ok, text) in zip(statements, verdicts):
             rows.append(HorizonRow(fig.number, st.text, lengths.n_transient, horizon, ok,
                                    text, int(np.count_nonzero(res.overturned)),
                                    int(res.overturned.size)))

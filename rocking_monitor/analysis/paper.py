@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import pathlib
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -34,6 +34,7 @@ from rocking_monitor.analysis.sweep import (
     SweepResult,
     bifurcation,
     check_ensemble,
+    extend_members,
     realization,
 )
 from rocking_monitor.analysis.transient import Transient, transient_of
@@ -223,24 +224,38 @@ def _first_chaotic(expected, tolerance):
     return check
 
 
+MIN_STAGE_POINTS = 2  # grid points in a row that make a stage of a route to chaos
+
+
 def _has_mode_sequence(ctx):
     """(1,1) -> period 2 -> quasi-periodic -> chaotic, in that order as the parameter grows
-    (quasi-periodic and chaotic told apart by the exponent)."""
+    (quasi-periodic and chaotic told apart by the exponent). Each stage is a window of at
+    least MIN_STAGE_POINTS grid points in a row: the paper describes regions, and one point
+    of a class between others is what a narrow window or a point caught in a long transient
+    looks like, not a stage of the route."""
     res = ctx['self']
     v = _values(res)
     period = np.where(res.kind == PERIODIC, res.m, 0)
-    seq = []
+    runs = []  # (first value, label, period, points in a row)
     for x, label, m in zip(v, res.labels(), period):
-        if not seq or seq[-1][1] != label:
-            seq.append((x, label, m))
-    ms = [m for _, _, m in seq]
+        if runs and runs[-1][1] == label:
+            runs[-1][3] += 1
+        else:
+            runs.append([x, label, m, 1])
+    stages = [r for r in runs if r[3] >= MIN_STAGE_POINTS]
     ok = False
-    if ms and ms[0] == 1 and 2 in ms:
-        after = [label for _, label, _ in seq[ms.index(2):]]
-        quasi = after.index(QUASI_PERIODIC) if QUASI_PERIODIC in after else None
-        ok = quasi is not None and CHAOTIC in after[quasi:]
-    text = ' -> '.join(f'{label} ({x:g})' for x, label, _ in seq[:8])
-    return ok, f'sequence: {text}' + (' ...' if len(seq) > 8 else '')
+    if stages and stages[0][2] == 1:
+        wanted = [lambda r: r[2] == 2, lambda r: r[1] == QUASI_PERIODIC,
+                  lambda r: r[1] == CHAOTIC]
+        for r in stages[1:]:
+            if wanted and wanted[0](r):
+                wanted.pop(0)
+        ok = not wanted
+    text = ' -> '.join(f'{label} ({x:g}{"" if n == 1 else f", {n} points"})'
+                       for x, label, _, n in runs[:8])
+    return ok, (f'sequence: {text}' + (' ...' if len(runs) > 8 else '')
+                + f'; stages of >= {MIN_STAGE_POINTS} points: '
+                + (' -> '.join(r[1] for r in stages[:8]) or 'none'))
 
 
 def _chaotic_somewhere(ctx):
@@ -252,14 +267,25 @@ def _chaotic_somewhere(ctx):
     return n >= 2, f'{n} chaotic points; {_modes(res)}'
 
 
-def _no_period_in(period, lo, hi):
-    def check(ctx):
-        res = ctx['self']
+def _no_period_in(period, lo, hi, without_sliding=None):
+    """No period-``period`` point in [lo, hi]; with ``without_sliding`` (the key of the same
+    sweep without sliding) that sweep must have one there too, or "sliding suppresses it"
+    would pass where there is nothing to suppress."""
+    def hits_in(res):
         v = _values(res)
         sel = (v >= lo) & (v <= hi)
-        hits = [x for x, k, m in zip(v[sel], res.kind[sel], res.m[sel])
-                if k == PERIODIC and m == period]
-        return not hits, f'period-{period} points in [{lo}, {hi}]: {len(hits)}'
+        return sum(1 for k, m in zip(res.kind[sel], res.m[sel]) if k == PERIODIC and m == period)
+
+    def check(ctx):
+        n = hits_in(ctx['self'])
+        text = f'period-{period} points in [{lo}, {hi}]: {n}'
+        if without_sliding is None:
+            return n == 0, text
+        other = ctx.get(without_sliding)
+        if other is None:
+            return None, f'needs {without_sliding}'
+        n_free = hits_in(other)
+        return n == 0 and n_free > 0, f'{text}; without sliding ({without_sliding}): {n_free}'
     return check
 
 
@@ -483,8 +509,8 @@ FIGURES: tuple[Figure, ...] = (
                Statement('chaotic for several A_h once sliding is allowed',
                          _chaotic_somewhere),
                Statement('between A_h 3.5 and 7.7 no (1,3) mode (sliding suppresses it)',
-                         _no_period_in(3, 3.5, 7.7)),
-           )),
+                         _no_period_in(3, 3.5, 7.7, without_sliding='8b')),
+           ), needs=('8b',)),
     Figure('12', 'sliding, A_h = 5.2, Omega = 10', Case(A_h=5.2, Omega=10.0, **SLIDING),
            LAWS_DAMPED, statements=(
                Statement('chaotic with sliding', _chaotic),
@@ -546,6 +572,7 @@ class Settings:
     #                              windows: A_h + k * member_shift, k < members
     member_shift: float = 1e-6   # [psi g] a round-off-scale change of the amplitude
     member_start: int = 0        # first k: another start is another set of realizations
+    extend_borderline: bool = True  # a verdict on a share near a line: members x 2
 
     def __post_init__(self) -> None:
         check_ensemble(self.members, self.member_shift, self.member_start)
@@ -603,21 +630,24 @@ def members_of(case: Case, settings: Settings) -> list[Case]:
             for k in range(start, start + max(1, settings.members))]
 
 
+def _run_members(cases: list[Case], settings: Settings) -> list[CaseRun]:
+    """``_member`` of each case, on ``settings.workers`` processes."""
+    if not cases:
+        return []
+    import concurrent.futures as cf
+    import os
+    workers = min(len(cases), settings.workers or os.cpu_count() or 1)
+    if workers == 1:
+        return [_member((m, settings)) for m in cases]
+    with cf.ProcessPoolExecutor(workers) as pool:
+        return list(pool.map(_member, [(m, settings) for m in cases]))
+
+
 def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Outcome:
     case = fig.base.with_(rocking_impact=law)
     # the members first, from a small parent: forked workers carry its whole memory
     first, *others = members_of(case, settings)
-    if others:
-        import concurrent.futures as cf
-        import os
-        workers = min(len(others), settings.workers or os.cpu_count() or 1)
-        if workers > 1:
-            with cf.ProcessPoolExecutor(workers) as pool:
-                rest = list(pool.map(_member, [(m, settings) for m in others]))
-        else:
-            rest = [_member((m, settings)) for m in others]
-    else:
-        rest = []
+    rest = _run_members(others, settings)
     res, spec, run_ = case_run(first, settings)
     run_.members = [run_] + rest
     T = case.period_tau
@@ -645,7 +675,41 @@ def judge(rule: Callable[[dict], tuple[bool | None, str]], ctx: dict
         return rule(ctx)
     if hasattr(rule, 'over_ensemble'):
         return rule.over_ensemble(ctx, members)
+    ensembled = getattr(ctx['self'], 'ensembled', None)
+    if ensembled is not None and not np.any(ensembled):
+        ok, text = rule(ctx)  # a share of n identical sweeps would read as n confirmations
+        return ok, f'one realization (no point in a chaotic window: every member is this ' \
+                   f'sweep); {text}'
     return _share_of(rule, ctx, members)
+
+
+def borderline(share: Share) -> bool:
+    """A share within one binomial standard error (taken at the line) of SHARE_YES or
+    SHARE_NO: an ensemble of its size could fall on either side of the line for the same
+    physics, so the finding is judged again on more members (``extend_borderline``)."""
+    if not share:
+        return False
+    k, n = share
+    return any(abs(k / n - line) < math.sqrt(line * (1.0 - line) / n)
+               for line in (SHARE_YES, SHARE_NO))
+
+
+def has_borderline(o: Outcome) -> bool:
+    """Whether any of an outcome's verdicts, in any window, rests on a borderline share."""
+    return any(borderline(leading_share(text)) for checks in
+               (o.checks, o.transient_checks, o.doubled_checks) for _, _, text in checks)
+
+
+def extend_outcome(o: Outcome, settings: Settings) -> None:
+    """Add ``settings.members`` realizations to an outcome's ensemble, the next ones of its
+    set (``k`` from ``member_start`` + the members it has)."""
+    res = o.result
+    if isinstance(res, SweepResult):
+        extend_members(res, settings.members, workers=settings.workers)
+        return
+    case = o.figure.base.with_(rocking_impact=o.law)
+    more = replace(settings, member_start=settings.member_start + len(res.members))
+    res.members = list(res.members) + _run_members(members_of(case, more), more)
 
 
 def _share_of(rule: Callable[[dict], tuple[bool | None, str]], ctx: dict, members: list
@@ -741,6 +805,29 @@ def run_sweep(fig: Figure, law: str, settings: Settings, out: pathlib.Path,
     return Outcome(fig, law, res, png)
 
 
+def _judge_outcome(o: Outcome, outcomes: dict[tuple[str, str], Outcome],
+                   settings: Settings) -> None:
+    """Every finding of an outcome, against the results it needs (``o.figure.needs``, same
+    law); a sweep's after its transient and after twice it."""
+    ctx = {'self': o.result, 'period': o.figure.base.period_tau,
+           'p': o.figure.base.block().p}
+    for need in o.figure.needs:
+        other = outcomes.get((need, o.law))
+        if other is not None:
+            ctx[need] = other.result
+    o.checks = [(s.text, *judge(s.check, ctx)) for s in o.figure.statements]
+    if isinstance(o.result, SweepResult) and o.result.doubled is not None:
+        dctx = {**ctx, 'self': o.result.doubled}
+        for need in o.figure.needs:
+            other = ctx.get(need)
+            if other is not None:
+                dctx[need] = getattr(other, 'doubled', None) or other
+        o.doubled_checks = [(s.text, *judge(s.check, dctx)) for s in o.figure.statements]
+        o.transient_checks = o.checks
+        o.checks = [_converged(c, d, settings.lengths_for(o.law).n_transient)
+                    for c, d in zip(o.checks, o.doubled_checks)]
+
+
 def _converged(check: tuple, doubled: tuple, n_transient: int) -> tuple:
     """A sweep finding's verdict: its own when twice the transient gives the same, else
     none (not converged), with both."""
@@ -795,24 +882,14 @@ def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
         else:
             outcomes[(fig.number, law)] = run_sweep(fig, law, settings, out)
         _give_back_memory()
-    for (_number, law), o in outcomes.items():
-        ctx = {'self': o.result, 'period': o.figure.base.period_tau,
-               'p': o.figure.base.block().p}
-        for need in o.figure.needs:
-            other = outcomes.get((need, law))
-            if other is not None:
-                ctx[need] = other.result
-        o.checks = [(s.text, *judge(s.check, ctx)) for s in o.figure.statements]
-        if isinstance(o.result, SweepResult) and o.result.doubled is not None:
-            dctx = {**ctx, 'self': o.result.doubled}
-            for need in o.figure.needs:
-                other = ctx.get(need)
-                if other is not None:
-                    dctx[need] = getattr(other, 'doubled', None) or other
-            o.doubled_checks = [(s.text, *judge(s.check, dctx)) for s in o.figure.statements]
-            o.transient_checks = o.checks
-            o.checks = [_converged(c, d, settings.lengths_for(law).n_transient)
-                        for c, d in zip(o.checks, o.doubled_checks)]
+    for o in outcomes.values():
+        _judge_outcome(o, outcomes, settings)
+        if settings.extend_borderline and has_borderline(o):
+            if on_progress is not None:
+                on_progress(f'fig {o.figure.number} {o.law}: more members', 1.0)
+            extend_outcome(o, settings)
+            _judge_outcome(o, outcomes, settings)
+            _give_back_memory()
     if on_progress is not None:
         on_progress('report', 1.0)
     return write_report(out / 'report.md', figures, outcomes, settings, sliding, horizons)
@@ -852,10 +929,13 @@ REASONS = """\
 """
 
 
-def _members_text(settings: Settings) -> str:
-    k0, k1 = settings.member_start, settings.member_start + settings.members
-    return f'A_h + k x {settings.member_shift:g}, ' + (f'k < {k1}' if k0 == 0 else
-                                                       f'{k0} <= k < {k1}')
+def _members_text(settings: Settings, counts: Sequence[int] = ()) -> str:
+    """The realizations: ``settings.members`` of them, or each of ``counts`` (ensembles
+    doubled where a share was borderline)."""
+    k0 = settings.member_start
+    ends = ' or '.join(str(k0 + n) for n in sorted(set(counts) or {settings.members}))
+    return f'A_h + k x {settings.member_shift:g}, ' + (f'k < {ends}' if k0 == 0 else
+                                                       f'{k0} <= k < {ends}')
 
 
 def _fmt(ok: bool | None) -> str:
@@ -932,7 +1012,13 @@ def write_report(path: pathlib.Path, figures: list[Figure],
              + '): in a chaotic case round-off alone changes the outcome, so a finding is '
              f'"yes" when at least {SHARE_YES:.0%} of the members satisfy its rule, "no" '
              f'when at most {SHARE_NO:.0%} do, and "n/a" (split) in between; each cell gives '
-             'the share and what the first member shows. A sweep is judged the same way: '
+             'the share and what the first member shows. '
+             + ('Where a share lies within one binomial standard error of a line (8 to 10 '
+                'or 2 to 4 of 12), an ensemble of its size could fall on either side of the '
+                'line for the same physics: that case or sweep is run again with the next '
+                f'{settings.members} realizations of its set and judged on all '
+                f'{2 * settings.members}. ' if settings.extend_borderline else '')
+             + 'A sweep is judged the same way: '
              'every point in a chaotic window (chaotic, quasi-periodic, overturned, or '
              'reached through a chaotic transient) is run as such an ensemble, member k of '
              'the sweep takes member k at each of them, and a sweep finding is judged on '
@@ -961,7 +1047,9 @@ def write_report(path: pathlib.Path, figures: list[Figure],
         if fig.parameter is None and settings.members > 1:
             cells = [ensemble_summary(outcomes[(fig.number, law)].result)
                      if (fig.number, law) in outcomes else 'not run' for law in fig.laws]
-            lines.append(f'| *the ensemble ({_members_text(settings)})* | '
+            counts = [len(outcomes[(fig.number, law)].result.members) for law in fig.laws
+                      if (fig.number, law) in outcomes]
+            lines.append(f'| *the ensemble ({_members_text(settings, counts)})* | '
                          + ' | '.join(cells) + ' |')
         elif fig.parameter is not None:
             cells = [sweep_summary(outcomes[(fig.number, law)].result)

@@ -356,13 +356,60 @@ def _ensemble(base: Case, axes: dict, lengths: RunLengths, records: list[list[di
     return first
 
 
+def extend_members(res: SweepResult, more: int, workers: int | None = None,
+                   on_progress: Callable[[str, float], None] | None = None) -> SweepResult:
+    """Add ``more`` realizations to an ensemble sweep, in place: members ``n .. n + more - 1``
+    of its set (``n`` members so far) at every point of its chaotic windows (``ensembled``),
+    every other point as in all members; the doubled transient's ensemble grows with it.
+    Member ``k`` is the one :func:`sweep` with ``members > k`` would give."""
+    if res.ensembled is None or len(res.members) < 2:
+        raise ValueError('extend_members needs a sweep run with members > 1')
+    if isinstance(more, bool) or not isinstance(more, int) or more < 1:
+        raise ValueError(f'more must be an integer >= 1 (got {more!r})')
+    shift = float(res.metadata['member_shift'])
+    start = int(res.metadata.get('member_start', 0))
+    n = len(res.members)
+    idx = np.flatnonzero(res.ensembled)
+    cases = [realization(c, start, shift) for c in _grid(res.base, res.axes)]
+    margs = [(realization(cases[i], k, shift).to_dict(), vars(res.lengths))
+             for i in idx for k in range(n, n + more)]
+    records = run_many(run_point, margs, '', None, workers, None, 'sweep members',
+                       on_progress)
+    for j in range(more):
+        recs = [records[q * more + j] for q in range(idx.size)]
+        res.members.append(_with_points(res, idx, recs))
+        if res.doubled is not None:
+            res.doubled.members.append(_with_points(res.doubled, idx,
+                                                    [r['doubled'] for r in recs]))
+    return res
+
+
+def _with_points(res: SweepResult, idx: np.ndarray, records: list[dict]) -> SweepResult:
+    """``res`` (its own arrays, copied) with the points ``idx`` taken from ``records``."""
+    arrays = {}
+    new = _fields(records) if records else {}
+    for name in ARRAYS:
+        a = getattr(res, name).copy()
+        if a.dtype.kind == 'U':  # a longer label must not be cut to the old width
+            a = a.astype(object)
+        if records:
+            a[idx] = new[name]
+        arrays[name] = np.array(a.tolist()) if a.dtype == object else a
+    return SweepResult(base=res.base, axes=res.axes, lengths=res.lengths,
+                       metadata=res.metadata, **arrays)
+
+
 def _collect(base: Case, axes: dict, lengths: RunLengths, res: list[dict],
              meta: dict) -> SweepResult:
+    return SweepResult(base=base, axes={k: np.asarray(v, dtype=float) for k, v in axes.items()},
+                       lengths=lengths, metadata=meta, **_fields(res))
+
+
+def _fields(res: list[dict]) -> dict[str, np.ndarray]:
+    """The per-point arrays (``ARRAYS``) of point records (``run_point``'s)."""
     kinds = [r['kind'] for r in res]
     assert all(k in RESPONSE_TYPES for k in kinds)
-    return SweepResult(
-        base=base, axes={k: np.asarray(v, dtype=float) for k, v in axes.items()},
-        lengths=lengths,
+    return dict(
         theta_norm=np.array([r['theta_norm'] for r in res], dtype=float),
         theta_norm_dot=np.array([r['theta_norm_dot'] for r in res], dtype=float),
         kind=np.array(kinds), n=np.array([r['n'] for r in res]),
@@ -375,8 +422,7 @@ def _collect(base: Case, axes: dict, lengths: RunLengths, res: list[dict],
         transient_lambda=np.array([r.get('transient_lambda', math.nan) for r in res],
                                   dtype=float),
         transient_chaotic=np.array([r.get('transient_chaotic', False) for r in res],
-                                   dtype=bool),
-        metadata=meta)
+                                   dtype=bool))
 
 
 def bifurcation(base: Case, parameter: str, values: Sequence[float],

@@ -180,7 +180,8 @@ def _reproduce(args, case):
                         step_scale=1 if args.full else args.step_scale,
                         lyapunov_periods=10000 if args.full else default.lyapunov_periods,
                         workers=args.workers, members=args.members,
-                        member_start=args.member_start)
+                        member_start=args.member_start,
+                        extend_borderline=not args.fixed_members)
     progress = Progress('reproduce', enabled=None if not args.quiet else False)
     report = reproduce(args.out, settings, tuple(args.only) if args.only else None,
                        on_progress=progress)
@@ -289,6 +290,9 @@ def add_parsers(sub) -> None:
     p.add_argument('--member-start', type=int, default=0, help='first realization k '
                    '(A_h + k x 1e-6); another start is another set of realizations, as a '
                    'second machine\'s round-off would give [0]')
+    p.add_argument('--fixed-members', action='store_true', help='never add members where '
+                   'a share lies near a verdict line (by default those are judged again '
+                   'on twice the members)')
     p.add_argument('--quiet', action='store_true')
     p = tools.add_parser('compare', help='the verdicts of two reproductions (exit 1 when '
                          'any differs)')

@@ -26,7 +26,11 @@ def test_each_undamped_finding_is_judged_at_every_length_on_the_ensemble(rows):
     assert len({len(v) for v in per_length.values()}) == 1  # the same findings at each
     for r in rows:
         share = paper.leading_share(r.measured)
-        assert share is not None and share[1] == TINY.members, r.measured
+        # the members, or twice them where a share of the job lay near a line
+        assert share is not None and share[1] in (TINY.members, 2 * TINY.members), r.measured
+        same_job = [paper.leading_share(x.measured)[1] for x in rows
+                    if (x.figure, x.transient) == (r.figure, r.transient)]
+        assert set(same_job) == {share[1]}
         # the verdict follows the share by the rule of the main tables
         k, n = share
         want = True if k / n >= paper.SHARE_YES else False if k / n <= paper.SHARE_NO else None

@@ -151,10 +151,19 @@ def test_sweep_rules_pass_and_fail():
     assert _verdict(paper._chaotic_somewhere, _sweep([P, CH, CH], lam=lam))
     assert not _verdict(paper._chaotic_somewhere, _sweep([P, A, CH], lam=lam))
     assert not _verdict(paper._chaotic_somewhere, _sweep([P, Q, Q], lam=lam))
-    seq = _sweep([P, P, Q, CH], m=[1, 2, 0, 0], lam=np.full(4, 0.1))
+    seq = _sweep([P, P, P, P, Q, Q, CH, CH], m=[1, 1, 2, 2, 0, 0, 0, 0],
+                 values=np.arange(8.0), lam=np.full(8, 0.1))
     assert _verdict(paper._has_mode_sequence, seq)
-    assert not _verdict(paper._has_mode_sequence, _sweep([P, P, CH, Q], m=[1, 2, 0, 0]))
-    assert not _verdict(paper._has_mode_sequence, _sweep([P, P, Q, CH], m=[1, 3, 0, 0]))
+    back = _sweep([P, P, P, P, CH, CH, Q, Q], m=[1, 1, 2, 2, 0, 0, 0, 0], values=np.arange(8.0))
+    assert not _verdict(paper._has_mode_sequence, back)
+    no_doubling = _sweep([P, P, P, P, Q, Q, CH, CH], m=[1, 1, 3, 3, 0, 0, 0, 0],
+                         values=np.arange(8.0))
+    assert not _verdict(paper._has_mode_sequence, no_doubling)
+    # one quasi-periodic point inside a periodic window is not a stage of the route
+    lone = _sweep([P, P, P, P, Q, P, CH, CH], m=[1, 1, 2, 2, 0, 4, 0, 0],
+                  values=np.arange(8.0))
+    ok, text = paper._has_mode_sequence(_ctx(lone))
+    assert not ok and 'quasi-periodic (4)' in text and 'periodic (1,2) (2, 2 points)' in text
     over = _sweep([P, P, 'overturned', 'overturned'], overturned=[0, 0, 1, 1],
                   values=[1.0, 1.5, 2.0, 2.5])
     assert _verdict(paper._overturns_above(2.0), over)
@@ -168,6 +177,13 @@ def test_sweep_rules_pass_and_fail():
     assert not _verdict(paper._first_chaotic(1.5, 0.1), chaos)
     assert _verdict(paper._no_period_in(2, 1.0, 2.5), first)
     assert not _verdict(paper._no_period_in(1, 1.0, 1.6), first)
+    # "sliding suppresses it": the sweep without sliding must have the period there
+    suppressed = paper._no_period_in(3, 1.0, 2.5, without_sliding='8b')
+    free = _sweep([P, P, P, P], m=[1, 3, 3, 1], values=[1.0, 1.5, 2.0, 2.5])
+    assert suppressed({'self': first, '8b': free})[0] is True
+    assert suppressed({'self': first, '8b': first})[0] is False  # nothing to suppress
+    assert suppressed({'self': free, '8b': free})[0] is False    # not suppressed
+    assert suppressed({'self': first})[0] is None
     doubling = _sweep([P, 'rest', P, P], m=[1, 1, 2, 2], values=[1.0, 1.5, 2.0, 2.5])
     assert _verdict(paper._first_change(2.0, 0.1), doubling)  # rest is not a departure
     assert not _verdict(paper._first_change(1.5, 0.1), doubling)
@@ -227,7 +243,7 @@ def test_members_are_round_off_apart_with_the_case_first():
 
 def test_a_single_case_report_states_each_verdict_s_share(tmp_path):
     settings = paper.Settings(tau_end=800.0, psd_start=300.0, lyapunov_periods=100,
-                              members=3, workers=1)
+                              members=3, workers=1, extend_borderline=False)
     text = paper.reproduce(tmp_path, settings, only=('3',)).read_text()
     assert text.count('of 3 members') >= 2  # every finding of Fig. 3
     assert '*the ensemble (A_h + k x 1e-06, k < 3)*' in text and 'overturn in' in text
@@ -235,6 +251,51 @@ def test_a_single_case_report_states_each_verdict_s_share(tmp_path):
     shared = [r for r in rows if paper.leading_share(r['measured'])]
     assert shared and all(r['shares'] == [list(paper.leading_share(r['measured']))]
                           for r in shared)
+
+
+@pytest.mark.parametrize('share, near', [
+    ((10, 12), True), ((9, 12), True), ((8, 12), True), ((11, 12), False), ((12, 12), False),
+    ((7, 12), False), ((5, 12), False), ((4, 12), True), ((2, 12), True), ((1, 12), False),
+    ((0, 12), False), ((20, 24), True), ((22, 24), False), (None, False)])
+def test_a_share_within_a_standard_error_of_a_line_is_borderline(share, near):
+    assert paper.borderline(share) is near
+
+
+def test_a_borderline_case_is_judged_again_on_the_next_realizations():
+    """The added members are realizations 3..5 of the case (A_h + k x 1e-6), run by the real
+    core; the verdict is then the share of all six."""
+    settings = paper.Settings(tau_end=300.0, psd_start=100.0, lyapunov_periods=20,
+                              members=3, workers=1)
+    fig = paper.Figure('3x', 'test', FIG3, ('undamped',),
+                       statements=(paper.Statement('overturns', paper._overturns),))
+    first = paper._run_members(paper.members_of(FIG3, settings), settings)
+    o = paper.Outcome(fig, 'undamped', first[0], None)
+    o.result.members = first
+    o.checks = [('overturns', True, '2 of 3 members; x')]
+    assert paper.has_borderline(o)
+    paper.extend_outcome(o, settings)
+    assert len(o.result.members) == 6 and all(a is b for a, b in zip(o.result.members, first))
+    want = paper._member((FIG3.with_(A_h=FIG3.A_h + 4 * 1e-6), settings))
+    assert o.result.members[4].section.theta_norm.tolist() == want.section.theta_norm.tolist()
+    ok, text = paper.judge(paper._overturns, {'self': o.result})
+    assert 'of 6 members' in text
+    o.checks = [('overturns', True, '3 of 3 members; x')]
+    assert not paper.has_borderline(o)
+
+
+def test_reproduce_judges_a_borderline_case_on_twice_the_members(tmp_path, monkeypatch):
+    """The whole path with the real core: a share of 3 taken for borderline (the trigger is
+    replaced, the runs are not) sends the case back for 3 more members, and the report and
+    verdicts.json give shares of 6."""
+    monkeypatch.setattr(paper, 'borderline', lambda share: bool(share) and share[1] < 6)
+    settings = paper.Settings(tau_end=800.0, psd_start=300.0, lyapunov_periods=100,
+                              members=3, workers=1)
+    text = paper.reproduce(tmp_path, settings, only=('3',)).read_text()
+    assert 'judged on all 6' in text and '6 members: overturn in' in text
+    assert text.count('of 6 members') >= 2 and 'of 3 members;' not in text
+    assert '*the ensemble (A_h + k x 1e-06, k < 6)*' in text
+    rows = json.loads((tmp_path / paper.VERDICTS).read_text())['verdicts']
+    assert {tuple(r['shares'][0])[1] for r in rows if r['shares'][0]} == {6}
 
 
 # --- sweeps judged over their ensembles, and after twice the transient ------------------------
@@ -255,6 +316,14 @@ def _sweep_members(overturned_by_member):
 def test_a_sweep_verdict_is_the_share_of_its_realizations(overturned, verdict):
     ok, text = paper.judge(paper._overturns_somewhere(True), _ctx(_sweep_members(overturned)))
     assert ok is verdict and f'{sum(overturned)} of 12 members' in text
+
+
+def test_a_sweep_without_a_chaotic_window_is_one_realization_not_twelve_confirmations():
+    res = _sweep_members([False] * 12)
+    res.ensembled = np.zeros(3, bool)
+    ok, text = paper.judge(paper._overturns_somewhere(False), _ctx(res))
+    assert ok is True and text.startswith('one realization') and 'of 12 members' not in text
+    assert paper.leading_share(text) is None
 
 
 def test_sweep_summary_names_the_windows_the_splits_and_the_transients():

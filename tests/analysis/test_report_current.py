@@ -45,3 +45,17 @@ def test_the_committed_verdicts_are_the_report_s():
     assert len(main) >= 40
     for v in main:
         assert f'**{v["verdict"]}**: {v["measured"]}' in report, v
+
+
+def test_the_report_s_second_set_shares_no_realization_with_the_first():
+    """The second set starts past every member the first can have, extensions included."""
+    import importlib.util
+
+    from rocking_monitor.analysis.paper import Settings
+    spec = importlib.util.spec_from_file_location('write_report',
+                                                  ROOT / 'tools' / 'write_report.py')
+    writer = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(writer)
+    assert writer.MEMBERS == Settings().members
+    first_ends = Settings().member_start + 2 * Settings().members  # doubled where borderline
+    assert writer.SECOND_START >= first_ends

@@ -20,6 +20,7 @@ from rocking_monitor.analysis.sweep import (
     RunLengths,
     SweepResult,
     bifurcation,
+    extend_members,
     run_point,
     sensitive,
 )
@@ -168,6 +169,24 @@ def test_member_k_of_a_sweep_is_realization_k_of_its_points(fig16_sweep):
         alone = run_point(FIG16.with_(A_h=FIG16.A_h + k * 1e-6).to_dict(), lengths)
         np.testing.assert_array_equal(fig16_sweep.members[k].theta_norm[0], alone['theta_norm'])
         assert fig16_sweep.doubled.members[k].kind[0] == alone['doubled']['kind']
+
+
+def test_an_extended_ensemble_is_the_larger_ensemble(fig16_sweep):
+    """Members added later are the ones a sweep run with that many members has, bit for bit,
+    in both windows; the regular point is still shared."""
+    two = bifurcation(FIG16, 'A_v', [2.5, 0.0], RunLengths(300, 40, 40, doubled=True),
+                      workers=1, members=2)
+    assert extend_members(two, 1, workers=1) is two
+    assert len(two.members) == 3 and len(two.doubled.members) == 3
+    for got, want in ((two.members[2], fig16_sweep.members[2]),
+                      (two.doubled.members[2], fig16_sweep.doubled.members[2])):
+        for name in ('theta_norm', 'kind', 'm', 'overturned', 'transient_periods'):
+            np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
+    np.testing.assert_array_equal(two.members[2].theta_norm[1], two.theta_norm[1])
+    with pytest.raises(ValueError, match='members > 1'):
+        extend_members(bifurcation(FIG16, 'A_v', [0.0], RunLengths(10, 5, 0), workers=1), 1)
+    with pytest.raises(ValueError, match='more must be an integer >= 1'):
+        extend_members(two, 0)
 
 
 def test_a_later_overturn_is_not_lent_to_the_first_window():
