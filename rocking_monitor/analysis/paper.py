@@ -1118,11 +1118,11 @@ def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
 
 @dataclass
 class Comparison:
-    """Two reproductions' figure verdicts and undamped findings at each run length: how many
+    """Two reproductions' figure verdicts, undamped findings at each run length and
+    sliding-chaos statements (their sensitive runs are the set's realizations): how many
     findings both judged (``shared``), those judged differently (``differ``) and those only
     one has (``missing``). The verdicts after twice the transient are already in each damped
-    sweep's verdict (n/a when they change), and the sliding-chaos study does not depend on
-    the set of realizations: neither is compared."""
+    sweep's verdict (n/a when they change): they are not compared again."""
 
     shared: int
     differ: list[tuple[tuple, tuple, tuple]]  # (figure, law, finding), (verdict, measured,
@@ -1208,8 +1208,7 @@ def compare_verdicts(a: str | pathlib.Path, b: str | pathlib.Path) -> Comparison
                 for r in data['verdicts']}
         except (OSError, ValueError, KeyError, TypeError) as err:
             raise ValueError(f'{p}: not a reproduction\'s {VERDICTS} ({err})') from None
-        return {k: v for k, v in rows.items()
-                if k[0] != 'sliding chaos' and not k[1].endswith('transient x2')}
+        return {k: v for k, v in rows.items() if not k[1].endswith('transient x2')}
 
     va, vb = load(a), load(b)
     differ = [(k, va[k], vb[k]) for k in sorted(set(va) & set(vb)) if va[k][0] != vb[k][0]]

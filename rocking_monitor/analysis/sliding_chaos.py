@@ -28,10 +28,16 @@ The paper's printed rock-slide equations (``EQUATIONS``; ``Case.rock_slide_equat
 are run with each, under every impact-law variant and from every start, and each run is
 reported by whether and when it overturns (no exponent: the statement is about
 overturning), with the share of time in ROCK_SLIDE, the only mode they change.
+
+A run whose outcome round-off can change (not periodic or at rest, or reached through a
+chaotic transient) is run as the reproduction's ensemble, ``A_h + k * member_shift`` for
+``member_start <= k < member_start + members``, and every statement and the ranking of the
+variants judge such a cell by the share of its members (``holds``), as the figure tables do.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -39,8 +45,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocking_monitor.analysis.case import Case, run
-from rocking_monitor.analysis.paper import FIGURES, MIN_ONE_WAY_SLIDE, case_run, slid_one_way
+from rocking_monitor.analysis.paper import (
+    FIGURES,
+    MIN_ONE_WAY_SLIDE,
+    SHARE_NO,
+    SHARE_YES,
+    case_run,
+    slid_one_way,
+)
 from rocking_monitor.analysis.poincare import overturn_tau
+from rocking_monitor.analysis.sweep import realization
 from rocking_monitor.core import codes
 
 
@@ -81,7 +95,9 @@ PRINTED_FIGURES = ('12', '15', '16')
 @dataclass(frozen=True)
 class Cell:
     """One run: its class by exponent, the exponent per unit tau with its standard error,
-    whether and when it overturned, and its net slide (in R) at the end."""
+    whether and when it overturned, and its net slide (in R) at the end; ``k``: its
+    realization (``A_h + k * member_shift``); ``members``: the ensemble, this run first,
+    where the run is ``sensitive`` (empty otherwise)."""
 
     figure: str
     variant: str
@@ -94,6 +110,17 @@ class Cell:
     net_slide: float
     slide_min: float
     chaotic_transient_tau: float = math.nan  # a chaotic transient's length (NaN: none)
+    k: int = 0
+    members: tuple[Cell, ...] = ()
+
+    @property
+    def sensitive(self) -> bool:
+        """Whether round-off can change the outcome: not periodic or at rest, or reached
+        through a chaotic transient (as ``sweep.sensitive``)."""
+        return self.label.split(' ')[0] not in ('periodic', 'rest') or self.chaotic_transient
+
+    def ensemble(self) -> tuple[Cell, ...]:
+        return self.members or (self,)
 
     @property
     def chaotic(self) -> bool:
@@ -111,7 +138,39 @@ class Cell:
             return f'{first}overturned (tau {self.overturn_tau:.0f})'
         lam = f'{self.exponent:+.3f} +- {2.0 * self.stderr:.3f}' if math.isfinite(
             self.exponent) else 'n/a'
-        return f'{first}{self.label}; lambda {lam}; slide {self.net_slide:+.2f} R'
+        return f'{first}{self.label}; lambda {lam}; slide {self.net_slide:+.2f} R' + \
+            self.members_text()
+
+    def members_text(self) -> str:
+        """The ensemble's outcomes ('' for a single run)."""
+        if not self.members:
+            return ''
+        n = len(self.members)
+        chaotic = sum(1 for c in self.members if c.chaotic)
+        over = sum(1 for c in self.members if c.overturned)
+        lam = [c.exponent for c in self.members if math.isfinite(c.exponent)
+               and not c.overturned]
+        spread = f', lambda {min(lam):+.3f} to {max(lam):+.3f}' if lam else ''
+        return f' [{n} members: chaotic {chaotic}, overturned {over}{spread}]'
+
+
+def holds(cell: Cell, test: Callable[[Cell], bool]) -> tuple[bool | None, str]:
+    """``test`` on a cell: on a single run its result; on an ensemble yes when at least
+    SHARE_YES of the members pass, no when at most SHARE_NO do, else None (split), with
+    the share as text (' (k of n members)'; '' for a single run)."""
+    runs = cell.ensemble()
+    if len(runs) == 1:
+        return bool(test(cell)), ''
+    k, n = sum(1 for c in runs if test(c)), len(runs)
+    ok = True if k / n >= SHARE_YES else False if k / n <= SHARE_NO else None
+    return ok, f' ({k} of {n} members{"" if ok is not None else ", split"})'
+
+
+def all_of(verdicts: list[bool | None]) -> bool | None:
+    """Every verdict yes: yes; any no: no; else None (a split decides it)."""
+    if any(v is False for v in verdicts):
+        return False
+    return True if all(v is True for v in verdicts) else None
 
 
 @dataclass(frozen=True)
@@ -170,15 +229,18 @@ def case_of(figure: str, variant: str, start: str, equations: str = 'spec') -> C
 
 
 def run_cell(args: tuple) -> Cell:
-    """One (figure, variant, start) with the reproduction's run lengths (``settings``)."""
-    figure, variant, start, settings = args
-    res, _, run_ = case_run(case_of(figure, variant, start), settings, record_every=10)
+    """One (figure, variant, start) with the reproduction's run lengths (``settings``), as
+    realization ``k`` (default: ``settings.member_start``, the set's first)."""
+    figure, variant, start, settings, *rest = args
+    k = rest[0] if rest else settings.member_start
+    case = realization(case_of(figure, variant, start), k, settings.member_shift)
+    res, _, run_ = case_run(case, settings, record_every=10)
     return Cell(figure, variant, start, run_.classification.label,
                 float(run_.lyapunov.per_time), float(run_.lyapunov.stderr),
                 bool(run_.overturned), float(overturn_tau(res)) if run_.overturned
                 else math.nan, run_.net_slide_final, run_.net_slide_min,
                 run_.transient.tau if run_.transient is not None and run_.transient.chaotic
-                else math.nan)
+                else math.nan, k=k)
 
 
 def run_printed(args: tuple) -> PrintedRun:
@@ -207,22 +269,41 @@ def _run_all(job: tuple):
 
 def study(settings, workers: int | None = None,
           on_progress: Callable[[str, float], None] | None = None) -> Study:
-    """Every figure x variant x start, and the printed equations' figures x equations x
-    variant x start (``settings``: ``analysis.paper.Settings``)."""
-    import concurrent.futures as cf
-    import os
+    """Every figure x variant x start, the sensitive ones as ensembles, and the printed
+    equations' figures x equations x variant x start (``settings``:
+    ``analysis.paper.Settings``)."""
     jobs = ([('cell', f, v, s, settings) for f in CASES for v in VARIANTS for s in STARTS]
             + [('printed', f, e, v, s, settings) for f in PRINTED_FIGURES for e in EQUATIONS
                for v in VARIANTS for s in STARTS])
-    n = min(len(jobs), workers or settings.workers or os.cpu_count() or 1)
+    done = _map(jobs, workers or settings.workers, 'sliding chaos', on_progress)
+    cells = [x for x in done if isinstance(x, Cell)]
+    k0 = settings.member_start
+    ks = range(k0 + 1, k0 + settings.members)
+    sensitive = [c for c in cells if c.sensitive] if len(ks) else []
+    more = _map([('cell', c.figure, c.variant, c.start, settings, k) for c in sensitive
+                 for k in ks], workers or settings.workers, 'sliding chaos members',
+                on_progress)
+    grown = {(c.figure, c.variant, c.start): dataclasses.replace(
+        c, members=(c, *more[i * len(ks):(i + 1) * len(ks)])) for i, c in enumerate(sensitive)}
+    return Study([grown.get((c.figure, c.variant, c.start), c) for c in cells],
+                 [x for x in done if isinstance(x, PrintedRun)])
+
+
+def _map(jobs: list, workers: int | None, label: str,
+         on_progress: Callable[[str, float], None] | None) -> list:
+    """``_run_all`` of each job on ``workers`` processes, in order, with progress."""
+    import concurrent.futures as cf
+    import os
+    if not jobs:
+        return []
+    n = min(len(jobs), workers or os.cpu_count() or 1)
     done: list = []
     with cf.ProcessPoolExecutor(n) if n > 1 else _Serial() as pool:
         for item in pool.map(_run_all, jobs):
             done.append(item)
             if on_progress:
-                on_progress('sliding chaos', len(done) / len(jobs))
-    return Study([x for x in done if isinstance(x, Cell)],
-                 [x for x in done if isinstance(x, PrintedRun)])
+                on_progress(label, len(done) / len(jobs))
+    return done
 
 
 class _Serial:
@@ -243,47 +324,64 @@ def _find(cells: list[Cell], figure: str, variant: str, start: str) -> Cell:
     return next(c for c in cells if (c.figure, c.variant, c.start) == (figure, variant, start))
 
 
-def _share(cells: list[Cell], test: Callable[[Cell], bool], **where) -> tuple[int, int]:
-    chosen = [c for c in cells if all(getattr(c, k) == v for k, v in where.items())]
-    return sum(1 for c in chosen if test(c)), len(chosen)
-
-
 # The statements measured from outside (issue #16), each as a rule over the study's cells:
 # (text, rule) with rule(cells) -> (confirmed, what we measured).
+def _chaotic(c: Cell) -> bool:
+    return c.chaotic
+
+
+def _counted(verdicts: list[bool | None]) -> str:
+    """How many of some cells' verdicts are yes (and split, if any)."""
+    split = sum(1 for v in verdicts if v is None)
+    return f'{sum(1 for v in verdicts if v is True)} of {len(verdicts)}' + (
+        f' ({split} split)' if split else '')
+
+
 def _s_model_16(cells):
     c = _find(cells, '16', 'model', 'rest, phase 0')
-    return (not c.chaotic and not c.overturned and c.chaotic_transient), c.text()
+    ok, share = holds(c, lambda x: not x.chaotic and not x.overturned and x.chaotic_transient)
+    return ok, c.text() + share
 
 
 def _s_variants_16(cells):
     got = [_find(cells, '16', v, 'rest, phase 0')
            for v in ('algebraic impact', 'no-slip impact', 'ratio 0.912')]
-    return all(c.chaotic for c in got), '; '.join(f'{c.variant}: {c.text()}' for c in got)
+    verdicts = [holds(c, _chaotic) for c in got]
+    return all_of([v for v, _ in verdicts]), '; '.join(
+        f'{c.variant}: {c.text()}{share}' for c, (_, share) in zip(got, verdicts))
 
 
 def _s_no_slip_12(cells):
-    k, n = _share(cells, lambda c: c.chaotic, figure='12', variant='no-slip impact')
+    chosen = [c for c in cells if (c.figure, c.variant) == ('12', 'no-slip impact')]
+    verdicts = [holds(c, _chaotic)[0] for c in chosen]
     rest = _find(cells, '12', 'no-slip impact', 'rest, phase 0')
-    return (k > 0 and not rest.chaotic), (f'chaotic from {k} of {n} starts; from rest at '
-                                          f'phase 0: {rest.text()}')
+    calm, share = holds(rest, lambda x: not x.chaotic)
+    off = [v for c, v in zip(chosen, verdicts) if c is not rest]
+    some = True if any(v is True for v in off) else None if any(v is None for v in off) \
+        else False
+    return all_of([some, calm]), (f'chaotic from {_counted(verdicts)} starts; from rest at '
+                                  f'phase 0: {rest.text()}{share}')
 
 
 def _s_paper_literal(cells):
-    k, n = _share(cells, lambda c: c.chaotic, variant='paper-literal')
-    return k == 0, f'{k} of {n} paper-literal runs chaotic'
+    chosen = [c for c in cells if c.variant == 'paper-literal']
+    verdicts = [holds(c, _chaotic)[0] for c in chosen]
+    ok = all_of([None if v is None else not v for v in verdicts])
+    return ok, f'{_counted(verdicts)} paper-literal runs chaotic'
 
 
 def _s_15_periodic(cells):
-    alive = [c for c in cells if c.figure == '15' and not _find(
-        cells, '16', c.variant, c.start).overturned]
-    k = sum(1 for c in alive if c.label.startswith('periodic'))
-    return (bool(alive) and k == len(alive)), (f'{k} of {len(alive)} Fig. 15 runs periodic '
-                                               '(where Fig. 16 does not overturn)')
+    alive = [c for c in cells if c.figure == '15' and holds(
+        _find(cells, '16', c.variant, c.start), lambda x: x.overturned)[0] is False]
+    verdicts = [holds(c, lambda x: x.label.startswith('periodic'))[0] for c in alive]
+    ok = all_of(verdicts) if alive else False
+    return ok, f'{_counted(verdicts)} Fig. 15 runs periodic (where Fig. 16 does not overturn)'
 
 
 def _s_model_phase(cells):
     c = _find(cells, '11 (A_h 5.0)', 'model', 'rest, phase 1.5')
-    return c.chaotic, c.text()
+    ok, share = holds(c, _chaotic)
+    return ok, c.text() + share
 
 
 STATEMENTS = (
@@ -372,8 +470,13 @@ def most_likely(cells: list[Cell]) -> list[tuple[str, int, int]]:
     out = []
     for v in VARIANTS:
         chosen = [c for c in cells if c.variant == v]
-        out.append((v, sum(1 for c in chosen if PAPER_FINDINGS[c.figure](c)), len(chosen)))
+        out.append((v, sum(1 for c in chosen if _fits(c)), len(chosen)))
     return sorted(out, key=lambda x: -x[1])
+
+
+def _fits(c: Cell) -> bool:
+    """The cell shows what the paper reports (by the members' share where it has them)."""
+    return holds(c, PAPER_FINDINGS[c.figure])[0] is True
 
 
 def printed_lines(runs: list[PrintedRun]) -> list[str]:
@@ -405,8 +508,8 @@ def per_figure(cells: list[Cell]) -> list[tuple[str, list[str], int, int]]:
     """Per figure, the variants whose runs show what the paper reports from the most starts:
     ``(figure, variants, starts that fit, starts)``; no variant when none fits from any."""
     out = []
-    for figure, test in PAPER_FINDINGS.items():
-        fits = {v: sum(1 for c in cells if c.figure == figure and c.variant == v and test(c))
+    for figure in PAPER_FINDINGS:
+        fits = {v: sum(1 for c in cells if c.figure == figure and c.variant == v and _fits(c))
                 for v in VARIANTS}
         best = max(fits.values(), default=0)
         out.append((figure, [v for v, k in fits.items() if k == best and best > 0], best,
@@ -421,9 +524,12 @@ def report_lines(result: Study) -> list[str]:
     lines = ['## Sliding chaos: impact law x start x figure', '',
              'Each sliding case under each impact-law variant (analysis only; never in the '
              'node) from four starts, classified by its largest Lyapunov exponent (per unit '
-             'tau, +- twice its standard error as in the tables above); one run per cell at '
-             'the reproduction\'s lengths, not an ensemble: a cell whose exponent is within '
-             'its +- of 0.01 is borderline.',
+             'tau, +- twice its standard error as in the tables above), at the '
+             'reproduction\'s lengths. A run that is not periodic, or reaches its orbit '
+             'through a chaotic transient, is run again as the reproduction\'s ensemble '
+             '(A_h + k x 1e-6); its cell gives the first member and, in brackets, what the '
+             'members did, and the statements and the ranking below judge it by their share '
+             f'(yes at {SHARE_YES:.0%} or more, no at {SHARE_NO:.0%} or less).',
              '']
     for v, (_, what) in VARIANTS.items():
         lines.append(f'* **{v}**: {what}')

@@ -504,3 +504,21 @@ def test_comparing_two_reproductions_names_every_verdict_that_differs(tmp_path):
 def test_bad_reproduction_settings_are_refused_before_anything_runs(field, value):
     with pytest.raises(ValueError, match=field):
         paper.Settings(**{field: value})
+
+
+def test_the_sliding_chaos_statements_are_compared_the_doubled_windows_are_not(tmp_path):
+    """The sliding-chaos study's sensitive runs are the set's realizations: its statements
+    can differ between sets and are compared; a sweep's doubled window is already in its
+    verdict and is not compared again."""
+    def write(name, sliding, doubled):
+        d = tmp_path / name
+        d.mkdir()
+        (d / paper.VERDICTS).write_text(json.dumps({'verdicts': [
+            {'figure': 'sliding chaos', 'law': 'study', 'finding': 'Fig. 16 chaotic',
+             'verdict': sliding, 'measured': 'm'},
+            {'figure': '9a', 'law': 'housner, transient x2', 'finding': 'x',
+             'verdict': doubled, 'measured': 'm'}]}))
+        return d
+    cmp = paper.compare_verdicts(write('a', 'yes', 'yes'), write('b', 'n/a', 'no'))
+    assert cmp.shared == 1 and len(cmp.differ) == 1
+    assert cmp.lines() == ['Fig. sliding chaos (study) "Fig. 16 chaotic": yes (m) vs n/a (m)']

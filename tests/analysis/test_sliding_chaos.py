@@ -1,6 +1,7 @@
 """The sliding-chaos study's rules, each with cells that must pass it and cells that must
 fail it; the variants and starts build the cases their names say."""
 
+import dataclasses
 import math
 
 import pytest
@@ -198,3 +199,86 @@ def test_horizon_rows_count_verdicts_that_change_with_the_run_length():
     flips = horizon.report_lines([row(150, False, 3), row(300, True, 16)])
     assert '1 of 1 undamped findings change their verdict with the run length: Fig. 5' in \
         '\n'.join(flips)
+
+
+# --- sensitive cells judged over their ensembles ----------------------------------------------
+def _member(k, **kw):
+    base = dict(label='periodic (1, 1)', exponent=-0.1, stderr=0.01, overturned=False,
+                overturn_tau=math.nan, net_slide=0.5, slide_min=0.0)
+    return sc.Cell('11 (A_h 5.0)', 'model', 'rest, phase 1.5', **{**base, **kw}, k=k)
+
+
+def _ensemble(n_chaotic, n=12):
+    members = [_member(k, **CHAOS) if k < n_chaotic else _member(k) for k in range(n)]
+    return sc.Cell(**{**vars(members[0]), 'members': tuple(members)})
+
+
+def test_a_cell_is_sensitive_where_round_off_can_change_it():
+    assert not _member(0).sensitive
+    assert _member(0, **CHAOS).sensitive and _member(0, **OVER).sensitive
+    assert _member(0, label='quasi-periodic').sensitive
+    assert _member(0, **TRANSIENT).sensitive  # periodic, but through a chaotic transient
+    assert not _member(0, label='rest').sensitive
+
+
+@pytest.mark.parametrize('n_chaotic, verdict', [(12, True), (9, True), (8, None), (4, None),
+                                                (3, False), (0, False)])
+def test_an_ensembled_cell_is_judged_by_its_share(n_chaotic, verdict):
+    cell = _ensemble(n_chaotic)
+    ok, share = sc.holds(cell, lambda c: c.chaotic)
+    assert ok is verdict and f'({n_chaotic} of 12 members' in share
+    assert f'[12 members: chaotic {n_chaotic}, overturned 0' in cell.text()
+    # the statement that reads this cell follows the share, not the first member
+    cells = [c if (c.figure, c.variant, c.start) != (cell.figure, cell.variant, cell.start)
+             else cell for c in _cells({})]
+    got, text = sc._s_model_phase(cells)
+    assert got is verdict and f'{n_chaotic} of 12 members' in text
+    # a single run is its own verdict, with no share
+    assert sc.holds(_member(0, **CHAOS), lambda c: c.chaotic) == (True, '')
+
+
+def test_statements_over_several_cells_are_split_when_one_of_them_is():
+    key = ('16', 'algebraic impact', R0)
+    chaos = {('16', v, R0): CHAOS for v in ('no-slip impact', 'ratio 0.912')}
+    split = _ensemble(6)
+    cells = [sc.Cell(**{**vars(split), 'figure': '16', 'variant': key[1], 'start': R0})
+             if (c.figure, c.variant, c.start) == key else c for c in _cells(chaos)]
+    ok, text = sc._s_variants_16(cells)
+    assert ok is None and '6 of 12 members, split' in text
+    assert sc.all_of([True, None]) is None and sc.all_of([None, False]) is False
+    assert sc.all_of([True, True]) is True
+    # the ranking counts a split cell as not showing the paper's finding
+    assert dict((v, k) for v, k, _ in sc.most_likely(cells))['algebraic impact'] == 0
+
+
+def test_a_cell_member_is_its_realization_run_by_the_real_core():
+    from rocking_monitor.analysis.paper import Settings, case_run
+    from rocking_monitor.analysis.sweep import realization
+    short = Settings(tau_end=40.0, psd_start=20.0, lyapunov_periods=10)
+    got = sc.run_cell(('12', 'no-slip impact', 'tilt 0.05', short, 3))
+    want = case_run(realization(sc.case_of('12', 'no-slip impact', 'tilt 0.05'), 3, 1e-6),
+                    short, record_every=10)[2]
+    assert got.k == 3 and got.exponent == want.lyapunov.per_time
+    assert got.net_slide == want.net_slide_final
+    first = sc.run_cell(('12', 'no-slip impact', 'tilt 0.05', short))
+    assert first.k == 0 and first.net_slide != got.net_slide  # round-off apart, and told
+    second_set = sc.run_cell(('12', 'no-slip impact', 'tilt 0.05',
+                              Settings(tau_end=40.0, psd_start=20.0, lyapunov_periods=10,
+                                       member_start=3)))
+    assert second_set.k == 3 and second_set.net_slide == got.net_slide
+
+
+@pytest.mark.timeout(600)
+def test_the_study_runs_every_sensitive_cell_and_only_those_as_an_ensemble():
+    from rocking_monitor.analysis.paper import Settings
+    short = Settings(tau_end=40.0, psd_start=20.0, lyapunov_periods=10, members=2, workers=1)
+    result = sc.study(short)
+    assert len(result.cells) == len(sc.CASES) * len(sc.VARIANTS) * len(sc.STARTS)
+    assert any(c.sensitive for c in result.cells) and any(not c.sensitive
+                                                          for c in result.cells)
+    for c in result.cells:
+        if c.sensitive:
+            assert [m.k for m in c.members] == [0, 1] and c.members[0] == dataclasses.replace(
+                c, members=())
+        else:
+            assert c.members == ()
