@@ -32,7 +32,8 @@ overturning), with the share of time in ROCK_SLIDE, the only mode they change.
 A run whose outcome round-off can change (not periodic or at rest, or reached through a
 chaotic transient) is run as the reproduction's ensemble, ``A_h + k * member_shift`` for
 ``member_start <= k < member_start + members``, and every statement and the ranking of the
-variants judge such a cell by the share of its members (``holds``), as the figure tables do.
+variants judge such a cell by the share of its members (``holds``), as the figure tables do,
+on twice the members where a share lies near a line (``paper.borderline``).
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ from rocking_monitor.analysis.paper import (
     MIN_ONE_WAY_SLIDE,
     SHARE_NO,
     SHARE_YES,
+    borderline,
     case_run,
     slid_one_way,
 )
@@ -277,16 +279,42 @@ def study(settings, workers: int | None = None,
                for v in VARIANTS for s in STARTS])
     done = _map(jobs, workers or settings.workers, 'sliding chaos', on_progress)
     cells = [x for x in done if isinstance(x, Cell)]
-    k0 = settings.member_start
-    ks = range(k0 + 1, k0 + settings.members)
-    sensitive = [c for c in cells if c.sensitive] if len(ks) else []
-    more = _map([('cell', c.figure, c.variant, c.start, settings, k) for c in sensitive
-                 for k in ks], workers or settings.workers, 'sliding chaos members',
-                on_progress)
-    grown = {(c.figure, c.variant, c.start): dataclasses.replace(
-        c, members=(c, *more[i * len(ks):(i + 1) * len(ks)])) for i, c in enumerate(sensitive)}
+    k0, n = settings.member_start, settings.members
+    grown = _grow({(c.figure, c.variant, c.start): c for c in cells if c.sensitive and n > 1},
+                  range(k0 + 1, k0 + n), settings, workers, on_progress)
+    if settings.extend_borderline:  # as the figure tables: a share near a line, twice the runs
+        near = {key: c for key, c in grown.items() if _borderline(c)}
+        grown.update(_grow(near, range(k0 + n, k0 + 2 * n), settings, workers, on_progress))
     return Study([grown.get((c.figure, c.variant, c.start), c) for c in cells],
                  [x for x in done if isinstance(x, PrintedRun)])
+
+
+# what the statements and the ranking read from a cell's members
+SHARED_TESTS: tuple[Callable[[Cell], bool], ...] = (
+    lambda c: c.chaotic, lambda c: c.overturned, lambda c: c.label.startswith('periodic'),
+    lambda c: not c.chaotic and not c.overturned and c.chaotic_transient)
+
+
+def _borderline(cell: Cell) -> bool:
+    """Whether a share the rules read from the cell's members lies near a verdict line
+    (``paper.borderline``)."""
+    runs = cell.ensemble()
+    tests = (*SHARED_TESTS, PAPER_FINDINGS[cell.figure])
+    return any(borderline((sum(1 for c in runs if t(c)), len(runs))) for t in tests)
+
+
+def _grow(cells: dict[tuple, Cell], ks: range, settings, workers: int | None,
+          on_progress: Callable[[str, float], None] | None) -> dict[tuple, Cell]:
+    """Each cell with its realizations ``ks`` added to its ensemble (itself first)."""
+    chosen = list(cells.values())
+    if not chosen or not len(ks):
+        return dict(cells)
+    more = _map([('cell', c.figure, c.variant, c.start, settings, k) for c in chosen
+                 for k in ks], workers or settings.workers, 'sliding chaos members',
+                on_progress)
+    return {key: dataclasses.replace(c, members=(*c.ensemble(), *more[i * len(ks):
+                                                                    (i + 1) * len(ks)]))
+            for i, (key, c) in enumerate(cells.items())}
 
 
 def _map(jobs: list, workers: int | None, label: str,
@@ -527,7 +555,8 @@ def report_lines(result: Study) -> list[str]:
              'tau, +- twice its standard error as in the tables above), at the '
              'reproduction\'s lengths. A run that is not periodic, or reaches its orbit '
              'through a chaotic transient, is run again as the reproduction\'s ensemble '
-             '(A_h + k x 1e-6); its cell gives the first member and, in brackets, what the '
+             '(A_h + k x 1e-6; 24 where a share the rules read lies near a line, as in the '
+             'tables above); its cell gives the first member and, in brackets, what the '
              'members did, and the statements and the ranking below judge it by their share '
              f'(yes at {SHARE_YES:.0%} or more, no at {SHARE_NO:.0%} or less).',
              '']

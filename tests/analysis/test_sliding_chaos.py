@@ -237,6 +237,15 @@ def test_an_ensembled_cell_is_judged_by_its_share(n_chaotic, verdict):
     assert sc.holds(_member(0, **CHAOS), lambda c: c.chaotic) == (True, '')
 
 
+def test_a_cell_is_borderline_where_a_share_the_rules_read_is_near_a_line():
+    assert sc._borderline(_ensemble(9)) and sc._borderline(_ensemble(3))
+    assert not sc._borderline(_ensemble(12)) and not sc._borderline(_ensemble(6))
+    assert not sc._borderline(_ensemble(0))
+    # the overturned share counts too
+    members = [_member(k, **OVER) if k < 10 else _member(k) for k in range(12)]
+    assert sc._borderline(sc.Cell(**{**vars(members[0]), 'members': tuple(members)}))
+
+
 def test_statements_over_several_cells_are_split_when_one_of_them_is():
     key = ('16', 'algebraic impact', R0)
     chaos = {('16', v, R0): CHAOS for v in ('no-slip impact', 'ratio 0.912')}
@@ -271,8 +280,8 @@ def test_a_cell_member_is_its_realization_run_by_the_real_core():
 @pytest.mark.timeout(600)
 def test_the_study_runs_every_sensitive_cell_and_only_those_as_an_ensemble():
     from rocking_monitor.analysis.paper import Settings
-    short = Settings(tau_end=40.0, psd_start=20.0, lyapunov_periods=10, members=2, workers=1)
-    result = sc.study(short)
+    short = dict(tau_end=40.0, psd_start=20.0, lyapunov_periods=10, workers=1)
+    result = sc.study(Settings(**short, members=2, extend_borderline=False))
     assert len(result.cells) == len(sc.CASES) * len(sc.VARIANTS) * len(sc.STARTS)
     assert any(c.sensitive for c in result.cells) and any(not c.sensitive
                                                           for c in result.cells)
@@ -282,3 +291,23 @@ def test_the_study_runs_every_sensitive_cell_and_only_those_as_an_ensemble():
                 c, members=())
         else:
             assert c.members == ()
+    # a share near a line (paper.borderline) doubles the ensemble, with the next members
+    grown = sc.study(Settings(**short, members=3))
+    for c in grown.cells:
+        if not c.sensitive:
+            assert c.members == ()
+            continue
+        ks = [m.k for m in c.members]
+        assert ks in ([0, 1, 2], [0, 1, 2, 3, 4, 5])
+        first = dataclasses.replace(c, members=c.members[:3])
+        assert (len(ks) == 6) is sc._borderline(first)
+
+def test_a_borderline_cell_is_run_again_with_the_next_realizations(monkeypatch):
+    """The trigger is replaced (every share of 3 taken for borderline), the runs are real."""
+    from rocking_monitor.analysis.paper import Settings
+    monkeypatch.setattr(sc, 'borderline', lambda share: share[1] < 6)
+    grown = sc.study(Settings(tau_end=40.0, psd_start=20.0, lyapunov_periods=10, workers=1,
+                              members=3, member_start=5))
+    sensitive = [c for c in grown.cells if c.sensitive]
+    assert sensitive and all([m.k for m in c.members] == list(range(5, 11)) for c in sensitive)
+    assert all('[6 members: chaotic' in c.text() for c in sensitive)
