@@ -37,7 +37,7 @@ bench: setup
 	ROS_DOMAIN_ID=$$(( ($$$$ % 100) + 100 )) $(PY) bench/bench_forecast.py
 
 report: setup
-	$(PY) tools/write_report.py
+	$(PY) tools/write_report.py $(if $(SECOND_SET),--second-set)
 
 other-toolchain: setup
 	$(PY) tools/other_toolchain.py

@@ -159,6 +159,8 @@ ROCK_SLIDE_EQUATIONS = ('spec', 'printed', 'printed-friction')
 METHODS = ('rk4', 'dopri5', 'dop853')
 RK4_MAX_STEP_TAU = 0.05  # fixed steps: the longest that still meets the event tests
 ADAPTIVE_MAX_STEP_TAU = 2.0  # adaptive: the largest step allowed (error control does the rest)
+MIN_STEP_TAU = 1e-12  # shorter steps drown in the round-off of the time itself
+MAX_BURST_IMPACTS = 10 ** 9  # beyond any burst a run can reach (a bound, not a setting)
 
 
 @dataclass(frozen=True)
@@ -227,6 +229,9 @@ class ModelOptions:
         _choice('rock_slide_equations', self.rock_slide_equations, ROCK_SLIDE_EQUATIONS)
         _choice('method', self.method, METHODS)
         step = _finite_positive('step_tau', self.step_tau)
+        if step < MIN_STEP_TAU:
+            raise ValueError(f'step_tau must be at least {MIN_STEP_TAU:g} (got {step!r}): a '
+                             'shorter step is below the round-off of the time it is added to')
         if self.method == 'rk4' and step > RK4_MAX_STEP_TAU:
             raise ValueError(f'step_tau must be in (0, {RK4_MAX_STEP_TAU}] with the fixed-step '
                              f"method 'rk4' (got {step!r}); for longer steps use an adaptive "
@@ -244,6 +249,9 @@ class ModelOptions:
             n = getattr(self, name)
             if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < low:
                 raise ValueError(f'{name} must be an integer >= {low} (got {n!r})')
+        if self.max_burst_impacts > MAX_BURST_IMPACTS:
+            raise ValueError(f'max_burst_impacts must be at most {MAX_BURST_IMPACTS:g} (got '
+                             f'{self.max_burst_impacts!r})')
 
 
 def rocking_impact_law(block: Block, options: ModelOptions) -> str:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -12,7 +13,7 @@ from rocking_monitor.core.block import Block, ModelOptions, parameter_vector
 from rocking_monitor.core.excitation import Harmonic, Sampled
 from rocking_monitor.core.kernels.drivers import STROBE_COLS, run_sampled, run_strobed, segment
 from rocking_monitor.core.kernels.dynamics import energy_ratio
-from rocking_monitor.core.kernels.integrator import EVENT_COLS, OUT_COLS
+from rocking_monitor.core.kernels.integrator import EVENT_COLS, OUT_COLS, ROOM_PER_TURN
 from rocking_monitor.core.state import BlockState, cm_position, initial_state
 
 
@@ -159,9 +160,7 @@ def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
         raise ValueError(f'excitation must be Harmonic or Sampled (got {type(excitation)!r})')
 
     st = initial_state(P, first, t0, theta0, theta_dot0, u0, u_dot0)
-    n_steps = int((t_end - t0) / P[c.P_STEP]) + 2
-    # every event adds a row too; room for ~1000 of them saves a regrow and a second call
-    out = np.empty((n_steps // record_every + 1024, OUT_COLS))
+    out = np.empty((_series_rows(P, options, t0, t_end, record_every), OUT_COLS))
     evlog = np.empty((256, EVENT_COLS))
     n_strobe = 0 if period is None else int((t_end - t0) / period + 1e-9) + 1
     strobe = np.empty((n_strobe, STROBE_COLS))
@@ -179,7 +178,7 @@ def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
                                  out, evlog, counters, record_every)
         if status == 0:
             break
-        room = 2 * options.max_burst_impacts + 16
+        room = 2 * ROOM_PER_TURN
         if counters[0] + room > out.shape[0]:
             out = _grow(out)
         if counters[1] + room > evlog.shape[0]:
@@ -194,6 +193,41 @@ def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
         strobe_theta=strobe[:, 1].copy(), strobe_theta_dot=strobe[:, 2].copy(),
         strobe_u=strobe[:, 3].copy(), strobe_u_dot=strobe[:, 4].copy(),
         final=BlockState.from_vector(st, block))
+
+
+INITIAL_ROWS = 1 << 20  # the series starts at most this long and grows as the run needs
+EPS = 2.220446049250313e-16
+
+
+def _series_rows(P: np.ndarray, options: ModelOptions, t0: float, t_end: float,
+                 record_every: int) -> int:
+    """Rows to reserve for the series: the steps the run takes (fixed steps: exactly; an
+    adaptive method: at most) over ``record_every``, plus room for ~1000 events, capped at
+    ``INITIAL_ROWS`` (the buffer grows beyond). Refuses a fixed-step run whose series
+    cannot fit in this machine's memory, and a step below the round-off of the time."""
+    step = P[c.P_STEP]
+    if step <= 1e3 * EPS * max(1.0, abs(t0), abs(t_end)):
+        raise ValueError(f'step_tau={options.step_tau!r} is a step of {step:.3g} s, below the '
+                         f'round-off of the time at t = {t_end:g} s: raise step_tau')
+    n_steps = (t_end - t0) / step + 2.0
+    rows = n_steps / record_every + 1024.0
+    if options.method == 'rk4':
+        need = rows * OUT_COLS * 8.0
+        have = _memory_bytes()
+        if need > have:
+            raise ValueError(
+                f'this run records {rows:.3g} rows ({need / 2 ** 30:.3g} GiB) with step_tau='
+                f'{options.step_tau!r} and record_every={record_every!r}, more than this '
+                f'machine\'s memory ({have / 2 ** 30:.3g} GiB): raise record_every (the '
+                'trajectory is the same whatever is recorded) or step_tau')
+    return int(min(rows, INITIAL_ROWS))
+
+
+def _memory_bytes() -> float:
+    try:
+        return float(os.sysconf('SC_PHYS_PAGES') * os.sysconf('SC_PAGE_SIZE'))
+    except (ValueError, OSError, AttributeError):
+        return math.inf
 
 
 def _grow(buf: np.ndarray) -> np.ndarray:

@@ -106,3 +106,35 @@ def test_rocking_liftoff_counts_as_overturning_with_flat_criterion():
     assert abs(psi_run.final.theta) == pytest.approx(block.psi, abs=1e-9)
     assert flat_run.final.mode == c.Mode.OVERTURNED
     assert abs(flat_run.final.theta) > block.psi
+
+
+TANGENT_DECKS = {
+    # (block, amplitude at exactly the threshold): B/H g for rocking, mu_s g for sliding
+    'rocking': (Block(1.0, 4.0, g=9.81), 9.81 * 0.25),
+    'sliding': (Block(1.0, 4.0, g=9.81, mu_s=0.2, mu_k=0.2), 0.2 * 9.81),
+}
+
+
+@pytest.mark.parametrize('method', ['rk4', 'dopri5', 'dop853'])
+@pytest.mark.parametrize('threshold', sorted(TANGENT_DECKS))
+def test_a_deck_that_touches_a_threshold_leaves_the_block_at_rest(threshold, method):
+    """At the peak the margin is exactly zero and turns back up: a tangency, not a
+    crossing, so no event and no stall (the block used to freeze in STALLED after 16
+    settle events 2e-18 s apart)."""
+    block, amplitude = TANGENT_DECKS[threshold]
+    run = simulate(block, Harmonic(a_h_amp=amplitude, omega_h=10.0), 5.0,
+                   ModelOptions(method=method))
+    assert run.final.mode == c.Mode.REST
+    assert run.events.t.size == 0
+    assert np.all(run.theta == 0.0) and np.all(run.u == 0.0)
+
+
+@pytest.mark.parametrize('threshold', sorted(TANGENT_DECKS))
+def test_a_deck_just_past_a_threshold_leaves_rest_where_the_closed_form_says(threshold):
+    """The tangency rule does not swallow a real crossing: 1e-6 over the threshold leaves
+    rest where A sin(w t) first equals it, t = asin(1 / (1 + 1e-6)) / w."""
+    block, amplitude = TANGENT_DECKS[threshold]
+    run = simulate(block, Harmonic(a_h_amp=amplitude * (1 + 1e-6), omega_h=10.0), 0.5)
+    onset = run.events.t[run.events.mode_from == c.Mode.REST][0]
+    assert onset == pytest.approx(math.asin(1.0 / (1.0 + 1e-6)) / 10.0, abs=1e-9)
+    assert run.final.mode != c.Mode.REST or run.events.t.size > 1

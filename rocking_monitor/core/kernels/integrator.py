@@ -42,6 +42,9 @@ from rocking_monitor.core.kernels.steppers import dopri5_step, rk4_step
 
 OUT_COLS = c.OUT_COLS
 EVENT_COLS = c.EVENT_COLS
+# rows one loop turn can add to the series and to the event log (a step or an event, and a
+# stall's closing row): the buffers need this much room at the top of each turn
+ROOM_PER_TURN = 4
 FLAT_BAND = 0.05  # full-contact margins below this share of the deck's scale are searched
 
 
@@ -170,7 +173,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     grow_max = 10.0 if dop853 else 5.0
     recording = out.shape[0] > 0
     logging = evlog.shape[0] > 0
-    room = 2 * int(P[c.P_MAX_BURST]) + 8
+    room = ROOM_PER_TURN
     status = 0
     stall = 0
     t_end_eps = 64.0 * EPS * max(1.0, abs(t_target))
@@ -371,6 +374,9 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             if significant:
                 sig_impacts += 1
         t_event = t
+        if mode == c.REST and mode_from == c.REST:
+            restart = True  # a tangency (transitions.TANGENCY_TAU): no event, stay at rest
+            continue
         if logging:
             _log_event(evlog, counters, t, kind, mode_from, mode, th, om_pre, om, v_pre, v,
                        sigma)
@@ -415,4 +421,4 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     return status
 
 
-__all__ = ['EXC_LEN', 'EVENT_COLS', 'OUT_COLS', 'advance', 'step_bound']
+__all__ = ['EXC_LEN', 'EVENT_COLS', 'OUT_COLS', 'ROOM_PER_TURN', 'advance', 'step_bound']

@@ -19,10 +19,22 @@ from rocking_monitor.core.kernels.dynamics import (
 )
 from rocking_monitor.core.kernels.jit import kernel
 
+# A REST margin within its tolerance of zero is a crossing only if it is still below zero
+# this long after (normalized time): a deck that just touches a threshold and turns back is a
+# tangency, and the block stays at rest (docs/model.md, "Tangencies").
+TANGENCY_TAU = 1e-6
+
 
 @kernel
 def _sign(x):
     return 1.0 if x > 0.0 else -1.0
+
+
+@kernel
+def _rest_margins_at(t, exc, P):
+    """REST's (tipping, sliding) margins [m/s^2] under the deck at time ``t`` [s]."""
+    a_h, a_v, phi_dd = deck_accel(exc, t)
+    return rest_margins(a_h, P[c.P_G] + a_v, phi_dd, P)
 
 
 @kernel
@@ -79,6 +91,11 @@ def select_flat(v, t, exc, P):
     tip_margin, slide_margin = rest_margins(a_h, g_eff, phi_dd, P)
     tips = tip_margin <= 0.0
     slides = slide_margin <= 0.0
+    tol = P[c.P_F_TOL]
+    if (tips and tip_margin >= -tol) or (slides and slide_margin >= -tol):
+        tip_later, slide_later = _rest_margins_at(t + TANGENCY_TAU / P[c.P_P], exc, P)
+        tips = tips and (tip_margin < -tol or tip_later < 0.0)
+        slides = slides and (slide_margin < -tol or slide_later < 0.0)
     if not (tips or slides):
         return c.REST, 1.0, 0.0, 0
     if tips and (k <= mu_s or not slides):
