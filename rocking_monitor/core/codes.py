@@ -44,6 +44,8 @@ class StallReason(IntEnum):
     SAME_INSTANT = 1  #: more than ``MAX_SAME_INSTANT`` transitions without time advancing
     STEP_UNDERFLOW = 2  #: the adaptive step fell below round-off of the time
     NON_FINITE = 3    #: the state or the excitation turned non-finite (NaN or inf)
+    ZENO = 4          #: impacts accumulating at one instant (a Zeno point) that the settle
+    #                    rules (``zeno_eps``, ``max_burst_impacts``) were set not to end
 
 
 # Flag bits as plain ints, for compiled code.
@@ -59,10 +61,15 @@ F_STALLED = 128
 STALL_SAME_INSTANT = 1
 STALL_STEP_UNDERFLOW = 2
 STALL_NON_FINITE = 3
+STALL_ZENO = 4
 # No-progress guards (D16): more transitions than this at one instant, or more rejected
 # adaptive steps in a row than this, freeze the object instead of looping.
 MAX_SAME_INSTANT = 16
 MAX_REJECTIONS = 64
+# Impacts closer together than this many units of round-off of the time are a Zeno
+# sequence's tail, far below any physical time scale: MAX_SAME_INSTANT of them in a row stop
+# the run as STALL_ZENO (only reached with the settle rules turned off, D5).
+ZENO_RESOLUTION_ULPS = 1e6
 
 # Event kinds in the event log.
 EVENT_IMPACT = 0

@@ -129,3 +129,61 @@ def test_the_unmutated_cases_do_not_stall():
         run = simulate(b, Harmonic.paper(b, **kwargs), t_end, ModelOptions(step_tau=0.04))
         assert not run.final.flags & c.Flag.STALLED
         assert run.events.t.size > 0
+
+
+def test_buffers_are_reserved_for_what_happens_not_for_the_options():
+    """A huge burst limit reserves nothing up front (it used to ask for 2e7 rows before the
+    first impact), and a run whose buffers start tiny and grow gives the same bits."""
+    import importlib
+    sim = importlib.import_module('rocking_monitor.core.simulate')
+    block = Block(1.0, 4.0)
+    exc = Harmonic.paper(block, A_h=3.0, Omega=10.0, A_v=2.5)
+    wide = simulate(block, exc, 5.0, ModelOptions(max_burst_impacts=10 ** 7))
+    assert wide.events.t.size > 10
+    default = simulate(block, exc, 5.0)
+    old = sim.INITIAL_ROWS
+    sim.INITIAL_ROWS = 16
+    try:
+        grown = simulate(block, exc, 5.0)
+    finally:
+        sim.INITIAL_ROWS = old
+    assert np.array_equal(grown.t, default.t) and np.array_equal(grown.theta, default.theta)
+    assert np.array_equal(grown.events.t, default.events.t)
+
+
+@pytest.mark.parametrize('options,kwargs,names', [
+    (dict(step_tau=1e-9), dict(record_every=1), 'record_every'),
+    (dict(step_tau=1e-300), {}, 'step_tau'),
+    (dict(max_burst_impacts=10 ** 12), {}, 'max_burst_impacts'),
+])
+def test_impossible_settings_are_refused_with_a_parameter_error(options, kwargs, names):
+    block = Block(1.0, 4.0)
+    with pytest.raises(ValueError, match=names):
+        simulate(block, Harmonic.paper(block, A_h=3.0, Omega=10.0), 10.0,
+                 ModelOptions(**options), **kwargs)
+
+
+@pytest.mark.parametrize('method', ['rk4', 'dop853'])
+@pytest.mark.parametrize('height', [1.2, 2.0])
+def test_a_zeno_point_with_the_settle_rules_off_is_named_and_stopped_soon(height, method):
+    """Free rocking with Housner's law is a Zeno sequence: the impacts accumulate at a
+    finite time. With both settle rules off (the tiniest zeno_eps, no burst limit) the run
+    stops there as ZENO within a few dozen impacts past the physical ones (it used to run
+    ~8e5 impacts and read STEP_UNDERFLOW), where the geometric series of the intervals
+    says the accumulation lies."""
+    block = Block(1.0, height)
+    run = simulate(block, Harmonic(0.0, 1.0), 10.0,
+                   ModelOptions(method=method, zeno_eps=1e-300, max_burst_impacts=10 ** 9),
+                   theta0=0.5 * block.psi, record_every=10 ** 6)
+    assert run.final.mode == c.Mode.STALLED
+    assert run.final.stall_reason == c.StallReason.ZENO
+    assert run.final.impacts < 500
+    impacts = run.events.t[run.events.kind == c.EVENT_IMPACT]
+    gaps = np.diff(impacts)
+    k = gaps.size // 2  # small amplitudes: the intervals shrink by the restitution r
+    ratio = gaps[k] / gaps[k - 1]
+    accumulation = impacts[k] + gaps[k] / (1.0 - ratio)
+    assert run.events.mode_to[-1] == c.Mode.STALLED
+    assert run.events.t[-1] == pytest.approx(accumulation, rel=1e-6)
+    settled = simulate(block, Harmonic(0.0, 1.0), 10.0, theta0=0.5 * block.psi)
+    assert settled.final.mode == c.Mode.REST  # with the default rules it settles instead

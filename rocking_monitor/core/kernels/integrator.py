@@ -207,6 +207,8 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     rejected = False
     rejections = 0
     same_instant = 0
+    zeno_run = 0  # impacts in a row closer together than ZENO_RESOLUTION_ULPS of round-off
+    last_impact_t = -math.inf
     turns = 0
     k1th = k1om = k1u = k1v = 0.0
     eta0 = deta0 = math.nan
@@ -373,6 +375,14 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             impacts += 1
             if significant:
                 sig_impacts += 1
+            if t - last_impact_t <= c.ZENO_RESOLUTION_ULPS * EPS * max(1.0, abs(t)):
+                zeno_run += 1
+            else:
+                zeno_run = 0
+            last_impact_t = t
+            if zeno_run > c.MAX_SAME_INSTANT:
+                stall = c.STALL_ZENO
+                break
         t_event = t
         if mode == c.REST and mode_from == c.REST:
             restart = True  # a tangency (transitions.TANGENCY_TAU): no event, stay at rest
@@ -388,6 +398,8 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
         restart = True
 
     if stall != 0:
+        if zeno_run > 0 and stall != c.STALL_NON_FINITE:
+            stall = c.STALL_ZENO  # what stopped the solver was the impacts' accumulation
         # freeze where it stands, say why, and give the caller its time back
         if logging:
             _log_event(evlog, counters, t, c.EVENT_TRANSITION, mode, c.STALLED, th, om, om, v,
