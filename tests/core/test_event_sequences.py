@@ -132,3 +132,23 @@ def test_rk4_step_limit_and_adaptive_step_limit_are_enforced():
         ModelOptions(method='dop853', step_tau=3.0)
     with pytest.raises(ValueError, match='steps_per_period'):
         ModelOptions(steps_per_period=2)
+
+
+@pytest.mark.parametrize('seed', [5, 9, 12])
+@pytest.mark.parametrize('step', [0.5, 2.0])
+def test_energy_ratio_peak_inside_a_long_step_under_sampled_input(seed, step):
+    """A record sampled every 0.4 s, DOP853 at long steps: the largest energy ratio is the
+    fine run's to 1e-9 relative (the in-step peak is refined on real steps; the
+    interpolant's curvature alone under-reported it by up to 4e-8 here)."""
+    from rocking_monitor.core import Sampled
+    rng = np.random.default_rng(seed)
+    block = Block(1.0, 4.0, restitution=1.0) if seed % 2 else Block(1.0, 4.0)
+    t = np.arange(0, 8.0001, 0.4)
+    a_h = block.g * block.psi * rng.uniform(1.0, 1.6) * np.sin(
+        2 * np.pi * t / rng.uniform(1.5, 4) + rng.uniform(0, 6)) * (t < 3)
+    a_v = block.g * rng.uniform(0, 0.3) * np.sin(2 * np.pi * t / rng.uniform(1.5, 4))
+    exc = Sampled(t, a_h, a_v)
+    ref = simulate(block, exc, 8.0, ModelOptions(step_tau=0.0005), record_every=1000)
+    run = simulate(block, exc, 8.0, _options('dop853', step), record_every=1000)
+    assert sequence(run) == sequence(ref)
+    assert run.final.max_energy_ratio == pytest.approx(ref.final.max_energy_ratio, rel=1e-9)

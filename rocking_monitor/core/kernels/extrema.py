@@ -19,6 +19,8 @@ from rocking_monitor.core.kernels.locate import hermite_coefficients, hermite_ro
 from rocking_monitor.core.kernels.stages import stage
 from rocking_monitor.core.kernels.steppers import step
 
+PEAK_ITERATIONS = 4  # secant steps on the energy ratio's rate (each a real step)
+
 
 @kernel
 def eta_and_rate(theta, omega, alpha, g_eff, t, exc, P):
@@ -64,14 +66,37 @@ def eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, eta0, d
     s, estimate, curv = cubic_extremum(eta0, deta0 * dt, eta1, deta1 * dt, True)
     if s < 0.0 or estimate <= max_eta:
         return max_eta
-    r = step(mode, sigma, nu, th, om, u, v, t, s * dt, k1th, k1om, k1u, k1v, exc, P)
-    e = stage(mode, sigma, nu, r[c.R_TH], r[c.R_OM], r[c.R_V], r[c.R_AH], r[c.R_G],
-              r[c.R_PHIDD], P)
-    eta_p, deta_p = eta_and_rate(r[c.R_TH], r[c.R_OM], e[c.G_DOM], r[c.R_G], t + s * dt, exc,
-                                 P)
-    # the parabola's curvature from the interpolant: exact enough for the small correction
+    # the rate's zero by secant steps on real steps from the step's start, the interpolant's
+    # curvature only as the first slope: its error at long steps under-reported the peak
+    t_a = s * dt
+    eta_a, deta_a = _eta_probe(mode, sigma, nu, th, om, u, v, t, t_a, k1th, k1om, k1u, k1v,
+                               exc, P)
     ddeta = curv / (dt * dt)
-    peak = eta_p + deta_p * deta_p / (2.0 * -ddeta) if ddeta < 0.0 else eta_p
+    for _ in range(PEAK_ITERATIONS):
+        if not ddeta < 0.0 or deta_a == 0.0:
+            break
+        t_b = min(max(t_a - deta_a / ddeta, 0.0), dt)
+        if t_b == t_a:
+            break
+        eta_b, deta_b = _eta_probe(mode, sigma, nu, th, om, u, v, t, t_b, k1th, k1om, k1u,
+                                   k1v, exc, P)
+        slope = (deta_b - deta_a) / (t_b - t_a)
+        if eta_b >= eta_a or deta_b * deta_b < deta_a * deta_a:
+            t_a, eta_a, deta_a = t_b, eta_b, deta_b
+        if slope < 0.0:
+            ddeta = slope
+        if deta_a * deta_a <= 2e-15 * -ddeta * max(1.0, abs(eta_a)):
+            break
+    peak = eta_a + deta_a * deta_a / (2.0 * -ddeta) if ddeta < 0.0 else eta_a
     if math.isnan(peak):
         return max_eta
     return max(max_eta, peak)
+
+
+@kernel
+def _eta_probe(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
+    """The energy ratio and its rate [1/s] after a real step of ``dt`` from the step start."""
+    r = step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
+    e = stage(mode, sigma, nu, r[c.R_TH], r[c.R_OM], r[c.R_V], r[c.R_AH], r[c.R_G],
+              r[c.R_PHIDD], P)
+    return eta_and_rate(r[c.R_TH], r[c.R_OM], e[c.G_DOM], r[c.R_G], t + dt, exc, P)
