@@ -186,7 +186,12 @@ def fit_deck_model(x: np.ndarray, max_order: int) -> DeckModel:
         cov = resid.T @ resid / resid.shape[0]
         sign, logdet = np.linalg.slogdet(cov)
         if sign <= 0:
-            continue
+            # channels that depend on each other (f_y = c f_x, a channel with no innovation
+            # of its own) leave the covariance singular and slogdet's sign to round-off:
+            # compare such fits on the eigenvalues floored at round-off of the largest
+            w = np.linalg.eigvalsh(cov)
+            floor = 1e-12 * max(float(w.max()), 1e-300)
+            logdet = float(np.sum(np.log(np.maximum(w, floor))))
         bic = logdet + math.log(resid.shape[0]) * p * qa * qa / resid.shape[0]
         a = b.T.reshape(qa, p, qa).transpose(1, 0, 2)  # a[k] multiplies y_{t-1-k}
         stable = _companion_radius(a) < 1.0

@@ -211,3 +211,25 @@ def test_a_deck_tone_gives_a_stable_model_whose_futures_carry_the_tone_on():
     ahead = 7.0 * np.sin(2 * np.pi * 3.0 * (t[-1] + 0.05 * np.arange(1, 201)))
     err = np.abs(fut[:, :, 0] - ahead).max()
     assert err < 0.1 * 7.0
+
+
+@pytest.mark.parametrize('factor', [-2.0, 1.0])
+def test_dependent_channels_after_a_pause_and_a_rate_jump_still_fit(factor):
+    """f_y = c f_x makes every order's residual covariance singular, so the sign of its
+    determinant is round-off; with c = -2 no order used to pass and the update raised
+    `TypeError: cannot unpack non-iterable NoneType` (seen after a pause and a jump from
+    100 Hz to 1 kHz, which only moved where the round-off fell)."""
+    s = forecast.ForecastSettings()
+    w = forecast.DeckWindow(s, 3)
+    rng = np.random.default_rng(0)
+
+    def feed(t):
+        fx = np.sin(2 * np.pi * 0.1 * t) + rng.normal(0, 0.1, t.size)
+        w.add(t, np.column_stack([fx, factor * fx, np.zeros_like(t)]))
+
+    feed(1000.0 + np.arange(0, 200, 0.01))   # 100 Hz
+    feed(1205.0 + np.arange(0, 150, 0.001))  # a 5 s pause, then 1 kHz
+    bins, _, _ = w.recent()
+    model = forecast.fit_deck_model(bins, s.max_order)
+    assert 1 <= model.order <= s.max_order
+    assert np.all(np.isfinite(model.coefs)) and np.all(np.isfinite(model.chol))
