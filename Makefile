@@ -12,6 +12,7 @@ setup: $(VENV)/.installed
 	@bash tools/build_msgs.sh $(VENV)
 	@$(PY) -m pip install -q --no-deps --no-build-isolation -e . >/dev/null
 	@$(PY) -c "import rocking_monitor.core as c, numpy as np; b=c.Block(1.0,4.0,mu_s=0.35,mu_k=0.3); c.simulate(b, c.Harmonic.paper(b,A_h=3.0,Omega=10.0,A_v=2.5), 1.0); c.simulate(b, c.Sampled(np.arange(3.0), np.zeros(3)), 1.0)"
+	@$(PY) -m rocking_monitor.io.warm_up
 	@echo "setup done: $(VENV)"
 
 $(VENV)/.installed: requirements.txt constraints.txt

@@ -2,13 +2,31 @@
 so the ``rocking-monitor node`` command installs it before its heavy imports): a signal
 during start-up is then seen by the node's loop instead of killing the process mid-import."""
 
+import contextlib
 import signal
 
 REQUESTED: list[int] = []  #: the signals received so far
+_INTERRUPTIBLE: list[bool] = []
 
 
 def _on_signal(signum, _frame) -> None:
     REQUESTED.append(signum)
+    if _INTERRUPTIBLE:
+        raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def interruptible():
+    """Within it a stop request interrupts at once (KeyboardInterrupt), for long work that
+    holds no resource, such as compiling the kernels at start-up: a signal that came before
+    it interrupts on entry."""
+    if REQUESTED:
+        raise KeyboardInterrupt
+    _INTERRUPTIBLE.append(True)
+    try:
+        yield
+    finally:
+        _INTERRUPTIBLE.pop()
 
 
 def install() -> dict:

@@ -35,6 +35,7 @@ from rclpy.node import Node
 from rocking_monitor_msgs.msg import RiskAlert, RiskForecast, RockingState, RockingStateArray
 from sensor_msgs.msg import Imu
 
+from rocking_monitor import stop_signals
 from rocking_monitor.core.forecast import Forecaster, ForecastLevels, forecast_reason
 from rocking_monitor.core.input_check import InputCheck
 from rocking_monitor.core.kernels import monitor_kernel as k
@@ -68,6 +69,7 @@ from rocking_monitor.io.rosbag2 import (
     sensor_profile,
     states_profile,
 )
+from rocking_monitor.io.warm_up import warm_up
 from rocking_monitor.ros import diagnostics
 from rocking_monitor.ros.convert import offered_qos, qos_from_profile
 from rocking_monitor.ros.descriptors import declare
@@ -97,7 +99,9 @@ class RockingMonitorNode(Node):
         self.node_cfg, objects, settings = table.monitor_config(self._flat_parameters())
         self.monitor = Monitor(objects, settings)
         self.rules = new_rules(self.monitor, self.node_cfg)
-        self._warm_up()
+        with stop_signals.interruptible():  # a compile on a cold cache can take a minute
+            warm_up(self.monitor, self.node_cfg, table.forecast_settings(self.node_cfg)[0]
+                    if self.node_cfg['forecast_enabled'] else None)
 
         self.frame_id = self.node_cfg['frame_id']
         self.encoder = cdr.StateMessages(self.frame_id, names)
@@ -239,20 +243,6 @@ class RockingMonitorNode(Node):
     def _metadata(self) -> dict[str, str]:
         flat = self._flat_parameters()
         return {k: repr(v) for k, v in sorted(flat.items()) if k != 'use_sim_time'}
-
-    def _warm_up(self) -> None:
-        """Compile (or load from cache) the kernels before the first real sample."""
-        probe = Monitor(self.monitor.objects, self.monitor.settings)
-        g = self.monitor.settings.g if self.monitor.settings.gravity_included else 0.0
-        probe.process(0.0, 0.0, 0.0, g)
-        probe.process(0.01, 0.0, 0.0, g)
-        new_rules(probe, self.node_cfg).take(probe.status[None])
-        encoder = cdr.StateMessages('warm', ['up'])
-        encoder.array(probe.status[:1], 0, 0)
-        encoder.each(probe.status[:1], 0, 0)
-        imu = np.frombuffer(cdr.encode_imu(0, 0, 'warm', (0.0, 0.0, g)), dtype=np.uint8)
-        cdr.decode_deck(imu, np.zeros(1, dtype=np.int64), np.array([imu.size]), cdr.IMU,
-                        np.zeros((1, cdr.DECK_COLS)))
 
     def _validate_change(self, changes) -> SetParametersResult:
         overrides = {p.name: p.value for p in changes}
@@ -489,7 +479,6 @@ def main(args: list[str] | None = None) -> int:
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    from rocking_monitor import stop_signals
     from rocking_monitor.ros.params_file import check_ros_args
     previous = stop_signals.install()
     stop = stop_signals.REQUESTED

@@ -9,7 +9,10 @@ Numba's cache checks only the source file of each function, while a cached calle
 compiled code of the kernels it calls from other files. So the cache lives in a folder named
 after a hash of every file of ``core`` (the kernels and the codes they read): any change
 to the core starts a fresh cache.
-The folder is under ``NUMBA_CACHE_DIR`` if set, else ``~/.cache/rocking_monitor``.
+The folder is under ``NUMBA_CACHE_DIR`` if set, else under the checkout's ``.numba_cache``
+where the package runs from a checkout that has one (the cache ``make setup`` warms, so
+``.venv/bin/rocking-monitor node`` started by hand finds it too), else under
+``~/.cache/rocking_monitor``.
 """
 
 import hashlib
@@ -27,8 +30,10 @@ def _cache_dir() -> str:
     for path in sorted(core.rglob('*.py')):
         digest.update(str(path.relative_to(core)).encode())
         digest.update(path.read_bytes())
-    base = os.environ.get('NUMBA_CACHE_DIR') or os.path.join(
-        os.path.expanduser('~'), '.cache', 'rocking_monitor')
+    checkout = core.parents[1] / '.numba_cache'  # the one `make setup` warms, if any
+    base = os.environ.get('NUMBA_CACHE_DIR') or (
+        str(checkout) if checkout.is_dir() else os.path.join(
+            os.path.expanduser('~'), '.cache', 'rocking_monitor'))
     for root in (base, os.path.join(tempfile.gettempdir(), 'rocking_monitor_numba')):
         folder = os.path.join(root, 'core-' + digest.hexdigest()[:16])
         try:

@@ -1,0 +1,79 @@
+"""The node's start: after the warm-up the deck callback compiles nothing (the first real
+samples are processed at full speed even on a cold cache), and a stop request during a cold
+warm-up is acted on at once."""
+
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+CALLBACK_COMPILES = textwrap.dedent('''
+    import math, sys
+    import rclpy
+    from rclpy.parameter import Parameter
+    rclpy.init()
+    from rocking_monitor.ros.node import RockingMonitorNode
+    from rocking_monitor.io import cdr
+    node = RockingMonitorNode(parameter_overrides=[
+        Parameter('forecast_enabled', value=True), Parameter('max_stamp_lag', value=0.0),
+        Parameter('record_path', value=sys.argv[1])])
+    from numba.core.dispatcher import Dispatcher
+    compiled = []
+    original = Dispatcher._compile_for_args
+    def spy(self, *args, **kwargs):  # every compile or cache load passes here
+        compiled.append(self.py_func.__qualname__)
+        return original(self, *args, **kwargs)
+    Dispatcher._compile_for_args = spy
+    for i in range(400):  # 2 s at 200 Hz, rocking: every path of the callback
+        t = 1000.0 + i * 0.005
+        f = (6.0 * math.sin(2 * math.pi * t), 0.5, 9.80665)
+        node._on_deck(cdr.encode_imu(int(t), int(round((t % 1) * 1e9)) % 10 ** 9, '', f),
+                      None)
+    accepted = node.monitor.counters.accepted
+    node.stop_input()
+    node.destroy_node()
+    rclpy.try_shutdown()
+    print('compiled in the callback:', sorted(set(compiled)), 'accepted:', accepted)
+    sys.exit(1 if compiled or accepted != 400 else 0)
+''')
+
+
+@pytest.mark.timeout(300)
+def test_the_deck_callback_compiles_nothing_after_the_warm_up(tmp_path):
+    """Before, the forecast's binning kernel compiled inside the first deck callback (a
+    771 ms stall on a cold cache: the first 104 samples at 200 Hz lost)."""
+    proc = subprocess.run([sys.executable, '-c', CALLBACK_COMPILES, str(tmp_path / 'r.mcap')],
+                          capture_output=True, text=True, timeout=280, cwd=ROOT)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert 'compiled in the callback: []' in proc.stdout
+
+
+@pytest.mark.timeout(120)
+def test_a_stop_request_during_a_cold_warm_up_is_acted_on_at_once(tmp_path):
+    """On an empty numba cache the warm-up compiles for about a minute; SIGINT there ends
+    the node within seconds, exit 0, no traceback (it was not acted on within 30 s)."""
+    env = {**os.environ, 'NUMBA_CACHE_DIR': str(tmp_path / 'cold_cache')}
+    proc = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node'],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env=env, cwd=ROOT)
+    try:
+        time.sleep(6.0)  # imports done, compiling
+        assert proc.poll() is None
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=60)
+        took = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, out
+    assert 'Traceback' not in out
+    assert 'monitoring' not in out  # it stopped before subscribing
+    assert took < 30.0, f'{took:.1f} s after SIGINT'
