@@ -41,14 +41,24 @@ def deck_motion(t: float) -> tuple[float, float, float]:
 
 def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
              params_file: str | None = None, rate: float = 100.0) -> int:
+    if not (math.isfinite(duration) and duration > 0.0):
+        print(f'rocking-monitor demo: --duration must be a number of seconds > 0 (got '
+              f'{duration!r})', file=sys.stderr)
+        return 2
+    if not (math.isfinite(rate) and 1.0 <= rate <= 10000.0):
+        print(f'rocking-monitor demo: --rate must be between 1 and 10000 Hz (got {rate!r})',
+              file=sys.stderr)
+        return 2
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from rclpy.qos import qos_profile_sensor_data
+    from rclpy.signals import SignalHandlerOptions
     from rocking_monitor_msgs.msg import RiskForecast, RockingState
     from sensor_msgs.msg import Imu
 
+    from rocking_monitor import stop_signals
     from rocking_monitor.io import params as table
     from rocking_monitor.ros.convert import seconds_to_stamp
     from rocking_monitor.ros.node import RockingMonitorNode
@@ -62,7 +72,12 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     params = pathlib.Path(params_file) if params_file else DEFAULT_PARAMS
     mcap_path = out / 'demo.mcap'
     rrd_path = out / 'demo.rrd'
-    rclpy.init(args=['--ros-args', '--params-file', str(params)])
+    stop_signals.install()
+    stop = stop_signals.REQUESTED
+    # our handlers, not rclpy's: rclpy's shuts the context down from its own thread, under
+    # a publish in flight (RCLError at Ctrl-C while recording at full load)
+    rclpy.init(args=['--ros-args', '--params-file', str(params)],
+               signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = RockingMonitorNode(parameter_overrides=[
             Parameter('record_path', Parameter.Type.STRING, str(mcap_path)),
@@ -74,6 +89,9 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
         print(f'rocking-monitor demo: invalid configuration: {err}', file=sys.stderr)
         rclpy.try_shutdown()
         return 2
+    except KeyboardInterrupt:  # a stop request during the warm-up
+        rclpy.try_shutdown()
+        return 0
     names = [o.name for o in node.monitor.objects]
 
     deck = Node('demo_deck_imu')
@@ -103,7 +121,7 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     # Wait for DDS discovery before the first sample.
     deadline = time.monotonic() + 10.0
     while (pub.get_subscription_count() == 0 or node.state_pub.get_subscription_count() == 0) \
-            and time.monotonic() < deadline:
+            and time.monotonic() < deadline and not stop:
         executor.spin_once(timeout_sec=0.05)
     n_samples = int(duration * rate)
     print(f'demo: {n_samples} deck samples at {rate:g} Hz ({duration:g} s); objects: '
@@ -116,6 +134,8 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     forecasts_made = 0
     try:
         for k in range(n_samples + 1):
+            if stop:
+                break
             t = k / rate
             f_x, f_y, f_z = deck_motion(t)
             msg = Imu()
@@ -128,25 +148,25 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
             while time.monotonic() < start + (k + 1) / rate:
                 executor.spin_once(timeout_sec=max(0.0, start + (k + 1) / rate -
                                                    time.monotonic()))
-            if k % int(rate) == 0 and latest:
+            if k % max(1, int(rate)) == 0 and latest:
                 line = '  '.join(
                     f'{m.object_name}: {Mode(m.mode).name} risk {Risk(m.risk_level).name} '
                     f'theta/psi={m.theta_norm:+.3f} slide={m.net_slide:+.3f} m'
                     for m in latest.values())
                 print(f't={t:5.1f} s  {line}', flush=True)
-        for _ in range(20):
+        for _ in range(20 if not stop else 0):
             executor.spin_once(timeout_sec=0.02)
         # the forecast running when the deck stopped: let it come (bounded)
         end = time.monotonic() + 15.0
         while node.forecast_worker is not None and node.forecast_worker.busy and \
-                time.monotonic() < end:
+                time.monotonic() < end and not stop:
             executor.spin_once(timeout_sec=0.1)
         forecasts_made = node.forecast_stats['made']
-    except KeyboardInterrupt:
-        pass
     finally:
+        # the node's own shutdown order: no sample taken or output published after this
+        node.stop_input()
         diag = node.diagnostics()
-        executor.shutdown()
+        executor.shutdown(timeout_sec=1.0)
         node.destroy_node()
         deck.destroy_node()
         listener.destroy_node()

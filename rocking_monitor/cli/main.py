@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 
@@ -69,7 +70,13 @@ def _params(args: argparse.Namespace, rest: list[str]) -> int:
 
 def _make_msgs_pkg(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.io.msgs_pkg import write_package
-    print(write_package(args.dest))
+    try:
+        print(write_package(args.dest))
+    except OSError as err:
+        print(f'rocking-monitor make-msgs-pkg: cannot write the package under {args.dest}: '
+              f'{err.strerror or err} (give a writable folder, e.g. <workspace>/src)',
+              file=sys.stderr)
+        return 2
     return 0
 
 
@@ -112,13 +119,19 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if argv and argv[0] == 'node':
+    if argv and argv[0] in ('node', 'demo'):
         from rocking_monitor import stop_signals
         stop_signals.install()  # before the heavy imports: a Ctrl-C at start-up stops cleanly
         known, rest = parser().parse_known_args(argv)
     else:
         known, rest = parser().parse_args(argv), []
-    return int(known.func(known, rest) or 0)
+    try:
+        return int(known.func(known, rest) or 0)
+    except BrokenPipeError:
+        # the reader went away (`simulate --json | head`): what it took is all it wanted;
+        # point stdout at nothing so the interpreter's final flush does not fail again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == '__main__':

@@ -44,6 +44,10 @@ def _lowest_priority() -> None:
 
 def _serve(conn, threads: int) -> None:
     """The worker's loop: a job in, a result (or an error text) out, until None or EOF."""
+    import signal
+    # a terminal's Ctrl-C reaches the whole process group: the node ends this process
+    # itself (None, or terminate), so the worker must not die mid-job with a traceback
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _lowest_priority()
     import numba
 

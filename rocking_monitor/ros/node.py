@@ -31,6 +31,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rocking_monitor_msgs.msg import RiskAlert, RiskForecast, RockingState, RockingStateArray
 from sensor_msgs.msg import Imu
@@ -75,6 +76,9 @@ from rocking_monitor.ros.convert import offered_qos, qos_from_profile
 from rocking_monitor.ros.descriptors import declare
 from rocking_monitor.ros.forecast_worker import ForecastWorker
 
+RCLError = _rclpy.RCLError  # what a publish raises once the context has been shut down
+InvalidHandle = _rclpy.InvalidHandle
+
 
 class RockingMonitorNode(Node):
     """See the module docstring. Raises :class:`table.ConfigError` on invalid parameters."""
@@ -85,6 +89,7 @@ class RockingMonitorNode(Node):
         self.rerun = None
         self.sub = None
         self.forecast_worker: ForecastWorker | None = None
+        self._stopping = False  # set by stop_input: no callback publishes after it
         super().__init__(table.NODE_NAME, **kwargs)
         # what the params file and the command line set for this node, before any default:
         # a typo there would otherwise be ignored silently
@@ -197,6 +202,8 @@ class RockingMonitorNode(Node):
                 f'{self.forecast_settings.period:g} s is shorter than an update)')
 
     def _poll_forecast(self) -> None:
+        if self._stopping:
+            return
         result = self.forecast_worker.poll()
         if self.forecast_worker.error and self.forecast_stats.get('logged') != \
                 self.forecast_worker.error:
@@ -269,6 +276,16 @@ class RockingMonitorNode(Node):
     # --- input -----------------------------------------------------------------------------
     def _on_deck(self, data: bytes, info: dict | None) -> None:
         # two parameters, no default: so rclpy passes the message info (sequence numbers)
+        if self._stopping:
+            return
+        try:
+            self._take_deck(data, info)
+        except (RCLError, InvalidHandle):
+            if self.context.ok():
+                raise
+            self._stopping = True  # the context was shut down under us: stop quietly
+
+    def _take_deck(self, data: bytes, info: dict | None) -> None:
         received = time.perf_counter()
         self.health.arrived(info, cdr.header_frame_id(data))
         buf = np.frombuffer(data, dtype=np.uint8)
@@ -389,7 +406,7 @@ class RockingMonitorNode(Node):
 
     # --- periodic outputs ------------------------------------------------------------------
     def _publish_alerts_steady(self) -> None:
-        if self.monitor.t is None:
+        if self.monitor.t is None or self._stopping:
             return
         levels = self.rules.levels
         rows = self.monitor.status
@@ -418,6 +435,8 @@ class RockingMonitorNode(Node):
         self._alert_timer = starter
 
     def _flush_recording(self) -> None:
+        if self._stopping:
+            return
         if self._recording():
             self.recorder.flush()
         if self.recorder is not None and self.recorder.error and \
@@ -444,10 +463,14 @@ class RockingMonitorNode(Node):
         return arr
 
     def _publish_diagnostics(self) -> None:
+        if self._stopping:
+            return
         self.diag_pub.publish(self.diagnostics())
 
     def stop_input(self) -> None:
-        """Take no more samples (the first step of a clean shutdown)."""
+        """Take no more samples and publish nothing more (the first step of a clean
+        shutdown; the recording is still closed by :meth:`destroy_node`)."""
+        self._stopping = True
         if self.sub is not None:
             self.destroy_subscription(self.sub)
             self.sub = None

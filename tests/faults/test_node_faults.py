@@ -145,3 +145,81 @@ def test_a_signal_at_any_phase_ends_cleanly_with_the_recording_complete(tmp_path
             assert topics['/rocking_monitor/states'] == 2 * topics['/imu/data']
     if 'Rerun' in phase:
         assert (tmp_path / 'live.rrd').stat().st_size > 0
+
+
+def _ten_objects(tmp_path, record):
+    import yaml
+    base = yaml.safe_load(PARAMS.read_text())
+    p = base['/**']['ros__parameters']
+    for old in list(p['objects']):
+        del p[old]
+    p['objects'] = [f'obj{i}' for i in range(10)]
+    for i, name in enumerate(p['objects']):
+        p[name] = {'width': 1.0 + 0.01 * i, 'height': 4.0, 'mu_s': 0.35, 'mu_k': 0.3}
+    p.update(publish_every=10, input_queue_depth=200, record_path=str(record),
+             forecast_enabled=True, forecast_window=10.0, forecast_min_window=10.0,
+             forecast_period=5.0, forecast_horizon=5.0, forecast_members=16,
+             forecast_max_order=4)
+    path = tmp_path / 'ten.yaml'
+    path.write_text(yaml.safe_dump(base))
+    return path
+
+
+RACE_REPEATS = 6
+
+
+@pytest.mark.timeout(600)
+def test_sigint_at_full_load_while_recording_never_ends_in_a_traceback(tmp_path):
+    """10 objects at 1 kHz, recording and forecast on, SIGINT at a different moment of the
+    load each time (a race is tested many times): exit 0, no traceback, no failed publish,
+    and the recording complete every time (it could end with `RCLError: Failed to publish`
+    raised from the deck callback while the context shut down)."""
+    import random
+    rng = random.Random(7)
+    flood = Flood()
+    try:
+        for run in range(RACE_REPEATS):
+            record = tmp_path / f'run{run}.mcap'
+            proc = subprocess.Popen([*NODE, '--params-file', str(_ten_objects(tmp_path, record))],
+                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            try:
+                _wait_for(proc, 'monitoring 10 object(s)')
+                time.sleep(0.5 + rng.random() * 2.0)
+                proc.send_signal(signal.SIGINT)
+                out, _ = proc.communicate(timeout=60)
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+            assert proc.returncode == 0, (run, out)
+            assert 'Traceback' not in out and 'Failed to publish' not in out, (run, out)
+            with open(record, 'rb') as f:
+                assert make_reader(f).get_summary() is not None, run
+    finally:
+        flood.close()
+
+
+@pytest.mark.timeout(600)
+def test_sigint_during_the_demo_at_1khz_never_ends_in_a_traceback(tmp_path):
+    """The demo (node, IMU and listener in one process, recording) stopped by SIGINT at a
+    different moment each time: exit 0, no traceback, the recording complete (the demo used
+    rclpy's own signal handler, which shut the context down under a publish)."""
+    import random
+    rng = random.Random(11)
+    for run in range(RACE_REPEATS):
+        out_dir = tmp_path / f'demo{run}'
+        proc = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'demo',
+                                 '--rate', '1000', '--duration', '30', '--out', str(out_dir)],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            _wait_for(proc, 'deck samples at 1000 Hz')
+            time.sleep(0.3 + rng.random() * 2.5)
+            proc.send_signal(signal.SIGINT)
+            out, _ = proc.communicate(timeout=60)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        assert proc.returncode == 0, (run, out)
+        assert 'Traceback' not in out and 'Failed to publish' not in out, (run, out)
+        assert 'summary:' in out, (run, out)
+        with open(out_dir / 'demo.mcap', 'rb') as f:
+            assert make_reader(f).get_summary() is not None, run

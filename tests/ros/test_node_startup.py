@@ -77,3 +77,34 @@ def test_a_stop_request_during_a_cold_warm_up_is_acted_on_at_once(tmp_path):
     assert 'Traceback' not in out
     assert 'monitoring' not in out  # it stopped before subscribing
     assert took < 30.0, f'{took:.1f} s after SIGINT'
+
+
+@pytest.mark.timeout(120)
+def test_a_sample_arriving_as_the_context_shuts_down_publishes_nothing_and_raises_nothing(
+        tmp_path):
+    """The shutdown race made deterministic: the context goes down (as rclpy's signal
+    thread does it) and then the deck callback runs with a sample in hand. It used to raise
+    `RCLError: Failed to publish` out of the callback (exit -2 and a traceback at SIGINT);
+    now it stops taking samples, and the recording still closes complete."""
+    import rclpy
+    from mcap.reader import make_reader
+    from rclpy.parameter import Parameter
+
+    from rocking_monitor.io import cdr
+    from rocking_monitor.ros.node import RockingMonitorNode
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    record = tmp_path / 'r.mcap'
+    node = RockingMonitorNode(context=context, parameter_overrides=[
+        Parameter('max_stamp_lag', value=0.0), Parameter('record_path', value=str(record))])
+    try:
+        node._on_deck(cdr.encode_imu(1000, 0, '', (0.0, 0.0, 9.80665)), None)
+        assert node.monitor.counters.accepted == 1
+        rclpy.shutdown(context=context)
+        node._on_deck(cdr.encode_imu(1000, 10_000_000, '', (0.5, 0.0, 9.80665)), None)
+        node._on_deck(cdr.encode_imu(1000, 20_000_000, '', (0.5, 0.0, 9.80665)), None)
+        assert node.monitor.counters.accepted <= 2
+    finally:
+        node.destroy_node()
+    with open(record, 'rb') as f:
+        assert make_reader(f).get_summary() is not None
