@@ -102,7 +102,7 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     def on_state(msg: RockingState) -> None:
         latest[msg.object_name] = msg
 
-    listener.create_subscription(RockingState, '/rocking_monitor/states', on_state,
+    listener.create_subscription(RockingState, node.topics.states, on_state,
                                  qos_profile_sensor_data)
 
     def on_forecast(msg: RiskForecast) -> None:
@@ -114,7 +114,7 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
               f'P(WARNING) {msg.p_warning:.2f}  level {Risk(msg.level).name}{valid}',
               flush=True)
 
-    listener.create_subscription(RiskForecast, '/rocking_monitor/forecast', on_forecast, 50)
+    listener.create_subscription(RiskForecast, node.topics.forecast, on_forecast, 50)
     executor = SingleThreadedExecutor()
     for n in (node, deck, listener):
         executor.add_node(n)

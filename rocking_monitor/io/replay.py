@@ -48,19 +48,60 @@ from rocking_monitor.io.bag_read import (
 )
 from rocking_monitor.io.forecast_msg import FORECAST_TYPE, encode_forecast, forecast_values
 from rocking_monitor.io.mcap_record import Recorder
-from rocking_monitor.io.rosbag2 import alerts_profile, array_profile, qos_yaml, states_profile
+from rocking_monitor.io.rosbag2 import (
+    alerts_profile,
+    array_profile,
+    forecast_profile,
+    qos_yaml,
+    states_profile,
+)
 
-STATES_TOPIC = f'/{table.NODE_NAME}/states'
-ALERTS_TOPIC = f'/{table.NODE_NAME}/alerts'
-ARRAY_TOPIC = f'/{table.NODE_NAME}/state_array'
 ARRAY_TYPE = 'rocking_monitor_msgs/msg/RockingStateArray'
 ALERT_TYPE = 'rocking_monitor_msgs/msg/RiskAlert'
-FORECAST_TOPIC = f'/{table.NODE_NAME}/forecast'
-FORECAST_ALERTS_TOPIC = f'/{table.NODE_NAME}/forecast_alerts'
-# Run-time parameter changes, as the node records them: a std_msgs/String holding JSON
-# {"after_accepted": n, "stamp": [sec, nanosec], "changes": {name: value}}; the change applies
-# from the (n + 1)-th accepted sample on, in the node and in a replay alike.
-CHANGES_TOPIC = f'/{table.NODE_NAME}/parameter_changes'
+
+
+@dataclass(frozen=True)
+class NodeTopics:
+    """The output topics of a node whose fully qualified name is ``prefix`` (``-r __ns:=
+    /vessel -r __node:=deck_monitor`` makes it ``/vessel/deck_monitor``). The parameter
+    changes topic holds a std_msgs/String with JSON ``{"after_accepted": n, "stamp": [sec,
+    nanosec], "changes": {name: value}}``: the change applies from the (n + 1)-th accepted
+    sample on, in the node and in a replay alike."""
+
+    prefix: str = f'/{table.NODE_NAME}'
+
+    @property
+    def states(self) -> str:
+        return f'{self.prefix}/states'
+
+    @property
+    def alerts(self) -> str:
+        return f'{self.prefix}/alerts'
+
+    @property
+    def array(self) -> str:
+        return f'{self.prefix}/state_array'
+
+    @property
+    def forecast(self) -> str:
+        return f'{self.prefix}/forecast'
+
+    @property
+    def forecast_alerts(self) -> str:
+        return f'{self.prefix}/forecast_alerts'
+
+    @property
+    def changes(self) -> str:
+        return f'{self.prefix}/parameter_changes'
+
+
+DEFAULT_TOPICS = NodeTopics()
+STATES_TOPIC = DEFAULT_TOPICS.states
+ALERTS_TOPIC = DEFAULT_TOPICS.alerts
+ARRAY_TOPIC = DEFAULT_TOPICS.array
+FORECAST_TOPIC = DEFAULT_TOPICS.forecast
+FORECAST_ALERTS_TOPIC = DEFAULT_TOPICS.forecast_alerts
+CHANGES_TOPIC = DEFAULT_TOPICS.changes
 CHANGES_TYPE = 'std_msgs/msg/String'
 
 
@@ -70,14 +111,29 @@ def change_record(after_accepted: int, stamp: tuple[int, int], changes: dict) ->
                                              'stamp': list(stamp), 'changes': changes}))
 
 
-def recorded_changes(path: str | pathlib.Path) -> tuple[list[tuple[int, dict]], list[str]]:
-    """The run-time parameter changes a node recorded, in order: ``(after_accepted,
-    changes)``; and the records that could not be read."""
+def recorded_topics(path: str | pathlib.Path, check_crc: bool = True) -> NodeTopics:
+    """The output topics of the node that recorded ``path``: the one prefix under which the
+    bag holds the node's states, state arrays, alerts or parameter changes (a node renamed
+    or namespaced at start-up records under its own name); the default name otherwise."""
+    from rocking_monitor.io.bag_read import list_topics
+    kinds = {STATE_TYPE: '/states', ARRAY_TYPE: '/state_array', ALERT_TYPE: '/alerts',
+             CHANGES_TYPE: '/parameter_changes'}
+    topics, _ = list_topics(path, check_crc)
+    prefixes = {t.name[:-len(kinds[t.datatype])] for t in topics
+                if t.datatype in kinds and t.name.endswith(kinds[t.datatype])
+                and t.name != kinds[t.datatype]}
+    return NodeTopics(prefixes.pop()) if len(prefixes) == 1 else DEFAULT_TOPICS
+
+
+def recorded_changes(path: str | pathlib.Path, topics: NodeTopics = DEFAULT_TOPICS
+                     ) -> tuple[list[tuple[int, dict]], list[str]]:
+    """The run-time parameter changes a node recorded (on ``topics.changes``), in order:
+    ``(after_accepted, changes)``; and the records that could not be read."""
     changes, bad = [], []
 
     def take(found, buf, rows):
         for cid, (topic, _) in found.channels.items():
-            if topic != CHANGES_TOPIC:
+            if topic != topics.changes:
                 continue
             for s, n in rows[rows[:, 0] == cid][:, 2:4].tolist():
                 try:
@@ -155,6 +211,8 @@ class ReplayResult:
     flat_params: dict
     not_reported: int
     changes: int = 0  #: recorded run-time parameter changes applied
+    #: the recording node's output topics, which a replay writes under too
+    topics: NodeTopics = DEFAULT_TOPICS
     alerts: int = 0
     #: ``(accepted sample, result)`` of each forecast, when ``forecast_enabled``
     forecasts: list[tuple[int, ForecastResult]] = dataclasses.field(default_factory=list)
@@ -199,7 +257,8 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
     node_cfg, objects, settings = table.monitor_config(flat_params)
     monitor = Monitor(objects, settings)
     rules = new_rules(monitor, node_cfg)
-    changes, unreadable = recorded_changes(bag) if apply_changes else ([], [])
+    topics = recorded_topics(bag, check_crc)
+    changes, unreadable = recorded_changes(bag, topics) if apply_changes else ([], [])
     deck.problems.extend(unreadable)
     flat_params = dict(flat_params)
     reported = deck.cov0 != -1.0
@@ -262,7 +321,8 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
     n = len(objects)
     rows = np.concatenate(outs) if outs else np.empty((0, n, k.OUT_COLS))
     ok = (verdict == k.ACCEPTED) | (verdict == k.ACCEPTED_AFTER_GAP)
-    return ReplayResult(deck=deck, verdict=verdict, accepted=np.flatnonzero(ok), rows=rows,
+    return ReplayResult(topics=topics, deck=deck, verdict=verdict,
+                        accepted=np.flatnonzero(ok), rows=rows,
                         keep=np.concatenate(keeps) if keeps else np.zeros((0, n), bool),
                         levels=np.concatenate(levels) if levels else np.zeros((0, n), np.int8),
                         level_changes=level_changes, monitor=monitor, node_cfg=node_cfg,
@@ -296,7 +356,7 @@ def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
     # one object after the other, in blocks, so each block is one bulk write
     for start in range(0, total, 20000):
         for i, msgs in enumerate(states):
-            rec.write_many(STATES_TOPIC, STATE_TYPE,
+            rec.write_many(result.topics.states, STATE_TYPE,
                            [row.tobytes() for row in msgs[start:start + 20000]],
                            log_ns[i][start:start + 20000], qos=states_qos)
         if on_progress is not None:
@@ -307,7 +367,7 @@ def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
         a_ns = deck.log_time_ns[acc].tolist()
         for start in range(0, acc.size, 20000):
             stop = min(start + 20000, acc.size)
-            rec.write_many(ARRAY_TOPIC, ARRAY_TYPE, encoder.array_series(
+            rec.write_many(result.topics.array, ARRAY_TYPE, encoder.array_series(
                 result.rows[start:stop], a_sec[start:stop], a_nsec[start:stop]),
                 a_ns[start:stop], qos=qos_yaml([array_profile()]))
     result.alerts = _write_alerts(rec, result, frame)
@@ -333,7 +393,7 @@ def _write_alerts(rec: Recorder, result: ReplayResult, frame: str) -> int:
         data = cdr.encode_alert(int(deck.stamp_sec[s]), int(deck.stamp_nanosec[s]), frame,
                                 obj.name, **alert_fields(obj, result.rows[ch.sample, ch.index],
                                                          ch.level, ch.previous))
-        rec.write(ALERTS_TOPIC, ALERT_TYPE, data, int(deck.log_time_ns[s]), qos=qos)
+        rec.write(result.topics.alerts, ALERT_TYPE, data, int(deck.log_time_ns[s]), qos=qos)
     return len(result.level_changes)
 
 
@@ -344,7 +404,7 @@ def _write_forecasts(rec: Recorder, result: ReplayResult, frame: str) -> None:
         return
     deck = result.deck
     _, alerts = table.forecast_settings(result.node_cfg)
-    state_qos = qos_yaml([states_profile(len(result.objects))])
+    forecast_qos = qos_yaml([forecast_profile(len(result.objects))])
     alert_qos = qos_yaml([alerts_profile(len(result.objects))])
     changes: dict[int, list] = {}
     for j, i, level, previous in result.forecast_changes:
@@ -354,12 +414,12 @@ def _write_forecasts(rec: Recorder, result: ReplayResult, frame: str) -> None:
         log_ns = int(deck.log_time_ns[s])
         sec, nsec = fr.stamp
         for i, obj in enumerate(result.objects):
-            rec.write(FORECAST_TOPIC, FORECAST_TYPE, encode_forecast(
+            rec.write(result.topics.forecast, FORECAST_TYPE, encode_forecast(
                 sec, nsec, frame, obj.name, forecast_values(fr, i, alerts)), log_ns,
-                qos=state_qos)
+                qos=forecast_qos)
         for i, level, previous in changes.get(j, []):
             obj = result.objects[i]
-            rec.write(FORECAST_ALERTS_TOPIC, ALERT_TYPE,
+            rec.write(result.topics.forecast_alerts, ALERT_TYPE,
                       forecast_alert(sec, nsec, frame, obj, result.rows[sample, i], fr,
                                      i, level, previous, alerts), log_ns, qos=alert_qos)
 

@@ -72,6 +72,12 @@ def alerts_profile(n_objects: int) -> dict:
     return qos_profile(max(1, n_objects), durability='transient_local')
 
 
+def forecast_profile(n_objects: int) -> dict:
+    """``~/forecast`` and ``~/forecast_alerts``: as the alerts, so a late subscriber gets
+    every object's latest forecast (the node and a replay record this one)."""
+    return alerts_profile(n_objects)
+
+
 @dataclass
 class _Topic:
     name: str

@@ -54,9 +54,9 @@ from rocking_monitor.io.mcap_record import (
 from rocking_monitor.io.replay import (
     ALERT_TYPE,
     ARRAY_TYPE,
-    CHANGES_TOPIC,
     CHANGES_TYPE,
     STATE_TYPE,
+    NodeTopics,
     change_record,
     forecast_alert,
     new_rules,
@@ -65,6 +65,7 @@ from rocking_monitor.io.replay import (
 from rocking_monitor.io.rosbag2 import (
     alerts_profile,
     array_profile,
+    forecast_profile,
     qos_profile,
     qos_yaml,
     sensor_profile,
@@ -109,6 +110,8 @@ class RockingMonitorNode(Node):
                     if self.node_cfg['forecast_enabled'] else None)
 
         self.frame_id = self.node_cfg['frame_id']
+        # under the name the node runs as (remapped or namespaced), which replays follow
+        self.topics = NodeTopics(self.get_fully_qualified_name())
         self.encoder = cdr.StateMessages(self.frame_id, names)
         # the profiles are io.rosbag2's, so replays record the same QoS as the node
         # no per-publisher event handlers: each would be polled at every executor turn, and
@@ -184,10 +187,10 @@ class RockingMonitorNode(Node):
         self.forecast_worker = ForecastWorker(self.node_cfg['forecast_threads'])
         self._forecast_rows = None  # the objects' rows at the running forecast's start
         self.forecast_pub = self.create_publisher(
-            RiskForecast, '~/forecast', qos_from_profile(alerts_profile(n)),
+            RiskForecast, '~/forecast', qos_from_profile(forecast_profile(n)),
             event_callbacks=quiet)
         self.forecast_alert_pub = self.create_publisher(
-            RiskAlert, '~/forecast_alerts', qos_from_profile(alerts_profile(n)),
+            RiskAlert, '~/forecast_alerts', qos_from_profile(forecast_profile(n)),
             event_callbacks=quiet)
         self.create_timer(0.2, self._poll_forecast)
 
@@ -265,7 +268,7 @@ class RockingMonitorNode(Node):
         self.node_cfg = reconfigure(self.monitor, self.rules, self._flat_parameters())
         if self._recording():
             now = self.get_clock().now().nanoseconds
-            self.recorder.write(CHANGES_TOPIC, CHANGES_TYPE, change_record(
+            self.recorder.write(self.topics.changes, CHANGES_TYPE, change_record(
                 self.monitor.counters.accepted, self._last_stamp,
                 {p.name: p.value for p in changes}), now or 1, qos=RELIABLE_QOS)
         if any(p.name == 'alert_period' for p in changes):

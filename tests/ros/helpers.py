@@ -24,18 +24,18 @@ RATE = 100.0
 class Harness:
     """The node plus a deck publisher and a state listener on one executor."""
 
-    def __init__(self, overrides=(), input_msg=Imu):
+    def __init__(self, overrides=(), input_msg=Imu, cli_args=None):
         overrides = list(overrides)
         if not any(p.name == 'max_stamp_lag' for p in overrides):
             # the test records are stamped in the past (t0 = 1000 s), not by the wall clock
             overrides.append(Parameter('max_stamp_lag', Parameter.Type.DOUBLE, 0.0))
-        self.node = RockingMonitorNode(parameter_overrides=overrides)
+        self.node = RockingMonitorNode(parameter_overrides=overrides, cli_args=cli_args)
         self.peer = Node('test_peer')
         self.pub = self.peer.create_publisher(
-            input_msg, self.node.input_topic, QoSProfile(
+            input_msg, self.node.resolved_input, QoSProfile(
                 depth=100, reliability=ReliabilityPolicy.RELIABLE))
         self.states = []
-        self.peer.create_subscription(RockingState, '/rocking_monitor/states',
+        self.peer.create_subscription(RockingState, self.node.topics.states,
                                       self.states.append, 100000)
         self.ex = SingleThreadedExecutor()
         self.ex.add_node(self.node)

@@ -175,3 +175,55 @@ def test_an_existing_bag_folder_is_never_written_over(tmp_path):
     assert second.write('/t', 'std_msgs/msg/String', b'', 2) is False
     second.close()
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+
+
+def test_a_renamed_node_s_recording_replays_under_its_names_and_qos(ros, tmp_path):
+    """A node started with `-r __ns:=/vessel -r __node:=deck_monitor` records under
+    /vessel/deck_monitor/*, its parameter changes included; the replay writes the same
+    topics (it wrote /rocking_monitor/*), applies the changes, and records every output,
+    the forecast included, with the QoS the node offered (the forecast was volatile depth
+    200 in replays, transient local depth 2 in the node). Read back by rosbags."""
+    from rosbags.highlevel import AnyReader
+    path = tmp_path / 'renamed.mcap'
+    forecast = [Parameter('forecast_enabled', Parameter.Type.BOOL, True)] + [
+        Parameter(k, Parameter.Type.DOUBLE, v) for k, v in (
+            ('forecast_window', 10.0), ('forecast_min_window', 10.0),
+            ('forecast_period', 5.0), ('forecast_horizon', 10.0), ('forecast_dt', 0.05))] + [
+        Parameter('forecast_members', Parameter.Type.INTEGER, 16),
+        Parameter('forecast_max_order', Parameter.Type.INTEGER, 6)]
+    h = Harness([Parameter('record_path', Parameter.Type.STRING, str(path)), *forecast],
+                cli_args=['--ros-args', '-r', '__ns:=/vessel', '-r', '__node:=deck_monitor'])
+    try:
+        assert h.node.topics.prefix == '/vessel/deck_monitor'
+        t, a_h, a_v = deck_record(1300)
+        for k, (ti, ah, av) in enumerate(zip(t, a_h, a_v)):
+            if k == 100:
+                assert all(r.successful for r in h.node.set_parameters(
+                    [Parameter('publish_every', Parameter.Type.INTEGER, 2)]))
+            h.send(ti, (ah, 0.0, G + av))
+        h.spin_until(lambda: h.node.forecast_stats['made'] >= 1, timeout=60.0)
+        h.spin_until(lambda: False, timeout=0.5)
+        assert h.node.forecast_stats['made'] >= 1
+    finally:
+        h.close()
+
+    def channels(bag):
+        with AnyReader([pathlib.Path(bag)]) as reader:
+            return {c.topic: (c.msgtype, c.ext.offered_qos_profiles)
+                    for c in reader.connections}
+
+    live = channels(path)
+    outputs = {t for t in live if t.startswith('/vessel/deck_monitor/')}
+    assert {'/vessel/deck_monitor/states', '/vessel/deck_monitor/parameter_changes',
+            '/vessel/deck_monitor/forecast', '/vessel/deck_monitor/alerts'} <= outputs
+    out = tmp_path / 'replay.mcap'
+    result = replay(path, out)
+    assert result.changes == 1
+    replayed = channels(out)
+    assert not any(t.startswith('/rocking_monitor') for t in replayed)
+    for topic in outputs - {'/vessel/deck_monitor/parameter_changes'}:
+        assert topic in replayed, topic
+        assert replayed[topic][0] == live[topic][0]
+        assert replayed[topic][1] == live[topic][1], topic
+    fq = replayed['/vessel/deck_monitor/forecast'][1][0]
+    assert fq.durability.name == 'TRANSIENT_LOCAL' and fq.depth == 2
