@@ -13,6 +13,7 @@ import os
 import pathlib
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 
 
@@ -71,10 +72,16 @@ def run_many(fn: Callable, args: Sequence[tuple], signature: str,
                 done(i, fn(*args[i]))
         else:
             n = min(workers or os.cpu_count() or 1, len(todo))
-            with ProcessPoolExecutor(n, mp_context=get_context('spawn')) as pool:
-                futures = {pool.submit(fn, *args[i]): i for i in todo}
-                for fut in as_completed(futures):
-                    done(futures[fut], fut.result())
+            try:
+                with ProcessPoolExecutor(n, mp_context=get_context('spawn')) as pool:
+                    futures = {pool.submit(fn, *args[i]): i for i in todo}
+                    for fut in as_completed(futures):
+                        done(futures[fut], fut.result())
+            except BrokenProcessPool as err:
+                raise RuntimeError(
+                    'the worker processes died at start-up: a script that runs a sweep on '
+                    'workers (workers != 1) must put it under `if __name__ == "__main__":`, '
+                    'since each spawned worker imports the script') from err
     finally:
         if ck is not None:
             ck.close()
