@@ -75,6 +75,11 @@ def test_forecast_from_a_bag_and_the_operability_chart(work):
     seen = header.index('overturned_within')
     assert all(r[seen] in ('0', '1') for r in rows[:6])
     assert rows[-1][seen] == rows[-2][seen] == ''  # the horizon runs past the bag's end
+    # times in seconds into the bag, as the plot has them (the epoch stamp beside them)
+    t_s = sorted({round(float(r[header.index('t_s')])) for r in rows})
+    assert t_s == [60, 90, 120, 150]
+    assert float(rows[0][header.index('stamp_s')]) > 1e6
+    assert re.search(r'  t 150\.\d\d s ', out)
     assert (work / 'fc' / 'forecast.png').stat().st_size > 10000
     one = _run('forecast', str(sea), '--at', '100', '--window', '60', '--horizon', '20',
                '--members', '8', '--out', str(work / 'fc1'), '--quiet', cwd=work)
@@ -87,6 +92,30 @@ def test_forecast_from_a_bag_and_the_operability_chart(work):
     _run('analyze', 'operability', '--hs', '1,6', '--tp', '9', '--duration', '30',
          '--members', '3', '--workers', '1', '--quiet', '--out', str(work / 'op'), cwd=work)
     assert (work / 'op' / 'operability_overturn.png').stat().st_size > 10000
+
+
+def test_forecast_says_an_object_already_overturned_and_titles_one_forecast(work):
+    """A deck that throws the slender generator over within seconds: the forecast at 50 s
+    says it is already overturned (it read "P(overturn) 1.000"), in the log and the CSV;
+    a single forecast's plot is titled with its time, not "every 60 s"."""
+    import numpy as np
+
+    from rocking_monitor.analysis.seastate import DeckMotion
+    from rocking_monitor.cli.forecast import plot_title
+    from rocking_monitor.io.deck_bag import write_imu_bag
+    t = np.arange(0.0, 70.0, 0.05)
+    f = np.column_stack([4.0 * np.sin(2.0 * t), 0 * t, 9.80665 + 0 * t])
+    bag = write_imu_bag(work / 'over.mcap', DeckMotion(
+        t=t, f=f, omega=np.zeros((t.size, 3)), roll=0 * t, pitch=0 * t, heave=0 * t))
+    out = _run('forecast', str(bag), '--at', '50', '--window', '40', '--horizon', '10',
+               '--members', '8', '--out', str(work / 'fco'), '--quiet', cwd=work)
+    assert re.search(r'generator: already overturned at the forecast start', out), out
+    rows = (work / 'fco' / 'forecast.csv').read_text().splitlines()
+    header = rows[0].split(',')
+    gen = next(r.split(',') for r in rows[1:] if ',generator,' in r)
+    assert gen[header.index('overturned_at_start')] == '1'
+    assert plot_title('b.mcap', 30.0, 60.0, 10.0) == 'b.mcap: forecast at 30 s, horizon 10 s'
+    assert 'every 60 s' in plot_title('b.mcap', None, 60.0, 10.0)
 
 
 @pytest.mark.parametrize('args', [

@@ -100,45 +100,66 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     for i in range(len(names)):
         hit = np.flatnonzero(rows[:, i, k.O_MODE] == c.OVERTURNED)
         over_at.append(float(tt[hit[0]]) if hit.size else math.nan)
+    t_start = float(result.deck.t[0])
+    # the objects' modes where each forecast starts: an overturned one is said so, not
+    # given as "P(overturn) 1.000"
+    already = np.array([[rows[sample, i, k.O_MODE] == c.OVERTURNED for i in range(len(names))]
+                        for sample, _ in result.forecasts])
     out = pathlib.Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
-        np.savez(out / 'forecast.npz', t=t, names=np.array(names), p=p, low=low, high=high,
+        np.savez(out / 'forecast.npz', t=t - t_start, stamp=t, names=np.array(names), p=p,
+                 low=low, high=high, overturned_at_start=already,
                  actual=actual, validity=validity, horizon=horizon,
                  members=result.forecasts[0][1].members,
                  fan=np.stack([fr.fan for _, fr in result.forecasts]),
                  events=np.array(['overturn', 'clearance', 'warning']))
         with open(out / 'forecast.csv', 'w') as f:
-            f.write('t_s,object,p_overturn,p_overturn_low,p_overturn_high,p_clearance,'
-                    'p_clearance_low,p_clearance_high,p_warning,p_warning_low,'
-                    'p_warning_high,valid,validity_reason,overturned_within,'
-                    'clearance_within,warning_within\n')
+            f.write('t_s,stamp_s,object,p_overturn,p_overturn_low,p_overturn_high,'
+                    'p_clearance,p_clearance_low,p_clearance_high,p_warning,p_warning_low,'
+                    'p_warning_high,valid,validity_reason,overturned_at_start,'
+                    'overturned_within,clearance_within,warning_within\n')
             for j, (_, fr) in enumerate(result.forecasts):
                 for i, name in enumerate(names):
                     vals = [v for e in range(3) for v in (p[j, i, e], low[j, i, e],
                                                           high[j, i, e])]
                     seen = ['' if math.isnan(a) else str(int(a)) for a in actual[j, i]]
-                    f.write(f'{fr.t0:.9f},{name},' + ','.join(f'{v:.6g}' for v in vals) +
-                            f',{int(fr.valid)},"{fr.reason}",' + ','.join(seen) + '\n')
-        png = forecast_history(t - result.deck.t[0], p, low, high, actual, names, horizon,
-                               out / 'forecast.png',
-                               [x - result.deck.t[0] for x in over_at],
-                               title=f'{args.bag.name}: forecast every '
-                                     f'{flat.get("forecast_period", 60.0):g} s, horizon '
-                                     f'{horizon:g} s')
+                    f.write(f'{fr.t0 - t_start:.6f},{fr.t0:.9f},{name},'
+                            + ','.join(f'{v:.6g}' for v in vals)
+                            + f',{int(fr.valid)},"{fr.reason}",{int(already[j, i])},'
+                            + ','.join(seen) + '\n')
+        png = forecast_history(t - t_start, p, low, high, actual, names, horizon,
+                               out / 'forecast.png', [x - t_start for x in over_at],
+                               title=plot_title(args.bag.name, args.at,
+                                                flat.get('forecast_period', 60.0), horizon))
     except OSError as err:
         return _fail('forecast', f'cannot write the output: {err}')
     print(f'{len(result.forecasts)} forecast(s) of {len(names)} object(s) over '
-          f'{result.deck.t[-1] - result.deck.t[0]:.1f} s of deck input in {wall:.1f} s')
-    for _, fr in result.forecasts[-3:] if args.at is None else result.forecasts:
-        for o in fr.objects:
+          f'{result.deck.t[-1] - t_start:.1f} s of deck input in {wall:.1f} s '
+          '(times in s into the bag)')
+    shown = range(len(result.forecasts))[-3:] if args.at is None else range(
+        len(result.forecasts))
+    for j in shown:
+        fr = result.forecasts[j][1]
+        for i, o in enumerate(fr.objects):
             lo, hi = o.p_overturn_interval
-            print(f'  t {fr.t0:.2f} s  {o.name:>12}: P(overturn within {horizon:g} s) '
+            head = f'  t {fr.t0 - t_start:.2f} s  {o.name:>12}: '
+            if already[j, i]:
+                print(head + 'already overturned at the forecast start')
+                continue
+            print(head + f'P(overturn within {horizon:g} s) '
                   f'{o.p_overturn:.3f} [{lo:.3f}, {hi:.3f}]  P(clearance) '
                   f'{o.p_clearance:.3f}  P(WARNING) {o.p_warning:.3f}'
                   + ('' if fr.valid else f'  (not valid: {fr.reason})'))
     print(f'wrote {out}/forecast.csv, forecast.npz, {png.name}')
     return 0 if not result.deck.problems else 3
+
+
+def plot_title(bag: str, at: float | None, period: float, horizon: float) -> str:
+    """The forecast plot's title: one forecast at ``at`` [s into the bag], or one every
+    ``period`` [s]."""
+    when = f'forecast at {at:g} s' if at is not None else f'forecast every {period:g} s'
+    return f'{bag}: {when}, horizon {horizon:g} s'
 
 
 def add_forecast_parser(sub) -> None:

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import IntFlag
 
@@ -424,8 +425,14 @@ def _input_validity(job: ForecastJob) -> int:
     return int(flags)
 
 
-def compute_forecast(job: ForecastJob) -> ForecastResult:
-    """Fit the deck model to the job's window, draw the members and run every object."""
+MEMBER_CHUNKS = 20  # with a progress callback: the members in this many calls (same bits)
+
+
+def compute_forecast(job: ForecastJob,
+                     on_progress: Callable[[float], None] | None = None) -> ForecastResult:
+    """Fit the deck model to the job's window, draw the members and run every object.
+    ``on_progress(fraction)`` is told of the members done (each member depends on its own
+    seed alone, so running them in chunks gives the same result)."""
     s = job.settings
     model = fit_deck_model(job.bins, s.max_order)
     validity = _input_validity(job)
@@ -442,9 +449,16 @@ def compute_forecast(job: ForecastJob) -> ForecastResult:
     out = np.zeros((s.members, n, e.RES_COLS))
     fan_every = max(1, int(round(s.fan_dt / s.dt)))
     fan = np.full((min(s.fan_members, s.members), n, steps // fan_every + 1), math.nan)
-    e.run_ensemble(model.mean, model.coefs, model.chol, tail, t_first, s.dt, steps, burn, seeds,
-                   scales, job.states, forecast_params(job.params, s.step_tau), job.objects,
-                   job.last, job.t0, s.horizon, job.rotation, out, fan, fan_every)
+    params = forecast_params(job.params, s.step_tau)
+    chunk = s.members if on_progress is None else max(1, -(-s.members // MEMBER_CHUNKS))
+    for a in range(0, s.members, chunk):
+        b = min(a + chunk, s.members)
+        e.run_ensemble(model.mean, model.coefs, model.chol, tail, t_first, s.dt, steps, burn,
+                       seeds[a:b], scales[a:b], job.states, params, job.objects, job.last,
+                       job.t0, s.horizon, job.rotation, out[a:b], fan[min(a, fan.shape[0]):],
+                       fan_every)
+        if on_progress is not None:
+            on_progress(b / s.members)
     objects = [_summary(name, out[:, i]) for i, name in enumerate(job.names)]
     if any(o.stalled for o in objects):
         validity |= Validity.STALLED

@@ -302,7 +302,9 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
             last = sel[-1]
             if candidate >= 0 and ok[-1] and forecaster.due(float(deck.t[last])):
                 result = compute_forecast(forecaster.job(
-                    (int(deck.stamp_sec[last]), int(deck.stamp_nanosec[last]))))
+                    (int(deck.stamp_sec[last]), int(deck.stamp_nanosec[last]))),
+                    None if on_progress is None else
+                    lambda x: on_progress('forecasting', x))
                 forecast_changes += [(len(forecasts), *ch)
                                      for ch in forecast_levels.update(result)]
                 forecasts.append((rules.accepted + int(ok.sum()) - 1, result))

@@ -233,3 +233,19 @@ def test_dependent_channels_after_a_pause_and_a_rate_jump_still_fit(factor):
     model = forecast.fit_deck_model(bins, s.max_order)
     assert 1 <= model.order <= s.max_order
     assert np.all(np.isfinite(model.coefs)) and np.all(np.isfinite(model.chol))
+
+
+def test_members_run_in_chunks_for_a_progress_bar_give_the_same_outcome():
+    """With a progress callback the members run in chunks (so a long forecast can show
+    its progress): outcomes and fan bit for bit those of one call; the fractions rise to 1."""
+    monitor, fc, block = _quiet_monitor()
+    st = monitor.states[0]
+    st[codes.S_MODE], st[codes.S_THETA], st[codes.S_OMEGA] = codes.ROCK, 0.1 * block.psi, 0.3
+    st[codes.S_SIGMA] = 1.0
+    job = fc.job()
+    whole = forecast.compute_forecast(job)
+    told = []
+    chunked = forecast.compute_forecast(job, told.append)
+    np.testing.assert_array_equal(whole.outcomes, chunked.outcomes)
+    np.testing.assert_array_equal(whole.fan, chunked.fan)
+    assert len(told) > 2 and told == sorted(told) and told[-1] == 1.0
