@@ -55,20 +55,46 @@ def _save(fig, path: str | pathlib.Path) -> pathlib.Path:
     return path
 
 
+MIN_SECTION_SPAN = 0.02  # [Theta, dTheta/dtau] the least span a section's axes show
+
+
+def section_limits(ax, x: np.ndarray, y: np.ndarray) -> None:
+    """Axes limits for a Poincare section that span at least ``MIN_SECTION_SPAN``: a
+    period-1 orbit's samples agree to round-off, and autoscaling to their 1e-9 spread made
+    round-off look like a cloud (chaos)."""
+    for values, set_lim in ((x, ax.set_xlim), (y, ax.set_ylim)):
+        v = np.asarray(values, dtype=float)
+        v = v[np.isfinite(v)]
+        if v.size:
+            half = max(0.55 * float(np.ptp(v)), 0.5 * MIN_SECTION_SPAN)
+            mid = 0.5 * (float(v.min()) + float(v.max()))
+            set_lim(mid - half, mid + half)
+    ax.ticklabel_format(useOffset=False, style='plain')
+
+
 def time_history(result: SimulationResult, path, title: str = '',
                  tau_range: tuple[float, float] | None = None, slide: bool = False):
-    """Theta (and, with ``slide``, the net slide u/R) against tau."""
+    """Theta (and, with ``slide``, the net slide u/R) against tau, with the SI values on
+    the opposite axes (t [s] on top, theta [deg] and the slide [m] on the right)."""
     rows = 2 if slide else 1
     fig, axes = plt.subplots(rows, 1, figsize=(8, 2.6 * rows), sharex=True, squeeze=False)
+    b = result.block
     tau = result.tau
     sel = slice(None) if tau_range is None else (tau >= tau_range[0]) & (tau <= tau_range[1])
     axes[0, 0].plot(*envelope(tau[sel], result.theta_norm[sel]), lw=0.6)
     axes[0, 0].set_ylabel(r'$\Theta = \theta/\psi$')
+    deg = axes[0, 0].secondary_yaxis('right', functions=(
+        lambda th: np.degrees(th * b.psi), lambda d: np.radians(d) / b.psi))
+    deg.set_ylabel(r'$\theta$ [deg]')
+    top = axes[0, 0].secondary_xaxis('top', functions=(lambda x: x / b.p, lambda t: t * b.p))
+    top.set_xlabel('t [s]')
     if slide:
-        b = result.block
         axes[1, 0].plot(*envelope(tau[sel], (result.u[sel] - result.u[0]) / b.R), lw=0.8,
                         color='C2')
         axes[1, 0].set_ylabel('net slide $u/R$')
+        metres = axes[1, 0].secondary_yaxis('right', functions=(lambda q: q * b.R,
+                                                                lambda m: m / b.R))
+        metres.set_ylabel('net slide [m]')
     axes[-1, 0].set_xlabel(r'normalized time $\tau = p t$')
     axes[0, 0].set_title(title)
     return _save(fig, path)
@@ -94,6 +120,7 @@ def poincare(sec: Section, path, title: str = ''):
     fig, ax = plt.subplots(figsize=(5, 4.5))
     ax.plot(sec.theta_norm, sec.theta_norm_dot, ',', color='k', alpha=0.8)
     ax.plot(sec.theta_norm, sec.theta_norm_dot, '.', ms=2, color='k')
+    section_limits(ax, sec.theta_norm, sec.theta_norm_dot)
     ax.set_xlabel(r'$\Theta$')
     ax.set_ylabel(r'$d\Theta/d\tau$')
     ax.set_title(title + f'  ({sec.theta_norm.size} points)')
@@ -214,6 +241,7 @@ def case_figure(result: SimulationResult, spectrum: Spectrum, sec: Section,
     ax.set_ylabel('(b) PSD')
     ax = fig.add_subplot(grid[2, 0])
     ax.plot(sec.theta_norm, sec.theta_norm_dot, '.', ms=1.5, color='k')
+    section_limits(ax, sec.theta_norm, sec.theta_norm_dot)
     ax.set_xlabel(r'$\Theta$')
     ax.set_ylabel(r'(c) $d\Theta/d\tau$ (Poincare)')
     ax = fig.add_subplot(grid[2, 1])

@@ -159,7 +159,7 @@ def _sweep(args, case):
     out = pathlib.Path(args.out)
     npz = res.save(out / f'{args.command}.npz')
     png = (plots.bifurcation if args.command == 'bifurcation' else plots.response_map)(
-        res, out / f'{args.command}.png', title=_title(case))
+        res, out / f'{args.command}.png', title=_title(case, axes))
     if args.command == 'bifurcation' and args.rrd:  # only bifurcation takes --rrd
         _to_rerun(args.rrd, lambda rec: rerun_log.log_bifurcation(rec, res), [])
     kinds, counts = np.unique(res.labels(), return_counts=True)
@@ -200,11 +200,22 @@ def _to_rerun(path: str, log, names: list[str]) -> None:
     print(f'wrote {path}')
 
 
-def _title(case) -> str:
-    law = case.rocking_impact
-    slide = '' if not math.isfinite(case.mu_s) else f', mu_s {case.mu_s}, mu_k {case.mu_k}'
-    return (f'B {case.width} m, H {case.height} m, A_h {case.A_h}, A_v {case.A_v}, Omega '
-            f'{case.Omega}{slide}, impact law {law}')
+def _title(case, swept: dict | None = None) -> str:
+    """A plot title naming the case; a swept parameter shows its range, not its base
+    value (which no point of the sweep has)."""
+    swept = swept or {}
+
+    def value(name):
+        if name in swept:
+            xs = np.asarray(swept[name], dtype=float)
+            return f'{xs.min():g}..{xs.max():g} (swept)'
+        return f'{getattr(case, name)}'
+
+    slide = '' if not math.isfinite(case.mu_s) and 'mu_s' not in swept else (
+        f', mu_s {value("mu_s")}, mu_k {value("mu_k")}')
+    return (f'B {value("width")} m, H {value("height")} m, A_h {value("A_h")}, A_v '
+            f'{value("A_v")}, Omega {value("Omega")}{slide}, impact law '
+            f'{case.rocking_impact}')
 
 
 def _compare(args, case) -> int:
