@@ -89,9 +89,15 @@ def test_forecast_from_a_bag_and_the_operability_chart(work):
                            capture_output=True, text=True, timeout=240)
     assert short.returncode == 2 and 'Traceback' not in short.stderr
     assert 'forecast_min_window' in short.stderr and '150.0 s of deck input' in short.stderr
-    _run('analyze', 'operability', '--hs', '1,6', '--tp', '9', '--duration', '30',
-         '--members', '3', '--workers', '1', '--quiet', '--out', str(work / 'op'), cwd=work)
+    op = _run('analyze', 'operability', '--hs', '1,6', '--tp', '9', '--duration', '30',
+              '--members', '3', '--workers', '1', '--quiet', '--out', str(work / 'op'),
+              cwd=work)
     assert (work / 'op' / 'operability_overturn.png').stat().st_size > 10000
+    # every heading by default (beam seas alone hid a fore-aft rocking object's risk)
+    assert 'headings 0, 45, 90, 135, 180' in op
+    import numpy as np
+    with np.load(work / 'op' / 'operability.npz') as z:
+        assert np.allclose(np.degrees(z['heading']), [0, 45, 90, 135, 180])
 
 
 def test_forecast_says_an_object_already_overturned_and_titles_one_forecast(work):

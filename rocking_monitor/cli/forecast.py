@@ -229,8 +229,12 @@ def operability_command(args: argparse.Namespace, rest: list[str]) -> int:
         worst = np.unravel_index(np.argmax(op.p_overturn[..., i]), op.p_overturn.shape[:3])
         print(f'  {name}: P(overturn) from {op.p_overturn[..., i].min():.2f} to '
               f'{op.p_overturn[..., i].max():.2f} (highest at Hs {op.hs[worst[0]]:g} m, '
-              f'Tp {op.tp[worst[1]]:g} s)')
+              f'Tp {op.tp[worst[1]]:g} s, heading {math.degrees(op.heading[worst[2]]):.0f} '
+              f'deg; headings {", ".join(f"{math.degrees(h):.0f}" for h in op.heading)})')
     return 0
+
+
+DEFAULT_HEADINGS_DEG = '0:180:45'  # port and starboard mirror each other for a planar block
 
 
 def add_operability_parser(tools) -> None:
@@ -240,7 +244,11 @@ def add_operability_parser(tools) -> None:
     p.add_argument('--hs', default='1:5:1', help='significant wave heights [m]: a,b or '
                    'start:stop:step [1:5:1]')
     p.add_argument('--tp', default='6:14:2', help='peak periods [s] [6:14:2]')
-    p.add_argument('--heading-deg', default='90', help='wave directions from the bow [deg]')
+    p.add_argument('--heading-deg', default=DEFAULT_HEADINGS_DEG,
+                   help='wave directions from the bow [deg]: every heading by default, from '
+                   'head (0) through beam (90) to following seas (180), since an object '
+                   'that rocks fore and aft is safe in beam seas and not in head seas '
+                   f'[{DEFAULT_HEADINGS_DEG}]')
     p.add_argument('--duration', type=float, default=600.0, help='exposure per record [s]')
     p.add_argument('--members', type=int, default=50, help='records per sea state [50]')
     p.add_argument('--rate', type=float, default=10.0, help='deck sample rate [Hz]')
