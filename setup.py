@@ -19,12 +19,13 @@ setup(
     ],
     # what the code imports (ROS packages come from package.xml); the offline analysis
     # (scipy, matplotlib, dask) and the Rerun views are extras a monitor-only install can skip
-    install_requires=['numpy', 'numba', 'PyYAML', 'mcap', 'mcap-ros2-support', 'zstandard',
-                      'lz4'],
+    install_requires=['numpy', 'numba', 'PyYAML', 'mcap', 'zstandard', 'lz4'],
     extras_require={
         'analysis': ['scipy', 'matplotlib', 'dask', 'distributed'],
         'viz': ['rerun-sdk'],
         'all': ['scipy', 'matplotlib', 'dask', 'distributed', 'rerun-sdk'],
+        # the tests read recordings back with readers nobody here wrote
+        'test': ['pytest', 'pytest-timeout', 'mcap-ros2-support', 'rosbags'],
     },
     python_requires='>=3.10',
     zip_safe=False,

@@ -48,6 +48,31 @@ def test_every_import_is_declared():
     assert {DISTRIBUTIONS[m] for m in imports if m in DISTRIBUTIONS} <= everything
 
 
+# import name -> the rosdep key package.xml declares it under
+ROSDEP = {'numpy': 'python3-numpy', 'numba': 'python3-numba', 'yaml': 'python3-yaml',
+          'mcap': 'python3-mcap-pip', 'zstandard': 'python3-zstandard', 'lz4': 'python3-lz4',
+          'scipy': 'python3-scipy', 'matplotlib': 'python3-matplotlib'}
+OPTIONAL = {'dask', 'distributed', 'rerun'}  # extras a monitor-only install can skip
+
+
+def test_package_xml_declares_every_python_import_and_setup_requires_only_imports():
+    """What the code imports at run time is in package.xml (for rosdep), and every
+    install_requires entry is imported by the package (mcap was missing from package.xml,
+    and mcap-ros2-support, which only the tests import, was required)."""
+    imports = _top_imports(PKG.rglob('*.py'))
+    xml = (ROOT / 'package.xml').read_text()
+    declared = set(re.findall(r'<exec_depend>([^<]+)</exec_depend>', xml))
+    third_party = {m for m in imports if m in DISTRIBUTIONS} - OPTIONAL
+    assert {ROSDEP[m] for m in third_party} <= declared, third_party
+    required = {ast.literal_eval(e) for e in _setup_call()['install_requires'].elts}
+    imported = {DISTRIBUTIONS[m] for m in imports if m in DISTRIBUTIONS}
+    assert required <= imported, required - imported
+    test_imports = _top_imports((ROOT / 'tests').rglob('*.py'))
+    assert 'mcap_ros2' not in imports and 'mcap_ros2' in test_imports
+    extras = ast.literal_eval(_setup_call()['extras_require'])
+    assert 'mcap-ros2-support' in extras['test']
+
+
 def test_the_launch_file_names_this_package_and_is_installed():
     launch = ROOT / 'launch' / 'rocking_monitor.launch.py'
     consts = {t.id: n.value.value for n in ast.parse(launch.read_text()).body
