@@ -28,7 +28,7 @@ test: setup
 	ROS_DOMAIN_ID=$$(( ($$$$ % 100) + 100 )) $(PY) -m pytest -q tests
 
 lint: setup
-	$(VENV)/bin/ruff check rocking_monitor tests bench
+	$(VENV)/bin/ruff check rocking_monitor tests bench tools
 
 bench: setup
 	$(PY) bench/bench_core.py

@@ -5,7 +5,8 @@ Entities per object ``<name>`` (timeline ``deck_time``, seconds from the first s
 
     <name>/theta_norm        Scalars   theta/psi [1]
     <name>/net_slide         Scalars   [m]
-    <name>/mode_risk         Scalars   [mode, risk level]
+    <name>/mode/<MODE>       Scalars   the mode's value at the samples in that mode
+    <name>/risk/<LEVEL>      Scalars   the level's value at the samples at that level
     <name>/deck              Scalars   [a_h, a_v] in the object's plane [m/s^2]
     <name>/block             LineStrips2D  the block on the deck, coloured by risk
     <name>/phase/path        Points2D  one point per sample in (Theta, dTheta/dtau)
@@ -44,6 +45,11 @@ RISK_COLOURS = {0: (150, 150, 150), 1: (60, 140, 220), 2: (60, 180, 120), 3: (24
                 4: (230, 90, 30), 5: (200, 20, 20)}
 MODE_NAMES = {m.value: m.name for m in c.Mode}
 RISK_NAMES = {r.value: r.name for r in Risk}
+# a colour of its own for every mode (the risk levels have RISK_COLOURS): mode and risk were
+# two numeric lines of one colour, whose meaning only a legend text gave
+MODE_COLOURS = {c.REST: (150, 150, 150), c.SLIDE: (70, 160, 200), c.ROCK: (120, 90, 200),
+                c.ROCK_SLIDE: (200, 110, 200), c.OVERTURNED: (200, 20, 20),
+                c.LIFTOFF: (230, 130, 30), c.STALLED: (90, 60, 30)}
 
 
 _UP_TO_NOW = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
@@ -60,23 +66,25 @@ def blueprint(names: Sequence[str]) -> rrb.Blueprint:
                 rrb.TimeSeriesView(origin=f'/{name}/theta_norm', name='theta/psi'),
                 rrb.TimeSeriesView(origin=f'/{name}/net_slide', name='net slide [m]'),
                 rrb.TimeSeriesView(origin=f'/{name}/deck', name='deck a_h, a_v [m/s^2]'),
-                rrb.TimeSeriesView(origin=f'/{name}/mode_risk', name='mode, risk level'),
-                rrb.TimeSeriesView(origin=f'/{name}/forecast/p',
-                                   name='forecast: P(overturn), P(clearance), P(WARNING)'),
+                rrb.TimeSeriesView(origin=f'/{name}/mode', name='mode'),
+                rrb.TimeSeriesView(origin=f'/{name}/risk', name='risk level'),
+                rrb.TimeSeriesView(origin=f'/{name}/forecast/p', name='forecast P'),
             ),
             rrb.Vertical(
                 rrb.Spatial2DView(origin=f'/{name}/block', name='block on the deck'),
                 rrb.Horizontal(
                     rrb.Spatial2DView(origin=f'/{name}/phase', time_ranges=[_UP_TO_NOW],
-                                      name='phase portrait (Theta, dTheta/dtau)'),
+                                      name='phase (Theta, dTheta/dtau)'),
                     rrb.Spatial2DView(origin=f'/{name}/poincare', time_ranges=[_UP_TO_NOW],
-                                      name='Poincare section (Theta, dTheta/dtau)')),
-                rrb.Horizontal(
-                    rrb.TextLogView(origin=f'/{name}/events', name='impacts and transitions'),
-                    rrb.Spatial2DView(origin=f'/{name}/forecast/fan',
-                                      name='forecast fan: theta/psi over the horizon [s]')),
+                                      name='Poincare section')),
+                # the event texts get the column's whole width: beside the fan they were
+                # cut off at 1280 x 800
+                rrb.TextLogView(origin=f'/{name}/events', name='impacts and transitions'),
+                rrb.Spatial2DView(origin=f'/{name}/forecast/fan',
+                                  name='forecast fan: theta/psi, s ahead'),
+                row_shares=[3, 3, 2, 2],
             ),
-            column_shares=[3, 2], name=name))
+            column_shares=[1, 1], name=name))
     return rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=True)
 
 
@@ -84,11 +92,15 @@ def log_styles(rec: rr.RecordingStream, names: Sequence[str]) -> None:
     for name in names:
         rec.log(f'{name}/theta_norm', rr.SeriesLines(names='theta/psi'), static=True)
         rec.log(f'{name}/net_slide', rr.SeriesLines(names='net slide [m]'), static=True)
-        rec.log(f'{name}/mode_risk', rr.SeriesLines(names=[
-            'mode (' + ', '.join(f'{v} {n}' for v, n in MODE_NAMES.items()) + ')',
-            'risk (' + ', '.join(f'{v} {n}' for v, n in RISK_NAMES.items()) + ')']),
-            static=True)
-        rec.log(f'{name}/deck', rr.SeriesLines(names=['a_h', 'a_v']), static=True)
+        for value, mode in MODE_NAMES.items():
+            rec.log(f'{name}/mode/{mode}', rr.SeriesPoints(
+                names=mode, colors=MODE_COLOURS[value], marker_sizes=2.0), static=True)
+        for value, level in RISK_NAMES.items():
+            rec.log(f'{name}/risk/{level}', rr.SeriesPoints(
+                names=level, colors=RISK_COLOURS[value], marker_sizes=2.0), static=True)
+        rec.log(f'{name}/deck', rr.SeriesLines(names=['a_h', 'a_v'],
+                                               colors=[(31, 119, 180), (255, 127, 14)]),
+                static=True)
         rec.log(f'{name}/forecast/p', rr.SeriesLines(
             names=['P(overturn)', 'P(clearance)', 'P(WARNING)'],
             colors=[(200, 20, 20), (60, 180, 120), (240, 180, 40)]), static=True)
@@ -96,10 +108,6 @@ def log_styles(rec: rr.RecordingStream, names: Sequence[str]) -> None:
             radii=rr.Radius.ui_points(1.0), colors=(150, 150, 170)), static=True)
         rec.log(f'{name}/poincare', rr.Points2D.from_fields(
             radii=rr.Radius.ui_points(2.0), colors=(230, 230, 230)), static=True)
-        rec.log(f'{name}/legend', rr.TextDocument(
-            'mode: ' + ', '.join(f'{v} {n}' for v, n in MODE_NAMES.items()) +
-            '\n\nrisk: ' + ', '.join(f'{v} {n}' for v, n in RISK_NAMES.items())),
-            static=True)
 
 
 FAN_X_SCALE = 0.01  # [1/s] the fan's time axis in the 2-D view, so theta/psi stays readable
@@ -126,6 +134,22 @@ def log_forecast_result(rec, names, result, t0: float) -> None:
         o = result.objects[i]
         log_forecast(rec, name, result.t0 - t0, (o.p_overturn, o.p_clearance, o.p_warning),
                      result.fan[:, i], result.fan_dt)
+
+
+def send_levels(rec: rr.RecordingStream, name: str, t: np.ndarray, mode: np.ndarray,
+                risk: np.ndarray | None) -> None:
+    """Mode and risk level as one named, coloured series per value: each sample goes to the
+    series of its mode (``<name>/mode/<MODE>``) and of its level (``<name>/risk/<LEVEL>``),
+    at the value's height, so the legend names what the plot shows."""
+    for kind, values, names in (('mode', mode, MODE_NAMES), ('risk', risk, RISK_NAMES)):
+        if values is None:
+            continue
+        for value, label in names.items():
+            at = np.flatnonzero(values == value)
+            if at.size:
+                rec.send_columns(f'{name}/{kind}/{label}',
+                                 indexes=[rr.TimeColumn(TIMELINE, duration=t[at])],
+                                 columns=rr.Scalars.columns(scalars=values[at]))
 
 
 def upward_crossings(t: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -205,8 +229,7 @@ class StreamLogger:
                               columns=rr.Scalars.columns(scalars=r[:, k.O_THETA_NORM]))
         self.rec.send_columns(f'{name}/net_slide', indexes=times,
                               columns=rr.Scalars.columns(scalars=r[:, k.O_NET_SLIDE]))
-        self.rec.send_columns(f'{name}/mode_risk', indexes=times, columns=rr.Scalars.columns(
-            scalars=r[:, [k.O_MODE, k.O_RISK]]).partition([2] * t.size))
+        send_levels(self.rec, name, t, r[:, k.O_MODE], r[:, k.O_RISK])
         self.rec.send_columns(f'{name}/deck', indexes=times, columns=rr.Scalars.columns(
             scalars=r[:, [k.O_A_H, k.O_A_V]]).partition([2] * t.size))
         self.rec.send_columns(f'{name}/phase/path', indexes=times, columns=rr.Points2D.columns(
@@ -282,9 +305,7 @@ def log_simulation(rec: rr.RecordingStream, result, name: str = 'block',
                      columns=rr.Scalars.columns(scalars=result.theta_norm))
     rec.send_columns(f'{name}/net_slide', indexes=times,
                      columns=rr.Scalars.columns(scalars=result.u - result.u[0]))
-    rec.send_columns(f'{name}/mode_risk', indexes=times, columns=rr.Scalars.columns(
-        scalars=np.stack([result.mode.astype(float), np.zeros(result.t.size)], axis=1)
-    ).partition([2] * result.t.size))
+    send_levels(rec, name, result.t, result.mode.astype(float), None)
     ev = result.events
     for j in range(ev.t.size):
         rec.set_time(TIMELINE, duration=float(ev.t[j]))

@@ -16,7 +16,13 @@ from rocking_monitor.io.deck_bag import write_imu_bag
 from rocking_monitor.io.replay import run_replay
 from rocking_monitor.viz.block_shape import centre_of_mass, outline
 from rocking_monitor.viz.recording import open_stream, replay_to_rrd
-from rocking_monitor.viz.rerun_log import Y_UP, log_simulation
+from rocking_monitor.viz.rerun_log import (
+    MODE_COLOURS,
+    MODE_NAMES,
+    RISK_NAMES,
+    Y_UP,
+    log_simulation,
+)
 from tests.viz.rrd import components, points, scalars
 
 G = 9.80665
@@ -57,8 +63,21 @@ def test_replay_views_have_every_entity_and_the_poincare_section_of_the_model(tm
     rrd = replay_to_rrd(result, tmp_path / 'replay.rrd', draw_rate=5.0)
     got = components(rrd)
     n = result.accepted.size
-    for entity in ('theta_norm', 'net_slide', 'mode_risk', 'deck', 'phase/path'):
+    for entity in ('theta_norm', 'net_slide', 'deck', 'phase/path'):
         assert len(got[f'/tall/{entity}']['deck_time']) == n, entity
+    # mode and risk: every sample in the series of its own mode and of its own level,
+    # each named and coloured apart (they were two numbers in one colour)
+    for kind, names in (('mode', MODE_NAMES), ('risk', RISK_NAMES)):
+        series = {e.rsplit('/', 1)[1]: scalars(v) for e, v in got.items()
+                  if e.startswith(f'/tall/{kind}/')}
+        assert sum(v.size for v in series.values()) == n, kind
+        assert set(series) <= set(names.values())
+        for label, values in series.items():
+            value = next(v for v, nm in names.items() if nm == label)
+            assert np.all(values == value), (kind, label)
+    assert len(set(MODE_COLOURS.values())) == len(MODE_COLOURS)
+    modes = {e.rsplit('/', 1)[1] for e in got if e.startswith('/tall/mode/')}
+    assert 'ROCK' in modes
     np.testing.assert_array_equal(scalars(got['/tall/theta_norm'])[:, 0] if scalars(
         got['/tall/theta_norm']).ndim > 1 else scalars(got['/tall/theta_norm']),
         result.rows[:, 0, 1 + 6])  # O_THETA_NORM

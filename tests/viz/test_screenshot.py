@@ -1,6 +1,7 @@
 """The default views in the real Rerun web viewer, rendered by headless Chromium (software
 WebGL), with a screenshot checked for what each view must show. Skipped where Chromium or
-Playwright is missing (``make screenshot`` installs both)."""
+Playwright is missing (``make screenshot`` installs both), but never in CI, whose
+``.ci/run`` installs Chromium."""
 
 import os
 import shutil
@@ -15,12 +16,16 @@ import pytest
 
 playwright = pytest.importorskip('playwright.sync_api')
 CHROMIUM = shutil.which('chromium') or shutil.which('chromium-browser')
-pytestmark = pytest.mark.skipif(CHROMIUM is None, reason='no Chromium on this machine')
+# skipped on a developer's machine without Chromium, never in CI: .ci/run installs it
+pytestmark = pytest.mark.skipif(CHROMIUM is None and not os.environ.get('CI'),
+                                reason='no Chromium on this machine (make screenshot)')
 
 from rocking_monitor.io.replay import run_replay  # noqa: E402
 from rocking_monitor.viz.recording import replay_to_rrd  # noqa: E402
 from rocking_monitor.viz.rerun_log import RISK_COLOURS  # noqa: E402
 from tests.viz.test_rerun_views import _flat, _harmonic_bag  # noqa: E402
+
+WIDTH, HEIGHT = 1280, 800  # a laptop's screen: the views' names and events must fit here
 
 
 def _free_port():
@@ -36,6 +41,7 @@ def _pixels_near(img, colour, tol=12):
 
 def test_default_views_render_in_the_web_viewer(tmp_path):
     from PIL import Image
+    assert CHROMIUM is not None, 'CI runs this test: .ci/run must install chromium'
     _, _, bag = _harmonic_bag(tmp_path, rate=100.0, seconds=8.0)
     rrd = replay_to_rrd(run_replay(bag, _flat()), tmp_path / 'views.rrd', draw_rate=10.0)
     web, grpc = _free_port(), _free_port()
@@ -50,7 +56,7 @@ def test_default_views_render_in_the_web_viewer(tmp_path):
             browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=[
                 '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
                 '--ignore-gpu-blocklist'])
-            page = browser.new_page(viewport={'width': 1600, 'height': 1000})
+            page = browser.new_page(viewport={'width': WIDTH, 'height': HEIGHT})
             deadline = time.monotonic() + 90
             while True:
                 try:
@@ -85,4 +91,4 @@ def test_default_views_render_in_the_web_viewer(tmp_path):
         shutil.copy(shot, keep)
     assert found['block'] > 200, found
     assert found['poincare'] > 200, found
-    assert img.shape[:2] == (1000, 1600)
+    assert img.shape[:2] == (HEIGHT, WIDTH)
