@@ -108,6 +108,8 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     def on_forecast(msg: RiskForecast) -> None:
         t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - start_stamp
         valid = '' if msg.valid else f' (not valid: {msg.validity_reason})'
+        if msg.valid and msg.validity:  # members outside the model: they raise nothing
+            valid = f' (flags: {msg.validity_reason})'
         print(f'forecast from t={t:5.1f} s  {msg.object_name}: P(overturn within '
               f'{msg.horizon:g} s) {msg.p_overturn:.2f} [{msg.p_overturn_low:.2f}, '
               f'{msg.p_overturn_high:.2f}]  P(slide to clearance) {msg.p_clearance:.2f}  '
@@ -128,9 +130,13 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
           f'{", ".join(names)}; recording to {out}')
     import numpy as np
     noise = np.random.default_rng(0).normal(0.0, SENSOR_NOISE, (n_samples + 1, 3))
+    # stamped as a deck IMU does, by the (here shared) clock at acquisition, from the next
+    # whole second: the stamps' fractions, and with them every state and forecast, are then
+    # the same in every run of the demo (a float stamp's round-off depends on its fraction)
+    start_stamp = float(math.ceil(node.get_clock().now().nanoseconds * 1e-9))
+    while node.get_clock().now().nanoseconds * 1e-9 < start_stamp and not stop:
+        executor.spin_once(timeout_sec=0.05)
     start = time.monotonic()
-    # stamped as a deck IMU does: by the (here shared) clock at acquisition
-    start_stamp = node.get_clock().now().nanoseconds * 1e-9
     forecasts_made = 0
     try:
         for k in range(n_samples + 1):

@@ -23,6 +23,7 @@ recording reproduces the live forecasts bit for bit.
 from __future__ import annotations
 
 import bisect
+import hashlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -294,10 +295,16 @@ class DeckWindow:
         self._index = np.full(rows, -1, dtype=np.int64)
         self._head = np.zeros(1, dtype=np.int64)
         self._wanted = int(round(settings.window / settings.dt))
+        self.origin: float | None = None  # [s] the first sample's stamp: bins start there
 
     def add(self, ts: np.ndarray, xs: np.ndarray) -> None:
         """Samples ``ts`` (m,) [s] and their channels ``xs`` (m, q)."""
-        e.bin_samples(ts, xs, self.dt, self._acc, self._bins, self._index, self._head)
+        if self.origin is None:
+            if ts.shape[0] == 0:
+                return
+            self.origin = float(ts[0])
+        e.bin_samples(ts, xs, self.dt, self.origin, self._acc, self._bins, self._index,
+                      self._head)
 
     def recent(self) -> tuple[np.ndarray, np.ndarray, bool]:
         """``(bins, within_var, gaps)``: the closed bins since the last gap (oldest first,
@@ -319,7 +326,7 @@ class DeckWindow:
         """Centre [s] of the newest closed bin."""
         closed = int(self._head[0])
         row = (closed - 1) % self._bins.shape[0]
-        return (float(self._index[row]) + 0.5) * self.dt
+        return (self.origin or 0.0) + (float(self._index[row]) + 0.5) * self.dt
 
 
 # -- a forecast's input and result ---------------------------------------------------------
@@ -364,6 +371,7 @@ class ObjectForecast:
     overturned: int               # members that overturned
     stalled: int                  # members the solver froze
     lifted_off: int               # members thrown off the base (outside the model)
+    already_overturned: bool = False  # overturned before the forecast's start
 
 
 @dataclass
@@ -391,9 +399,16 @@ class ForecastResult:
         return validity_text(self.validity)
 
 
-def member_seeds(seed: int, slot: int, members: int) -> np.ndarray:
-    """Per-member seeds (uint32 values) from the settings' seed and the forecast's slot."""
-    return np.random.SeedSequence([int(seed) & 0xFFFFFFFF, int(slot) & 0xFFFFFFFFFFFF]
+def member_seeds(seed: int, window: np.ndarray, members: int) -> np.ndarray:
+    """Per-member seeds (uint32 values) from the settings' seed and the forecast's own
+    input, the deck ``window`` (bins) it is fitted to: every forecast draws its own futures
+    (drawn per period index, every forecast in the same slot of any run shared its members
+    and level draws, and so its errors), while the same input gives the same members (a
+    replay, or the demo run again). The objects of one forecast share each member's future:
+    they stand on the same deck in the same sea."""
+    digest = hashlib.sha256(np.ascontiguousarray(window, dtype=float).tobytes()).digest()
+    words = [int.from_bytes(digest[i:i + 4], 'little') for i in range(0, 16, 4)]
+    return np.random.SeedSequence([int(seed) & 0xFFFFFFFF, *words]
                                   ).generate_state(members).astype(np.int64)
 
 
@@ -443,7 +458,7 @@ def compute_forecast(job: ForecastJob,
     t_first = job.t_last_bin + s.dt
     steps = int(math.ceil((job.t0 + s.horizon - t_first) / s.dt)) + 1
     n = job.states.shape[0]
-    seeds = member_seeds(s.seed, job.slot, s.members)
+    seeds = member_seeds(s.seed, job.bins, s.members)
     scales = (level_scales(variance_dof(job.bins), seeds) if s.level_uncertainty
               else np.ones(s.members))
     out = np.zeros((s.members, n, e.RES_COLS))
@@ -459,7 +474,8 @@ def compute_forecast(job: ForecastJob,
                        fan_every)
         if on_progress is not None:
             on_progress(b / s.members)
-    objects = [_summary(name, out[:, i]) for i, name in enumerate(job.names)]
+    objects = [_summary(name, out[:, i], job.states[i, c.S_MODE] == c.OVERTURNED)
+               for i, name in enumerate(job.names)]
     if any(o.stalled for o in objects):
         validity |= Validity.STALLED
     if any(o.lifted_off for o in objects):
@@ -470,7 +486,8 @@ def compute_forecast(job: ForecastJob,
                           fan_dt=fan_every * s.dt, stamp=job.stamp)
 
 
-def _summary(name: str, res: np.ndarray) -> ObjectForecast:
+def _summary(name: str, res: np.ndarray, already_overturned: bool = False
+             ) -> ObjectForecast:
     n = res.shape[0]
 
     def prob(col: int) -> tuple[float, tuple[float, float]]:
@@ -492,7 +509,8 @@ def _summary(name: str, res: np.ndarray) -> ObjectForecast:
         time_to_overturn_mean=float(res[over, e.RES_T_OVERTURN].mean()) if over.any()
         else math.nan,
         overturned=int(over.sum()), stalled=int(np.count_nonzero(res[:, e.RES_STALLED])),
-        lifted_off=int(np.count_nonzero(res[:, e.RES_LIFTOFF])))
+        lifted_off=int(np.count_nonzero(res[:, e.RES_LIFTOFF])),
+        already_overturned=bool(already_overturned))
 
 
 # -- the forecaster beside a monitor -------------------------------------------------------
@@ -503,7 +521,8 @@ class Forecaster:
     Feed it every accepted sample (:meth:`add`, in the monitor's units: specific force when
     ``gravity_included``); at each sample ask :meth:`due` and, when it says so, take a
     :meth:`job` before the next sample changes the monitor. The instants are the first
-    accepted sample of each ``period`` of stamps once ``min_window`` of input is there.
+    accepted sample of each ``period`` counted from the first accepted sample, once
+    ``min_window`` of input is there.
     """
 
     def __init__(self, monitor: Monitor, settings: ForecastSettings | None = None,
@@ -560,7 +579,8 @@ class Forecaster:
         if self._slot is None:
             return 0 if t.size else -1
         if self._at is None:
-            slots = np.floor(t / self.settings.period)
+            first = self.window.origin if self.window.origin is not None else float(t[0])
+            slots = np.floor((t - first) / self.settings.period)
         else:
             slots = np.searchsorted(np.asarray(self._at), t, side='right') - 1.0
         hits = np.flatnonzero(slots != self._slot)
@@ -570,7 +590,10 @@ class Forecaster:
         """The period of stamps ``t`` falls in (or the index of the last explicit instant
         at or before it; -1 before the first)."""
         if self._at is None:
-            return math.floor(t / self.settings.period)
+            # periods counted from the first accepted sample, not from absolute stamps: two
+            # runs of the same input forecast at the same instants of it
+            first = self.window.origin if self.window.origin is not None else t
+            return math.floor((t - first) / self.settings.period)
         return bisect.bisect_right(self._at, t) - 1
 
     def job(self, stamp: tuple[int, int] = (0, 0)) -> ForecastJob:
@@ -588,7 +611,8 @@ class Forecaster:
 
 # -- forecast levels and their alerts ------------------------------------------------------
 
-LEVEL_REST, LEVEL_WARNING, LEVEL_CRITICAL = 0, 3, 4  # the Risk / RiskAlert LEVEL_* values
+# the Risk / RiskAlert LEVEL_* values
+LEVEL_REST, LEVEL_WARNING, LEVEL_CRITICAL, LEVEL_OVERTURNED = 0, 3, 4, 5
 
 
 @dataclass(frozen=True)
@@ -605,8 +629,33 @@ class ForecastAlertSettings:
                              f'({self.critical_probability}) <= 1')
 
 
-def forecast_level(o: ObjectForecast, alerts: ForecastAlertSettings) -> int:
-    """The forecast's level for one object (``LEVEL_*``)."""
+def alertable(result: ForecastResult, o: ObjectForecast) -> bool:
+    """Whether object ``o``'s forecast may raise an alert: the forecast is valid and every
+    one of the object's members stayed inside the model (none lifted off or stalled). Any
+    other is published with its figures and flags, and holds the object at LEVEL_REST: a
+    forecast the model cannot make is never an alarm (the demo's first forecast, with
+    lift-off in members, said CRITICAL for a block that never overturns)."""
+    return result.valid and o.lifted_off == 0 and o.stalled == 0
+
+
+def no_alert_reason(result: ForecastResult, o: ObjectForecast) -> str:
+    """Why :func:`alertable` says no ('' when it says yes)."""
+    why = [] if result.valid else [result.reason]
+    if o.lifted_off:
+        why.append(f'lift-off in {o.lifted_off} of {result.members} members')
+    if o.stalled:
+        why.append(f'the solver stalled in {o.stalled} of {result.members} members')
+    return '; '.join(why)
+
+
+def forecast_level(o: ObjectForecast, alerts: ForecastAlertSettings,
+                   result: ForecastResult | None = None) -> int:
+    """The forecast's level for one object (``LEVEL_*``): OVERTURNED when it overturned
+    before the forecast's start; REST for a forecast that is not :func:`alertable`."""
+    if o.already_overturned:
+        return LEVEL_OVERTURNED
+    if result is not None and not alertable(result, o):
+        return LEVEL_REST
     if o.p_overturn >= alerts.critical_probability:
         return LEVEL_CRITICAL
     if o.p_overturn >= alerts.alert_probability or o.p_clearance >= alerts.alert_probability:
@@ -617,10 +666,12 @@ def forecast_level(o: ObjectForecast, alerts: ForecastAlertSettings) -> int:
 def forecast_reason(o: ObjectForecast, result: ForecastResult,
                     alerts: ForecastAlertSettings) -> str:
     """Why the forecast is at its level, with the figures (and the validity if not valid)."""
+    if o.already_overturned:
+        return 'forecast: already overturned at the forecast start'
     lo, hi = o.p_overturn_interval
     text = (f'forecast: P(overturn within {result.horizon:g} s) {o.p_overturn:.2f} '
             f'[{lo:.2f}, {hi:.2f}]')
-    level = forecast_level(o, alerts)
+    level = forecast_level(o, alerts, result)
     if level == LEVEL_CRITICAL:
         text += f' >= {alerts.critical_probability:g}'
     elif level == LEVEL_WARNING:
@@ -630,8 +681,8 @@ def forecast_reason(o: ObjectForecast, result: ForecastResult,
             clo, chi = o.p_clearance_interval
             text += (f'; P(slide reaches clearance) {o.p_clearance:.2f} [{clo:.2f}, '
                      f'{chi:.2f}] >= {alerts.alert_probability:g}')
-    if not result.valid:
-        text += f' (not valid: {result.reason})'
+    if not alertable(result, o):
+        text += f' (no alert: {no_alert_reason(result, o)})'
     return text
 
 
@@ -648,7 +699,7 @@ class ForecastLevels:
         at the first forecast)."""
         changes = []
         for i, o in enumerate(result.objects):
-            level = forecast_level(o, self.alerts)
+            level = forecast_level(o, self.alerts, result)
             if self._first or level != self.levels[i]:
                 changes.append((i, level, self.levels[i]))
             self.levels[i] = level

@@ -46,7 +46,7 @@ def forecast_values(result: ForecastResult, i: int, alerts: ForecastAlertSetting
         'slide_max_median': o.slide_max_median, 'slide_max_p95': o.slide_max_p95,
         'time_to_overturn_mean': o.time_to_overturn_mean,
         'valid': result.valid, 'validity': result.validity,
-        'validity_reason': result.reason, 'level': forecast_level(o, alerts),
+        'validity_reason': result.reason, 'level': forecast_level(o, alerts, result),
     }
 
 

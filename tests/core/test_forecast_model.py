@@ -100,11 +100,11 @@ def test_window_bins_are_the_same_sample_by_sample_and_in_one_batch():
     np.testing.assert_array_equal(w1, w2)
     assert not g1 and not g2
     assert b1.shape[0] == 240  # the window's 60 s of 0.25 s bins
-    # the last bin is the mean of its samples
-    last = math.floor(t[-1] / 0.25) - 1
-    inside = np.floor(t / 0.25) == last
+    # the last bin is the mean of its samples; bins start at the first sample
+    last = math.floor((t[-1] - t[0]) / 0.25) - 1
+    inside = np.floor((t - t[0]) / 0.25) == last
     np.testing.assert_allclose(b1[-1], xs[inside].mean(axis=0), rtol=1e-12)
-    assert batch.last_bin_time == pytest.approx((last + 0.5) * 0.25)
+    assert batch.last_bin_time == pytest.approx(t[0] + (last + 0.5) * 0.25)
 
 
 def test_a_gap_cuts_the_window_and_is_reported():
@@ -249,3 +249,98 @@ def test_members_run_in_chunks_for_a_progress_bar_give_the_same_outcome():
     np.testing.assert_array_equal(whole.outcomes, chunked.outcomes)
     np.testing.assert_array_equal(whole.fan, chunked.fan)
     assert len(told) > 2 and told == sorted(told) and told[-1] == 1.0
+
+
+def _sea_forecasts(t0, seed=3, seconds=60.0, rate=20.0, period=10.0):
+    """Forecasts of a rocking-prone block on an irregular deck starting at stamp ``t0``."""
+    block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
+    monitor = Monitor([MonitoredObject('slender', block)])
+    rng = np.random.default_rng(seed)
+    t = t0 + np.arange(0.0, seconds, 1.0 / rate)
+    x = np.cumsum(rng.normal(size=t.size)) * 0.05
+    fx = 2.0 * np.sin(2 * np.pi * 0.12 * (t - t0)) + x - x.mean()
+    fy = np.zeros_like(t)
+    fz = 9.80665 + 0.3 * np.sin(2 * np.pi * 0.1 * (t - t0))
+    settings = forecast.ForecastSettings(window=30.0, min_window=30.0, horizon=20.0,
+                                         members=16, period=period, max_order=10)
+    fc = forecast.Forecaster(monitor, settings)
+    out = []
+    for i in range(t.size):
+        monitor.process_batch(t[i:i + 1], fx[i:i + 1], fy[i:i + 1], fz[i:i + 1], store=False)
+        fc.add_sample(float(t[i]), float(fx[i]), float(fy[i]), float(fz[i]))
+        if fc.due(float(t[i])):
+            out.append(forecast.compute_forecast(fc.job()))
+    return out
+
+
+def test_forecast_instants_and_members_follow_the_input_not_its_absolute_stamps():
+    """The same deck input stamped from another whole second (the demo run again) gives
+    forecasts at the same instants of it, with the same members: the instants count from
+    the first accepted sample and the bins start there (both followed absolute stamps, so
+    two demo runs gave different alerts)."""
+    t_a, t_b = 1_800_000_000.0, 1_800_000_123.0  # whole seconds of one binade, as the demo
+    a = _sea_forecasts(t_a)
+    b = _sea_forecasts(t_b)
+    assert len(a) == len(b) == 3  # at 30, 40 and 50 s of input
+    for fa, fb in zip(a, b):
+        assert fa.t0 - t_a == fb.t0 - t_b
+        np.testing.assert_array_equal(fa.outcomes, fb.outcomes)
+    first = a[0].t0 - t_a
+    assert first == pytest.approx(30.0, abs=0.06)
+
+
+def test_every_forecast_draws_its_own_members():
+    """Forecasts at the same instant of different inputs (the same --at in two bags, the
+    same period of two runs) draw different members: seeds from the forecast's own input
+    (they came from the period index, shared by every such forecast, so their errors were
+    correlated); the same input draws the same ones (a replay)."""
+    w1 = np.random.default_rng(1).normal(size=(100, 3))
+    w2 = w1.copy()
+    w2[50, 0] += 1e-9
+    s1, s1_again, s2 = (forecast.member_seeds(0, w, 32) for w in (w1, w1.copy(), w2))
+    np.testing.assert_array_equal(s1, s1_again)
+    assert not np.any(s1 == s2)
+    assert not np.array_equal(forecast.member_seeds(1, w1, 32), s1)
+
+
+def _result_with(validity, p_overturn, already=False, lifted_off=0, stalled=0):
+    o = forecast.ObjectForecast(
+        name='x', p_overturn=p_overturn, p_overturn_interval=(0.0, 1.0), p_clearance=0.0,
+        p_clearance_interval=(0.0, 0.1), p_warning=1.0, p_warning_interval=(0.9, 1.0),
+        theta_norm_max_median=0.5, theta_norm_max_p95=1.0, slide_max_median=0.0,
+        slide_max_p95=0.0, time_to_overturn_mean=5.0, overturned=int(16 * p_overturn),
+        stalled=stalled, lifted_off=lifted_off, already_overturned=already)
+    return forecast.ForecastResult(t0=1.0, horizon=30.0, members=16, window_used=10.0,
+                                   validity=int(validity), order=3, objects=[o],
+                                   outcomes=np.zeros((16, 1, 1)), fan=np.zeros((0, 1, 1)))
+
+
+@pytest.mark.parametrize('validity,lifted_off,stalled', [
+    (forecast.Validity.WINDOW_SHORT, 0, 0), (forecast.Validity.HIGH_FREQUENCY, 0, 0),
+    (forecast.Validity.LIFTOFF, 3, 0), (forecast.Validity.STALLED, 0, 1)])
+def test_a_forecast_outside_its_model_never_raises_an_alert(validity, lifted_off, stalled):
+    """P(overturn) 0.77 from a forecast that is not valid, or whose members lifted off or
+    stalled, is published with its figures and flags, and raises nothing (the demo said
+    CRITICAL); another object's lift-off does not silence this one."""
+    alerts = forecast.ForecastAlertSettings()
+    valid = _result_with(forecast.Validity.VALID, 0.77)
+    assert forecast.forecast_level(valid.objects[0], alerts, valid) == forecast.LEVEL_CRITICAL
+    elsewhere = _result_with(forecast.Validity.LIFTOFF, 0.77)  # in another object's members
+    assert forecast.forecast_level(elsewhere.objects[0], alerts, elsewhere) == \
+        forecast.LEVEL_CRITICAL
+    flagged = _result_with(validity, 0.77, lifted_off=lifted_off, stalled=stalled)
+    assert forecast.forecast_level(flagged.objects[0], alerts, flagged) == forecast.LEVEL_REST
+    levels = forecast.ForecastLevels(1, alerts)
+    assert levels.update(flagged) == [(0, forecast.LEVEL_REST, forecast.LEVEL_REST)]
+    assert 'no alert' in forecast.forecast_reason(flagged.objects[0], flagged, alerts)
+
+
+def test_an_object_already_overturned_is_reported_as_such():
+    alerts = forecast.ForecastAlertSettings()
+    r = _result_with(forecast.Validity.VALID, 1.0, already=True)
+    assert forecast.forecast_level(r.objects[0], alerts, r) == forecast.LEVEL_OVERTURNED
+    assert 'already overturned' in forecast.forecast_reason(r.objects[0], r, alerts)
+    monitor, fc, block = _quiet_monitor()
+    monitor.states[0][codes.S_MODE] = codes.OVERTURNED
+    result = forecast.compute_forecast(fc.job())
+    assert result.objects[0].already_overturned

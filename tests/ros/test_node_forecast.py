@@ -203,3 +203,38 @@ def test_a_killed_forecast_process_is_an_error_then_restarted(ros):
         assert {kv.key: kv.value for kv in status.values}['restarts'] == '1'
     finally:
         h.close()
+
+
+def test_over_dds_a_forecast_outside_its_model_raises_nothing_and_an_overturned_object_says_so(
+        ros):
+    """A deck that throws the slender generator over within seconds, forecast from a window
+    shorter than forecast_window (flagged WINDOW_SHORT, not valid): every ~/forecast is
+    published with its flags, and ~/forecast_alerts says OVERTURNED (already, at the start)
+    for the generator and raises no WARNING or CRITICAL for anything."""
+    short = dict(FORECAST, forecast_window=30.0, forecast_min_window=12.0,
+                 forecast_period=5.0)  # forecasts at 15 and 20 s, from windows under 30 s
+    params = [Parameter(name, Parameter.Type.DOUBLE, v) if isinstance(v, float) else
+              Parameter(name, Parameter.Type.INTEGER, v) for name, v in short.items()]
+    h = Harness(params)
+    heard, alerts = [], []
+    h.peer.create_subscription(RiskForecast, '/rocking_monitor/forecast', heard.append, 100)
+    h.peer.create_subscription(RiskAlert, '/rocking_monitor/forecast_alerts', alerts.append,
+                               100)
+    try:
+        t = T0 + np.arange(0.0, 25.0, 0.05)
+        for ti in t:
+            h.send(float(ti), (4.0 * math.sin(2.0 * (ti - T0)), 0.0, 9.80665))
+            h.spin_until(lambda: not h.node.forecast_worker.busy, timeout=120.0)
+        n = len(h.node.monitor.objects)
+        h.spin_until(lambda: len(heard) >= 2 * n and len(alerts) >= n, timeout=20.0)
+    finally:
+        h.close()
+    assert len(heard) >= 2 * n
+    assert all(not m.valid and m.validity & RiskForecast.VALIDITY_WINDOW_SHORT for m in heard)
+    generator = [m for m in heard if m.object_name == 'generator']
+    assert generator and all(m.level == RiskAlert.LEVEL_OVERTURNED for m in generator)
+    assert all(m.level == RiskAlert.LEVEL_REST for m in heard if m.object_name != 'generator')
+    assert alerts and all(a.level in (RiskAlert.LEVEL_REST, RiskAlert.LEVEL_OVERTURNED)
+                          for a in alerts)
+    said = [a for a in alerts if a.object_name == 'generator']
+    assert said and 'already overturned' in said[0].reason

@@ -161,9 +161,10 @@ def run_ensemble(mean, coefs, chol, tail, t_first, dt, steps, burn, seeds, scale
 
 
 @kernel
-def bin_samples(ts, xs, dt, acc, bins, bin_index, head):
+def bin_samples(ts, xs, dt, origin, acc, bins, bin_index, head):
     """Add samples ``ts`` (m,) [s], ``xs`` (m, q) to running bin means of width ``dt`` [s]
-    aligned on multiples of ``dt``.
+    aligned on ``origin + k dt`` (the first accepted sample's stamp: the same input gives
+    the same bins whatever its absolute stamps).
 
     ``acc`` (2q + 2,): the open bin's index, sample count, sums (q) and sums of squares (q);
     ``bins`` (B, q + 1) a ring of closed bins: means and the within-bin variance summed over
@@ -174,7 +175,7 @@ def bin_samples(ts, xs, dt, acc, bins, bin_index, head):
     q = xs.shape[1]
     B = bins.shape[0]
     for s in range(ts.shape[0]):
-        k = math.floor(ts[s] / dt)
+        k = math.floor((ts[s] - origin) / dt)
         if acc[1] > 0.0 and k != acc[0]:
             start = int(acc[0])
             for idx in range(max(start, k - B), k):  # a gap longer than the ring: its end
