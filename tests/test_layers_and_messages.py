@@ -40,6 +40,75 @@ def test_layers_import_only_downwards():
                                                ('io', 'viz')), (path, name)
 
 
+def _module_graph():
+    """Every module of the package and the package modules it imports, at any depth of the
+    file (an import inside a function counts: it is a circle all the same, only hidden).
+    ``from pkg import sub`` is an edge to the module ``pkg.sub`` (the package's __init__ runs
+    as its parent, never as a dependency)."""
+    modules = {}
+    for path in PKG.rglob('*.py'):
+        parts = path.relative_to(PKG.parent).with_suffix('').parts
+        modules['.'.join(parts[:-1] if parts[-1] == '__init__' else parts)] = path
+    graph = {}
+    for name, path in modules.items():
+        package = name if path.name == '__init__.py' else name.rpartition('.')[0]
+        deps = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                deps.update(a.name for a in node.names if a.name in modules)
+            elif isinstance(node, ast.ImportFrom):
+                base = package.split('.')[:len(package.split('.')) - node.level + 1] \
+                    if node.level else []
+                mod = '.'.join(base + [node.module]) if node.module else '.'.join(base)
+                subs = {f'{mod}.{a.name}' for a in node.names} & set(modules)
+                deps |= subs
+                if mod in modules and len(subs) < len(node.names):
+                    deps.add(mod)
+        graph[name] = deps - {name}
+    return graph
+
+
+def _circles(graph):
+    """The strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on, found = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                found.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_no_import_circle_anywhere():
+    """No module imports, directly or through others, one that imports it back (paper <->
+    horizon <-> sliding_chaos and cli.analyze <-> cli.forecast were such circles, hidden
+    by imports inside functions)."""
+    graph = _module_graph()
+    assert len(graph) > 50
+    assert _circles(graph) == []
+    assert _circles({'a': {'b'}, 'b': {'c'}, 'c': {'a'}, 'd': set()}) == [['a', 'b', 'c']]
+
+
 def test_importing_the_package_pulls_in_no_ros_mcap_or_rerun():
     code = ('import sys, rocking_monitor, rocking_monitor.core, rocking_monitor.core.monitor; '
             'bad = [m for m in ("rclpy", "mcap", "rerun") if m in sys.modules]; '

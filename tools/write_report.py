@@ -108,7 +108,7 @@ def other_toolchain_agrees() -> str:
 def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
     """The report's section on what two machines would see."""
     sys.path.insert(0, str(ROOT))
-    from rocking_monitor.analysis.paper import compare_verdicts
+    from rocking_monitor.analysis.paper_report import compare_verdicts
     cmp = compare_verdicts(first, second)
     diffs = cmp.lines()
     same, n = cpu_targets_agree()

@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 
+from rocking_monitor.cli.common import value_range
 from rocking_monitor.cli.progress import Progress
 
 # The command-line case: field, type and meaning; defaults are Case's own (one each).
@@ -64,16 +65,6 @@ def _case(args: argparse.Namespace):
             raise ValueError(f"restitution must be 'auto' or a number in [0, 1] (got "
                              f"{values['restitution']!r})") from None
     return Case(**values)
-
-
-def _range(text: str) -> np.ndarray:
-    try:
-        start, stop, step = (float(x) for x in text.split(':'))
-    except ValueError:
-        raise ValueError(f'a range is start:stop:step (got {text!r})') from None
-    if not step > 0 or stop < start:
-        raise ValueError(f'range {text!r}: need step > 0 and stop >= start')
-    return np.round(np.arange(start, stop + 1e-9, step), 10)
 
 
 def _history(args, case):
@@ -147,9 +138,9 @@ def _sweep(args, case):
     from rocking_monitor.analysis import plots
     from rocking_monitor.analysis.sweep import RunLengths, sweep
     from rocking_monitor.viz import rerun_log
-    axes = {args.param: _range(args.values)}
+    axes = {args.param: value_range(args.values)}
     if args.command == 'map':
-        axes[args.param2] = _range(args.values2)
+        axes[args.param2] = value_range(args.values2)
     lengths = RunLengths(args.transient, args.sampled, args.lyapunov)
     progress = Progress(args.command, enabled=None if not args.quiet else False)
     start = time.perf_counter()
@@ -168,7 +159,8 @@ def _sweep(args, case):
 
 
 def _reproduce(args, case):
-    from rocking_monitor.analysis.paper import Settings, reproduce
+    from rocking_monitor.analysis.paper import Settings
+    from rocking_monitor.analysis.paper_report import reproduce
     from rocking_monitor.analysis.sweep import RunLengths
     # the defaults are Settings' own (an exponent wherever it decides a sweep point's
     # class, the doubled transient, the ensembles); --full lengthens every run
@@ -219,7 +211,7 @@ def _title(case, swept: dict | None = None) -> str:
 
 
 def _compare(args, case) -> int:
-    from rocking_monitor.analysis.paper import compare_verdicts
+    from rocking_monitor.analysis.paper_report import compare_verdicts
     cmp = compare_verdicts(args.first, args.second)
     for line in cmp.lines():
         print(line)

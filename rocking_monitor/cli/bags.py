@@ -8,12 +8,8 @@ import pathlib
 import sys
 import time
 
+from rocking_monitor.cli.common import fail
 from rocking_monitor.cli.progress import Progress
-
-
-def _fail(command: str, message: str) -> int:
-    print(f'rocking-monitor {command}: {message}', file=sys.stderr)
-    return 2
 
 
 def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
@@ -41,9 +37,9 @@ def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
         progress.done()
         wall = time.perf_counter() - start
     except (BagError, table.ConfigError) as err:
-        return _fail('replay', str(err))
+        return fail('replay', str(err))
     except OSError as err:
-        return _fail('replay', f'cannot write the output: {err}')
+        return fail('replay', f'cannot write the output: {err}')
     for line in summary_lines(result):
         print(line)
     span = float(result.deck.t[-1] - result.deck.t[0]) if len(result.deck) > 1 else 0.0
@@ -83,14 +79,14 @@ def seastate_command(args: argparse.Namespace, rest: list[str]) -> int:
                        roll_period=args.roll_period, seed=args.seed)
         motion = deck_motion(sea, args.duration, args.rate, t0=args.start)
     except ValueError as err:
-        return _fail('seastate', str(err))
+        return fail('seastate', str(err))
     meta = {'sea_state': repr(sea), 'duration_s': str(args.duration), 'rate_hz': str(args.rate)}
     progress = Progress('seastate')
     try:
         path = write_imu_bag(args.out, motion, topic=args.topic, metadata=meta,
                              on_progress=lambda x: progress('writing', x))
     except OSError as err:
-        return _fail('seastate', str(err))
+        return fail('seastate', str(err))
     progress.done()
     roll = max(abs(motion.roll.min()), abs(motion.roll.max()))
     print(f'wrote {path}: {motion.t.size} Imu messages on {args.topic} at {args.rate:g} Hz; '
@@ -109,9 +105,9 @@ def view_command(args: argparse.Namespace, rest: list[str]) -> int:
                                     settings.g, deck_bag=args.deck,
                                     check_crc=not args.ignore_crc)
     except (BagError, table.ConfigError) as err:
-        return _fail('view', str(err))
+        return fail('view', str(err))
     except OSError as err:
-        return _fail('view', f'cannot write {args.out}: {err}')
+        return fail('view', f'cannot write {args.out}: {err}')
     for p in problems:
         print(f'warning: {p}')
     print(f'wrote {path}: open it with `rerun {path}`')

@@ -10,8 +10,7 @@ import time
 
 import numpy as np
 
-from rocking_monitor.cli.analyze import _range
-from rocking_monitor.cli.bags import _fail
+from rocking_monitor.cli.common import fail, value_range
 from rocking_monitor.cli.progress import Progress
 
 
@@ -72,12 +71,12 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                             forecast_at=None if args.at is None else [args.at])
         progress.done()
     except (BagError, table.ConfigError) as err:
-        return _fail('forecast', str(err))
+        return fail('forecast', str(err))
     wall = time.perf_counter() - start
     if not result.forecasts:
         fs, _ = table.forecast_settings(result.node_cfg)
         span = result.deck.t[-1] - result.deck.t[0] if len(result.deck) > 1 else 0.0
-        return _fail('forecast', f'no forecast: the bag holds {span:.1f} s of deck input, a '
+        return fail('forecast', f'no forecast: the bag holds {span:.1f} s of deck input, a '
                      f'forecast needs forecast_min_window = {fs.min_window:g} s before it'
                      + (f' (and --at {args.at} s within the bag)' if args.at is not None
                         else ''))
@@ -133,7 +132,7 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                                title=plot_title(args.bag.name, args.at,
                                                 flat.get('forecast_period', 60.0), horizon))
     except OSError as err:
-        return _fail('forecast', f'cannot write the output: {err}')
+        return fail('forecast', f'cannot write the output: {err}')
     print(f'{len(result.forecasts)} forecast(s) of {len(names)} object(s) over '
           f'{result.deck.t[-1] - t_start:.1f} s of deck input in {wall:.1f} s '
           '(times in s into the bag)')
@@ -192,7 +191,7 @@ def add_forecast_parser(sub) -> None:
 def _values(text: str) -> list[float]:
     """``a,b,c`` or ``start:stop:step`` (stop included, as the sweeps read it)."""
     if ':' in text:
-        return list(_range(text))
+        return list(value_range(text))
     return [float(x) for x in text.split(',') if x.strip()]
 
 
@@ -218,9 +217,9 @@ def operability_command(args: argparse.Namespace, rest: list[str]) -> int:
         pngs = [operability_chart(op, out / f'operability_{event}.png', args.limit, event)
                 for event in ('overturn', 'clearance')]
     except (ValueError, table.ConfigError) as err:
-        return _fail('analyze operability', str(err))
+        return fail('analyze operability', str(err))
     except OSError as err:
-        return _fail('analyze operability', f'cannot write: {err}')
+        return fail('analyze operability', f'cannot write: {err}')
     cells = op.hs.size * op.tp.size * op.heading.size
     print(f'{cells} sea states x {op.members} records of {op.duration:g} s in '
           f'{time.perf_counter() - start:.1f} s; wrote {npz}, ' +

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from rocking_monitor.analysis import horizon, paper
+from rocking_monitor.analysis import horizon, paper, paper_report
 from rocking_monitor.analysis.sweep import RunLengths
 
 TINY = paper.Settings(sweep_undamped=RunLengths(20, 10, 0, exponent_everywhere=False),
@@ -44,18 +44,18 @@ def test_each_undamped_finding_is_judged_at_every_length_on_the_ensemble(rows):
 
 
 def test_horizon_verdicts_are_written_and_compared_like_the_figures(rows, tmp_path):
-    a = paper.write_verdicts(tmp_path / 'a.json', {}, TINY, None, rows)
+    a = paper_report.write_verdicts(tmp_path / 'a.json', {}, TINY, None, rows)
     data = json.loads(a.read_text())
     laws = {r['law'] for r in data['verdicts']}
     # the run length of the main tables is judged there: not written twice
     assert laws == {f'undamped at {t} periods' for t in (10, 40, 200)}
-    same = paper.compare_verdicts(a, a)
+    same = paper_report.compare_verdicts(a, a)
     assert same.shared == sum(1 for r in rows if r.transient != 20) and not same.differ
     flipped = data['verdicts'][0]
     flipped['verdict'] = 'n/a' if flipped['verdict'] != 'n/a' else 'yes'
     b = tmp_path / 'b.json'
     b.write_text(json.dumps(data))
-    got = paper.compare_verdicts(a, b)
+    got = paper_report.compare_verdicts(a, b)
     assert [d[0][1] for d in got.differ] == [flipped['law']]
 
 

@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from rocking_monitor.analysis import paper
+from rocking_monitor.analysis import paper, paper_report
 from rocking_monitor.analysis.case import Case, run
 from rocking_monitor.analysis.lyapunov import LyapunovResult, _Pair
 from rocking_monitor.analysis.poincare import (
@@ -244,10 +244,10 @@ def test_members_are_round_off_apart_with_the_case_first():
 def test_a_single_case_report_states_each_verdict_s_share(tmp_path):
     settings = paper.Settings(tau_end=800.0, psd_start=300.0, lyapunov_periods=100,
                               members=3, workers=1, extend_borderline=False)
-    text = paper.reproduce(tmp_path, settings, only=('3',)).read_text()
+    text = paper_report.reproduce(tmp_path, settings, only=('3',)).read_text()
     assert text.count('of 3 members') >= 2  # every finding of Fig. 3
     assert '*the ensemble (A_h + k x 1e-06, k < 3)*' in text and 'overturn in' in text
-    rows = json.loads((tmp_path / paper.VERDICTS).read_text())['verdicts']
+    rows = json.loads((tmp_path / paper_report.VERDICTS).read_text())['verdicts']
     shared = [r for r in rows if paper.leading_share(r['measured'])]
     assert shared and all(r['shares'] == [list(paper.leading_share(r['measured']))]
                           for r in shared)
@@ -290,11 +290,11 @@ def test_reproduce_judges_a_borderline_case_on_twice_the_members(tmp_path, monke
     monkeypatch.setattr(paper, 'borderline', lambda share: bool(share) and share[1] < 6)
     settings = paper.Settings(tau_end=800.0, psd_start=300.0, lyapunov_periods=100,
                               members=3, workers=1)
-    text = paper.reproduce(tmp_path, settings, only=('3',)).read_text()
+    text = paper_report.reproduce(tmp_path, settings, only=('3',)).read_text()
     assert 'judged on all 6' in text and '6 members: overturn in' in text
     assert text.count('of 6 members') >= 2 and 'of 3 members;' not in text
     assert '*the ensemble (A_h + k x 1e-06, k < 6)*' in text
-    rows = json.loads((tmp_path / paper.VERDICTS).read_text())['verdicts']
+    rows = json.loads((tmp_path / paper_report.VERDICTS).read_text())['verdicts']
     assert {tuple(r['shares'][0])[1] for r in rows if r['shares'][0]} == {6}
 
 
@@ -347,7 +347,7 @@ def test_a_sweep_verdict_records_the_share_of_each_window(tmp_path):
     o = paper.Outcome(fig, 'housner', _sweep([PERIODIC]), None, transient_checks=first,
                       doubled_checks=doubled,
                       checks=[paper._converged(first[0], doubled[0], 300)])
-    paper.write_verdicts(tmp_path / 'v.json', {('9x', 'housner'): o}, paper.Settings())
+    paper_report.write_verdicts(tmp_path / 'v.json', {('9x', 'housner'): o}, paper.Settings())
     rows = json.loads((tmp_path / 'v.json').read_text())['verdicts']
     assert [(r['law'], r['verdict'], r['shares']) for r in rows] == [
         ('housner', 'n/a', [[11, 12], [5, 12]]), ('housner, transient x2', 'n/a', [[5, 12]])]
@@ -358,14 +358,14 @@ def test_the_convergence_table_counts_the_verdicts_that_change():
     o = paper.Outcome(fig, 'housner', _sweep([PERIODIC]), None,
                       checks=[('a', True, ''), ('b', False, ''), ('c', None, '')],
                       doubled_checks=[('a', True, ''), ('b', True, 'now so'), ('c', None, '')])
-    lines = paper.convergence_lines([fig], {('9x', 'housner'): o}, paper.Settings())
+    lines = paper_report.convergence_lines([fig], {('9x', 'housner'): o}, paper.Settings())
     text = '\n'.join(lines)
     assert '1 of 3 sweep findings change their verdict' in text
     assert '| 9x | housner | b | **no** (600) | **yes** (1200): now so |' in text
     assert paper._converged(o.checks[0], o.doubled_checks[0], 600) == o.checks[0]
     assert paper._converged(o.checks[1], o.doubled_checks[1], 600) == (
         'b', None, 'not converged: no after 600 periods (), yes after 1200 (now so)')
-    assert paper.convergence_lines([fig], {}, paper.Settings()) == []
+    assert paper_report.convergence_lines([fig], {}, paper.Settings()) == []
 
 
 def test_an_overturning_case_s_exponent_is_the_one_before_the_overturn():
@@ -431,11 +431,11 @@ def test_the_share_test_is_fisher_s_exact_test(k1, n1, k2, n2):
     a = paper.leading_share(f'{k1} of {n1} members; x')
     b = paper.leading_share(f'{k2} of {n2} members, split; y')
     assert (a, b) == ((k1, n1), (k2, n2))
-    assert paper.fisher_p(*a, *b) == pytest.approx(want, rel=1e-9)
+    assert paper_report.fisher_p(*a, *b) == pytest.approx(want, rel=1e-9)
     assert paper.leading_share('ours lambda_1 = 0.3') is None
     # over windows (the transient, twice it) the most discrepant one counts
-    assert paper.share_p([(11, 12), a], [(11, 12), b]) == pytest.approx(min(1.0, want))
-    assert math.isnan(paper.share_p([a, None], [None, b]))
+    assert paper_report.share_p([(11, 12), a], [(11, 12), b]) == pytest.approx(min(1.0, want))
+    assert math.isnan(paper_report.share_p([a, None], [None, b]))
 
 
 def test_another_member_start_is_another_set_of_realizations():
@@ -446,7 +446,7 @@ def test_another_member_start_is_another_set_of_realizations():
 
 def _verdicts(path, rows):
     path.mkdir()
-    (path / paper.VERDICTS).write_text(json.dumps({'verdicts': [
+    (path / paper_report.VERDICTS).write_text(json.dumps({'verdicts': [
         {'figure': f, 'law': 'housner', 'finding': t, 'verdict': v, 'measured': m}
         for f, t, v, *rest in rows for m in (rest[0] if rest else 'm',)]}))
     return path
@@ -458,41 +458,42 @@ def test_comparing_two_reproductions_names_every_verdict_that_differs(tmp_path):
     same = _verdicts(tmp_path / 'same', [('3', 'chaotic', 'yes'), ('7', 'overturns', 'no'),
                                          ('9b', 'x', 'n/a')])
     other = _verdicts(tmp_path / 'other', [('3', 'chaotic', 'yes'), ('7', 'overturns', 'yes')])
-    cmp = paper.compare_verdicts(a, same)
+    cmp = paper_report.compare_verdicts(a, same)
     assert (cmp.shared, cmp.agree, cmp.differ, cmp.missing) == (3, 3, [], [])
-    cmp = paper.compare_verdicts(a, other / paper.VERDICTS)
+    cmp = paper_report.compare_verdicts(a, other / paper_report.VERDICTS)
     assert (cmp.shared, cmp.agree, cmp.opposite) == (2, 1, 1)
     assert cmp.lines() == ['Fig. 7 (housner) "overturns": no (m) vs yes (m)',
                            'Fig. 9b (housner) "x": only in the first']
     split = _verdicts(tmp_path / 'split', [('3', 'chaotic', 'n/a'), ('7', 'overturns', 'no'),
                                            ('9b', 'x', 'n/a')])
-    assert paper.compare_verdicts(a, split).opposite == 0  # yes against split: no reversal
+    assert paper_report.compare_verdicts(a, split).opposite == 0  # yes against split: no reversal
     near = _verdicts(tmp_path / 'near', [('3', 'chaotic', 'yes', '10 of 12 members; z')])
     nearer = _verdicts(tmp_path / 'nearer', [('3', 'chaotic', 'n/a', '8 of 12 members; z')])
     far = _verdicts(tmp_path / 'far', [('3', 'chaotic', 'no', '1 of 12 members; z')])
-    cmp = paper.compare_verdicts(near, nearer)
+    cmp = paper_report.compare_verdicts(near, nearer)
     assert cmp.within_sampling == 1 and 'p = 0.64, within sampling' in cmp.lines()[0]
-    cmp = paper.compare_verdicts(near, far)
+    cmp = paper_report.compare_verdicts(near, far)
     assert cmp.within_sampling == 0 and 'not sampling alone' in cmp.lines()[0]
-    assert paper.compare_verdicts(a, other).within_sampling == 0  # no shares to test
-    assert (cmp.testable, paper.compare_verdicts(a, other).testable) == (1, 0)
+    assert paper_report.compare_verdicts(a, other).within_sampling == 0  # no shares to test
+    assert (cmp.testable, paper_report.compare_verdicts(a, other).testable) == (1, 0)
     # a sweep's not-converged verdict has no share of its own: its windows' shares count
     unsettled = tmp_path / 'unsettled'
     unsettled.mkdir()
-    (unsettled / paper.VERDICTS).write_text(json.dumps({'verdicts': [
+    (unsettled / paper_report.VERDICTS).write_text(json.dumps({'verdicts': [
         {'figure': '3', 'law': 'housner', 'finding': 'chaotic', 'verdict': 'n/a',
          'measured': 'not converged: ...', 'shares': [[11, 12], [5, 12]]}]}))
     settled = _verdicts(tmp_path / 'settled', [('3', 'chaotic', 'yes', '11 of 12 members')])
-    (settled / paper.VERDICTS).write_text((settled / paper.VERDICTS).read_text().replace(
+    verdicts = settled / paper_report.VERDICTS
+    verdicts.write_text(verdicts.read_text().replace(
         '"measured": "11 of 12 members"', '"measured": "11 of 12 members", '
         '"shares": [[11, 12], [10, 12]]'))
-    cmp = paper.compare_verdicts(settled, unsettled)
+    cmp = paper_report.compare_verdicts(settled, unsettled)
     assert cmp.testable == 1 and 'p = 0.09, within sampling' in cmp.lines()[0]
     for bad in ('{"verdicts": 3}', '{"verdicts": [{"figure": "3", "law": "housner", '
                 '"finding": "chaotic", "measured": "m"}]}'):  # no verdict
         (tmp_path / 'bad.json').write_text(bad)
         with pytest.raises(ValueError, match='not a reproduction'):
-            paper.compare_verdicts(a, tmp_path / 'bad.json')
+            paper_report.compare_verdicts(a, tmp_path / 'bad.json')
     from rocking_monitor.cli.main import main
     assert main(['analyze', 'compare', str(a), str(same)]) == 0
     assert main(['analyze', 'compare', str(a), str(other)]) == 1
@@ -513,12 +514,12 @@ def test_the_sliding_chaos_statements_are_compared_the_doubled_windows_are_not(t
     def write(name, sliding, doubled):
         d = tmp_path / name
         d.mkdir()
-        (d / paper.VERDICTS).write_text(json.dumps({'verdicts': [
+        (d / paper_report.VERDICTS).write_text(json.dumps({'verdicts': [
             {'figure': 'sliding chaos', 'law': 'study', 'finding': 'Fig. 16 chaotic',
              'verdict': sliding, 'measured': 'm'},
             {'figure': '9a', 'law': 'housner, transient x2', 'finding': 'x',
              'verdict': doubled, 'measured': 'm'}]}))
         return d
-    cmp = paper.compare_verdicts(write('a', 'yes', 'yes'), write('b', 'n/a', 'no'))
+    cmp = paper_report.compare_verdicts(write('a', 'yes', 'yes'), write('b', 'n/a', 'no'))
     assert cmp.shared == 1 and len(cmp.differ) == 1
     assert cmp.lines() == ['Fig. sliding chaos (study) "Fig. 16 chaotic": yes (m) vs n/a (m)']
