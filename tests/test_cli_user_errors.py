@@ -37,3 +37,21 @@ def test_simulate_json_into_a_pipe_closed_early_ends_quietly():
     assert head.startswith(b'{"summary"')
     assert 'Traceback' not in err and 'BrokenPipe' not in err, err
     assert proc.returncode == 0
+
+
+@pytest.mark.timeout(120)
+def test_simulate_offers_every_impact_law_of_the_core():
+    """`--impact-law ratio` (missing from the choices) runs with a restitution and is
+    refused, with the reason, without one."""
+    from rocking_monitor.core.block import ROCKING_IMPACT_LAWS
+    ok = subprocess.run([*CLI, 'simulate', '--impact-law', 'ratio', '--restitution', '0.9',
+                         '--tau-end', '20'], capture_output=True, text=True, timeout=110)
+    assert ok.returncode == 0, ok.stderr
+    assert 'impacts' in ok.stdout
+    bad = subprocess.run([*CLI, 'simulate', '--impact-law', 'ratio', '--tau-end', '20'],
+                         capture_output=True, text=True, timeout=110)
+    assert bad.returncode == 2 and 'restitution' in bad.stderr
+    assert 'Traceback' not in bad.stderr
+    helptext = subprocess.run([*CLI, 'simulate', '--help'], capture_output=True, text=True,
+                              timeout=110).stdout
+    assert all(law in helptext for law in ROCKING_IMPACT_LAWS)

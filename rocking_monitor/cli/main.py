@@ -28,7 +28,10 @@ def _simulate(args: argparse.Namespace, rest: list[str]) -> int:
 
     from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
     try:
-        block = Block(args.width, args.height, mu_s=args.mu_s, mu_k=args.mu_k)
+        restitution = args.restitution if args.restitution == 'auto' else float(
+            args.restitution)
+        block = Block(args.width, args.height, mu_s=args.mu_s, mu_k=args.mu_k,
+                      restitution=restitution)
         exc = Harmonic.paper(block, A_h=args.A_h, Omega=args.Omega, A_v=args.A_v)
         run = simulate(block, exc, args.tau_end / block.p,
                        ModelOptions(rocking_impact=args.impact_law))
@@ -97,10 +100,12 @@ def parser() -> argparse.ArgumentParser:
     sim = sub.add_parser('simulate', help='one harmonic case in the paper\'s units')
     # the case's flags and defaults are analyze's, which are Case's (one default each)
     from rocking_monitor.cli.analyze import add_case_arguments
-    add_case_arguments(sim, ('width', 'height', 'mu_s', 'mu_k', 'A_h', 'A_v', 'Omega'))
+    add_case_arguments(sim, ('width', 'height', 'mu_s', 'mu_k', 'restitution', 'A_h', 'A_v',
+                             'Omega'))
     sim.add_argument('--tau-end', type=float, default=200.0, help='normalized duration')
-    sim.add_argument('--impact-law', default='auto',
-                     choices=('auto', 'housner', 'undamped', 'paper'))
+    from rocking_monitor.core.block import ROCKING_IMPACT_LAWS
+    sim.add_argument('--impact-law', default='auto', choices=ROCKING_IMPACT_LAWS,
+                     help="the pure-rocking impact law ('ratio' takes --restitution)")
     sim.add_argument('--json', action='store_true', help='print series, events and summary')
     sim.set_defaults(func=_simulate)
     prm = sub.add_parser('params', help='check a parameters file')

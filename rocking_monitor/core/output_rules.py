@@ -29,6 +29,9 @@ from rocking_monitor.core.monitor import MonitoredObject, Risk, object_row, reas
 CLEARANCE_CAP = 1e300  # [m] what an infinite clearance is sent as
 
 
+MAX_DEADBAND = 0.9  # [1] the largest alert_deadband (the node's parameter range reads it)
+
+
 @dataclass(frozen=True)
 class AlertSettings:
     """How instantaneous levels become annunciated ones (see ``kernels.alarm``)."""
@@ -38,8 +41,9 @@ class AlertSettings:
     off_delay: float = 5.0  # [s] a fall must hold this long
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.deadband) and 0.0 <= self.deadband < 1.0):
-            raise ValueError(f'alert_deadband must be in [0, 1) (got {self.deadband!r})')
+        if not (math.isfinite(self.deadband) and 0.0 <= self.deadband <= MAX_DEADBAND):
+            raise ValueError(f'alert_deadband must be in [0, {MAX_DEADBAND}] (got '
+                             f'{self.deadband!r})')
         for name in ('on_delay', 'off_delay'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):

@@ -27,6 +27,8 @@ MESSAGE_OPCODE = 0x05
 IMU = 0
 ACCEL_STAMPED = 1
 DECK_TYPES = {'sensor_msgs/msg/Imu': IMU, 'geometry_msgs/msg/AccelStamped': ACCEL_STAMPED}
+# the node's input_type parameter -> the deck message type it subscribes to
+INPUT_TYPES = {'imu': 'sensor_msgs/msg/Imu', 'accel': 'geometry_msgs/msg/AccelStamped'}
 # Columns of decode_deck's output.
 D_SEC, D_NANOSEC, D_FX, D_FY, D_FZ, D_COV0, D_WX, D_WY, D_WZ, D_OK = range(10)
 DECK_COLS = 10
@@ -170,11 +172,11 @@ def encode_imu(sec: int, nanosec: int, frame_id: str, linear_acceleration: tuple
         *linear_acceleration, *(0.0,) * 9)
 
 
-def _string(text: str, pos: int) -> tuple[bytes, int]:
-    """CDR string at payload offset ``pos``: pad to 4, u32 length (with NUL), bytes, NUL."""
+def cdr_string(text: str, pos: int) -> bytes:
+    """The one CDR string writer: a string at payload offset ``pos`` (counted after the
+    encapsulation header), as pad to 4, u32 length (with the NUL), the bytes, NUL."""
     raw = text.encode() + b'\x00'
-    pad = b'\x00' * ((-pos) % 4)
-    return pad + struct.pack('<I', len(raw)) + raw, pos + len(pad) + 4 + len(raw)
+    return b'\x00' * ((-pos) % 4) + struct.pack('<I', len(raw)) + raw
 
 
 # RockingState's fields after header and object_name (the output-row contract), as the
@@ -207,8 +209,7 @@ class _Payload:
         return at
 
     def string(self, text: str) -> None:
-        raw, _ = _string(text, self.pos)
-        self.data += raw
+        self.data += cdr_string(text, self.pos)
 
     def u32(self, value: int) -> None:
         self.align(4)
@@ -343,11 +344,14 @@ def encode_alert(sec: int, nanosec: int, frame_id: str, object_name: str, level:
                  theta_norm: float, net_slide: float, clearance: float) -> bytes:
     """CDR of a ``rocking_monitor_msgs/msg/RiskAlert``."""
     pos = 8
-    frame, pos = _string(frame_id, pos)
-    name, pos = _string(object_name, pos)
+    frame = cdr_string(frame_id, pos)
+    pos += len(frame)
+    name = cdr_string(object_name, pos)
+    pos += len(name)
     small = struct.pack('<BB?', level, previous_level, changed)
     pos += 3
-    why, pos = _string(reason, pos)
+    why = cdr_string(reason, pos)
+    pos += len(why)
     pad = b'\x00' * ((-pos) % 8)
     return (b'\x00\x01\x00\x00' + struct.pack('<iI', sec, nanosec) + frame + name + small + why
             + pad + struct.pack('<4d', energy_ratio, theta_norm, net_slide, clearance))
@@ -414,8 +418,7 @@ def decode_states(buf: np.ndarray, starts: np.ndarray, lengths: np.ndarray,
 
 def encode_string_msg(text: str) -> bytes:
     """A ``std_msgs/msg/String`` in little-endian CDR."""
-    data = text.encode()
-    return b'\x00\x01\x00\x00' + struct.pack('<I', len(data) + 1) + data + b'\x00'
+    return b'\x00\x01\x00\x00' + cdr_string(text, 0)
 
 
 def decode_string_msg(payload: bytes) -> str:

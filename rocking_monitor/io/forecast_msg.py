@@ -11,6 +11,7 @@ import math
 import struct
 
 from rocking_monitor.core.forecast import ForecastAlertSettings, ForecastResult, forecast_level
+from rocking_monitor.io.cdr import cdr_string
 
 FORECAST_TYPE = 'rocking_monitor_msgs/msg/RiskForecast'
 FORECAST_FIELDS = (
@@ -51,9 +52,7 @@ def forecast_values(result: ForecastResult, i: int, alerts: ForecastAlertSetting
 
 
 def _string(text: str, data: bytearray) -> None:
-    raw = text.encode() + b'\x00'
-    data += b'\x00' * ((-len(data)) % 4)
-    data += struct.pack('<I', len(raw)) + raw
+    data += cdr_string(text, len(data))
 
 
 def encode_forecast(sec: int, nanosec: int, frame_id: str, object_name: str,

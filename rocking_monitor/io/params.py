@@ -26,7 +26,7 @@ from rocking_monitor.core import schema
 from rocking_monitor.core.block import Block, ModelOptions
 from rocking_monitor.core.forecast import ForecastAlertSettings, ForecastSettings
 from rocking_monitor.core.monitor import MonitoredObject, MonitorSettings, RiskThresholds
-from rocking_monitor.core.output_rules import AlertSettings
+from rocking_monitor.core.output_rules import MAX_DEADBAND, AlertSettings
 from rocking_monitor.core.schema import Param
 
 NODE_NAME = 'rocking_monitor'
@@ -56,7 +56,8 @@ NODE_PARAMS = (
     Param('alert_period', 1.0, 's', 'steady re-publication period of risk alerts',
           low=0.01, high=3600.0, read_only=False),
     Param('alert_deadband', 0.1, '1', 'an alert level clears only below its thresholds '
-          'lowered by this fraction (energy, theta/psi, clearance)', low=0.0, high=0.9,
+          'lowered by this fraction (energy, theta/psi, clearance)', low=0.0,
+          high=MAX_DEADBAND,
           read_only=False),
     Param('alert_on_delay', 0.0, 's', 'a rise of the alert level (below CRITICAL) must hold '
           'this long; CRITICAL and OVERTURNED are never delayed', low=0.0, high=600.0,

@@ -10,15 +10,13 @@ import time
 from collections.abc import Callable
 
 import rclpy
-from geometry_msgs.msg import AccelStamped
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu
 
 from rocking_monitor.io.bag_read import DeckRecord
-from rocking_monitor.ros.convert import seconds_to_stamp
+from rocking_monitor.ros.convert import DECK_CLASSES, seconds_to_stamp
 
-_TYPES = {'sensor_msgs/msg/Imu': Imu, 'geometry_msgs/msg/AccelStamped': AccelStamped}
+_TYPES = DECK_CLASSES
 QOS_CHOICES = ('reliable', 'best_effort')
 
 

@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 from builtin_interfaces.msg import Time
+from geometry_msgs.msg import AccelStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rocking_monitor_msgs.msg import RockingState
+from sensor_msgs.msg import Imu
 
 from rocking_monitor.core.state_fields import STATE_FIELDS
 from rocking_monitor.io.rosbag2 import qos_profile, qos_yaml
+
+# the deck message types (``io.cdr.DECK_TYPES``' names) as rclpy classes
+DECK_CLASSES = {'sensor_msgs/msg/Imu': Imu, 'geometry_msgs/msg/AccelStamped': AccelStamped}
 
 
 def stamp_to_seconds(stamp: Time) -> float:

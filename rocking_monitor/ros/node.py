@@ -28,13 +28,11 @@ import time
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import AccelStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rocking_monitor_msgs.msg import RiskAlert, RiskForecast, RockingState, RockingStateArray
-from sensor_msgs.msg import Imu
 
 from rocking_monitor import stop_signals
 from rocking_monitor.core.forecast import Forecaster, ForecastLevels, forecast_reason
@@ -73,7 +71,7 @@ from rocking_monitor.io.rosbag2 import (
 )
 from rocking_monitor.io.warm_up import warm_up
 from rocking_monitor.ros import diagnostics
-from rocking_monitor.ros.convert import offered_qos, qos_from_profile
+from rocking_monitor.ros.convert import DECK_CLASSES, offered_qos, qos_from_profile
 from rocking_monitor.ros.descriptors import declare
 from rocking_monitor.ros.forecast_worker import ForecastWorker
 
@@ -133,9 +131,8 @@ class RockingMonitorNode(Node):
         self._recorded_qos: dict[str, str] = {}
         self._qos_retry: dict[str, float] = {}
         self._topic_names: dict = {}
-        self.input_type = Imu if self.node_cfg['input_type'] == 'imu' else AccelStamped
-        self._input_datatype = ('sensor_msgs/msg/Imu' if self.input_type is Imu else
-                                'geometry_msgs/msg/AccelStamped')
+        self._input_datatype = cdr.INPUT_TYPES[self.node_cfg['input_type']]
+        self.input_type = DECK_CLASSES[self._input_datatype]
         self._input_kind = cdr.DECK_TYPES[self._input_datatype]
         self.input_topic = self.node_cfg['input_topic']
         self.health = diagnostics.InputHealth(self.frame_id)
