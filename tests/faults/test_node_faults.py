@@ -168,6 +168,26 @@ def _ten_objects(tmp_path, record):
 RACE_REPEATS = 6
 
 
+def _interrupt_cleanly(cmd, ready, pause, record, run):
+    """Start ``cmd``, wait for the line ``ready``, SIGINT it after ``pause`` [s]: exit 0, no
+    traceback or failed publish, and the recording ``record`` complete (summary written).
+    Returns the output."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        _wait_for(proc, ready)
+        time.sleep(pause)
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, (run, out)
+    assert 'Traceback' not in out and 'Failed to publish' not in out, (run, out)
+    with open(record, 'rb') as f:
+        assert make_reader(f).get_summary() is not None, run
+    return out
+
+
 @pytest.mark.timeout(600)
 def test_sigint_at_full_load_while_recording_never_ends_in_a_traceback(tmp_path):
     """10 objects at 1 kHz, recording and forecast on, SIGINT at a different moment of the
@@ -180,20 +200,9 @@ def test_sigint_at_full_load_while_recording_never_ends_in_a_traceback(tmp_path)
     try:
         for run in range(RACE_REPEATS):
             record = tmp_path / f'run{run}.mcap'
-            proc = subprocess.Popen([*NODE, '--params-file', str(_ten_objects(tmp_path, record))],
-                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-            try:
-                _wait_for(proc, 'monitoring 10 object(s)')
-                time.sleep(0.5 + rng.random() * 2.0)
-                proc.send_signal(signal.SIGINT)
-                out, _ = proc.communicate(timeout=60)
-            finally:
-                if proc.poll() is None:
-                    proc.kill()
-            assert proc.returncode == 0, (run, out)
-            assert 'Traceback' not in out and 'Failed to publish' not in out, (run, out)
-            with open(record, 'rb') as f:
-                assert make_reader(f).get_summary() is not None, run
+            _interrupt_cleanly([*NODE, '--params-file', str(_ten_objects(tmp_path, record))],
+                               'monitoring 10 object(s)', 0.5 + rng.random() * 2.0, record,
+                               run)
     finally:
         flood.close()
 
@@ -207,19 +216,8 @@ def test_sigint_during_the_demo_at_1khz_never_ends_in_a_traceback(tmp_path):
     rng = random.Random(11)
     for run in range(RACE_REPEATS):
         out_dir = tmp_path / f'demo{run}'
-        proc = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'demo',
-                                 '--rate', '1000', '--duration', '30', '--out', str(out_dir)],
-                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        try:
-            _wait_for(proc, 'deck samples at 1000 Hz')
-            time.sleep(0.3 + rng.random() * 2.5)
-            proc.send_signal(signal.SIGINT)
-            out, _ = proc.communicate(timeout=60)
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-        assert proc.returncode == 0, (run, out)
-        assert 'Traceback' not in out and 'Failed to publish' not in out, (run, out)
+        out = _interrupt_cleanly(
+            [sys.executable, '-m', 'rocking_monitor.cli.main', 'demo', '--rate', '1000',
+             '--duration', '30', '--out', str(out_dir)], 'deck samples at 1000 Hz',
+            0.3 + rng.random() * 2.5, out_dir / 'demo.mcap', run)
         assert 'summary:' in out, (run, out)
-        with open(out_dir / 'demo.mcap', 'rb') as f:
-            assert make_reader(f).get_summary() is not None, run
