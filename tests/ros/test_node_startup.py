@@ -108,3 +108,33 @@ def test_a_sample_arriving_as_the_context_shuts_down_publishes_nothing_and_raise
         node.destroy_node()
     with open(record, 'rb') as f:
         assert make_reader(f).get_summary() is not None
+
+
+FORECAST_AFTER_SETUP = textwrap.dedent('''
+    import sys
+    from rocking_monitor.core.kernels import ensemble
+    from rocking_monitor.io import warm_up
+    from rocking_monitor.io import params as table
+    from rocking_monitor.core.monitor import Monitor
+    _, objects, settings = table.monitor_config({})
+    warm_up.warm_forecast(Monitor(objects, settings))
+    stats = ensemble.run_ensemble.stats
+    print('hits', stats.cache_hits, 'misses', stats.cache_misses)
+    sys.exit(0 if sum(stats.cache_hits.values()) and not sum(stats.cache_misses.values())
+             else 1)
+''')
+
+
+@pytest.mark.timeout(400)
+def test_make_setup_s_warm_up_leaves_the_forecast_kernels_in_the_cache(tmp_path):
+    """On an empty cache, `python -m rocking_monitor.io.warm_up` (what `make setup` runs)
+    compiles the forecast's ensemble too, so a later process (the node's forecast worker)
+    loads it from the cache: on a fresh clone the first forecast compiled for longer than
+    the demo's period and the later ones were skipped."""
+    env = {**os.environ, 'NUMBA_CACHE_DIR': str(tmp_path / 'cache')}
+    setup = subprocess.run([sys.executable, '-m', 'rocking_monitor.io.warm_up'], env=env,
+                           cwd=ROOT, capture_output=True, text=True, timeout=380)
+    assert setup.returncode == 0, setup.stderr[-2000:]
+    later = subprocess.run([sys.executable, '-c', FORECAST_AFTER_SETUP], env=env, cwd=ROOT,
+                           capture_output=True, text=True, timeout=120)
+    assert later.returncode == 0, later.stdout + later.stderr[-2000:]
