@@ -34,7 +34,8 @@ uint32 VALIDITY_UNSTABLE_FIT=8    # no stable deck model fits the window
 uint32 VALIDITY_HIGH_FREQUENCY=16 # strong input motion faster than the forecast resolves
 uint32 VALIDITY_STALLED=32        # the solver stalled in some members
 uint32 VALIDITY_LIFTOFF=64        # lift-off in some members (outside the model)
-bool valid                  # none of the first five validity bits
+uint32 VALIDITY_LINE_SPECTRUM=128 # the input is a spectral line (a tone), not a sea
+bool valid                  # none of the validity bits but STALLED and LIFTOFF
 uint32 validity
 string validity_reason      # the set bits in words ('' when valid)
 

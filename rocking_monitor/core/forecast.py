@@ -58,6 +58,8 @@ class Validity(IntFlag):
     STALLED = 32         #: the solver stalled in some members (counted as not overturned)
     LIFTOFF = 64         #: the deck threw an object off its base in some members (outside
     #: the model; counted as WARNING and above, not as overturned)
+    LINE_SPECTRUM = 128  #: a moving channel's variance sits in one spectral line (a test
+    #: tone, machinery vibration): a deterministic motion, not a sea the model continues
 
 
 VALIDITY_TEXT = {
@@ -68,6 +70,8 @@ VALIDITY_TEXT = {
     Validity.HIGH_FREQUENCY: 'input has strong motion faster than the forecast resolves',
     Validity.STALLED: 'the solver stalled in some members',
     Validity.LIFTOFF: 'lift-off in some members (outside the model)',
+    Validity.LINE_SPECTRUM: 'the input is a spectral line (a tone, not a sea the deck model '
+                            'can continue)',
 }
 
 
@@ -437,7 +441,32 @@ def _input_validity(job: ForecastJob) -> int:
     within = float(job.within_var.mean())
     if within > max(HIGH_FREQUENCY_FRACTION * float(var.sum()), HIGH_FREQUENCY_FLOOR ** 2):
         flags |= Validity.HIGH_FREQUENCY
+    if np.any(loud) and line_share(job.bins[:, loud]).max() >= LINE_SHARE:
+        flags |= Validity.LINE_SPECTRUM
     return int(flags)
+
+
+LINE_SHARE = 0.8  # a channel with this share of its variance in one line is a tone
+LINE_HALF_WIDTH = 2  # [periodogram bins] either side of the peak: a Hann window's main lobe
+
+
+def line_share(x: np.ndarray) -> np.ndarray:
+    """Per channel of ``x`` (N, q), the share of its variance within ``LINE_HALF_WIDTH``
+    periodogram bins of its highest peak (Hann window, mean removed): 1 for a pure tone,
+    0.92 for a tone with 7 % of its power as white noise, 0.85 at 15 % (below the line from
+    about 20 %, where the deck model has an innovation to learn); at most 0.55 for the project's
+    JONSWAP seas (Hs 1-6 m, Tp 6-14 s, gamma 1-7, every heading) and 0.43 for narrow swells
+    (gamma 10-20, Tp 12-20 s), 600 s windows of 0.25 s bins (docs/model.md)."""
+    x = x - x.mean(axis=0)
+    power = np.abs(np.fft.rfft(x * np.hanning(x.shape[0])[:, None], axis=0)) ** 2
+    power[0] = 0.0
+    total = power.sum(axis=0)
+    peak = np.argmax(power, axis=0)
+    out = np.zeros(x.shape[1])
+    for j in range(x.shape[1]):
+        lo, hi = max(0, peak[j] - LINE_HALF_WIDTH), peak[j] + LINE_HALF_WIDTH + 1
+        out[j] = power[lo:hi, j].sum() / total[j] if total[j] > 0.0 else 0.0
+    return out
 
 
 MEMBER_CHUNKS = 20  # with a progress callback: the members in this many calls (same bits)

@@ -84,7 +84,7 @@ def test_node_publishes_a_forecast_per_object_each_period(live_run):
             assert 0.0 <= lo <= mid <= hi <= 1.0
             assert math.isclose(mid * 24, round(mid * 24), abs_tol=1e-9)  # member fractions
         assert m.window == pytest.approx(20.0, abs=0.5)
-        assert m.valid == (m.validity & 31 == 0)
+        assert m.valid == (m.validity & ~(32 | 64) == 0)
     # the first forecast of each object is told on ~/forecast_alerts
     assert {a.object_name for a in alerts} == set(names)
     assert all(a.reason.startswith('forecast: P(overturn within 15 s)') for a in alerts)
