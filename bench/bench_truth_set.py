@@ -1,0 +1,230 @@
+"""An independent truth set for the overturning forecast (issue #25, item 5).
+
+The forecast is judged on decks it does not model: not the project's ``analysis.seastate``
+(a linear vessel driven by JONSWAP waves, Gaussian) but a vessel whose roll has quadratic
+(viscous-eddy) damping, driven by a bimodal sea (a long swell and a wind sea, each a
+Bretschneider spectrum), so the deck motion is non-Gaussian and its spectrum is not an
+autoregression's. Each record is 30 min: the forecast sees the first 20 min (its window)
+and forecasts the next 10 min; what happened is the monitor's run over the whole record
+(the node's physics, default settings). Three sea states, benign to severe; one block
+(B 1 m, H 4 m, mu 0.35/0.30) at the IMU.
+
+Prints, per state, the mean forecast P(overturn) beside the observed rate with its standard
+error (z), the Brier score, skill against the base rate and against a forecaster that knows
+each state's true rate, the Brier decomposition (reliability, resolution, uncertainty), how
+often the forecast's interval holds the state's observed rate, and writes a reliability
+diagram (PNG). ``python bench/bench_truth_set.py [records per state] [out.png]``.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+from rocking_monitor.core import Block, codes
+from rocking_monitor.core.forecast import Forecaster, ForecastSettings, compute_forecast
+from rocking_monitor.core.monitor import Monitor, MonitoredObject
+
+G = 9.80665
+DT = 0.01          # [s] the deck model's integration step
+RATE = 20.0        # [Hz] the IMU
+HISTORY = 1200.0   # [s] the forecast's window
+HORIZON = 600.0    # [s]
+ROLL_PERIOD = 11.0  # [s] natural roll period
+ROLL_ZETA = 0.03   # linear roll damping ratio
+ROLL_QUAD = 0.6    # quadratic roll damping [1/rad]: phi'' gets -ROLL_QUAD |phi'| phi'
+HEIGHT = 12.0      # [m] the deck point above the roll axis
+HEAVE_PERIOD = 8.0  # [s]
+HEAVE_ZETA = 0.3
+# (name, swell Hs [m], swell Tp [s], wind-sea Hs [m], wind-sea Tp [s], roll gain)
+# (chosen by a scan of the 30-min overturn share: 2.0/1.2 never rocks it over; 3.0/1.8
+# overturned 3 of 8 records within 30 min; 3.6/2.0 all 8 within 150 s)
+# In a sea that overturns the block within 10 min most of the time it seldom survives the
+# 20 min history: only the records in which it stands at the forecast's start are judged,
+# so the severe state gets twice the records. (At 3.3/1.95 none of 30 survived.)
+STATES = (('benign', 2.0, 13.0, 1.2, 7.0, 1.0),
+          ('marginal', 2.95, 12.5, 1.75, 7.0, 1.0),
+          ('severe', 3.1, 12.5, 1.85, 7.0, 1.0))
+RECORDS_FACTOR = {'benign': 0.5, 'marginal': 1.0, 'severe': 2.0}
+
+
+def bretschneider(w: np.ndarray, hs: float, tp: float) -> np.ndarray:
+    """Two-parameter (Bretschneider / Pierson-Moskowitz) wave spectrum [m^2 s/rad]."""
+    wp = 2.0 * math.pi / tp
+    with np.errstate(divide='ignore', over='ignore', invalid='ignore'):
+        s = 5.0 / 16.0 * hs ** 2 * wp ** 4 / w ** 5 * np.exp(-1.25 * (wp / w) ** 4)
+    return np.where(w > 0.0, s, 0.0)
+
+
+def wave_slope_and_elevation(n: int, state, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Wave slope [rad] and elevation [m] on the DT grid, synthesized by an inverse FFT
+    with Rayleigh amplitudes and random phases (one record)."""
+    _, hs1, tp1, hs2, tp2, _ = state
+    freq = np.fft.rfftfreq(n, DT)
+    w = 2.0 * math.pi * freq
+    dw = 2.0 * math.pi / (n * DT)
+    s = bretschneider(w, hs1, tp1) + bretschneider(w, hs2, tp2)
+    amp = np.sqrt(2.0 * s * dw) * np.sqrt(rng.exponential(1.0, w.size))
+    phase = np.exp(2j * math.pi * rng.random(w.size))
+    eta = np.fft.irfft(amp * phase, n) * n / 2.0
+    slope = np.fft.irfft(amp * phase * w ** 2 / G, n) * n / 2.0
+    return slope, eta
+
+
+def deck(state, rng, seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One record: times [s] at RATE and the specific force (f_x along the block's rocking
+    axis, f_z up) [m/s^2] at the deck point, from the roll and heave integrated by RK4."""
+    n = int(round(seconds / DT)) + 2
+    slope, eta = wave_slope_and_elevation(n, state, rng)
+    wn = 2.0 * math.pi / ROLL_PERIOD
+    wh = 2.0 * math.pi / HEAVE_PERIOD
+    gain = state[5]
+
+    def accel(phi, dphi, m):
+        return -2.0 * ROLL_ZETA * wn * dphi - ROLL_QUAD * abs(dphi) * dphi - wn * wn * (
+            phi - gain * m)
+
+    phi = dphi = z = dz = 0.0
+    every = int(round(1.0 / (RATE * DT)))
+    out_t, out_fx, out_fz = [], [], []
+    for k in range(n - 2):
+        m0, m1 = slope[k], slope[k + 1]
+        mh = 0.5 * (m0 + m1)
+        k1p, k1v = dphi, accel(phi, dphi, m0)
+        k2p, k2v = dphi + 0.5 * DT * k1v, accel(phi + 0.5 * DT * k1p, dphi + 0.5 * DT * k1v, mh)
+        k3p, k3v = dphi + 0.5 * DT * k2v, accel(phi + 0.5 * DT * k2p, dphi + 0.5 * DT * k2v, mh)
+        k4p, k4v = dphi + DT * k3v, accel(phi + DT * k3p, dphi + DT * k3v, m1)
+        if k % every == 0:
+            ddphi = k1v
+            ddz = -2.0 * HEAVE_ZETA * wh * dz - wh * wh * (z - eta[k])
+            out_t.append(k * DT)
+            out_fx.append(G * math.sin(phi) + HEIGHT * ddphi)
+            out_fz.append(G * math.cos(phi) + ddz - HEIGHT * dphi * dphi)
+        phi += DT / 6.0 * (k1p + 2 * k2p + 2 * k3p + k4p)
+        dphi += DT / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        ddz = -2.0 * HEAVE_ZETA * wh * dz - wh * wh * (z - eta[k])
+        z += DT * dz
+        dz += DT * ddz
+    return np.array(out_t), np.array(out_fx), np.array(out_fz)
+
+
+def one_record(state, seed: int, members: int) -> tuple[float, tuple[float, float], bool,
+                                                         bool]:
+    """Forecast at HISTORY s from the record's first HISTORY s; and what happened next:
+    ``(p, interval, overturned_within, overturned_before)``."""
+    t, fx, fz = deck(state, np.random.default_rng(seed), HISTORY + HORIZON)
+    t = t + 1000.0
+    block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
+    monitor = Monitor([MonitoredObject('block', block)])
+    settings = ForecastSettings(window=HISTORY, min_window=HISTORY, horizon=HORIZON,
+                                members=members, period=HISTORY)
+    fc = Forecaster(monitor, settings)
+    k = int(np.searchsorted(t, t[0] + HISTORY))
+    fy = np.zeros_like(fx)
+    monitor.process_batch(t[:k + 1], fx[:k + 1], fy[:k + 1], fz[:k + 1], store=False)
+    fc.add(t[:k + 1], fx[:k + 1], fy[:k + 1], fz[:k + 1])
+    fc.due(float(t[k]))
+    before = monitor.status[0, 1] == codes.OVERTURNED  # O_MODE
+    result = compute_forecast(fc.job())
+    o = result.objects[0]
+    _, rows = monitor.process_batch(t[k + 1:], fx[k + 1:], fy[k + 1:], fz[k + 1:])
+    within = bool(np.any(rows[:, 0, 1] == codes.OVERTURNED)) and not before
+    return o.p_overturn, o.p_overturn_interval, within, bool(before)
+
+
+def brier_parts(p: np.ndarray, y: np.ndarray, bins: int = 10) -> tuple[float, float, float]:
+    """Murphy's decomposition of the Brier score: (reliability, resolution, uncertainty)."""
+    base = y.mean()
+    edges = np.linspace(0.0, 1.0, bins + 1)
+    idx = np.clip(np.digitize(p, edges) - 1, 0, bins - 1)
+    rel = res = 0.0
+    for b in range(bins):
+        sel = idx == b
+        if sel.any():
+            rel += sel.sum() * (p[sel].mean() - y[sel].mean()) ** 2
+            res += sel.sum() * (y[sel].mean() - base) ** 2
+    return rel / p.size, res / p.size, base * (1.0 - base)
+
+
+def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
+         members: int = 200) -> None:
+    start = time.perf_counter()
+    all_p, all_y, all_state = [], [], []
+    print(f'{"state":>9} {"n":>3} {"observed":>9} {"mean P":>7} {"z":>6} {"Brier":>6} '
+          f'{"skill*":>7} {"covers":>6} {"before":>6}')
+    for s_index, state in enumerate(STATES):
+        p, y, intervals, before = [], [], [], 0
+        n_records = max(1, int(round(records * RECORDS_FACTOR[state[0]])))
+        for r in range(n_records):
+            pr, (lo, hi), within, was = one_record(state, 1000 * s_index + r, members)
+            if was:
+                before += 1
+                continue
+            p.append(pr)
+            y.append(float(within))
+            intervals.append((lo, hi))
+            print(f'\r  {state[0]}: {r + 1}/{n_records}', end='', file=sys.stderr,
+                  flush=True)
+        print('', file=sys.stderr)
+        p, y = np.array(p), np.array(y)
+        rate = y.mean()
+        covers = float(np.mean([lo <= rate <= hi for lo, hi in intervals])) if intervals \
+            else float('nan')
+        se = math.sqrt(max(rate * (1 - rate), 1e-12) / max(y.size, 1))
+        z = (p.mean() - rate) / se if se > 1e-9 else float('nan')
+        brier = float(np.mean((p - y) ** 2))
+        ref = float(np.mean((rate - y) ** 2))
+        skill = 1.0 - brier / ref if ref > 0 else float('nan')
+        print(f'{state[0]:>9} {y.size:>3} {rate:9.3f} {p.mean():7.3f} {z:6.2f} {brier:6.3f} '
+              f'{skill:7.3f} {covers:6.2f} {before:>6}')
+        all_p.append(p)
+        all_y.append(y)
+        all_state.append(np.full(y.size, s_index))
+    p, y, st = np.concatenate(all_p), np.concatenate(all_y), np.concatenate(all_state)
+    brier = float(np.mean((p - y) ** 2))
+    base = float(np.mean((y.mean() - y) ** 2))
+    oracle_p = np.array([all_y[s].mean() for s in st])
+    oracle = float(np.mean((oracle_p - y) ** 2))
+    rel, res, unc = brier_parts(p, y)
+    print(f'pooled: Brier {brier:.4f}, skill vs base rate {1 - brier / base:.3f}, oracle '
+          f'skill {1 - oracle / base:.3f}, ratio {(1 - brier / base) / (1 - oracle / base):.2f}'
+          f'; reliability {rel:.4f}, resolution {res:.4f}, uncertainty {unc:.4f}')
+    print(f'{p.size} forecasts in {time.perf_counter() - start:.0f} s '
+          '(* skill within the state, against its observed rate)')
+    _reliability_png(p, y, pathlib.Path(png))
+
+
+def _reliability_png(p: np.ndarray, y: np.ndarray, path: pathlib.Path) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    edges = np.linspace(0.0, 1.0, 11)
+    idx = np.clip(np.digitize(p, edges) - 1, 0, 9)
+    xs, ys, ns = [], [], []
+    for b in range(10):
+        sel = idx == b
+        if sel.any():
+            xs.append(p[sel].mean())
+            ys.append(y[sel].mean())
+            ns.append(int(sel.sum()))
+    fig, ax = plt.subplots(figsize=(5, 5))
+    ax.plot([0, 1], [0, 1], color='0.6', lw=0.8)
+    ax.scatter(xs, ys, s=[20 + 4 * n for n in ns], color='C0')
+    for x_, y_, n in zip(xs, ys, ns):
+        ax.annotate(str(n), (x_, y_), fontsize=7, xytext=(4, 4), textcoords='offset points')
+    ax.set_xlabel('forecast P(overturn within 10 min)')
+    ax.set_ylabel('observed frequency')
+    ax.set_title('reliability on the independent truth set')
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches='tight')
+    print(f'wrote {path}')
+
+
+if __name__ == '__main__':
+    args = sys.argv[1:]
+    main(int(args[0]) if args else 30, args[1] if len(args) > 1 else
+         'build/truth_set_reliability.png')
