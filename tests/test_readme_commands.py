@@ -166,3 +166,18 @@ def test_reproduce_one_figure(work):
                 cwd=work)
     agree = re.search(r'(\d+) of (\d+) shared verdicts agree', same)
     assert agree and agree[1] == agree[2] and int(agree[1]) >= 4, same  # 2 laws x 2, x2
+
+
+@pytest.mark.timeout(300)
+def test_the_demo_forecasts_the_same_in_every_run_and_raises_no_forecast_alert(tmp_path):
+    """Two runs of `make demo`'s command (node, deck IMU and listener over DDS, stamped by
+    the clock): the same forecasts, line for line, and none at WARNING or above (its first
+    forecast said CRITICAL for a block that never overturns under that deck, and two runs
+    gave CRITICAL and WARNING)."""
+    runs = []
+    for k in range(2):
+        out = _run('demo', '--out', str(tmp_path / f'demo{k}'), cwd=tmp_path, timeout=280)
+        runs.append([line for line in out.splitlines() if line.startswith('forecast from')])
+    assert len(runs[0]) >= 4
+    assert runs[0] == runs[1]
+    assert all('level REST' in line or 'level OVERTURNED' in line for line in runs[0])

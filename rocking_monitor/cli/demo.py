@@ -105,7 +105,10 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     listener.create_subscription(RockingState, node.topics.states, on_state,
                                  qos_profile_sensor_data)
 
+    heard = [0]
+
     def on_forecast(msg: RiskForecast) -> None:
+        heard[0] += 1
         t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - start_stamp
         valid = '' if msg.valid else f' (not valid: {msg.validity_reason})'
         if msg.valid and msg.validity:  # members outside the model: they raise nothing
@@ -167,6 +170,11 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
         while node.forecast_worker is not None and node.forecast_worker.busy and \
                 time.monotonic() < end and not stop:
             executor.spin_once(timeout_sec=0.1)
+        # ... and every object's message of it heard (published by a 0.2 s timer)
+        end = time.monotonic() + 5.0
+        while heard[0] < node.forecast_stats['made'] * len(names) and \
+                time.monotonic() < end and not stop:
+            executor.spin_once(timeout_sec=0.05)
         forecasts_made = node.forecast_stats['made']
     finally:
         # the node's own shutdown order: no sample taken or output published after this
