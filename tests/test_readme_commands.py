@@ -68,8 +68,9 @@ def test_forecast_from_a_bag_and_the_operability_chart(work):
     out = _run('forecast', str(sea), '--every', '30', '--window', '60', '--horizon', '30',
                '--members', '16', '--out', str(work / 'fc'), '--quiet', cwd=work)
     assert re.search(r'P\(overturn within 30 s\) [01]\.\d{3} \[', out)
-    rows = (work / 'fc' / 'forecast.csv').read_text().splitlines()
-    header, rows = rows[0].split(','), [r.split(',') for r in rows[1:]]
+    import csv
+    with open(work / 'fc' / 'forecast.csv', newline='') as f:
+        header, *rows = list(csv.reader(f))
     # forecasts at 60, 90, 120 and 150 s of the bag (the window full at 60 s), two objects
     assert len(rows) == 4 * 2
     seen = header.index('overturned_within')
@@ -116,9 +117,10 @@ def test_forecast_says_an_object_already_overturned_and_titles_one_forecast(work
     out = _run('forecast', str(bag), '--at', '50', '--window', '40', '--horizon', '10',
                '--members', '8', '--out', str(work / 'fco'), '--quiet', cwd=work)
     assert re.search(r'generator: already overturned at the forecast start', out), out
-    rows = (work / 'fco' / 'forecast.csv').read_text().splitlines()
-    header = rows[0].split(',')
-    gen = next(r.split(',') for r in rows[1:] if ',generator,' in r)
+    import csv
+    with open(work / 'fco' / 'forecast.csv', newline='') as f:
+        header, *rows = list(csv.reader(f))
+    gen = next(r for r in rows if r[header.index('object')] == 'generator')
     assert gen[header.index('overturned_at_start')] == '1'
     assert plot_title('b.mcap', 30.0, 60.0, 10.0) == 'b.mcap: forecast at 30 s, horizon 10 s'
     assert 'every 60 s' in plot_title('b.mcap', None, 60.0, 10.0)

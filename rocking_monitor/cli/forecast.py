@@ -4,6 +4,7 @@ overturning forecast offline, from a bag or over a grid of sea states."""
 from __future__ import annotations
 
 import argparse
+import csv
 import math
 import pathlib
 import time
@@ -113,20 +114,22 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                  members=result.forecasts[0][1].members,
                  fan=np.stack([fr.fan for _, fr in result.forecasts]),
                  events=np.array(['overturn', 'clearance', 'warning']))
-        with open(out / 'forecast.csv', 'w') as f:
-            f.write('t_s,stamp_s,object,p_overturn,p_overturn_low,p_overturn_high,'
-                    'p_clearance,p_clearance_low,p_clearance_high,p_warning,p_warning_low,'
-                    'p_warning_high,valid,validity_reason,overturned_at_start,'
-                    'overturned_within,clearance_within,warning_within\n')
+        with open(out / 'forecast.csv', 'w', newline='') as f:
+            # the csv module quotes what needs it: a validity reason holds commas
+            rows_out = csv.writer(f)
+            rows_out.writerow(
+                ['t_s', 'stamp_s', 'object', 'p_overturn', 'p_overturn_low', 'p_overturn_high',
+                 'p_clearance', 'p_clearance_low', 'p_clearance_high', 'p_warning',
+                 'p_warning_low', 'p_warning_high', 'valid', 'validity_reason',
+                 'overturned_at_start', 'overturned_within', 'clearance_within',
+                 'warning_within'])
             for j, (_, fr) in enumerate(result.forecasts):
                 for i, name in enumerate(names):
-                    vals = [v for e in range(3) for v in (p[j, i, e], low[j, i, e],
-                                                          high[j, i, e])]
+                    vals = [f'{v:.6g}' for e in range(3) for v in (p[j, i, e], low[j, i, e],
+                                                                  high[j, i, e])]
                     seen = ['' if math.isnan(a) else str(int(a)) for a in actual[j, i]]
-                    f.write(f'{fr.t0 - t_start:.6f},{fr.t0:.9f},{name},'
-                            + ','.join(f'{v:.6g}' for v in vals)
-                            + f',{int(fr.valid)},"{fr.reason}",{int(already[j, i])},'
-                            + ','.join(seen) + '\n')
+                    rows_out.writerow([f'{fr.t0 - t_start:.6f}', f'{fr.t0:.9f}', name, *vals,
+                                       int(fr.valid), fr.reason, int(already[j, i]), *seen])
         png = forecast_history(t - t_start, p, low, high, actual, names, horizon,
                                out / 'forecast.png', [x - t_start for x in over_at],
                                title=plot_title(args.bag.name, args.at,
