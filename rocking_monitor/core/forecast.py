@@ -608,8 +608,7 @@ class Forecaster:
         if self._slot is None:
             return 0 if t.size else -1
         if self._at is None:
-            first = self.window.origin if self.window.origin is not None else float(t[0])
-            slots = np.floor((t - first) / self.settings.period)
+            slots = np.floor(self._since_first(t, float(t[0])) / self.settings.period)
         else:
             slots = np.searchsorted(np.asarray(self._at), t, side='right') - 1.0
         hits = np.flatnonzero(slots != self._slot)
@@ -619,11 +618,14 @@ class Forecaster:
         """The period of stamps ``t`` falls in (or the index of the last explicit instant
         at or before it; -1 before the first)."""
         if self._at is None:
-            # periods counted from the first accepted sample, not from absolute stamps: two
-            # runs of the same input forecast at the same instants of it
-            first = self.window.origin if self.window.origin is not None else t
-            return math.floor((t - first) / self.settings.period)
+            return math.floor(self._since_first(t, t) / self.settings.period)
         return bisect.bisect_right(self._at, t) - 1
+
+    def _since_first(self, t, before):
+        """[s] since the first accepted sample (``before`` stands for it until one came):
+        periods count from there, not from absolute stamps, so two runs of the same input
+        forecast at the same instants of it."""
+        return t - (self.window.origin if self.window.origin is not None else before)
 
     def job(self, stamp: tuple[int, int] = (0, 0)) -> ForecastJob:
         """The forecast's input now (copies: the monitor may go on); ``stamp`` the header

@@ -60,39 +60,28 @@ ARRAY_TYPE = 'rocking_monitor_msgs/msg/RockingStateArray'
 ALERT_TYPE = 'rocking_monitor_msgs/msg/RiskAlert'
 
 
+# each output topic under the node's name, and the type recorded on it
+OUTPUTS = {'states': ('states', STATE_TYPE), 'array': ('state_array', ARRAY_TYPE),
+           'alerts': ('alerts', ALERT_TYPE), 'forecast': ('forecast', FORECAST_TYPE),
+           'forecast_alerts': ('forecast_alerts', ALERT_TYPE),
+           'changes': ('parameter_changes', 'std_msgs/msg/String')}
+
+
 @dataclass(frozen=True)
 class NodeTopics:
     """The output topics of a node whose fully qualified name is ``prefix`` (``-r __ns:=
-    /vessel -r __node:=deck_monitor`` makes it ``/vessel/deck_monitor``). The parameter
-    changes topic holds a std_msgs/String with JSON ``{"after_accepted": n, "stamp": [sec,
-    nanosec], "changes": {name: value}}``: the change applies from the (n + 1)-th accepted
-    sample on, in the node and in a replay alike."""
+    /vessel -r __node:=deck_monitor`` makes it ``/vessel/deck_monitor``): ``states``,
+    ``array``, ``alerts``, ``forecast``, ``forecast_alerts`` and ``changes`` (see
+    ``OUTPUTS``). The parameter changes topic holds a std_msgs/String with JSON
+    ``{"after_accepted": n, "stamp": [sec, nanosec], "changes": {name: value}}``: the change
+    applies from the (n + 1)-th accepted sample on, in the node and in a replay alike."""
 
     prefix: str = f'/{table.NODE_NAME}'
 
-    @property
-    def states(self) -> str:
-        return f'{self.prefix}/states'
-
-    @property
-    def alerts(self) -> str:
-        return f'{self.prefix}/alerts'
-
-    @property
-    def array(self) -> str:
-        return f'{self.prefix}/state_array'
-
-    @property
-    def forecast(self) -> str:
-        return f'{self.prefix}/forecast'
-
-    @property
-    def forecast_alerts(self) -> str:
-        return f'{self.prefix}/forecast_alerts'
-
-    @property
-    def changes(self) -> str:
-        return f'{self.prefix}/parameter_changes'
+    def __getattr__(self, kind: str) -> str:
+        if kind in OUTPUTS:
+            return f'{self.prefix}/{OUTPUTS[kind][0]}'
+        raise AttributeError(kind)
 
 
 DEFAULT_TOPICS = NodeTopics()
@@ -102,7 +91,7 @@ ARRAY_TOPIC = DEFAULT_TOPICS.array
 FORECAST_TOPIC = DEFAULT_TOPICS.forecast
 FORECAST_ALERTS_TOPIC = DEFAULT_TOPICS.forecast_alerts
 CHANGES_TOPIC = DEFAULT_TOPICS.changes
-CHANGES_TYPE = 'std_msgs/msg/String'
+CHANGES_TYPE = OUTPUTS['changes'][1]
 
 
 def change_record(after_accepted: int, stamp: tuple[int, int], changes: dict) -> bytes:
@@ -111,40 +100,38 @@ def change_record(after_accepted: int, stamp: tuple[int, int], changes: dict) ->
                                              'stamp': list(stamp), 'changes': changes}))
 
 
-def recorded_topics(path: str | pathlib.Path, check_crc: bool = True) -> NodeTopics:
-    """The output topics of the node that recorded ``path``: the one prefix under which the
-    bag holds the node's states, state arrays, alerts or parameter changes (a node renamed
-    or namespaced at start-up records under its own name); the default name otherwise."""
-    from rocking_monitor.io.bag_read import list_topics
-    kinds = {STATE_TYPE: '/states', ARRAY_TYPE: '/state_array', ALERT_TYPE: '/alerts',
-             CHANGES_TYPE: '/parameter_changes'}
-    topics, _ = list_topics(path, check_crc)
-    prefixes = {t.name[:-len(kinds[t.datatype])] for t in topics
-                if t.datatype in kinds and t.name.endswith(kinds[t.datatype])
-                and t.name != kinds[t.datatype]}
-    return NodeTopics(prefixes.pop()) if len(prefixes) == 1 else DEFAULT_TOPICS
-
-
-def recorded_changes(path: str | pathlib.Path, topics: NodeTopics = DEFAULT_TOPICS
-                     ) -> tuple[list[tuple[int, dict]], list[str]]:
-    """The run-time parameter changes a node recorded (on ``topics.changes``), in order:
-    ``(after_accepted, changes)``; and the records that could not be read."""
-    changes, bad = [], []
+def recorded_node(path: str | pathlib.Path, check_crc: bool = True
+                  ) -> tuple[NodeTopics, list[tuple[int, dict]], list[str]]:
+    """In one pass over the bag: the output topics of the node that recorded it (the one
+    prefix under which it holds the node's outputs: a node renamed or namespaced at start-up
+    records under its own name; the default name otherwise), the run-time parameter changes
+    it recorded there, in order (``(after_accepted, changes)``), and the records that could
+    not be read."""
+    ends = {f'/{suffix}': datatype for suffix, datatype in OUTPUTS.values()}
+    prefixes: set[str] = set()
+    found_changes: dict[str, list] = {}  # per candidate changes topic
 
     def take(found, buf, rows):
-        for cid, (topic, _) in found.channels.items():
-            if topic != topics.changes:
+        for cid, (topic, datatype) in found.channels.items():
+            head, sep, tail = topic.rpartition('/')
+            if head and ends.get(sep + tail) == datatype:
+                prefixes.add(head)
+            if not topic.endswith('/' + OUTPUTS['changes'][0]):
                 continue
             for s, n in rows[rows[:, 0] == cid][:, 2:4].tolist():
-                try:
-                    item = json.loads(cdr.decode_string_msg(buf[s:s + n].tobytes()))
-                    changes.append((int(item['after_accepted']), dict(item['changes'])))
-                except (ValueError, KeyError, TypeError) as err:
-                    bad.append(f'{found.path}: unreadable parameter change ({err})')
+                found_changes.setdefault(topic, []).append((found.path, buf[s:s + n].tobytes()))
 
     for f in bag_files(path):
-        walk(f, take)
-    return sorted(changes, key=lambda c: c[0]), bad
+        walk(f, take, check_crc=check_crc)
+    topics = NodeTopics(prefixes.pop()) if len(prefixes) == 1 else DEFAULT_TOPICS
+    changes, bad = [], []
+    for file, payload in found_changes.get(topics.changes, []):
+        try:
+            item = json.loads(cdr.decode_string_msg(payload))
+            changes.append((int(item['after_accepted']), dict(item['changes'])))
+        except (ValueError, KeyError, TypeError) as err:
+            bad.append(f'{file}: unreadable parameter change ({err})')
+    return topics, sorted(changes, key=lambda c: c[0]), bad
 
 
 def reconfigure(monitor: Monitor, rules: OutputRules, flat_params: dict) -> dict:
@@ -257,8 +244,9 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
     node_cfg, objects, settings = table.monitor_config(flat_params)
     monitor = Monitor(objects, settings)
     rules = new_rules(monitor, node_cfg)
-    topics = recorded_topics(bag, check_crc)
-    changes, unreadable = recorded_changes(bag, topics) if apply_changes else ([], [])
+    topics, changes, unreadable = recorded_node(bag, check_crc)
+    if not apply_changes:
+        changes, unreadable = [], []
     deck.problems.extend(unreadable)
     flat_params = dict(flat_params)
     reported = deck.cov0 != -1.0
