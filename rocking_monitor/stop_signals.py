@@ -4,6 +4,7 @@ during start-up is then seen by the node's loop instead of killing the process m
 
 import contextlib
 import signal
+import sys
 
 REQUESTED: list[int] = []  #: the signals received so far
 _INTERRUPTIBLE: list[bool] = []
@@ -22,11 +23,26 @@ def interruptible():
     it interrupts on entry."""
     if REQUESTED:
         raise KeyboardInterrupt
+    previous_hook = sys.unraisablehook
+
+    def ask_again(unraisable) -> None:
+        # the interrupt landed inside a C callback (llvmlite's object cache, while numba
+        # compiles), which swallows it: deliver the signal again, to land in Python code
+        if unraisable.exc_type is not None and issubclass(unraisable.exc_type,
+                                                          KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)
+            return
+        previous_hook(unraisable)
+
     _INTERRUPTIBLE.append(True)
+    sys.unraisablehook = ask_again
     try:
         yield
     finally:
         _INTERRUPTIBLE.pop()
+        sys.unraisablehook = previous_hook
+    if REQUESTED:  # asked for while it ran, and the interrupt was lost anyway
+        raise KeyboardInterrupt
 
 
 def install() -> dict:
