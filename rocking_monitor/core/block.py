@@ -14,6 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.schema import DEFAULT
 
 STANDARD_GRAVITY = 9.80665  # [m/s^2]
@@ -179,7 +180,7 @@ class ModelOptions:
     rock_slide_equations:
         ROCK_SLIDE's equations of motion: ``'spec'`` (the corrected eqs. 12-15 of spec §8,
         the only physical choice and the only one the node offers); for the study of what
-        the paper computed (``analysis.sliding_chaos``), ``'printed'`` (eqs. 14/15 exactly
+        the paper computed (``analysis.paper.sliding_chaos``), ``'printed'`` (eqs. 14/15 exactly
         as printed, with eq. 16's gamma = 3/4: no overall 1/psi, no psi^2 on the centripetal
         term, the denominator 1 + gamma s^2 + ...) or ``'printed-friction'`` (the spec's
         equations with eq. 15's spurious factor ``S(Theta) cos psi(1 - |Theta|)`` on the
@@ -268,48 +269,48 @@ def rocking_impact_law(block: Block, options: ModelOptions) -> str:
 
 
 def parameter_vector(block: Block, options: ModelOptions | None = None) -> np.ndarray:
-    """The kernel parameter vector (layout ``codes.P_*``) for a block and options."""
+    """The kernel parameter vector (layout ``layout.P_*``) for a block and options."""
     options = options or ModelOptions()
     law = rocking_impact_law(block, options)
-    P = np.zeros(c.N_PARAM)
-    P[c.P_B] = block.b
-    P[c.P_H] = block.h
-    P[c.P_R] = block.R
-    P[c.P_PSI] = block.psi
-    P[c.P_G] = block.g
-    P[c.P_P] = block.p
-    P[c.P_MU_S] = block.mu_s
-    P[c.P_MU_K] = block.mu_k
-    P[c.P_MU_S_IMPACT] = block.mu_s_impact
-    P[c.P_MU_K_IMPACT] = block.mu_k_impact
-    P[c.P_ROCKING_IMPACT] = {
+    P = np.zeros(lay.N_PARAM)
+    P[lay.P_B] = block.b
+    P[lay.P_H] = block.h
+    P[lay.P_R] = block.R
+    P[lay.P_PSI] = block.psi
+    P[lay.P_G] = block.g
+    P[lay.P_P] = block.p
+    P[lay.P_MU_S] = block.mu_s
+    P[lay.P_MU_K] = block.mu_k
+    P[lay.P_MU_S_IMPACT] = block.mu_s_impact
+    P[lay.P_MU_K_IMPACT] = block.mu_k_impact
+    P[lay.P_ROCKING_IMPACT] = {
         'housner': c.ROCKING_IMPACT_HOUSNER, 'ratio': c.ROCKING_IMPACT_RATIO,
         'undamped': c.ROCKING_IMPACT_UNDAMPED, 'paper': c.ROCKING_IMPACT_PAPER}[law]
-    P[c.P_RATIO] = 1.0 if law == 'undamped' else (
+    P[lay.P_RATIO] = 1.0 if law == 'undamped' else (
         block.restitution if law == 'ratio' else block.e_housner)
-    P[c.P_FRICTION_IMPACT] = {
+    P[lay.P_FRICTION_IMPACT] = {
         'incremental': c.FRICTION_IMPACT_INCREMENTAL, 'algebraic': c.FRICTION_IMPACT_ALGEBRAIC,
         'none': c.FRICTION_IMPACT_NONE}[options.friction_impact]
-    P[c.P_E_CORNER] = block.e_housner if law == 'paper' else 0.0
-    P[c.P_OVERTURN] = c.OVERTURN_FLAT if options.overturning == 'flat' else c.OVERTURN_PSI
-    P[c.P_THETA_OV] = 0.5 * math.pi if options.overturning == 'flat' else block.psi
-    P[c.P_STEP] = options.step_tau / block.p
-    P[c.P_METHOD] = {'rk4': c.METHOD_RK4, 'dopri5': c.METHOD_DOPRI5,
+    P[lay.P_E_CORNER] = block.e_housner if law == 'paper' else 0.0
+    P[lay.P_OVERTURN] = c.OVERTURN_FLAT if options.overturning == 'flat' else c.OVERTURN_PSI
+    P[lay.P_THETA_OV] = 0.5 * math.pi if options.overturning == 'flat' else block.psi
+    P[lay.P_STEP] = options.step_tau / block.p
+    P[lay.P_METHOD] = {'rk4': c.METHOD_RK4, 'dopri5': c.METHOD_DOPRI5,
                      'dop853': c.METHOD_DOP853}[options.method]
-    P[c.P_RTOL] = options.rtol
-    P[c.P_ATOL] = options.atol
-    P[c.P_ZENO] = options.zeno_eps
-    P[c.P_SIG_IMPACT] = options.significant_impact
-    P[c.P_MAX_BURST] = options.max_burst_impacts
-    P[c.P_BURST_WINDOW] = options.burst_window_tau / block.p
-    P[c.P_EXC_STEPS] = options.steps_per_period
-    P[c.P_ROCK_SLIDE_EQS] = {'spec': c.ROCK_SLIDE_EQS_SPEC, 'printed': c.ROCK_SLIDE_EQS_PRINTED,
+    P[lay.P_RTOL] = options.rtol
+    P[lay.P_ATOL] = options.atol
+    P[lay.P_ZENO] = options.zeno_eps
+    P[lay.P_SIG_IMPACT] = options.significant_impact
+    P[lay.P_MAX_BURST] = options.max_burst_impacts
+    P[lay.P_BURST_WINDOW] = options.burst_window_tau / block.p
+    P[lay.P_EXC_STEPS] = options.steps_per_period
+    P[lay.P_ROCK_SLIDE_EQS] = {'spec': c.ROCK_SLIDE_EQS_SPEC, 'printed': c.ROCK_SLIDE_EQS_PRINTED,
                              'printed-friction': c.ROCK_SLIDE_EQS_PRINTED_FRICTION}[
                                  options.rock_slide_equations]
     # Event tolerances well inside the spec's |Theta| <= 1e-9 (and its velocity equivalent):
     # regula falsi gets there in a few more iterations, and a residual angle at an impact
     # would otherwise change the potential energy when the pivot switches sides.
-    P[c.P_THETA_TOL] = 1e-12 * block.psi
-    P[c.P_V_TOL] = 1e-12 * block.p * block.R
-    P[c.P_F_TOL] = 1e-12 * block.g
+    P[lay.P_THETA_TOL] = 1e-12 * block.psi
+    P[lay.P_V_TOL] = 1e-12 * block.p * block.R
+    P[lay.P_F_TOL] = 1e-12 * block.g
     return P

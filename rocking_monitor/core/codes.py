@@ -3,9 +3,9 @@
 Mode and flag values are mirrored as constants in ``msg/RockingState.msg``; a test parses the
 message text and compares, so the two never drift apart.
 
-The kernels keep each object's state in a flat float64 vector (``S_*`` indices) and its
-parameters in another (``P_*`` indices), so a batch of objects is a 2-D array that compiled code
-can loop over without Python objects.
+Compiled code reads each enum through plain-int copies (``F_*``, ``REST``..., ``RISK_*``,
+``WHY_*``); every copy is taken from its enum here, so the two cannot drift apart. The array
+layouts that hold these codes are in :mod:`rocking_monitor.core.layout`.
 """
 
 from enum import IntEnum, IntFlag
@@ -49,27 +49,31 @@ class StallReason(IntEnum):
 
 
 # Flag bits as plain ints, for compiled code.
-F_LIFTOFF = 1
-F_OVERTURNED = 2
-F_SLIP_DIRECTION = 4
-F_ZENO_SETTLED = 8
-F_ENERGY_UNDEFINED = 16
-F_IMPACT_FALLBACK = 32
-F_LANDED_FLAT = 64
-F_STALLED = 128
+F_LIFTOFF = Flag.LIFTOFF.value
+F_OVERTURNED = Flag.OVERTURNED.value
+F_SLIP_DIRECTION = Flag.SLIP_DIRECTION.value
+F_ZENO_SETTLED = Flag.ZENO_SETTLED.value
+F_ENERGY_UNDEFINED = Flag.ENERGY_UNDEFINED.value
+F_IMPACT_FALLBACK = Flag.IMPACT_FALLBACK.value
+F_LANDED_FLAT = Flag.LANDED_FLAT.value
+F_STALLED = Flag.STALLED.value
 
-STALL_SAME_INSTANT = 1
-STALL_STEP_UNDERFLOW = 2
-STALL_NON_FINITE = 3
-STALL_ZENO = 4
+STALL_SAME_INSTANT = StallReason.SAME_INSTANT.value
+STALL_STEP_UNDERFLOW = StallReason.STEP_UNDERFLOW.value
+STALL_NON_FINITE = StallReason.NON_FINITE.value
+STALL_ZENO = StallReason.ZENO.value
 # No-progress guards (D16): more transitions than this at one instant, or more rejected
 # adaptive steps in a row than this, freeze the object instead of looping.
 MAX_SAME_INSTANT = 16
 MAX_REJECTIONS = 64
-# Impacts closer together than this many units of round-off of the time are a Zeno
+# Impacts closer together than ZENO_INTERVAL (in the model's time unit), or than
+# ZENO_RESOLUTION_ULPS units of round-off of the time where that is coarser, are a Zeno
 # sequence's tail, far below any physical time scale: MAX_SAME_INSTANT of them in a row stop
-# the run as STALL_ZENO (only reached with the settle rules turned off, D5).
-ZENO_RESOLUTION_ULPS = 1e6
+# the run as STALL_ZENO (only reached with the settle rules turned off, D5). The round-off
+# alone is no such scale at an epoch stamp: at t = 1.8e9 a million ulps are 0.4, and the
+# monitor stopped ordinary rocking as ZENO there.
+ZENO_INTERVAL = 1e-9
+ZENO_RESOLUTION_ULPS = 64.0
 
 # Event kinds in the event log.
 EVENT_IMPACT = 0
@@ -77,13 +81,73 @@ EVENT_TRANSITION = 1
 EVENT_SETTLE = 2
 
 # The same mode values as plain ints, for compiled code.
-REST = 0
-SLIDE = 1
-ROCK = 2
-ROCK_SLIDE = 3
-OVERTURNED = 4
-LIFTOFF = 5
-STALLED = 6
+REST = Mode.REST.value
+SLIDE = Mode.SLIDE.value
+ROCK = Mode.ROCK.value
+ROCK_SLIDE = Mode.ROCK_SLIDE.value
+OVERTURNED = Mode.OVERTURNED.value
+LIFTOFF = Mode.LIFTOFF.value
+STALLED = Mode.STALLED.value
+
+
+class Risk(IntEnum):
+    """Risk level of an object (mirrored in ``msg/RockingState.msg``)."""
+
+    REST = 0
+    ROCKING = 1
+    SLIDING = 2
+    WARNING = 3
+    CRITICAL = 4
+    OVERTURNED = 5
+
+
+RISK_REST = Risk.REST.value
+RISK_ROCKING = Risk.ROCKING.value
+RISK_SLIDING = Risk.SLIDING.value
+RISK_WARNING = Risk.WARNING.value
+RISK_CRITICAL = Risk.CRITICAL.value
+RISK_OVERTURNED = Risk.OVERTURNED.value
+
+
+class Why(IntEnum):
+    """Why an object is at its risk level (the level in brackets; texts in
+    ``monitor.REASON_TEXT``)."""
+
+    REST = 0          #: (REST)
+    ROCKING = 1       #: (ROCKING)
+    SLIDING = 2       #: (SLIDING)
+    WARN_ETA = 3      #: energy ratio over the warning threshold (WARNING)
+    WARN_THETA = 4    #: |theta/psi| over the warning threshold (WARNING)
+    CLEARANCE = 5     #: slid as far as the clearance (WARNING)
+    CRIT_ETA = 6      #: energy ratio over the critical threshold (CRITICAL)
+    CRIT_THETA = 7    #: |theta/psi| over the critical threshold (CRITICAL)
+    LIFTOFF = 8       #: lift-off, outside the model (CRITICAL)
+    OVERTURNED = 9    #: (OVERTURNED)
+    STALLED = 10      #: the solver could not advance (WARNING)
+
+
+WHY_REST = Why.REST.value
+WHY_ROCKING = Why.ROCKING.value
+WHY_SLIDING = Why.SLIDING.value
+WHY_WARN_ETA = Why.WARN_ETA.value
+WHY_WARN_THETA = Why.WARN_THETA.value
+WHY_CLEARANCE = Why.CLEARANCE.value
+WHY_CRIT_ETA = Why.CRIT_ETA.value
+WHY_CRIT_THETA = Why.CRIT_THETA.value
+WHY_LIFTOFF = Why.LIFTOFF.value
+WHY_OVERTURNED = Why.OVERTURNED.value
+WHY_STALLED = Why.STALLED.value
+
+# What the monitor made of a sample (its ``verdict``).
+ACCEPTED = 0
+REJECT_NONFINITE = 1
+REJECT_STAMP = 2
+REJECT_IMPLAUSIBLE = 3
+ACCEPTED_AFTER_GAP = 4  # accepted; the objects restarted from rest here
+
+# How the monitor reads the deck's rotation (``layout.SET_ROTATION``): the w columns are off,
+# the angular velocity (a gyro, differentiated) or the angular acceleration.
+ROTATION_OFF, ROTATION_RATE, ROTATION_ACCEL = 0, 1, 2
 
 # Option codes (spec §10).
 ROCKING_IMPACT_HOUSNER = 0   # D2 default: impulse law at the new corner (Housner for pure rocking)
@@ -106,96 +170,3 @@ OVERTURN_FLAT = 1  # |theta| >= pi/2, or lift-off while |theta| > psi
 METHOD_RK4 = 0
 METHOD_DOPRI5 = 1
 METHOD_DOP853 = 2
-
-# State vector layout.
-S_T = 0            # time [s]
-S_THETA = 1        # rotation [rad], > 0 pivots on the left (-x) corner
-S_OMEGA = 2        # theta_dot [rad/s]
-S_U = 3            # base position u [m] (continuous through impacts, spec §0)
-S_V = 4            # base (pivot slip) velocity u_dot [m/s]
-S_MODE = 5         # Mode
-S_SIGMA = 6        # pivot side: +1 left corner, -1 right corner
-S_NU = 7           # slip direction: +1, -1 (0 when not slipping)
-S_IMPACTS = 8      # impact count
-S_SIG_IMPACTS = 9  # significant impacts (pre-impact |Theta'| >= threshold)
-S_FLAGS = 10       # Flag bits
-S_MAX_THETA_NORM = 11  # max |theta/psi| seen
-S_MAX_ETA = 12     # max energy ratio E/E_crit seen
-S_U0 = 13          # base position at the start, for the net slide u - u0 [m]
-S_EVENT_T = 14     # time of the last transition or impact [s]
-S_DT_NEXT = 15     # adaptive integrator: next trial step [s]
-S_STEPS = 16       # integration steps taken
-S_BURST_T = 17     # time of the first impact of the current impact burst [s]
-S_BURST_N = 18     # impacts in the burst (within P_BURST_WINDOW of S_BURST_T)
-S_MAX_SLIDE = 19   # max |u - u0| seen [m]
-S_STALL_REASON = 20  # StallReason of the last stall (0: never stalled)
-N_STATE = 21
-
-# Parameter vector layout (all SI).
-P_B = 0            # half width b [m]
-P_H = 1            # half height h [m]
-P_R = 2            # half diagonal R [m]
-P_PSI = 3          # slenderness angle psi [rad]
-P_G = 4            # gravity g [m/s^2]
-P_P = 5            # frequency parameter p = sqrt(3 g / 4R) [rad/s]
-P_MU_S = 6
-P_MU_K = 7
-P_MU_S_IMPACT = 8
-P_MU_K_IMPACT = 9
-P_ROCKING_IMPACT = 10
-P_RATIO = 11       # rocking-impact ratio r (ROCKING_IMPACT_RATIO / UNDAMPED)
-P_FRICTION_IMPACT = 12
-P_E_CORNER = 13    # corner restitution in the impulse laws (0; e_H for the paper law)
-P_OVERTURN = 14
-P_THETA_OV = 15    # overturning angle [rad]
-P_STEP = 16        # fixed step or maximum step [s]
-P_METHOD = 17
-P_RTOL = 18
-P_ATOL = 19
-P_ZENO = 20        # settle when |Theta'| after an impact is below this
-P_SIG_IMPACT = 21  # pre-impact |Theta'| that makes an impact significant
-P_MAX_BURST = 22   # settle when more impacts than this fall within P_BURST_WINDOW
-P_THETA_TOL = 23   # event tolerance on theta [rad]
-P_V_TOL = 24       # event tolerance on slip velocity [m/s]
-P_F_TOL = 25       # event tolerance on force margins per unit mass [m/s^2]
-P_BURST_WINDOW = 26  # the burst's window [s] (physical time, not the step)
-P_EXC_STEPS = 27   # steps per period of the fastest harmonic excitation (the step bound)
-P_ROCK_SLIDE_EQS = 28  # ROCK_SLIDE_EQS_*
-N_PARAM = 29
-
-# Event functions, in the order the stage returns them (positive while nothing happens).
-EV_IMPACT = 0      # sigma theta
-EV_OVERTURN = 1    # theta_ov - sigma theta
-EV_SLIP_STOP = 2   # nu v
-EV_MARGIN_A = 3    # friction / tipping margin of the mode [m/s^2]
-EV_MARGIN_B = 4    # normal-force margin of the mode [m/s^2]
-N_EVENTS = 5
-
-# What a stage returns: the derivatives of (theta, omega, u, v), then the event values.
-G_DTH = 0
-G_DOM = 1
-G_DU = 2
-G_DV = 3
-G_EV = 4           # G_EV + EV_* is that event's value
-N_STAGE = G_EV + N_EVENTS
-
-# What a step returns: the new state, the error norm, the event minima over the interior
-# stages and where in the step (fraction c of dt) each was taken, and the deck at the end.
-R_TH = 0
-R_OM = 1
-R_U = 2
-R_V = 3
-R_ERR = 4
-R_MIN = 5          # R_MIN + EV_*: the interior minimum
-R_MIN_AT = R_MIN + N_EVENTS  # R_MIN_AT + EV_*: its stage's c in [0, 1]
-R_AH = R_MIN_AT + N_EVENTS
-R_G = R_AH + 1
-R_PHIDD = R_AH + 2
-N_STEP = R_AH + 3
-
-# Rows of the series buffer (``out``) and the event log (``evlog``).
-OUT_T, OUT_THETA, OUT_OMEGA, OUT_U, OUT_V, OUT_MODE, OUT_SIGMA, OUT_NU = range(8)
-OUT_COLS = 8
-(EV_LOG_T, EV_LOG_KIND, EV_LOG_MODE_FROM, EV_LOG_MODE_TO, EV_LOG_THETA, EV_LOG_OMEGA_PRE,
- EV_LOG_OMEGA_POST, EV_LOG_V_PRE, EV_LOG_V_POST, EV_LOG_SIGMA) = range(10)
-EVENT_COLS = 10

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import Block
 
 
@@ -67,11 +68,15 @@ class Harmonic:
         return 2.0 * math.pi / self.omega_h
 
     def vector(self) -> np.ndarray:
-        """Kernel excitation vector (see
+        """Kernel excitation vector (``layout.EXC_*``; see
         :func:`rocking_monitor.core.kernels.dynamics.deck_accel`)."""
-        return np.array([0.0, self.a_h_amp, self.omega_h, self.phase_h, self.a_v_amp,
-                         self.omega_v, self.phase_v, self.phi_dd_amp, self.omega_phi,
-                         self.phase_phi])
+        exc = np.zeros(lay.EXC_LEN)
+        exc[lay.EXC_KIND] = lay.EXC_HARMONIC
+        exc[[lay.EXC_A_H, lay.EXC_W_H, lay.EXC_PHI_H]] = self.a_h_amp, self.omega_h, self.phase_h
+        exc[[lay.EXC_A_V, lay.EXC_W_V, lay.EXC_PHI_V]] = self.a_v_amp, self.omega_v, self.phase_v
+        exc[[lay.EXC_A_R, lay.EXC_W_R, lay.EXC_PHI_R]] = (self.phi_dd_amp, self.omega_phi,
+                                                          self.phase_phi)
+        return exc
 
     def __call__(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """Deck acceleration ``(a_h, a_v)`` [m/s^2] at times ``t`` [s]."""

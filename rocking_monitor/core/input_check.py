@@ -1,5 +1,8 @@
-"""A check of the first seconds of deck input against the configuration: is gravity where
-the settings say it is, along +z, in m/s^2?
+"""Checks of the deck input against the configuration.
+
+:class:`InputCheck` looks at the first seconds: is gravity where the settings say it is,
+along +z, in m/s^2? :class:`RotationCheck` watches, for as long as the input runs, whether the
+rotation input can carry the lever arms of objects that stand away from the IMU.
 
 A deck IMU that reports about -g on z (an NED frame, or mounted upside down), one that
 reports in g instead of m/s^2, or a ``gravity_included`` setting that does not match the
@@ -63,4 +66,71 @@ class InputCheck:
         if abs(abs(mean_fz) - g) < 0.3 * g:
             return (f'the deck input holds gravity (mean f_z {mean_fz:.2f} m/s^2) but '
                     'gravity_included is false: set gravity_included: true')
+        return ''
+
+
+ROTATION_WINDOW = 10.0  # [s] of input judged at a time
+MOVING_STD = 0.05       # [m/s^2] horizontal specific force spread that means the deck moves
+
+
+@dataclass
+class RotationCheck:
+    """Is the rotation input usable for the lever arms of ``away`` (objects not at the
+    IMU)? Feed it accepted samples (time [s], specific force and rotation input in deck
+    axes); every ``window`` [s] :attr:`problem` is judged again: a rotation input that stays
+    exactly constant (a gyro stuck at zero, an AccelStamped without angular terms) while the
+    horizontal specific force shows the deck moving means the transfer to those objects
+    adds nothing, and they are excited as if at the IMU. ``''`` while the input is usable,
+    None before the first window is full. :attr:`note` is a standing caveat (the
+    centripetal term, left out when only the angular acceleration is given)."""
+
+    away: tuple[str, ...]
+    deck_rotation: str = 'gyro'
+    window: float = ROTATION_WINDOW
+    problem: str | None = None
+    _t0: float | None = None
+    _n: int = 0
+    _first: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    _constant: bool = True
+    _sums: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
+
+    @property
+    def note(self) -> str:
+        if self.deck_rotation == 'angular_accel':
+            return ('deck_rotation angular_accel gives no angular velocity: the centripetal '
+                    'term omega x (omega x r) of the lever arm is left out for '
+                    f'{", ".join(self.away)}')
+        return ''
+
+    def add(self, t: float, fx: float, fy: float, wx: float, wy: float, wz: float
+            ) -> str | None:
+        """Take an accepted sample; returns :attr:`problem`."""
+        if self._t0 is None:
+            self._t0, self._first = t, (wx, wy, wz)
+        if self._constant and (wx, wy, wz) != self._first:
+            self._constant = False
+        s = self._sums
+        s[0] += fx
+        s[1] += fx * fx
+        s[2] += fy
+        s[3] += fy * fy
+        self._n += 1
+        if t - self._t0 >= self.window and self._n >= 10:
+            n = self._n
+            spread = math.sqrt(max(s[1] / n - (s[0] / n) ** 2, 0.0)
+                               + max(s[3] / n - (s[2] / n) ** 2, 0.0))
+            self.problem = self.judge(self._constant, spread)
+            self._t0, self._n, self._constant = None, 0, True
+            self._sums = [0.0, 0.0, 0.0, 0.0]
+        return self.problem
+
+    def judge(self, constant: bool, spread: float) -> str:
+        """What a window says: ``constant`` rotation input, horizontal spread [m/s^2]."""
+        if constant and spread > MOVING_STD:
+            what = 'angular rate' if self.deck_rotation == 'gyro' else 'angular acceleration'
+            return (f'the deck input\'s {what} stayed constant at {self._first} for '
+                    f'{self.window:g} s while its specific force moved (horizontal std '
+                    f'{spread:.2f} m/s^2): a stuck or missing rotation sensor; '
+                    f'{", ".join(self.away)} stand away from the IMU (parameters x, y, z and '
+                    'imu_x, imu_y, imu_z) and are excited as if at the IMU')
         return ''

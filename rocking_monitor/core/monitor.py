@@ -26,27 +26,17 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from enum import IntEnum
 
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import STANDARD_GRAVITY, Block, ModelOptions, parameter_vector
+from rocking_monitor.core.codes import Risk
 from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.schema import DEFAULT
 
-ROTATION_MODES = ('off', 'gyro', 'angular_accel')  # index = monitor_kernel.ROTATION_*
-
-
-class Risk(IntEnum):
-    """Risk level of an object (mirrored in ``msg/RockingState.msg``)."""
-
-    REST = 0
-    ROCKING = 1
-    SLIDING = 2
-    WARNING = 3
-    CRITICAL = 4
-    OVERTURNED = 5
+ROTATION_MODES = ('off', 'gyro', 'angular_accel')  # index = codes.ROTATION_*
 
 
 @dataclass(frozen=True)
@@ -72,9 +62,28 @@ class RiskThresholds:
                              f'critical_theta_norm ({self.critical_theta_norm})')
 
 
+Vector3 = tuple[float, float, float]
+
+
+def _vector(value: object, what: str) -> Vector3:
+    """``value`` as a finite 3-tuple of floats, or ValueError naming ``what``."""
+    try:
+        v = tuple(float(x) for x in value)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        v = ()
+    if len(v) != 3 or not all(math.isfinite(x) for x in v):
+        raise ValueError(f'{what} must be three finite numbers (got {value!r})')
+    return v  # type: ignore[return-value]
+
+
 @dataclass(frozen=True)
 class MonitoredObject:
-    """One object on the deck: its block, where it faces, how far it may slide."""
+    """One object on the deck: its block, where it faces and stands, how far it may slide.
+
+    ``position`` [m] is its base centre in the deck frame (REP-103: x forward, y to port, z
+    up), the frame the sensor's position is given in (:class:`MonitorSettings`); the object
+    is excited there (rigid-body transfer from the sensor, :mod:`kernels.deck_input`).
+    """
 
     name: str
     block: Block
@@ -82,6 +91,7 @@ class MonitoredObject:
     clearance: float = DEFAULT['clearance']  # [m] sliding distance that reaches an obstacle
     options: ModelOptions = field(default_factory=ModelOptions)
     thresholds: RiskThresholds = field(default_factory=RiskThresholds)
+    position: Vector3 = (DEFAULT['x'], DEFAULT['y'], DEFAULT['z'])
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -90,6 +100,7 @@ class MonitoredObject:
             raise ValueError(f'{self.name}: yaw must be finite (got {self.yaw!r})')
         if not self.clearance > 0.0:
             raise ValueError(f'{self.name}: clearance must be > 0 m (got {self.clearance!r})')
+        object.__setattr__(self, 'position', _vector(self.position, f'{self.name}: position'))
 
 
 @dataclass(frozen=True)
@@ -99,13 +110,20 @@ class MonitorSettings:
     gravity_included: bool = True  # input is specific force (raw accelerometer)
     g: float = STANDARD_GRAVITY    # [m/s^2] used to remove gravity from specific force
     max_gap: float = 0.5           # [s]
-    max_accel: float = 5.0 * STANDARD_GRAVITY  # [m/s^2] plausibility limit, gravity removed
+    max_accel: float = 49.03325    # [m/s^2] plausibility limit, gravity removed (5 g)
     # the deck's rotation (spec §9, D15): 'off'; 'gyro': angular velocity [rad/s] given,
     # differentiated between samples; 'angular_accel': angular acceleration [rad/s^2] given
     deck_rotation: str = 'off'
     rotation_filter: float = 0.05  # [s] time constant of the low-pass on the angular accel.
+    # where the sensor is [m] (deck frame) and how it is mounted: roll, pitch, yaw [rad] of
+    # its axes against the deck's (URDF/REP-103 fixed axes: R = Rz(yaw) Ry(pitch) Rx(roll),
+    # v_deck = R v_sensor)
+    imu_position: Vector3 = (0.0, 0.0, 0.0)
+    imu_mounting: Vector3 = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, 'imu_position', _vector(self.imu_position, 'imu_position'))
+        object.__setattr__(self, 'imu_mounting', _vector(self.imu_mounting, 'imu_mounting'))
         if not (math.isfinite(self.rotation_filter) and self.rotation_filter >= 0.0):
             raise ValueError(f'rotation_filter must be >= 0 s (got {self.rotation_filter!r})')
         if self.deck_rotation not in ROTATION_MODES:
@@ -159,26 +177,55 @@ class ObjectStatus:
 
 
 REASON_TEXT = {
-    k.WHY_REST: 'at rest', k.WHY_ROCKING: 'rocking', k.WHY_SLIDING: 'sliding',
-    k.WHY_WARN_ETA: 'energy ratio {eta:.3f} >= {th.warning_energy}',
-    k.WHY_WARN_THETA: '|theta/psi| {tn:.3f} >= {th.warning_theta_norm}',
-    k.WHY_CLEARANCE: 'slid {slide:.3f} m >= clearance {clearance} m',
-    k.WHY_CRIT_ETA: 'energy ratio {eta:.3f} >= {th.critical_energy}',
-    k.WHY_CRIT_THETA: '|theta/psi| {tn:.3f} >= {th.critical_theta_norm}',
-    k.WHY_LIFTOFF: 'normal force reached zero: lift-off, outside the model',
-    k.WHY_OVERTURNED: 'overturning criterion met',
-    k.WHY_STALLED: 'model stalled (solver could not advance); restarting from rest',
+    c.WHY_REST: 'at rest', c.WHY_ROCKING: 'rocking', c.WHY_SLIDING: 'sliding',
+    c.WHY_WARN_ETA: 'energy ratio {eta:.3f} >= {th.warning_energy}',
+    c.WHY_WARN_THETA: '|theta/psi| {tn:.3f} >= {th.warning_theta_norm}',
+    c.WHY_CLEARANCE: 'slid {slide:.3f} m >= clearance {clearance} m',
+    c.WHY_CRIT_ETA: 'energy ratio {eta:.3f} >= {th.critical_energy}',
+    c.WHY_CRIT_THETA: '|theta/psi| {tn:.3f} >= {th.critical_theta_norm}',
+    c.WHY_LIFTOFF: 'normal force reached zero: lift-off, outside the model',
+    c.WHY_OVERTURNED: 'overturning criterion met',
+    c.WHY_STALLED: 'model stalled (solver could not advance); restarting from rest',
 }
 
 
+def mounting_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """The rotation from a sensor's axes to the deck's, ``R = Rz(yaw) Ry(pitch) Rx(roll)``
+    [rad] (URDF/REP-103 fixed axes). Entries within round-off of 0 or +-1 are made exact, so
+    a sensor mounted at right angles (90 deg yaw, 180 deg roll) reads as the unrotated one."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    R = np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                  [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                  [-sp, cp * sr, cp * cr]])
+    for exact in (0.0, 1.0, -1.0):
+        R[np.abs(R - exact) <= 4.0 * np.finfo(float).eps] = exact
+    return R
+
+
+def lever_arm_problem(objects: Sequence[MonitoredObject], settings: MonitorSettings) -> str:
+    """Why the objects' positions cannot be used with these settings ('' when they can): the
+    transfer from the sensor needs the deck's rotation."""
+    away = [o.name for o in objects if o.position != settings.imu_position]
+    if away and settings.deck_rotation == 'off':
+        return (f'{", ".join(away)} stand away from the IMU (lever arm) but deck_rotation is '
+                "off: the transfer to each object needs the deck's angular rate; set "
+                'deck_rotation: gyro (Imu) or angular_accel (AccelStamped), or put the '
+                'objects at the IMU position')
+    return ''
+
+
 def object_row(obj: MonitoredObject) -> np.ndarray:
-    """The kernel's row of an object (``monitor_kernel.OBJ_*``): yaw, thresholds, clearance."""
-    row = np.zeros(k.OBJ_COLS)
-    row[k.OBJ_COS], row[k.OBJ_SIN] = math.cos(obj.yaw), math.sin(obj.yaw)
+    """The kernel's row of an object (``layout.OBJ_*``): yaw, thresholds, clearance,
+    position."""
+    row = np.zeros(lay.OBJ_COLS)
+    row[lay.OBJ_COS], row[lay.OBJ_SIN] = math.cos(obj.yaw), math.sin(obj.yaw)
     th = obj.thresholds
-    row[k.OBJ_WARN_ETA], row[k.OBJ_CRIT_ETA] = th.warning_energy, th.critical_energy
-    row[k.OBJ_WARN_TN], row[k.OBJ_CRIT_TN] = th.warning_theta_norm, th.critical_theta_norm
-    row[k.OBJ_CLEARANCE] = obj.clearance
+    row[lay.OBJ_WARN_ETA], row[lay.OBJ_CRIT_ETA] = th.warning_energy, th.critical_energy
+    row[lay.OBJ_WARN_TN], row[lay.OBJ_CRIT_TN] = th.warning_theta_norm, th.critical_theta_norm
+    row[lay.OBJ_CLEARANCE] = obj.clearance
+    row[lay.OBJ_X], row[lay.OBJ_Y], row[lay.OBJ_Z] = obj.position
     return row
 
 
@@ -202,13 +249,17 @@ class Monitor:
         self.settings = settings or MonitorSettings()
         self.params = np.array([parameter_vector(o.block, o.options) for o in objects])
         n = len(objects)
-        self.states = np.zeros((n, c.N_STATE))
-        self._last = np.zeros((n, k.LAST_COLS))
-        self._last[:, k.LAST_T] = math.nan
-        self._counts = np.zeros(k.N_COUNTERS, dtype=np.int64)
-        self._status = np.full((n, k.OUT_COLS), math.nan)
-        self._no_out = np.zeros((0, n, k.OUT_COLS))
-        self._one = np.zeros((6, 1))
+        self.states = np.zeros((n, lay.N_STATE))
+        problem = lever_arm_problem(objects, self.settings)
+        if problem:
+            raise ValueError(problem)
+        self._last = np.zeros((n, lay.LAST_COLS))
+        self._last[:, lay.LAST_T] = math.nan
+        self._deck = np.zeros(lay.DECK_COLS)
+        self._counts = np.zeros(lay.N_COUNTERS, dtype=np.int64)
+        self._status = np.full((n, lay.STATUS_COLS), math.nan)
+        self._no_out = np.zeros((0, n, lay.STATUS_COLS))
+        self._one = np.zeros((1, lay.SAMPLE_COLS))
         self._one_verdict = np.zeros(1, dtype=np.int8)
 
     @property
@@ -225,12 +276,12 @@ class Monitor:
 
     @property
     def object_rows(self) -> np.ndarray:
-        """The kernel's rows of the objects (n, ``monitor_kernel.OBJ_COLS``)."""
+        """The kernel's rows of the objects (n, ``layout.OBJ_COLS``)."""
         return self._object_rows
 
     @property
     def last_rows(self) -> np.ndarray:
-        """The last accepted sample per object (n, ``monitor_kernel.LAST_COLS``): what the
+        """The last accepted sample per object (n, ``layout.LAST_COLS``): what the
         next sample's segment starts from."""
         return self._last
 
@@ -241,97 +292,156 @@ class Monitor:
     @settings.setter
     def settings(self, settings: MonitorSettings) -> None:
         self._settings = settings
-        row = np.zeros(k.SET_COLS)
-        row[k.SET_GRAVITY_INCLUDED] = 1.0 if settings.gravity_included else 0.0
-        row[k.SET_G] = settings.g
-        row[k.SET_MAX_GAP] = settings.max_gap
-        row[k.SET_MAX_ACCEL] = settings.max_accel
-        row[k.SET_ROTATION] = ROTATION_MODES.index(settings.deck_rotation)
-        row[k.SET_ROT_TAU] = settings.rotation_filter
+        row = np.zeros(lay.SET_COLS)
+        row[lay.SET_GRAVITY_INCLUDED] = 1.0 if settings.gravity_included else 0.0
+        row[lay.SET_G] = settings.g
+        row[lay.SET_MAX_GAP] = settings.max_gap
+        row[lay.SET_MAX_ACCEL] = settings.max_accel
+        row[lay.SET_ROTATION] = ROTATION_MODES.index(settings.deck_rotation)
+        row[lay.SET_ROT_TAU] = settings.rotation_filter
+        row[lay.SET_IMU_X], row[lay.SET_IMU_Y], row[lay.SET_IMU_Z] = settings.imu_position
+        R = mounting_matrix(*settings.imu_mounting)
+        row[lay.SET_MOUNTED] = 0.0 if np.array_equal(R, np.eye(3)) else 1.0
+        row[lay.SET_R00:lay.SET_R22 + 1] = R.ravel()
         self._settings_row = row
+        self._mounting = R if row[lay.SET_MOUNTED] else None
+
+    @property
+    def settings_row(self) -> np.ndarray:
+        """The kernel's row of the settings (``layout.SET_COLS``)."""
+        return self._settings_row
+
+    @property
+    def deck_row(self) -> np.ndarray:
+        """The deck's rotation at the last accepted sample (``layout.DECK_COLS``)."""
+        return self._deck
+
+    def to_deck(self, x: np.ndarray | float, y: np.ndarray | float, z: np.ndarray | float
+                ) -> tuple:
+        """Sensor-axes vectors ``(x, y, z)`` (floats or arrays) in deck axes, as the kernel
+        computes them (the same sums in the same order); unchanged when not mounted
+        rotated."""
+        R = self._mounting
+        if R is None:
+            return x, y, z
+        return (R[0, 0] * x + R[0, 1] * y + R[0, 2] * z, R[1, 0] * x + R[1, 1] * y + R[1, 2] * z,
+                R[2, 0] * x + R[2, 1] * y + R[2, 2] * z)
 
     @property
     def t(self) -> float | None:
         """Stamp of the last accepted sample [s], or None before the first."""
-        t = self._last[0, k.LAST_T]
+        t = self._last[0, lay.LAST_T]
         return None if math.isnan(t) else float(t)
 
     @property
     def counters(self) -> MonitorCounters:
         n = self._counts
-        return MonitorCounters(accepted=int(n[k.CNT_ACCEPTED]),
-                               rejected_nonfinite=int(n[k.CNT_NONFINITE]),
-                               rejected_stamp=int(n[k.CNT_STAMP]),
-                               rejected_implausible=int(n[k.CNT_IMPLAUSIBLE]),
-                               gaps=int(n[k.CNT_GAPS]), stalls=int(n[k.CNT_STALLS]))
+        return MonitorCounters(accepted=int(n[lay.CNT_ACCEPTED]),
+                               rejected_nonfinite=int(n[lay.CNT_NONFINITE]),
+                               rejected_stamp=int(n[lay.CNT_STAMP]),
+                               rejected_implausible=int(n[lay.CNT_IMPLAUSIBLE]),
+                               gaps=int(n[lay.CNT_GAPS]), stalls=int(n[lay.CNT_STALLS]))
 
     def process_batch(self, t: np.ndarray, f_x: np.ndarray, f_y: np.ndarray, f_z: np.ndarray,
                       w_x: np.ndarray | None = None, w_y: np.ndarray | None = None,
-                      store: bool = True) -> tuple[np.ndarray, np.ndarray]:
+                      store: bool = True, w_z: np.ndarray | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
         """Take samples ``t`` [s], ``f_x, f_y, f_z`` [m/s^2] in order, with the deck's
-        angular velocity or acceleration ``w_x, w_y`` about its x and y axes when
-        ``settings.deck_rotation`` asks for it (zeros otherwise).
+        angular velocity or acceleration ``w_x, w_y, w_z`` about the sensor's axes when
+        ``settings.deck_rotation`` asks for it (zeros otherwise; ``w_z`` counts only for
+        objects away from the sensor).
 
-        Returns ``(verdict, out)``: per sample ``monitor_kernel.ACCEPTED``,
+        Returns ``(verdict, out)``: per sample ``codes.ACCEPTED``,
         ``ACCEPTED_AFTER_GAP`` or a ``REJECT_*`` code, and the statuses ``out`` (m, n,
-        OUT_COLS; ``monitor_kernel.O_*`` columns, NaN rows for rejected samples; zero rows when
+        STATUS_COLS; ``layout.STATUS_*`` columns, NaN rows for rejected samples; zero rows when
         ``store`` is False).
         """
-        zeros = np.zeros(np.shape(t))
-        cols = [np.ascontiguousarray(a, dtype=float) for a in (
-            t, f_x, f_y, f_z, zeros if w_x is None else w_x, zeros if w_y is None else w_y)]
-        m = cols[0].shape[0]
-        if any(a.shape != (m,) for a in cols):
-            raise ValueError(f't, f_x, f_y, f_z, w_x, w_y must be 1-D of one length (got '
-                             f'{[a.shape for a in cols]})')
+        samples = self._samples(t, f_x, f_y, f_z, w_x, w_y, w_z)
+        m = samples.shape[0]
         verdict = np.zeros(m, dtype=np.int8)
-        out = np.full((m, len(self.objects), k.OUT_COLS), math.nan) if store else self._no_out
+        out = (np.full((m, len(self.objects), lay.STATUS_COLS), math.nan) if store
+               else self._no_out)
         k.monitor_run(self.states, self.params, self._object_rows, self._settings_row,
-                      self._last, self._counts, *cols, verdict, out, self._status)
+                      self._last, self._deck, self._counts, samples, verdict, out,
+                      self._status)
         return verdict, out
 
+    def excitations(self, t: np.ndarray, f_x: np.ndarray, f_y: np.ndarray, f_z: np.ndarray,
+                    w_x: np.ndarray | None = None, w_y: np.ndarray | None = None,
+                    w_z: np.ndarray | None = None) -> np.ndarray:
+        """What each object is excited by at each sample, by the monitor's input rule and
+        without touching its state: (m, n, 3) ``a_h``, ``a_v`` [m/s^2] along the object
+        where it stands and the deck's ``phi_dd`` [rad/s^2] about its lateral axis."""
+        samples = self._samples(t, f_x, f_y, f_z, w_x, w_y, w_z)
+        out = np.zeros((samples.shape[0], len(self.objects), 3))
+        k.excitation_run(self._object_rows, self._settings_row, samples, out)
+        return out
+
+    def _samples(self, t, f_x, f_y, f_z, w_x, w_y, w_z) -> np.ndarray:
+        """The kernel's sample table (m, SAMPLE_COLS) of 1-D arrays of one length."""
+        zeros = np.zeros(np.shape(t))
+        cols = [np.asarray(a, dtype=float) for a in (
+            t, f_x, f_y, f_z, *(zeros if w is None else w for w in (w_x, w_y, w_z)))]
+        m = cols[0].shape[0] if cols[0].ndim == 1 else -1
+        if any(a.shape != (m,) for a in cols):
+            raise ValueError(f't, f_x, f_y, f_z, w_x, w_y, w_z must be 1-D of one length (got '
+                             f'{[a.shape for a in cols]})')
+        samples = np.empty((m, lay.SAMPLE_COLS))
+        for col, a in zip((lay.SAMPLE_T, lay.SAMPLE_FX, lay.SAMPLE_FY, lay.SAMPLE_FZ,
+                           lay.SAMPLE_WX, lay.SAMPLE_WY, lay.SAMPLE_WZ), cols):
+            samples[:, col] = a
+        return samples
+
     def process_sample(self, t: float, f_x: float, f_y: float, f_z: float, w_x: float = 0.0,
-                       w_y: float = 0.0) -> int:
+                       w_y: float = 0.0, w_z: float = 0.0) -> int:
         """The live node's path: one sample through the same kernel as
         :meth:`process_batch`, with no allocation; returns its ``monitor_kernel`` verdict.
         :attr:`status` then holds the objects' rows."""
-        one = self._one
-        one[:, 0] = (t, f_x, f_y, f_z, w_x, w_y)
+        one = self._one[0]
+        one[lay.SAMPLE_T] = t
+        one[lay.SAMPLE_FX] = f_x
+        one[lay.SAMPLE_FY] = f_y
+        one[lay.SAMPLE_FZ] = f_z
+        one[lay.SAMPLE_WX] = w_x
+        one[lay.SAMPLE_WY] = w_y
+        one[lay.SAMPLE_WZ] = w_z
         k.monitor_run(self.states, self.params, self._object_rows, self._settings_row,
-                      self._last, self._counts, one[0], one[1], one[2], one[3], one[4], one[5],
-                      self._one_verdict, self._no_out, self._status)
+                      self._last, self._deck, self._counts, self._one, self._one_verdict,
+                      self._no_out, self._status)
         return int(self._one_verdict[0])
 
     @property
     def status(self) -> np.ndarray:
-        """The objects' output rows after the last accepted sample (n, OUT_COLS); the
+        """The objects' output rows after the last accepted sample (n, STATUS_COLS); the
         monitor's own array, overwritten by the next sample (:attr:`status_rows` copies)."""
         return self._status
 
     def process(self, t: float, f_x: float, f_y: float, f_z: float, w_x: float = 0.0,
-                w_y: float = 0.0) -> str | None:
+                w_y: float = 0.0, w_z: float = 0.0) -> str | None:
         """Take one deck sample at time ``t`` [s]. Returns None when accepted, else the
         reason it was rejected (the state is then unchanged)."""
         last = self.t
-        v = self.process_sample(t, f_x, f_y, f_z, w_x, w_y)
-        if v == k.ACCEPTED or v == k.ACCEPTED_AFTER_GAP:
+        v = self.process_sample(t, f_x, f_y, f_z, w_x, w_y, w_z)
+        if v == c.ACCEPTED or v == c.ACCEPTED_AFTER_GAP:
             return None
-        return self.rejection_text(v, t, f_x, f_y, f_z, w_x, w_y, last)
+        return self.rejection_text(v, t, f_x, f_y, f_z, w_x, w_y, last, w_z)
 
     def rejection_text(self, verdict: int, t: float, f_x: float, f_y: float, f_z: float,
-                       w_x: float = 0.0, w_y: float = 0.0, last: float | None = None) -> str:
-        """Why a sample got ``verdict`` (a ``monitor_kernel.REJECT_*`` code), in words."""
-        if verdict == k.REJECT_NONFINITE:
-            return f'non-finite sample {(t, f_x, f_y, f_z, w_x, w_y)!r}'
-        if verdict == k.REJECT_STAMP:
+                       w_x: float = 0.0, w_y: float = 0.0, last: float | None = None,
+                       w_z: float = 0.0) -> str:
+        """Why a sample got ``verdict`` (a ``codes.REJECT_*`` code), in words."""
+        if verdict == c.REJECT_NONFINITE:
+            return f'non-finite sample {(t, f_x, f_y, f_z, w_x, w_y, w_z)!r}'
+        if verdict == c.REJECT_STAMP:
             return f'stamp {t!r} s does not increase (last accepted {last or self.t!r} s)'
+        f_x, f_y, f_z = self.to_deck(f_x, f_y, f_z)
         a_z = f_z - self.settings.g if self.settings.gravity_included else f_z
-        return (f'implausible acceleration ({f_x:.4g}, {f_y:.4g}, {a_z:.4g}) m/s^2 beyond '
-                f'{self.settings.max_accel:.4g} m/s^2')
+        return (f'implausible acceleration ({f_x:.4g}, {f_y:.4g}, {a_z:.4g}) m/s^2 (deck axes) '
+                f'beyond {self.settings.max_accel:.4g} m/s^2')
 
     @property
     def status_rows(self) -> np.ndarray:
-        """A copy of each object's status after the last accepted sample (n, OUT_COLS)."""
+        """A copy of each object's status after the last accepted sample (n, STATUS_COLS)."""
         return self._status.copy()
 
     @property
@@ -345,21 +455,24 @@ class Monitor:
 def object_status(obj: MonitoredObject, row: np.ndarray) -> ObjectStatus:
     """Name one row of ``monitor_kernel`` output (``O_*`` columns) for object ``obj``."""
     return ObjectStatus(
-        name=obj.name, t=float(row[k.O_T]), mode=c.Mode(int(row[k.O_MODE])),
-        risk=Risk(int(row[k.O_RISK])), reason=reason_text(obj, row), flags=c.Flag(
-            int(row[k.O_FLAGS])), theta=float(row[k.O_THETA]),
-        theta_dot=float(row[k.O_THETA_DOT]), theta_norm=float(row[k.O_THETA_NORM]),
-        x=float(row[k.O_X]), x_dot=float(row[k.O_X_DOT]), net_slide=float(row[k.O_NET_SLIDE]),
-        slip_velocity=float(row[k.O_SLIP_V]), energy_ratio=float(row[k.O_ETA]),
-        max_theta_norm=float(row[k.O_MAX_THETA_NORM]), max_energy_ratio=float(row[k.O_MAX_ETA]),
-        max_abs_slide=float(row[k.O_MAX_SLIDE]), impacts=int(row[k.O_IMPACTS]),
-        significant_impacts=int(row[k.O_SIG_IMPACTS]))
+        name=obj.name, t=float(row[lay.STATUS_T]), mode=c.Mode(int(row[lay.STATUS_MODE])),
+        risk=Risk(int(row[lay.STATUS_RISK])), reason=reason_text(obj, row), flags=c.Flag(
+            int(row[lay.STATUS_FLAGS])), theta=float(row[lay.STATUS_THETA]),
+        theta_dot=float(row[lay.STATUS_THETA_DOT]), theta_norm=float(row[lay.STATUS_THETA_NORM]),
+        x=float(row[lay.STATUS_X]), x_dot=float(row[lay.STATUS_X_DOT]),
+        net_slide=float(row[lay.STATUS_NET_SLIDE]),
+        slip_velocity=float(row[lay.STATUS_SLIP_V]), energy_ratio=float(row[lay.STATUS_ETA]),
+        max_theta_norm=float(row[lay.STATUS_MAX_THETA_NORM]),
+        max_energy_ratio=float(row[lay.STATUS_MAX_ETA]),
+        max_abs_slide=float(row[lay.STATUS_MAX_SLIDE]), impacts=int(row[lay.STATUS_IMPACTS]),
+        significant_impacts=int(row[lay.STATUS_SIG_IMPACTS]))
 
 
 def reason_text(obj: MonitoredObject, row: np.ndarray) -> str:
     """Why the object is at its risk level, with the measure and the threshold."""
-    return REASON_TEXT[int(row[k.O_REASON])].format(
-        eta=row[k.O_ETA], tn=abs(row[k.O_THETA_NORM]), slide=abs(row[k.O_NET_SLIDE]),
+    return REASON_TEXT[int(row[lay.STATUS_REASON])].format(
+        eta=row[lay.STATUS_ETA], tn=abs(row[lay.STATUS_THETA_NORM]),
+        slide=abs(row[lay.STATUS_NET_SLIDE]),
         clearance=obj.clearance, th=obj.thresholds)
 
 
@@ -368,7 +481,7 @@ def assess_risk(obj: MonitoredObject, mode: c.Mode, eta: float, theta_norm: floa
     """Risk level and a reason, from the mode and the spec's measures (§7)."""
     risk, why = k.risk_level(int(mode), float(eta), float(theta_norm), float(net_slide),
                              object_row(obj))
-    row = np.zeros(k.OUT_COLS)
-    row[k.O_REASON], row[k.O_ETA], row[k.O_THETA_NORM] = why, eta, theta_norm
-    row[k.O_NET_SLIDE] = net_slide
+    row = np.zeros(lay.STATUS_COLS)
+    row[lay.STATUS_REASON], row[lay.STATUS_ETA], row[lay.STATUS_THETA_NORM] = why, eta, theta_norm
+    row[lay.STATUS_NET_SLIDE] = net_slide
     return Risk(risk), reason_text(obj, row)

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels import alarm
-from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import MonitoredObject, Risk, object_row, reason_text
 
 CLEARANCE_CAP = 1e300  # [m] what an infinite clearance is sent as
@@ -75,7 +75,8 @@ class Outputs:
 
 def _clearing_row(obj: MonitoredObject, deadband: float) -> np.ndarray:
     row = object_row(obj)
-    for col in (k.OBJ_WARN_ETA, k.OBJ_CRIT_ETA, k.OBJ_WARN_TN, k.OBJ_CRIT_TN, k.OBJ_CLEARANCE):
+    for col in (lay.OBJ_WARN_ETA, lay.OBJ_CRIT_ETA, lay.OBJ_WARN_TN, lay.OBJ_CRIT_TN,
+                lay.OBJ_CLEARANCE):
         row[col] *= 1.0 - deadband
     return row
 
@@ -86,8 +87,8 @@ class OutputRules:
     def __init__(self, objects: Sequence[MonitoredObject], publish_every: int = 1,
                  alerts: AlertSettings | None = None) -> None:
         self.accepted = 0
-        self._state = np.full((len(objects), alarm.A_COLS), math.nan)
-        self._state[:, alarm.A_LEVEL] = -1.0
+        self._state = np.full((len(objects), lay.ALARM_COLS), math.nan)
+        self._state[:, lay.ALARM_LEVEL] = -1.0
         self._one_levels = np.empty((1, len(objects)), dtype=np.int8)
         self._one_changes = np.empty((len(objects), 4), dtype=np.int64)
         self._offsets = np.arange(len(objects))
@@ -106,10 +107,10 @@ class OutputRules:
     @property
     def levels(self) -> np.ndarray:
         """Each object's annunciated level now (-1 before its first sample)."""
-        return self._state[:, alarm.A_LEVEL].astype(np.int64)
+        return self._state[:, lay.ALARM_LEVEL].astype(np.int64)
 
     def take(self, rows: np.ndarray) -> Outputs:
-        """Apply the rules to the output rows (m, n, OUT_COLS) of ``m`` accepted samples."""
+        """Apply the rules to the output rows (m, n, STATUS_COLS) of ``m`` accepted samples."""
         m, n = rows.shape[0], rows.shape[1]
         if m == 1:  # the live node's case, kept free of array allocations
             levels, found = self._one_levels, self._one_changes
@@ -129,13 +130,14 @@ def alert_fields(obj: MonitoredObject, row: np.ndarray, level: int, previous: in
     """The fields of a ``RiskAlert`` (after header and object name) for ``obj`` at its output
     row ``row``, annunciated at ``level`` after ``previous``."""
     reason = reason_text(obj, row)
-    raw = int(row[k.O_RISK])
+    raw = int(row[lay.STATUS_RISK])
     if level > raw:
         reason = f'{Risk(level).name} held (now {reason}; clears after the off-delay)'
     elif level < raw:
         reason = f'{reason} (rising: {Risk(level).name} until the on-delay passes)'
     return {'level': int(level), 'previous_level': int(previous),
             'changed': int(previous) != int(level), 'reason': reason,
-            'energy_ratio': float(row[k.O_ETA]), 'theta_norm': float(row[k.O_THETA_NORM]),
-            'net_slide': float(row[k.O_NET_SLIDE]),
+            'energy_ratio': float(row[lay.STATUS_ETA]),
+            'theta_norm': float(row[lay.STATUS_THETA_NORM]),
+            'net_slide': float(row[lay.STATUS_NET_SLIDE]),
             'clearance': min(obj.clearance, CLEARANCE_CAP)}

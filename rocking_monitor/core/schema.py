@@ -63,6 +63,8 @@ class Param:
         return value
 
 
+POSITION_LIMIT = 1000.0  # [m] positions on a deck, in the deck frame
+
 OBJECT_PARAMS = (
     Param('width', 1.0, 'm', 'block width B', low=1e-6, high=1e3),
     Param('height', 4.0, 'm', 'block height H', low=1e-6, high=1e3),
@@ -78,6 +80,12 @@ OBJECT_PARAMS = (
           "(theta_dot ratio at impact; 1.0 undamped)"),
     Param('yaw', 0.0, 'rad', "angle from the deck's x axis to the object's rocking axis",
           low=-math.pi, high=math.pi),
+    Param('x', 0.0, 'm', "base centre's position along the deck's x axis (forward; deck "
+          'frame, as imu_x)', low=-POSITION_LIMIT, high=POSITION_LIMIT),
+    Param('y', 0.0, 'm', "base centre's position along the deck's y axis (to port)",
+          low=-POSITION_LIMIT, high=POSITION_LIMIT),
+    Param('z', 0.0, 'm', "base centre's height along the deck's z axis (up)",
+          low=-POSITION_LIMIT, high=POSITION_LIMIT),
     Param('clearance', math.inf, 'm', 'sliding distance to the nearest obstacle (.inf: '
           'none)', low=1e-6),
     Param('warning_energy', 0.5, '1', 'energy ratio E/E_crit for WARNING', low=1e-3, high=1.0,

@@ -9,11 +9,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import Block, ModelOptions, parameter_vector
 from rocking_monitor.core.excitation import Harmonic, Sampled
-from rocking_monitor.core.kernels.drivers import STROBE_COLS, run_sampled, run_strobed, segment
+from rocking_monitor.core.kernels.drivers import run_sampled, run_strobed, segment
 from rocking_monitor.core.kernels.dynamics import energy_ratio
-from rocking_monitor.core.kernels.integrator import EVENT_COLS, OUT_COLS, ROOM_PER_TURN
+from rocking_monitor.core.kernels.integrator import ROOM_PER_TURN
 from rocking_monitor.core.state import BlockState, cm_position, initial_state
 
 
@@ -39,11 +40,15 @@ class Events:
 
     @classmethod
     def from_rows(cls, rows: np.ndarray) -> Events:
-        return cls(t=rows[:, 0].copy(), kind=rows[:, 1].astype(np.int8),
-                   mode_from=rows[:, 2].astype(np.int8), mode_to=rows[:, 3].astype(np.int8),
-                   theta=rows[:, 4].copy(), omega_pre=rows[:, 5].copy(),
-                   omega_post=rows[:, 6].copy(), v_pre=rows[:, 7].copy(),
-                   v_post=rows[:, 8].copy(), sigma=rows[:, 9].astype(np.int8))
+        def col(k: int, dtype: type = float) -> np.ndarray:
+            return rows[:, k].astype(dtype)
+
+        return cls(t=col(lay.EV_LOG_T), kind=col(lay.EV_LOG_KIND, np.int8),
+                   mode_from=col(lay.EV_LOG_MODE_FROM, np.int8),
+                   mode_to=col(lay.EV_LOG_MODE_TO, np.int8), theta=col(lay.EV_LOG_THETA),
+                   omega_pre=col(lay.EV_LOG_OMEGA_PRE), omega_post=col(lay.EV_LOG_OMEGA_POST),
+                   v_pre=col(lay.EV_LOG_V_PRE), v_post=col(lay.EV_LOG_V_POST),
+                   sigma=col(lay.EV_LOG_SIGMA, np.int8))
 
     @property
     def impacts(self) -> np.ndarray:
@@ -160,14 +165,16 @@ def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
         raise ValueError(f'excitation must be Harmonic or Sampled (got {type(excitation)!r})')
 
     st = initial_state(P, first, t0, theta0, theta_dot0, u0, u_dot0)
-    out = np.empty((_series_rows(P, options, t0, t_end, record_every), OUT_COLS))
-    evlog = np.empty((256, EVENT_COLS))
+    out = np.empty((_series_rows(P, options, t0, t_end, record_every), lay.SERIES_COLS))
+    evlog = np.empty((256, lay.EVENT_COLS))
     n_strobe = 0 if period is None else int((t_end - t0) / period + 1e-9) + 1
-    strobe = np.empty((n_strobe, STROBE_COLS))
-    counters = np.zeros(3, dtype=np.int64)
-    out[0] = (t0, st[c.S_THETA], st[c.S_OMEGA], st[c.S_U], st[c.S_V], st[c.S_MODE],
-              st[c.S_SIGMA], st[c.S_NU])
-    counters[0] = 1
+    strobe = np.empty((n_strobe, lay.STROBE_COLS))
+    counters = np.zeros(lay.N_BUF, dtype=np.int64)
+    out[0, [lay.SERIES_T, lay.SERIES_THETA, lay.SERIES_OMEGA, lay.SERIES_U, lay.SERIES_V,
+            lay.SERIES_MODE, lay.SERIES_SIGMA, lay.SERIES_NU]] = (
+        t0, st[lay.S_THETA], st[lay.S_OMEGA], st[lay.S_U], st[lay.S_V], st[lay.S_MODE],
+        st[lay.S_SIGMA], st[lay.S_NU])
+    counters[lay.BUF_SERIES] = 1
     while True:
         if period is not None:
             status = run_strobed(st, P, exc, t_end, period, t0, strobe, out, evlog, counters,
@@ -179,19 +186,21 @@ def simulate(block: Block, excitation: Harmonic | Sampled, t_end: float,
         if status == 0:
             break
         room = 2 * ROOM_PER_TURN
-        if counters[0] + room > out.shape[0]:
+        if counters[lay.BUF_SERIES] + room > out.shape[0]:
             out = _grow(out)
-        if counters[1] + room > evlog.shape[0]:
+        if counters[lay.BUF_EVENTS] + room > evlog.shape[0]:
             evlog = _grow(evlog)
-    rows = out[:counters[0]]
-    strobe = strobe[:counters[2]]
+    rows = out[:counters[lay.BUF_SERIES]]
+    strobe = strobe[:counters[lay.BUF_STROBE]]
     return SimulationResult(
-        block=block, options=options, t=rows[:, 0].copy(), theta=rows[:, 1].copy(),
-        theta_dot=rows[:, 2].copy(), u=rows[:, 3].copy(), u_dot=rows[:, 4].copy(),
-        mode=rows[:, 5].astype(np.int8), sigma=rows[:, 6].copy(),
-        events=Events.from_rows(evlog[:counters[1]]), strobe_t=strobe[:, 0].copy(),
-        strobe_theta=strobe[:, 1].copy(), strobe_theta_dot=strobe[:, 2].copy(),
-        strobe_u=strobe[:, 3].copy(), strobe_u_dot=strobe[:, 4].copy(),
+        block=block, options=options, t=rows[:, lay.SERIES_T].copy(),
+        theta=rows[:, lay.SERIES_THETA].copy(), theta_dot=rows[:, lay.SERIES_OMEGA].copy(),
+        u=rows[:, lay.SERIES_U].copy(), u_dot=rows[:, lay.SERIES_V].copy(),
+        mode=rows[:, lay.SERIES_MODE].astype(np.int8), sigma=rows[:, lay.SERIES_SIGMA].copy(),
+        events=Events.from_rows(evlog[:counters[lay.BUF_EVENTS]]),
+        strobe_t=strobe[:, lay.STROBE_T].copy(), strobe_theta=strobe[:, lay.STROBE_THETA].copy(),
+        strobe_theta_dot=strobe[:, lay.STROBE_OMEGA].copy(),
+        strobe_u=strobe[:, lay.STROBE_U].copy(), strobe_u_dot=strobe[:, lay.STROBE_V].copy(),
         final=BlockState.from_vector(st, block))
 
 
@@ -205,14 +214,14 @@ def _series_rows(P: np.ndarray, options: ModelOptions, t0: float, t_end: float,
     adaptive method: at most) over ``record_every``, plus room for ~1000 events, capped at
     ``INITIAL_ROWS`` (the buffer grows beyond). Refuses a fixed-step run whose series
     cannot fit in this machine's memory, and a step below the round-off of the time."""
-    step = P[c.P_STEP]
+    step = P[lay.P_STEP]
     if step <= 1e3 * EPS * max(1.0, abs(t0), abs(t_end)):
         raise ValueError(f'step_tau={options.step_tau!r} is a step of {step:.3g} s, below the '
                          f'round-off of the time at t = {t_end:g} s: raise step_tau')
     n_steps = (t_end - t0) / step + 2.0
     rows = n_steps / record_every + 1024.0
     if options.method == 'rk4':
-        need = rows * OUT_COLS * 8.0
+        need = rows * lay.SERIES_COLS * 8.0
         have = _memory_bytes()
         if need > have:
             raise ValueError(

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import Block
 from rocking_monitor.core.kernels.initial import initial_mode, rest_state
 
@@ -23,19 +24,19 @@ def initial_state(P: np.ndarray, exc: np.ndarray, t0: float = 0.0, theta0: float
                         ('u0', u0), ('u_dot0', u_dot0)):
         if not math.isfinite(value):
             raise ValueError(f'{name} must be finite (got {value!r})')
-    if abs(theta0) >= P[c.P_THETA_OV]:
+    if abs(theta0) >= P[lay.P_THETA_OV]:
         raise ValueError(f'|theta0| must be below the overturning angle '
-                         f'{P[c.P_THETA_OV]:.6g} rad (got {theta0!r})')
-    st = np.zeros(c.N_STATE)
-    st[c.S_T] = t0
-    st[c.S_THETA] = theta0
-    st[c.S_OMEGA] = theta_dot0
-    st[c.S_U] = u0
-    st[c.S_U0] = u0
-    st[c.S_V] = u_dot0
-    st[c.S_EVENT_T] = t0
-    st[c.S_DT_NEXT] = P[c.P_STEP]
-    st[c.S_MAX_THETA_NORM] = abs(theta0) / P[c.P_PSI]
+                         f'{P[lay.P_THETA_OV]:.6g} rad (got {theta0!r})')
+    st = np.zeros(lay.N_STATE)
+    st[lay.S_T] = t0
+    st[lay.S_THETA] = theta0
+    st[lay.S_OMEGA] = theta_dot0
+    st[lay.S_U] = u0
+    st[lay.S_U0] = u0
+    st[lay.S_V] = u_dot0
+    st[lay.S_EVENT_T] = t0
+    st[lay.S_DT_NEXT] = P[lay.P_STEP]
+    st[lay.S_MAX_THETA_NORM] = abs(theta0) / P[lay.P_PSI]
     initial_mode(st, P, exc)
     return st
 
@@ -75,20 +76,20 @@ class BlockState:
     @classmethod
     def from_vector(cls, st: np.ndarray, block: Block) -> BlockState:
         """Name the entries of a kernel state vector."""
-        x, x_dot = cm_position(st[c.S_THETA], st[c.S_OMEGA], st[c.S_U], st[c.S_V],
-                               st[c.S_SIGMA], block)
+        x, x_dot = cm_position(st[lay.S_THETA], st[lay.S_OMEGA], st[lay.S_U], st[lay.S_V],
+                               st[lay.S_SIGMA], block)
         return cls(
-            t=float(st[c.S_T]), theta=float(st[c.S_THETA]), theta_dot=float(st[c.S_OMEGA]),
-            x=float(x), x_dot=float(x_dot), u=float(st[c.S_U]), u_dot=float(st[c.S_V]),
-            mode=c.Mode(int(st[c.S_MODE])), sigma=int(st[c.S_SIGMA]),
-            impacts=int(st[c.S_IMPACTS]), significant_impacts=int(st[c.S_SIG_IMPACTS]),
-            flags=c.Flag(int(st[c.S_FLAGS])), max_theta_norm=float(st[c.S_MAX_THETA_NORM]),
-            max_energy_ratio=float(st[c.S_MAX_ETA]), max_abs_slide=float(st[c.S_MAX_SLIDE]),
-            stall_reason=c.StallReason(int(st[c.S_STALL_REASON])),
-            net_slide=float(st[c.S_U] - st[c.S_U0]),
-            theta_norm=float(st[c.S_THETA] / block.psi),
-            theta_norm_dot=float(st[c.S_OMEGA] / (block.p * block.psi)),
-            tau=float(st[c.S_T] * block.p))
+            t=float(st[lay.S_T]), theta=float(st[lay.S_THETA]), theta_dot=float(st[lay.S_OMEGA]),
+            x=float(x), x_dot=float(x_dot), u=float(st[lay.S_U]), u_dot=float(st[lay.S_V]),
+            mode=c.Mode(int(st[lay.S_MODE])), sigma=int(st[lay.S_SIGMA]),
+            impacts=int(st[lay.S_IMPACTS]), significant_impacts=int(st[lay.S_SIG_IMPACTS]),
+            flags=c.Flag(int(st[lay.S_FLAGS])), max_theta_norm=float(st[lay.S_MAX_THETA_NORM]),
+            max_energy_ratio=float(st[lay.S_MAX_ETA]), max_abs_slide=float(st[lay.S_MAX_SLIDE]),
+            stall_reason=c.StallReason(int(st[lay.S_STALL_REASON])),
+            net_slide=float(st[lay.S_U] - st[lay.S_U0]),
+            theta_norm=float(st[lay.S_THETA] / block.psi),
+            theta_norm_dot=float(st[lay.S_OMEGA] / (block.p * block.psi)),
+            tau=float(st[lay.S_T] * block.p))
 
 
 def cm_position(theta, theta_dot, u, u_dot, sigma, block: Block):

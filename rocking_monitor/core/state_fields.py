@@ -8,26 +8,26 @@ table; a test checks it against the message definition, so a field added to the 
 not here (or in another order) fails the suite instead of shifting every value after it.
 """
 
-from rocking_monitor.core.kernels import monitor_kernel as k
+from rocking_monitor.core import layout as lay
 
 # (field name in RockingState.msg, ROS type, output column)
 STATE_FIELDS: tuple[tuple[str, str, int], ...] = (
-    ('mode', 'uint8', k.O_MODE),
-    ('risk_level', 'uint8', k.O_RISK),
-    ('flags', 'uint32', k.O_FLAGS),
-    ('theta', 'float64', k.O_THETA),
-    ('theta_dot', 'float64', k.O_THETA_DOT),
-    ('theta_norm', 'float64', k.O_THETA_NORM),
-    ('x', 'float64', k.O_X),
-    ('x_dot', 'float64', k.O_X_DOT),
-    ('net_slide', 'float64', k.O_NET_SLIDE),
-    ('slip_velocity', 'float64', k.O_SLIP_V),
-    ('energy_ratio', 'float64', k.O_ETA),
-    ('max_theta_norm', 'float64', k.O_MAX_THETA_NORM),
-    ('max_energy_ratio', 'float64', k.O_MAX_ETA),
-    ('max_abs_slide', 'float64', k.O_MAX_SLIDE),
-    ('impact_count', 'uint32', k.O_IMPACTS),
-    ('significant_impact_count', 'uint32', k.O_SIG_IMPACTS),
+    ('mode', 'uint8', lay.STATUS_MODE),
+    ('risk_level', 'uint8', lay.STATUS_RISK),
+    ('flags', 'uint32', lay.STATUS_FLAGS),
+    ('theta', 'float64', lay.STATUS_THETA),
+    ('theta_dot', 'float64', lay.STATUS_THETA_DOT),
+    ('theta_norm', 'float64', lay.STATUS_THETA_NORM),
+    ('x', 'float64', lay.STATUS_X),
+    ('x_dot', 'float64', lay.STATUS_X_DOT),
+    ('net_slide', 'float64', lay.STATUS_NET_SLIDE),
+    ('slip_velocity', 'float64', lay.STATUS_SLIP_V),
+    ('energy_ratio', 'float64', lay.STATUS_ETA),
+    ('max_theta_norm', 'float64', lay.STATUS_MAX_THETA_NORM),
+    ('max_energy_ratio', 'float64', lay.STATUS_MAX_ETA),
+    ('max_abs_slide', 'float64', lay.STATUS_MAX_SLIDE),
+    ('impact_count', 'uint32', lay.STATUS_IMPACTS),
+    ('significant_impact_count', 'uint32', lay.STATUS_SIG_IMPACTS),
 )
 FIELD_NAMES = tuple(name for name, _, _ in STATE_FIELDS)
 FIELD_COLUMN = {name: col for name, _, col in STATE_FIELDS}

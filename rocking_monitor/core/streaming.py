@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import Block, ModelOptions, parameter_vector
 from rocking_monitor.core.kernels.drivers import segment, stream_batch
 from rocking_monitor.core.state import BlockState, initial_state
@@ -42,7 +42,7 @@ class StreamingModel:
                                  f'got {len(self.options)}')
         self.params = np.array([parameter_vector(b, o)
                                 for b, o in zip(self.blocks, self.options)])
-        self.states = np.zeros((len(self.blocks), c.N_STATE))
+        self.states = np.zeros((len(self.blocks), lay.N_STATE))
         self._last: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @property

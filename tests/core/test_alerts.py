@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.kernels import monitor_kernel as k
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.monitor import Monitor, Risk
 from rocking_monitor.core.output_rules import AlertSettings, OutputRules
 from rocking_monitor.io import params as table
@@ -29,12 +29,12 @@ def _rows(raw, eta=None, mode=None):
     """One object's output rows at 100 Hz with instantaneous levels ``raw`` and measures
     consistent with them (energy ratio below every threshold unless given)."""
     m = len(raw)
-    rows = np.zeros((m, 1, k.OUT_COLS))
-    rows[:, 0, k.O_T] = np.arange(m) / RATE
-    rows[:, 0, k.O_RISK] = raw
-    rows[:, 0, k.O_MODE] = np.where(np.asarray(raw) == Risk.REST, c.REST, c.ROCK) \
+    rows = np.zeros((m, 1, lay.STATUS_COLS))
+    rows[:, 0, lay.STATUS_T] = np.arange(m) / RATE
+    rows[:, 0, lay.STATUS_RISK] = raw
+    rows[:, 0, lay.STATUS_MODE] = np.where(np.asarray(raw) == Risk.REST, c.REST, c.ROCK) \
         if mode is None else mode
-    rows[:, 0, k.O_ETA] = 0.1 if eta is None else eta
+    rows[:, 0, lay.STATUS_ETA] = 0.1 if eta is None else eta
     return rows
 
 
@@ -110,7 +110,7 @@ def _flapping_run():
 
 def test_the_flapping_case_gives_a_few_alerts_and_no_rise_is_late():
     objects, out = _flapping_run()
-    raw = out[:, :, k.O_RISK].astype(int)
+    raw = out[:, :, lay.STATUS_RISK].astype(int)
     flips = (np.diff(raw, axis=0) != 0).sum(axis=0)
     assert (flips >= 40).all(), flips  # the case flaps: tens of changes in 10 s
     plain = OutputRules(objects, 1, AlertSettings(0.0, 0.0, 0.0)).take(out)
@@ -127,8 +127,8 @@ def test_the_flapping_case_gives_a_few_alerts_and_no_rise_is_late():
 
 def test_states_are_staggered_over_the_objects():
     objects, _ = _objects()
-    rows = np.zeros((12, len(objects), k.OUT_COLS))
-    rows[:, :, k.O_T] = np.arange(12)[:, None] / RATE
+    rows = np.zeros((12, len(objects), lay.STATUS_COLS))
+    rows[:, :, lay.STATUS_T] = np.arange(12)[:, None] / RATE
     publish = OutputRules(objects, 3, AlertSettings()).take(rows).publish
     # object i at the n-th sample (from 1) when (n + i) % 3 == 0: each every third sample
     assert publish[:, 0].tolist() == [n % 3 == 0 for n in range(1, 13)]

@@ -61,7 +61,7 @@ def test_rotation_off_ignores_the_gyro():
 @pytest.mark.parametrize('yaw', [0.0, 0.7])
 def test_gyro_rates_are_differentiated_into_the_model(yaw):
     """The monitor's gyro path equals the streaming model fed the backward-difference angular
-    acceleration of the rate about the object's lateral axis (no filter)."""
+    acceleration of the deck's rate, about the object's lateral axis (no filter)."""
     block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
     obj = [MonitoredObject('tall', block, yaw=yaw)]
     t = 10.0 + np.arange(300) / 100.0
@@ -69,8 +69,8 @@ def test_gyro_rates_are_differentiated_into_the_model(yaw):
     wx, wy = 0.05 * np.sin(2.0 * t), 0.08 * np.sin(3.0 * t + 0.4)
     mon = Monitor(obj, MonitorSettings(deck_rotation='gyro', rotation_filter=0.0))
     mon.process_batch(t, fx, fy, G + 0 * t, wx, wy)
-    rate = -(wy * math.cos(yaw) - wx * math.sin(yaw))  # theta's sense
-    phi_dd = np.concatenate([[0.0], np.diff(rate) / np.diff(t)])
+    alpha_x, alpha_y = (np.concatenate([[0.0], np.diff(w) / np.diff(t)]) for w in (wx, wy))
+    phi_dd = -(alpha_y * math.cos(yaw) - alpha_x * math.sin(yaw))  # theta's sense
     model = StreamingModel(block)
     for k in range(t.size):
         model.update(t[k], fx[k] * math.cos(yaw) + fy[k] * math.sin(yaw), 0.0, phi_dd[k])

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rocking_monitor.core import Block, codes, forecast
-from rocking_monitor.core.kernels import monitor_kernel as k
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.monitor import Monitor, MonitoredObject
 
 
@@ -145,8 +145,8 @@ def test_members_start_from_the_current_state(energy_ratio, overturns):
     w2 = (energy_ratio * (1 - math.cos(psi)) - math.cos(psi - theta) + math.cos(psi)) * (
         1.5 * g / R)
     st = monitor.states[0]
-    st[codes.S_MODE], st[codes.S_THETA], st[codes.S_OMEGA] = codes.ROCK, theta, math.sqrt(w2)
-    st[codes.S_SIGMA] = 1.0
+    st[lay.S_MODE], st[lay.S_THETA], st[lay.S_OMEGA] = codes.ROCK, theta, math.sqrt(w2)
+    st[lay.S_SIGMA] = 1.0
     result = forecast.compute_forecast(fc.job())
     o = result.objects[0]
     assert o.p_overturn == (1.0 if overturns else 0.0)
@@ -166,15 +166,15 @@ def test_a_block_at_rest_on_a_quiet_deck_never_moves():
     assert (o.p_overturn, o.p_clearance, o.p_warning) == (0.0, 0.0, 0.0)
     assert o.theta_norm_max_p95 == 0.0 and o.slide_max_p95 == 0.0
     assert o.p_overturn_interval[0] == 0.0
-    assert monitor.status[0, k.O_MODE] == codes.REST
+    assert monitor.status[0, lay.STATUS_MODE] == codes.REST
 
 
 def test_the_outcome_does_not_depend_on_the_thread_count():
     import numba
     monitor, fc, block = _quiet_monitor()
     st = monitor.states[0]
-    st[codes.S_MODE], st[codes.S_THETA], st[codes.S_OMEGA] = codes.ROCK, 0.1 * block.psi, 0.3
-    st[codes.S_SIGMA] = 1.0
+    st[lay.S_MODE], st[lay.S_THETA], st[lay.S_OMEGA] = codes.ROCK, 0.1 * block.psi, 0.3
+    st[lay.S_SIGMA] = 1.0
     job = fc.job()
     before = numba.get_num_threads()
     try:
@@ -240,8 +240,8 @@ def test_members_run_in_chunks_for_a_progress_bar_give_the_same_outcome():
     its progress): outcomes and fan bit for bit those of one call; the fractions rise to 1."""
     monitor, fc, block = _quiet_monitor()
     st = monitor.states[0]
-    st[codes.S_MODE], st[codes.S_THETA], st[codes.S_OMEGA] = codes.ROCK, 0.1 * block.psi, 0.3
-    st[codes.S_SIGMA] = 1.0
+    st[lay.S_MODE], st[lay.S_THETA], st[lay.S_OMEGA] = codes.ROCK, 0.1 * block.psi, 0.3
+    st[lay.S_SIGMA] = 1.0
     job = fc.job()
     whole = forecast.compute_forecast(job)
     told = []
@@ -341,7 +341,7 @@ def test_an_object_already_overturned_is_reported_as_such():
     assert forecast.forecast_level(r.objects[0], alerts, r) == forecast.LEVEL_OVERTURNED
     assert 'already overturned' in forecast.forecast_reason(r.objects[0], r, alerts)
     monitor, fc, block = _quiet_monitor()
-    monitor.states[0][codes.S_MODE] = codes.OVERTURNED
+    monitor.states[0][lay.S_MODE] = codes.OVERTURNED
     result = forecast.compute_forecast(fc.job())
     assert result.objects[0].already_overturned
 
@@ -360,7 +360,7 @@ def test_a_tone_is_flagged_as_a_line_spectrum_and_a_sea_is_not():
     assert forecast.line_share(tone[:, [0, 2]]).min() > 0.9
     job = dataclasses.replace(_quiet_monitor()[1].job(), bins=tone,
                               within_var=np.zeros(t.size))
-    flags = forecast._input_validity(job)
+    flags = forecast.input_validity(job.bins, job.within_var, job.gaps, job.settings)
     assert flags & forecast.Validity.LINE_SPECTRUM
     for sea in (SeaState(hs=3.0, tp=9.0, random_amplitudes=True, seed=4),
                 SeaState(hs=2.0, tp=16.0, gamma=20.0, heading=math.pi / 2, components=1024,
@@ -369,4 +369,5 @@ def test_a_tone_is_flagged_as_a_line_spectrum_and_a_sea_is_not():
         x = np.column_stack([d.f[:, 0], d.f[:, 1], d.f[:, 2] - 9.80665])
         assert forecast.line_share(x).max() < 0.6
         sea_job = dataclasses.replace(job, bins=x, within_var=np.zeros(x.shape[0]))
-        assert not forecast._input_validity(sea_job) & forecast.Validity.LINE_SPECTRUM
+        assert not forecast.input_validity(sea_job.bins, sea_job.within_var, sea_job.gaps,
+                                             sea_job.settings) & forecast.Validity.LINE_SPECTRUM

@@ -7,6 +7,7 @@ import pytest
 
 from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import parameter_vector
 from rocking_monitor.core.kernels.impact import (
     delassus,
@@ -45,14 +46,14 @@ def test_paper_law_gives_housner_squared():
 
 def _angular_momentum_about_new_corner(sigma1, omega, u_dot, P):
     """H_O' / m at theta = 0 for a state rocking about the old corner (spec §5.1)."""
-    b, h, R = P[c.P_B], P[c.P_H], P[c.P_R]
+    b, h, R = P[lay.P_B], P[lay.P_H], P[lay.P_R]
     x_dot = u_dot - h * omega
     y_dot = sigma1 * b * omega
     return R * R / 3.0 * omega - sigma1 * b * y_dot - h * x_dot
 
 
 def _kinetic(omega, x_dot, y_dot, P):
-    return 0.5 * (x_dot ** 2 + y_dot ** 2) + 0.5 * P[c.P_R] ** 2 / 3.0 * omega ** 2
+    return 0.5 * (x_dot ** 2 + y_dot ** 2) + 0.5 * P[lay.P_R] ** 2 / 3.0 * omega ** 2
 
 
 @pytest.mark.parametrize('law', ['incremental', 'algebraic', 'none'])
@@ -74,13 +75,13 @@ def test_random_impacts_conserve_corner_momentum_and_never_create_energy(law):
                 continue
         else:
             omega2, v2 = impact_no_slip(sigma1, omega1, v1, P)
-        b, h = P[c.P_B], P[c.P_H]
+        b, h = P[lay.P_B], P[lay.P_H]
         # After the impact the block rotates about O' (sigma2 = -sigma1) slipping with v2.
         sigma2 = -sigma1
         x_dot2 = v2 - h * omega2
         y_dot2 = sigma2 * b * omega2
         H1 = _angular_momentum_about_new_corner(sigma1, omega1, v1, P)
-        H2 = R2 = P[c.P_R] ** 2 / 3.0 * omega2 - sigma1 * b * y_dot2 - h * x_dot2
+        H2 = R2 = P[lay.P_R] ** 2 / 3.0 * omega2 - sigma1 * b * y_dot2 - h * x_dot2
         del R2
         assert H2 == pytest.approx(H1, rel=1e-10, abs=1e-12)
         T1 = _kinetic(omega1, v1 - h * omega1, sigma1 * b * omega1, P)
@@ -204,7 +205,7 @@ def _h_o_prime(P, sigma1, omega, v_pivot, sigma_after):
     rate and the slip velocity of the corner the block turns about (O before the impact, O'
     after): H = I_cm omega - sigma1 b y_dot - h x_dot, with the centre of mass velocity
     x_dot = v - h omega and y_dot = sigma b omega for pivot side sigma."""
-    b, h, R = P[c.P_B], P[c.P_H], P[c.P_R]
+    b, h, R = P[lay.P_B], P[lay.P_H], P[lay.P_R]
     x_dot = v_pivot - h * omega
     y_dot = sigma_after * b * omega
     return R * R / 3.0 * omega - sigma1 * b * y_dot - h * x_dot
@@ -219,7 +220,7 @@ def test_incremental_impact_slip_that_stops_and_sticks_matches_the_momentum_clos
     P = parameter_vector(block)
     w_tt, w_tn, _ = delassus(1.0, P)
     assert block.mu_k < abs(w_tn / w_tt) <= block.mu_s  # the branch under test
-    b, h, R = P[c.P_B], P[c.P_H], P[c.P_R]
+    b, h, R = P[lay.P_B], P[lay.P_H], P[lay.P_R]
     # the slip opposes the normal impulse's tangential push (W_tn), so it stops inside
     for sigma1, omega1, v1 in ((1.0, -0.5, -0.01), (-1.0, 0.5, 0.01), (1.0, -0.8, -0.02)):
         omega2, v2 = impact_incremental(sigma1, omega1, v1, P)
@@ -235,7 +236,7 @@ def test_incremental_impact_slip_that_reverses_conserves_momentum_and_loses_ener
     P = parameter_vector(block)
     w_tt, w_tn, _ = delassus(1.0, P)
     assert abs(w_tn / w_tt) > block.mu_s
-    b, h, R = P[c.P_B], P[c.P_H], P[c.P_R]
+    b, h, R = P[lay.P_B], P[lay.P_H], P[lay.P_R]
     sigma1, omega1, v1 = 1.0, -0.5, -0.01
     omega2, v2 = impact_incremental(sigma1, omega1, v1, P)
     assert v2 != 0.0 and np.sign(v2) != np.sign(v1)

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from rocking_monitor.core import Block, Harmonic, StreamingModel
+from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.codes import Mode
-from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import (
     Monitor,
     MonitoredObject,
@@ -49,15 +50,15 @@ def test_sample_by_sample_equals_batch_including_every_rule():
     verdict, out = many.process_batch(t, fx, fy, fz)
     np.testing.assert_array_equal(one.states, many.states)
     assert one.counters == many.counters
-    c = many.counters
-    assert (c.rejected_nonfinite, c.rejected_stamp, c.rejected_implausible, c.gaps) == (
+    n = many.counters
+    assert (n.rejected_nonfinite, n.rejected_stamp, n.rejected_implausible, n.gaps) == (
         1, 2, 1, 1)
-    assert [r is None for r in reasons] == [v in (k.ACCEPTED, k.ACCEPTED_AFTER_GAP)
+    assert [r is None for r in reasons] == [v in (c.ACCEPTED, c.ACCEPTED_AFTER_GAP)
                                             for v in verdict]
     assert 'non-finite' in reasons[100] and 'does not increase' in reasons[200]
     assert 'implausible' in reasons[400]
     assert one.statuses == [s for s in many.statuses]
-    assert np.isnan(out[100]).all() and out[599, 0, k.O_T] == t[599]
+    assert np.isnan(out[100]).all() and out[599, 0, lay.STATUS_T] == t[599]
 
 
 def test_monitor_states_equal_the_streaming_model():
@@ -114,13 +115,13 @@ def test_published_x_and_x_dot_equal_the_rigid_body_kinematics():
     a_h, a_v = exc(t)
     _, out = mon.process_batch(t, a_h, np.zeros_like(t), a_v)
     row = out[:, 0, :]
-    theta, omega = row[:, k.O_THETA], row[:, k.O_THETA_DOT]
-    u, v = row[:, k.O_NET_SLIDE], row[:, k.O_SLIP_V]
+    theta, omega = row[:, lay.STATUS_THETA], row[:, lay.STATUS_THETA_DOT]
+    u, v = row[:, lay.STATUS_NET_SLIDE], row[:, lay.STATUS_SLIP_V]
     moving = theta != 0.0
     assert moving.sum() > 100 and np.ptp(u) > 1e-3  # rocks and slides
     sigma = np.where(theta >= 0.0, 1.0, -1.0)
     b, h = block.b, block.h
     x = u - sigma * b + sigma * b * np.cos(theta) - h * np.sin(theta)
     x_dot = v - sigma * b * np.sin(theta) * omega - h * np.cos(theta) * omega
-    np.testing.assert_allclose(row[:, k.O_X], x, rtol=0.0, atol=1e-12)
-    np.testing.assert_allclose(row[:, k.O_X_DOT], x_dot, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(row[:, lay.STATUS_X], x, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(row[:, lay.STATUS_X_DOT], x_dot, rtol=0.0, atol=1e-12)

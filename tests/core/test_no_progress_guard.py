@@ -21,9 +21,9 @@ import pytest
 
 from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import parameter_vector
-from rocking_monitor.core.kernels.integrator import EVENT_COLS, OUT_COLS, advance
-from rocking_monitor.core.kernels.monitor_kernel import CNT_STALLS
+from rocking_monitor.core.kernels.integrator import advance
 from rocking_monitor.core.monitor import Monitor, MonitoredObject, MonitorSettings
 from rocking_monitor.core.state import initial_state
 
@@ -32,8 +32,8 @@ BLOCK = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
 
 
 def _advance(st, P, exc, t_end):
-    out = np.zeros((64, OUT_COLS))
-    evlog = np.zeros((64, EVENT_COLS))
+    out = np.zeros((64, lay.SERIES_COLS))
+    evlog = np.zeros((64, lay.EVENT_COLS))
     counters = np.zeros(3, dtype=np.int64)
     status = advance(st, P, exc, t_end, out, evlog, counters, 10 ** 9)
     return status, evlog[:counters[1]]
@@ -47,15 +47,15 @@ def test_non_finite_input_stalls_with_its_reason(where):
     if where == 'excitation':
         exc[1] = np.nan
     else:
-        st[c.S_OMEGA] = np.inf
+        st[lay.S_OMEGA] = np.inf
     status, events = _advance(st, P, exc, 1.0)
-    assert status == 0 and st[c.S_T] == 1.0
-    assert st[c.S_MODE] == c.STALLED and int(st[c.S_FLAGS]) & c.F_STALLED
-    assert st[c.S_STALL_REASON] == c.STALL_NON_FINITE
-    assert events[-1, c.EV_LOG_MODE_TO] == c.STALLED
+    assert status == 0 and st[lay.S_T] == 1.0
+    assert st[lay.S_MODE] == c.STALLED and int(st[lay.S_FLAGS]) & c.F_STALLED
+    assert st[lay.S_STALL_REASON] == c.STALL_NON_FINITE
+    assert events[-1, lay.EV_LOG_MODE_TO] == c.STALLED
     # a stalled object stays frozen: the next call returns at once without moving it
-    theta = st[c.S_THETA]
-    assert _advance(st, P, exc, 2.0)[0] == 0 and st[c.S_T] == 2.0 and st[c.S_THETA] == theta
+    theta = st[lay.S_THETA]
+    assert _advance(st, P, exc, 2.0)[0] == 0 and st[lay.S_T] == 2.0 and st[lay.S_THETA] == theta
 
 
 def test_adaptive_step_that_cannot_succeed_stalls():
@@ -64,21 +64,21 @@ def test_adaptive_step_that_cannot_succeed_stalls():
     exc = Harmonic.paper(BLOCK, A_h=3.0, Omega=10.0).vector()
     st = initial_state(P, exc, theta0=0.3 * BLOCK.psi)
     _advance(st, P, exc, 1.0)
-    assert st[c.S_MODE] == c.STALLED
-    assert st[c.S_STALL_REASON] == c.STALL_STEP_UNDERFLOW
+    assert st[lay.S_MODE] == c.STALLED
+    assert st[lay.S_STALL_REASON] == c.STALL_STEP_UNDERFLOW
 
 
 def test_monitor_restarts_a_stalled_object_at_the_next_sample_and_counts_it():
     mon = Monitor([MonitoredObject('crate', BLOCK)], MonitorSettings(gravity_included=False))
     mon.process(0.00, 0.0, 0.0, 0.0)
     mon.process(0.01, 0.0, 0.0, 0.0)
-    mon.states[0, c.S_MODE] = c.STALLED  # as the guard leaves it
-    mon.states[0, c.S_STALL_REASON] = c.STALL_SAME_INSTANT
+    mon.states[0, lay.S_MODE] = c.STALLED  # as the guard leaves it
+    mon.states[0, lay.S_STALL_REASON] = c.STALL_SAME_INSTANT
     mon.process(0.02, 0.0, 0.0, 0.0)
-    assert mon.states[0, c.S_MODE] == c.REST
-    assert mon.counters.stalls == 1 and mon._counts[CNT_STALLS] == 1
+    assert mon.states[0, lay.S_MODE] == c.REST
+    assert mon.counters.stalls == 1 and mon._counts[lay.CNT_STALLS] == 1
     # the history is kept: the stall shows in the flags from then on
-    assert mon.states[0, c.S_STALL_REASON] == c.STALL_SAME_INSTANT
+    assert mon.states[0, lay.S_STALL_REASON] == c.STALL_SAME_INSTANT
 
 
 # One-line mistakes that make a selector (or a transition) admit the mode whose event has
@@ -187,3 +187,42 @@ def test_a_zeno_point_with_the_settle_rules_off_is_named_and_stopped_soon(height
     assert run.events.t[-1] == pytest.approx(accumulation, rel=1e-6)
     settled = simulate(block, Harmonic(0.0, 1.0), 10.0, theta0=0.5 * block.psi)
     assert settled.final.mode == c.Mode.REST  # with the default rules it settles instead
+
+
+def _demo_deck_from(origins, seconds=10.0, rate=200.0):
+    """Monitors of three blocks on the demo's deck, stamped from each of ``origins`` [s]."""
+    from rocking_monitor.cli.demo import deck_motion
+    t = np.arange(int(seconds * rate)) / rate
+    both = [deck_motion(x) for x in t]
+    f = np.array([b[0] for b in both])
+    w = np.array([b[1] for b in both])
+    objects = [MonitoredObject(f'b{i}', Block(width, 4.0, mu_s=0.35, mu_k=0.3))
+               for i, width in enumerate((1.27, 1.28, 1.3))]
+    out = []
+    for origin in origins:
+        mon = Monitor(objects)
+        mon.process_batch(origin + t, *f.T, *w[:, :2].T, w_z=w[:, 2])
+        out.append(mon)
+    return out
+
+
+EPOCH = 1797927000.0  # [s] a stamp of 2026, as the node's input carries
+
+
+def test_an_epoch_stamp_does_not_stop_ordinary_rocking_as_zeno():
+    """The node's time is the input's stamp, 1.8e9 s since the epoch: a Zeno guard in units
+    of the time's round-off (a million ulps are 0.4 s there) stopped ordinary rocking as
+    ZENO 34 times in 30 s for these three blocks. No stall now, from either origin."""
+    for mon in _demo_deck_from((0.0, EPOCH)):
+        assert mon.counters.stalls == 0
+        assert not np.any(mon.states[:, lay.S_STALL_REASON])
+        assert mon.states[:, lay.S_IMPACTS].min() > 10  # they rock
+
+
+@pytest.mark.xfail(strict=True, reason='open: the model integrates in absolute stamp time, '
+                   'whose round-off at 1.8e9 s (2.4e-7 s) coarsens its event location; '
+                   'the monitor needs a time origin (docs/model.md, Zeno settling)')
+def test_the_same_deck_from_an_epoch_stamp_gives_the_same_impacts():
+    at_zero, at_epoch = _demo_deck_from((0.0, EPOCH))
+    np.testing.assert_array_equal(at_zero.states[:, lay.S_IMPACTS],
+                                  at_epoch.states[:, lay.S_IMPACTS])

@@ -9,6 +9,7 @@ import pytest
 
 from rocking_monitor.core import Block, ModelOptions
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import parameter_vector
 from rocking_monitor.core.kernels.dynamics import rock_slide_accels
 from rocking_monitor.core.schema import OBJECT_TABLE
@@ -88,7 +89,7 @@ def test_printed_friction_changes_only_the_friction_force_by_s_theta_cos():
 
 
 def test_the_spec_equations_are_the_default_and_differ_from_the_printed_ones():
-    assert parameter_vector(BLOCK)[c.P_ROCK_SLIDE_EQS] == c.ROCK_SLIDE_EQS_SPEC
+    assert parameter_vector(BLOCK)[lay.P_ROCK_SLIDE_EQS] == c.ROCK_SLIDE_EQS_SPEC
     b = BLOCK
     args = (1.0, 1.0, 0.1 * b.psi, 0.0, 0.0, b.g, 0.0)
     spec = rock_slide_accels(*args, _params('spec'))

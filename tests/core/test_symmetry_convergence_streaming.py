@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rocking_monitor.core import Block, Harmonic, ModelOptions, Sampled, StreamingModel, simulate
-from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 
 PAPER_BLOCK = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
 
@@ -67,10 +67,10 @@ def test_streaming_equals_batch_bit_for_bit(options):
         model.update(t, a_h, a_v)
     for i, block in enumerate(blocks):
         batch = simulate(block, record, record.t[-1], options)
-        assert model.states[i, c.S_T] == batch.final.t
-        assert model.states[i, c.S_THETA] == batch.final.theta
-        assert model.states[i, c.S_U] == batch.final.u
-        assert model.states[i, c.S_IMPACTS] == batch.final.impacts
+        assert model.states[i, lay.S_T] == batch.final.t
+        assert model.states[i, lay.S_THETA] == batch.final.theta
+        assert model.states[i, lay.S_U] == batch.final.u
+        assert model.states[i, lay.S_IMPACTS] == batch.final.impacts
     assert model.state(0).impacts > 10
 
 

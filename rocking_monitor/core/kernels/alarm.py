@@ -12,20 +12,19 @@ a threshold would raise and clear WARNING several times a second. Alarm-manageme
   clearance) lowered by the relative ``deadband``, so a measure hovering at a threshold does
   not clear it. The level falls to the clearing level.
 
-Arrays: ``rows`` (m, n, OUT_COLS) the monitor's output rows of accepted samples, in order;
+Arrays: ``rows`` (m, n, STATUS_COLS) the monitor's output rows of accepted samples, in order;
 ``clear_objects`` (n, OBJ_COLS) the object rows with the lowered thresholds; ``state``
-(n, A_COLS) carried between calls (``A_LEVEL`` -1 before the first sample); ``levels`` int8
+(n, ALARM_COLS) carried between calls (``ALARM_LEVEL`` -1 before the first sample); ``levels`` int8
 (m, n) receives the annunciated level after each sample; ``changes`` int64 (m * n, 4) the
 changes (sample, object, level, previous level; previous 0 at an object's first sample).
 """
 
 import math
 
+from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.kernels.jit import inline_kernel, kernel
-
-A_LEVEL, A_UP_SINCE, A_DOWN_SINCE = range(3)
-A_COLS = 3
 
 
 @inline_kernel
@@ -46,35 +45,35 @@ def annunciate(rows, clear_objects, on_delay, off_delay, state, levels, changes)
         for i in range(rows.shape[1]):
             row = rows[j, i]
             st = state[i]
-            t = row[k.O_T]
-            raw = int(row[k.O_RISK])
-            level = int(st[A_LEVEL])
+            t = row[lay.STATUS_T]
+            raw = int(row[lay.STATUS_RISK])
+            level = int(st[lay.ALARM_LEVEL])
             if level < 0:
                 level = raw
             elif raw > level:
-                st[A_DOWN_SINCE] = math.nan
-                if raw >= k.RISK_CRITICAL or _held(st, A_UP_SINCE, t, on_delay):
+                st[lay.ALARM_DOWN_SINCE] = math.nan
+                if raw >= c.RISK_CRITICAL or _held(st, lay.ALARM_UP_SINCE, t, on_delay):
                     level = raw
-                    st[A_UP_SINCE] = math.nan
+                    st[lay.ALARM_UP_SINCE] = math.nan
             else:
-                st[A_UP_SINCE] = math.nan
-                clearing, _ = k.risk_level(int(row[k.O_MODE]), row[k.O_ETA],
-                                           row[k.O_THETA_NORM], row[k.O_NET_SLIDE],
+                st[lay.ALARM_UP_SINCE] = math.nan
+                clearing, _ = k.risk_level(int(row[lay.STATUS_MODE]), row[lay.STATUS_ETA],
+                                           row[lay.STATUS_THETA_NORM], row[lay.STATUS_NET_SLIDE],
                                            clear_objects[i])
                 clearing = max(clearing, raw)
                 if clearing < level:
-                    if _held(st, A_DOWN_SINCE, t, off_delay):
+                    if _held(st, lay.ALARM_DOWN_SINCE, t, off_delay):
                         level = clearing
-                        st[A_DOWN_SINCE] = math.nan
+                        st[lay.ALARM_DOWN_SINCE] = math.nan
                 else:
-                    st[A_DOWN_SINCE] = math.nan
-            before = int(st[A_LEVEL])
+                    st[lay.ALARM_DOWN_SINCE] = math.nan
+            before = int(st[lay.ALARM_LEVEL])
             if level != before:
                 changes[count, 0] = j
                 changes[count, 1] = i
                 changes[count, 2] = level
                 changes[count, 3] = max(before, 0)
                 count += 1
-            st[A_LEVEL] = level
+            st[lay.ALARM_LEVEL] = level
             levels[j, i] = level
     return count

@@ -2,6 +2,7 @@
 lift-off. Detection and location are in :mod:`~rocking_monitor.core.kernels.detect`."""
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.impact import apply_impact
 from rocking_monitor.core.kernels.jit import kernel
 from rocking_monitor.core.kernels.transitions import (
@@ -25,14 +26,14 @@ def apply_event(j, mode, sigma, nu, th, om, v, t, burst_t, burst_n, exc, P):
     impact = False
     significant = False
     kind = c.EVENT_TRANSITION
-    if j == c.EV_IMPACT:
+    if j == lay.EV_IMPACT:
         kind = c.EVENT_IMPACT
         impact = True
-        if burst_n == 0 or t - burst_t > P[c.P_BURST_WINDOW]:
+        if burst_n == 0 or t - burst_t > P[lay.P_BURST_WINDOW]:
             burst_t = t
             burst_n = 0
         burst_n += 1
-        significant = abs(om) / (P[c.P_P] * P[c.P_PSI]) >= P[c.P_SIG_IMPACT]
+        significant = abs(om) / (P[lay.P_P] * P[lay.P_PSI]) >= P[lay.P_SIG_IMPACT]
         om2, v2, landed, fallback = apply_impact(sigma, om, v, P)
         th = 0.0  # the impact laws hold at theta = 0; the located residual is ~1e-12 psi
         if fallback:
@@ -43,7 +44,8 @@ def apply_event(j, mode, sigma, nu, th, om, v, t, burst_t, burst_n, exc, P):
             v = v2
             mode, sigma, nu, fl = select_flat(v, t, exc, P)
             flags |= fl
-        elif abs(om2) / (P[c.P_P] * P[c.P_PSI]) < P[c.P_ZENO] or burst_n > P[c.P_MAX_BURST]:
+        elif (abs(om2) / (P[lay.P_P] * P[lay.P_PSI]) < P[lay.P_ZENO]
+              or burst_n > P[lay.P_MAX_BURST]):
             kind = c.EVENT_SETTLE
             flags |= c.F_ZENO_SETTLED
             burst_n = 0
@@ -61,17 +63,17 @@ def apply_event(j, mode, sigma, nu, th, om, v, t, burst_t, burst_n, exc, P):
             else:
                 mode = c.ROCK_SLIDE
                 nu = 1.0 if v2 > 0.0 else -1.0
-    elif j == c.EV_OVERTURN:
+    elif j == lay.EV_OVERTURN:
         mode = c.OVERTURNED
         flags |= c.F_OVERTURNED
-    elif j == c.EV_SLIP_STOP:
+    elif j == lay.EV_SLIP_STOP:
         v = 0.0
         if mode == c.SLIDE:
             mode, sigma, nu, fl = select_flat(0.0, t, exc, P)
         else:
             mode, nu, fl = select_rock_or_rock_slide(sigma, th, om, t, exc, P)
         flags |= fl
-    elif j == c.EV_MARGIN_A:
+    elif j == lay.EV_MARGIN_A:
         if mode == c.REST:
             mode, sigma, nu, fl = select_flat(0.0, t, exc, P)
         else:
@@ -79,7 +81,7 @@ def apply_event(j, mode, sigma, nu, th, om, v, t, burst_t, burst_n, exc, P):
             nu, fl = slip_onset(sigma, th, om, t, exc, P)
         flags |= fl
     else:
-        if P[c.P_OVERTURN] == c.OVERTURN_FLAT and abs(th) > P[c.P_PSI]:
+        if P[lay.P_OVERTURN] == c.OVERTURN_FLAT and abs(th) > P[lay.P_PSI]:
             mode = c.OVERTURNED
             flags |= c.F_OVERTURNED
         else:

@@ -23,6 +23,7 @@ error is a grazing contact with no effect on the motion.
 import math
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 from rocking_monitor.core.kernels.locate import locate, probe, slopes
 from rocking_monitor.core.kernels.stages import deck, stage
@@ -71,7 +72,7 @@ def cubic_extremum(q0, d0, q1, d1, maximum):
 def _flat_margin(j, mode, sigma, nu, v, t, exc, P):
     """Event ``j`` of a full-contact mode at time ``t``: a function of the deck alone."""
     a_h, g_eff, phi_dd = deck(exc, t, P)
-    return stage(mode, sigma, nu, 0.0, 0.0, v, a_h, g_eff, phi_dd, P)[c.G_EV + j]
+    return stage(mode, sigma, nu, 0.0, 0.0, v, a_h, g_eff, phi_dd, P)[lay.G_EV + j]
 
 
 @kernel
@@ -106,17 +107,22 @@ def _golden_dip(j, mode, sigma, nu, v, t, dt, thr, exc, P):
 
 
 @inline_kernel
-def _dip(j, mode, sigma, nu, v, t, dt, g0, d0, g1, d1, gm, cm, thr, band, harmonic, exc, P):
-    """Where inside the step (fraction ``s`` in (0, 1)) to probe event ``j`` for a dip
-    below ``thr`` that the step's end does not show; -1 where nothing suggests one.
-    ``d0``, ``d1`` are the slopes per unit ``s`` (NaN where unknown)."""
+def _dip(j, start, dt, ends, thr, search, exc, P):
+    """Where inside the step of size ``dt`` from ``start`` (a ``StepStart``) (fraction ``s``
+    in (0, 1)) to probe event ``j`` for a dip below ``thr`` that the step's end does not
+    show; -1 where nothing suggests one. ``ends`` is ``(g0, d0, g1, d1, gm, cm)``: the values
+    at the start and end with their slopes per unit ``s`` (NaN where unknown), the lowest
+    stage and its place; ``search`` is ``(band, harmonic)`` (see :func:`find_event`)."""
+    mode, sigma, nu, v, t = start.mode, start.sigma, start.nu, start.v, start.t
+    g0, d0, g1, d1, gm, cm = ends
+    band, harmonic = search
     best_s = -1.0
     best_v = INF
     if gm <= thr and 0.0 < cm < 1.0:
         best_s, best_v = cm, gm
     if mode == c.REST or mode == c.SLIDE:
         # the margins depend on the deck alone: find their minimum exactly
-        if harmonic and j >= c.EV_MARGIN_A and min(g0, g1, gm) < band:
+        if harmonic and j >= lay.EV_MARGIN_A and min(g0, g1, gm) < band:
             s, value = _golden_dip(j, mode, sigma, nu, v, t, dt, thr, exc, P)
             if value <= thr:
                 return s
@@ -150,7 +156,7 @@ def may_cross(j, flat, g0, g1, gm, cm, d0, d1, thr, band, harmonic):
     if g0 <= thr or g1 <= thr or gm <= thr:
         return True
     if flat:
-        return harmonic and j >= c.EV_MARGIN_A and min(g0, g1, gm) < band
+        return harmonic and j >= lay.EV_MARGIN_A and min(g0, g1, gm) < band
     if not math.isnan(d0) and not math.isnan(d1):
         return min(g0, g1) - thr <= 0.15 * (abs(d0) + abs(d1))
     if 0.0 < cm < 1.0 and gm != INF:
@@ -175,44 +181,43 @@ def _parabola_min(g0, gm, cm, g1):
 
 
 @kernel
-def find_event(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, ev0,
-               fresh, tols, band, harmonic, exc, P):
-    """The earliest event inside the step ``r`` of size ``dt`` from ``(th, om, u, v)`` at
-    ``t``: ``(j, dt_j, r_j)`` with the event function ``j`` (``codes.EV_*``; -1 for none),
-    the step size to it and the step there. ``e1`` is the stage at the step's end, ``ev0``
-    the event values at its start, ``fresh`` the functions that start at zero (searched
-    below ``-tol`` on ``g / dt``), ``band`` the margin value [m/s^2] below which a
-    full-contact margin is searched exactly, ``harmonic`` whether ``exc`` is harmonic."""
+def find_event(start, dt, r, e1, ev0, fresh, tols, search, exc, P):
+    """The earliest event inside the step ``r`` of size ``dt`` from ``start`` (a
+    ``StepStart``): ``(j, dt_j, r_j)`` with the event function ``j`` (``layout.EV_*``; -1 for
+    none), the step size to it and the step there. ``e1`` is the stage at the step's end,
+    ``ev0`` the event values at its start, ``fresh`` the functions that start at zero
+    (searched below ``-tol`` on ``g / dt``); ``search`` is ``(band, harmonic)``: the margin
+    value [m/s^2] below which a full-contact margin is searched exactly, and whether ``exc``
+    is harmonic."""
+    sigma, nu = start.sigma, start.nu
     best_j = -1
     best_dt = 2.0 * dt
     best_r = r
-    for j in range(c.N_EVENTS):
-        g1 = e1[c.G_EV + j]
-        gm = r[c.R_MIN + j]
+    for j in range(lay.N_EVENTS):
+        g1 = e1[lay.G_EV + j]
+        gm = r[lay.R_MIN + j]
         g0 = ev0[j]
         if g1 == INF and gm == INF:
             continue
         if not fresh[j] and g0 <= 0.0:
             return j, 0.0, r
         thr = -tols[j] if fresh[j] else 0.0
-        d0, c0 = slopes(j, sigma, nu, k1th, k1om, k1v)
-        d1, c1 = slopes(j, sigma, nu, e1[c.G_DTH], e1[c.G_DOM], e1[c.G_DV])
-        s = _dip(j, mode, sigma, nu, v, t, dt, g0, d0 * dt, g1, d1 * dt, gm,
-                 r[c.R_MIN_AT + j], thr, band, harmonic, exc, P)
+        d0, c0 = slopes(j, sigma, nu, start.k1th, start.k1om, start.k1v)
+        d1, c1 = slopes(j, sigma, nu, e1[lay.G_DTH], e1[lay.G_DOM], e1[lay.G_DV])
+        s = _dip(j, start, dt, (g0, d0 * dt, g1, d1 * dt, gm, r[lay.R_MIN_AT + j]), thr,
+                 search, exc, P)
         b = 0.0
         gb = db = cb = 0.0
         rb = r
         if s > 0.0:
-            gb, db, cb, rb = probe(j, mode, sigma, nu, th, om, u, v, t, s * dt, k1th, k1om,
-                                   k1u, k1v, exc, P)
+            gb, db, cb, rb = probe(j, start, s * dt, exc, P)
             if gb <= thr:
                 b = s * dt
             elif gm <= thr and g1 > thr:
                 # a stage was below zero but its probe is not: scan the step, bounded
                 for k in range(1, SCAN_POINTS):
                     sk = k / SCAN_POINTS
-                    gb, db, cb, rb = probe(j, mode, sigma, nu, th, om, u, v, t, sk * dt,
-                                           k1th, k1om, k1u, k1v, exc, P)
+                    gb, db, cb, rb = probe(j, start, sk * dt, exc, P)
                     if gb <= thr:
                         b = sk * dt
                         break
@@ -224,8 +229,7 @@ def find_event(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1
             rb = r
         if b == 0.0:
             continue
-        dt_j, r_j = locate(j, fresh[j], b, gb, db, cb, rb, mode, sigma, nu, th, om, u, v, t,
-                           k1th, k1om, k1u, k1v, g0, d0, c0, exc, P)
+        dt_j, r_j = locate(j, fresh[j], start, (g0, d0, c0), (b, gb, db, cb, rb), exc, P)
         if dt_j < best_dt:
             best_dt = dt_j
             best_j = j

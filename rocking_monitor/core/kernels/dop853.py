@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.jit import kernel
 from rocking_monitor.core.kernels.stages import deck_inlined as deck
 from rocking_monitor.core.kernels.stages import stage_inlined as stage
@@ -76,12 +76,13 @@ def _combine(K, coef, k):
 
 
 @kernel
-def dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
-    """One DOP853 step of size ``dt`` [s] from ``(th, om, u, v)`` at ``t`` with the first
-    slope known. Returns the same ``codes.N_STEP`` values as ``rk4_step``: the new state, the
-    scaled error norm (``<= 1`` means accept), the minimum of each event function over the
-    interior stages (the last stage, at the step's end, included) and its stage's ``c``, and
-    the deck at ``t + dt``."""
+def dop853_step(s, dt, exc, P):
+    """One DOP853 step of size ``dt`` [s] from the step start ``s`` (a ``StepStart``: the
+    first slope is known). Returns the same ``layout.N_STEP`` values as ``rk4_step``: the new
+    state, the scaled error norm (``<= 1`` means accept), the minimum of each event function
+    over the interior stages (the last stage, at the step's end, included) and its stage's
+    ``c``, and the deck at ``t + dt``."""
+    mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u, k1v = s
     K = np.empty((12, 4))
     K[0, 0] = k1th
     K[0, 1] = k1om
@@ -119,8 +120,8 @@ def dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
             ea, ca = ea_i, _C[i]
         if eb_i < eb:
             eb, cb = eb_i, _C[i]
-    rtol = P[c.P_RTOL]
-    atol = P[c.P_ATOL]
+    rtol = P[lay.P_RTOL]
+    atol = P[lay.P_ATOL]
     th1 = th + dt * _combine(K, _B, 0)
     om1 = om + dt * _combine(K, _B, 1)
     u1 = u + dt * _combine(K, _B, 2)

@@ -8,38 +8,43 @@ sample by sample give bit-identical states.
 
 import numpy as np
 
-from rocking_monitor.core import codes as c
-from rocking_monitor.core.kernels.dynamics import EXC_LEN
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.integrator import advance
 from rocking_monitor.core.kernels.jit import kernel
-
-STROBE_COLS = 5  # t, theta, omega, u, v
 
 
 @kernel
 def run_strobed(st, P, exc, t_end, period, t_ref, strobe, out, evlog, counters, rec_every):
     """Integrate to ``t_end`` [s], storing the state at every ``t_ref + k period``.
 
-    ``counters`` is ``[n_out, n_events, n_strobe]``. Returns 0 when done, 1 when a buffer
+    ``counters`` are the buffers' fills (``BUF_*``). Returns 0 when done, 1 when a buffer
     needs more room (call again to resume).
     """
-    while st[c.S_T] < t_end:
-        k = np.floor((st[c.S_T] - t_ref) / period + 1e-9) + 1.0
+    while st[lay.S_T] < t_end:
+        k = np.floor((st[lay.S_T] - t_ref) / period + 1e-9) + 1.0
         t_next = t_ref + k * period
         hit = t_next <= t_end
         target = t_next if hit else t_end
         if advance(st, P, exc, target, out, evlog, counters, rec_every) != 0:
             return 1
         if hit:
-            n = counters[2]
+            n = counters[lay.BUF_STROBE]
             if n < strobe.shape[0]:
-                strobe[n, 0] = target
-                strobe[n, 1] = st[c.S_THETA]
-                strobe[n, 2] = st[c.S_OMEGA]
-                strobe[n, 3] = st[c.S_U]
-                strobe[n, 4] = st[c.S_V]
-                counters[2] = n + 1
+                strobe[n, lay.STROBE_T] = target
+                strobe[n, lay.STROBE_THETA] = st[lay.S_THETA]
+                strobe[n, lay.STROBE_OMEGA] = st[lay.S_OMEGA]
+                strobe[n, lay.STROBE_U] = st[lay.S_U]
+                strobe[n, lay.STROBE_V] = st[lay.S_V]
+                counters[lay.BUF_STROBE] = n + 1
     return 0
+
+
+@kernel
+def no_buffers():
+    """Empty series and event buffers and their counters: an :func:`advance` that records
+    nothing (the monitor's and the forecast members' steps)."""
+    return (np.zeros((0, lay.SERIES_COLS)), np.zeros((0, lay.EVENT_COLS)),
+            np.zeros(lay.N_BUF, dtype=np.int64))
 
 
 @kernel
@@ -47,16 +52,16 @@ def segment(t0, a_h0, a_v0, t1, a_h1, a_v1, r0=0.0, r1=0.0):
     """Excitation vector of the linear segment between two deck samples (``r``: the deck's
     angular acceleration [rad/s^2], see
     :func:`rocking_monitor.core.kernels.dynamics.deck_accel`)."""
-    exc = np.zeros(EXC_LEN)
-    exc[0] = 1.0
-    exc[1] = t0
-    exc[2] = a_h0
-    exc[3] = a_v0
-    exc[4] = t1
-    exc[5] = a_h1
-    exc[6] = a_v1
-    exc[7] = r0
-    exc[8] = r1
+    exc = np.zeros(lay.EXC_LEN)
+    exc[lay.EXC_KIND] = lay.EXC_SEGMENT
+    exc[lay.EXC_T0] = t0
+    exc[lay.EXC_AH0] = a_h0
+    exc[lay.EXC_AV0] = a_v0
+    exc[lay.EXC_T1] = t1
+    exc[lay.EXC_AH1] = a_h1
+    exc[lay.EXC_AV1] = a_v1
+    exc[lay.EXC_R0] = r0
+    exc[lay.EXC_R1] = r1
     return exc
 
 
@@ -68,8 +73,8 @@ def run_sampled(st, P, ts, a_hs, a_vs, rs, t_end, out, evlog, counters, rec_ever
     needs more room.
     """
     n = ts.shape[0]
-    while st[c.S_T] < t_end:
-        t = st[c.S_T]
+    while st[lay.S_T] < t_end:
+        t = st[lay.S_T]
         if t < ts[0]:
             exc = segment(t, 0.0, 0.0, ts[0], 0.0, 0.0)
             target = min(ts[0], t_end)
@@ -93,9 +98,7 @@ def stream_batch(states, params, t0, a_h0, a_v0, t1, a_h1, a_v1, r0, r1):
     ``states`` (n, N_STATE) and ``params`` (n, N_PARAM); the accelerations are per object
     (arrays of n), as are the deck's angular accelerations ``r0``, ``r1``. Records nothing.
     """
-    out = np.zeros((0, 8))
-    evlog = np.zeros((0, 10))
-    counters = np.zeros(3, dtype=np.int64)
+    out, evlog, counters = no_buffers()
     for i in range(states.shape[0]):
         exc = segment(t0, a_h0[i], a_v0[i], t1, a_h1[i], a_v1[i], r0[i], r1[i])
         advance(states[i], params[i], exc, t1, out, evlog, counters, 1)

@@ -13,9 +13,9 @@ the mode is admissible), so the integrator can test them at every stage of a ste
 import math
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 
-EXC_LEN = 10  # length of an excitation vector (see deck_accel)
 INF = math.inf
 
 
@@ -25,29 +25,35 @@ def deck_accel(exc, t):
     acceleration [m/s^2] and the deck's angular acceleration about the axis normal to the
     rocking plane, in the sense of theta [rad/s^2] (spec §9; zero unless given).
 
-    ``exc`` is an excitation vector of ``EXC_LEN``: ``[0, A_h, w_h, phi_h, A_v, w_v, phi_v,
-    A_r, w_r, phi_r]`` for harmonic motion ``a = A sin(w t + phi)``, or ``[1, t0, a_h0, a_v0,
-    t1, a_h1, a_v1, r0, r1, 0]`` for a linear segment between two samples (streaming and
-    sampled records).
+    ``exc`` is an excitation vector (``layout.EXC_*``): harmonic motion ``a = A sin(w t +
+    phi)`` per channel, or a linear segment between two samples (streaming and sampled
+    records).
     """
-    if exc[0] == 0.0:
-        a_v = exc[4] * math.sin(exc[5] * t + exc[6]) if exc[4] != 0.0 else 0.0
-        phi_dd = exc[7] * math.sin(exc[8] * t + exc[9]) if exc[7] != 0.0 else 0.0
-        return exc[1] * math.sin(exc[2] * t + exc[3]), a_v, phi_dd
-    span = exc[4] - exc[1]
-    w = (t - exc[1]) / span if span > 0.0 else 1.0
-    return (exc[2] + w * (exc[5] - exc[2]), exc[3] + w * (exc[6] - exc[3]),
-            exc[7] + w * (exc[8] - exc[7]))
+    if exc[lay.EXC_KIND] == lay.EXC_HARMONIC:
+        A_v = exc[lay.EXC_A_V]
+        A_r = exc[lay.EXC_A_R]
+        a_v = A_v * math.sin(exc[lay.EXC_W_V] * t + exc[lay.EXC_PHI_V]) if A_v != 0.0 else 0.0
+        phi_dd = (A_r * math.sin(exc[lay.EXC_W_R] * t + exc[lay.EXC_PHI_R]) if A_r != 0.0
+                  else 0.0)
+        return exc[lay.EXC_A_H] * math.sin(exc[lay.EXC_W_H] * t + exc[lay.EXC_PHI_H]), a_v, phi_dd
+    t0 = exc[lay.EXC_T0]
+    span = exc[lay.EXC_T1] - t0
+    w = (t - t0) / span if span > 0.0 else 1.0
+    ah0, av0, r0 = exc[lay.EXC_AH0], exc[lay.EXC_AV0], exc[lay.EXC_R0]
+    return (ah0 + w * (exc[lay.EXC_AH1] - ah0), av0 + w * (exc[lay.EXC_AV1] - av0),
+            r0 + w * (exc[lay.EXC_R1] - r0))
 
 
 @inline_kernel
 def g_eff_rate(exc, t):
     """Time derivative of the effective gravity ``g + a_v`` at ``t`` [s] [m/s^3]; on a linear
     segment its constant slope."""
-    if exc[0] == 0.0:
-        return exc[4] * exc[5] * math.cos(exc[5] * t + exc[6]) if exc[4] != 0.0 else 0.0
-    span = exc[4] - exc[1]
-    return (exc[6] - exc[3]) / span if span > 0.0 else 0.0
+    if exc[lay.EXC_KIND] == lay.EXC_HARMONIC:
+        A_v = exc[lay.EXC_A_V]
+        w_v = exc[lay.EXC_W_V]
+        return A_v * w_v * math.cos(w_v * t + exc[lay.EXC_PHI_V]) if A_v != 0.0 else 0.0
+    span = exc[lay.EXC_T1] - exc[lay.EXC_T0]
+    return (exc[lay.EXC_AV1] - exc[lay.EXC_AV0]) / span if span > 0.0 else 0.0
 
 
 @inline_kernel
@@ -59,8 +65,8 @@ def rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P):
     contact force also carries its resultant ``-phi_dd x (r_cm - r_pivot)``. Returns
     ``(alpha, f_x, f_y)`` with alpha in rad/s^2 (relative to the deck) and forces in m/s^2.
     """
-    R = P[c.P_R]
-    q = P[c.P_PSI] - sigma * theta
+    R = P[lay.P_R]
+    q = P[lay.P_PSI] - sigma * theta
     s = math.sin(q)
     co = math.cos(q)
     # the contact force follows the absolute angular acceleration (relative + the deck's)
@@ -84,12 +90,12 @@ def rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd, P):
     printed equations, see :func:`printed_rock_slide`; the kinematics of the pivot
     (``u_ddot`` from ``x_ddot`` and ``alpha``) stay exact.
     """
-    R = P[c.P_R]
-    mu = P[c.P_MU_K]
-    q = P[c.P_PSI] - sigma * theta
+    R = P[lay.P_R]
+    mu = P[lay.P_MU_K]
+    q = P[lay.P_PSI] - sigma * theta
     s = math.sin(q)
     co = math.cos(q)
-    eqs = P[c.P_ROCK_SLIDE_EQS]
+    eqs = P[lay.P_ROCK_SLIDE_EQS]
     if eqs == c.ROCK_SLIDE_EQS_PRINTED:
         alpha, x_ddot, f_y, normal = printed_rock_slide(sigma, nu, s, co, omega, a_h, g_eff,
                                                         phi_dd, P)
@@ -122,16 +128,16 @@ def printed_rock_slide(sigma, nu, s, co, omega, a_h, g_eff, phi_dd, P):
     friction. The deck's rotation enters as in the spec. Returns ``(alpha, x_ddot, g N /
     D, g N)`` [rad/s^2, m/s^2, m/s^2, m/s^2]; the last decides lift-off.
     """
-    R = P[c.P_R]
-    psi = P[c.P_PSI]
-    mu = P[c.P_MU_K]
+    R = P[lay.P_R]
+    psi = P[lay.P_PSI]
+    mu = P[lay.P_MU_K]
     gamma = 0.75
     # g N: Theta'^2 = omega^2 / (p psi)^2 and g gamma / p^2 = R, so g gamma c Theta'^2 = R c
     # omega^2 / psi^2 (the spec's term is R c omega^2)
     normal = g_eff - R * co * omega * omega / (psi * psi) - R * sigma * s * phi_dd
     den = 1.0 + gamma * s * s + gamma * sigma * nu * mu * co * s
-    p2 = P[c.P_P] * P[c.P_P]
-    scale = normal / (P[c.P_G] * den)  # N / D
+    p2 = P[lay.P_P] * P[lay.P_P]
+    scale = normal / (P[lay.P_G] * den)  # N / D
     alpha = -psi * p2 * sigma * (s + sigma * nu * mu * co) * scale - phi_dd
     x_ddot = -a_h - R * p2 * sigma * nu * mu * co * scale / gamma
     return alpha, x_ddot, normal / den, normal
@@ -145,8 +151,8 @@ def rest_margins(a_h, g_eff, phi_dd, P):
     The event function of REST and the flat-mode selector both use these, so the two can
     never disagree about whether REST holds.
     """
-    k = P[c.P_B] / P[c.P_H]
-    mu_s = P[c.P_MU_S]
+    k = P[lay.P_B] / P[lay.P_H]
+    mu_s = P[lay.P_MU_S]
     sliding = INF if mu_s == INF else mu_s * g_eff - abs(a_h)
     return k * g_eff - abs(tipping_accel(a_h, phi_dd, P)), sliding
 
@@ -158,7 +164,7 @@ def rock_margins(sigma, theta, omega, a_h, g_eff, phi_dd, P):
     the pivot stays stuck on the deck, with the contact force ``f_x`` and the angular
     acceleration [rad/s^2]. Used by ROCK's event functions and by the selector alike."""
     alpha, f_x, f_y = rock_forces(sigma, theta, omega, a_h, g_eff, phi_dd, P)
-    mu_s = P[c.P_MU_S]
+    mu_s = P[lay.P_MU_S]
     friction = INF if mu_s == INF else mu_s * f_y - abs(f_x)
     return friction, f_y, f_x, alpha
 
@@ -181,7 +187,7 @@ def rhs_deck(mode, sigma, nu, theta, omega, v, a_h, g_eff, phi_dd, P):
                                                        phi_dd, P)
         return omega, alpha, v, u_ddot, INF, normal
     if mode == c.SLIDE:
-        return 0.0, 0.0, v, -a_h - nu * P[c.P_MU_K] * g_eff, INF, g_eff
+        return 0.0, 0.0, v, -a_h - nu * P[lay.P_MU_K] * g_eff, INF, g_eff
     if mode == c.REST:
         tipping, sliding = rest_margins(a_h, g_eff, phi_dd, P)
         return 0.0, 0.0, 0.0, 0.0, min(tipping, sliding), g_eff
@@ -194,7 +200,7 @@ def tipping_accel(a_h, phi_dd, P):
     deck's angular acceleration together: ``a_h - 4 R phi_dd / (3 cos psi)`` [m/s^2]."""
     if phi_dd == 0.0:
         return a_h
-    return a_h - 4.0 * P[c.P_R] * phi_dd / (3.0 * math.cos(P[c.P_PSI]))
+    return a_h - 4.0 * P[lay.P_R] * phi_dd / (3.0 * math.cos(P[lay.P_PSI]))
 
 
 @inline_kernel
@@ -205,9 +211,9 @@ def geometric_events(mode, sigma, nu, theta, v, P):
     ``theta_ov - sigma theta`` and ``nu v`` (the slip velocity reaching 0).
     """
     if mode == c.ROCK:
-        return sigma * theta, P[c.P_THETA_OV] - sigma * theta, INF
+        return sigma * theta, P[lay.P_THETA_OV] - sigma * theta, INF
     if mode == c.ROCK_SLIDE:
-        return sigma * theta, P[c.P_THETA_OV] - sigma * theta, nu * v
+        return sigma * theta, P[lay.P_THETA_OV] - sigma * theta, nu * v
     if mode == c.SLIDE:
         return INF, INF, nu * v
     return INF, INF, INF
@@ -238,8 +244,8 @@ def energy_ratio(theta, omega, g_eff, P):
     """
     if g_eff <= 0.0:
         return math.nan
-    R = P[c.P_R]
-    psi = P[c.P_PSI]
+    R = P[lay.P_R]
+    psi = P[lay.P_PSI]
     cpsi = math.cos(psi)
     kinetic = (2.0 / 3.0) * R * omega * omega / g_eff
     return (kinetic + math.cos(psi - abs(theta)) - cpsi) / (1.0 - cpsi)

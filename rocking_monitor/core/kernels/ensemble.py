@@ -9,12 +9,17 @@ Arrays (float64 unless said otherwise; ``M`` members, ``n`` objects, ``K`` futur
 * ``tail`` (p, q): the last ``p`` observed samples, oldest first;
 * ``channels`` of a sample, in order: ``f_x``, ``f_y`` [m/s^2] (deck axes), the vertical
   acceleration ``a_z`` without gravity [m/s^2], then, when the deck's rotation is used,
-  ``w_x``, ``w_y`` (rate [rad/s] or angular acceleration [rad/s^2], as the monitor reads it);
-* ``t_first`` [s]: the time of the first future sample, the others follow every ``dt`` [s];
-* ``states`` (n, N_STATE), ``params`` (n, N_PARAM), ``objects`` (n, OBJ_COLS) and ``last``
-  (n, LAST_COLS): the monitor's objects at the forecast's start (``monitor_kernel``);
-* results ``out`` (M, n, RES_COLS): ``RES_*`` columns; ``fan`` (F, n, L): theta/psi of the
-  first F members every ``fan_every`` future samples (NaN past an early stop).
+  ``w_x``, ``w_y``, ``w_z`` (rate [rad/s] or angular acceleration [rad/s^2], as the monitor
+  reads it), all in deck axes;
+* ``clock`` ``(t0, t_first, dt, horizon)`` [s]: the forecast's start, the time of the first
+  future sample (the others follow every ``dt``) and how far the members run;
+* ``fleet`` ``(states, params, objects, last, deck)``: the monitor's objects at the forecast's
+  start, (n, N_STATE), (n, N_PARAM), (n, OBJ_COLS), (n, LAST_COLS), its deck rotation
+  (DECK_COLS), and ``settings`` (SET_COLS): how the monitor reads its input
+  (``monitor_kernel``); each member steps a sample with the monitor's own input rule, each
+  object excited where it stands (:mod:`deck_input`);
+* results ``out`` (M, n, RES_COLS): ``layout.RES_*`` columns; ``fan`` (F, n, L): theta/psi of
+  the first F members every ``fan_every`` future samples (NaN past an early stop).
 """
 
 import math
@@ -23,29 +28,18 @@ import numpy as np
 from numba import prange
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.kernels.drivers import segment
+from rocking_monitor.core import layout as lay
+from rocking_monitor.core.kernels.deck_input import (
+    deck_alpha,
+    object_input,
+    remember,
+    remember_deck,
+)
+from rocking_monitor.core.kernels.drivers import no_buffers, segment
 from rocking_monitor.core.kernels.dynamics import energy_ratio
 from rocking_monitor.core.kernels.integrator import advance
 from rocking_monitor.core.kernels.jit import kernel, parallel_kernel
-from rocking_monitor.core.kernels.monitor_kernel import (
-    LAST_A_H,
-    LAST_A_V,
-    LAST_PHI_DD,
-    LAST_RATE,
-    OBJ_CLEARANCE,
-    OBJ_COS,
-    OBJ_SIN,
-    RISK_WARNING,
-    ROTATION_ACCEL,
-    ROTATION_OFF,
-    risk_level,
-)
-
-# Result columns per member and object.
-(RES_OVERTURNED, RES_T_OVERTURN, RES_MAX_THETA_NORM, RES_MAX_SLIDE, RES_CLEARANCE,
- RES_WARNING, RES_STALLED, RES_LIFTOFF) = range(8)
-RES_COLS = 8
-CH_FX, CH_FY, CH_AZ, CH_WX, CH_WY = range(5)
+from rocking_monitor.core.kernels.monitor_kernel import risk_level
 
 
 @kernel
@@ -77,29 +71,30 @@ def draw_future(mean, coefs, chol, tail, steps, seed, burn=0, scale=1.0):
 
 
 @kernel
-def run_future(st, P, obj, last, future, t0, t_first, dt, horizon, rotation, res, fan_row,
-               fan_every):
-    """Run one object from state ``st`` (changed in place) at ``t0`` [s] through ``future``
-    up to ``t0 + horizon``; the outcome goes into ``res`` (RES_COLS) and theta/psi every
-    ``fan_every`` samples into ``fan_row`` (when it has room)."""
-    no_out = np.zeros((0, 8))
-    no_log = np.zeros((0, 10))
-    no_count = np.zeros(3, dtype=np.int64)
+def run_future(st, P, obj, last, deck, settings, future, clock, res, fan_row, fan_every):
+    """Run one object from state ``st``, last sample ``last`` and deck rotation ``deck`` (all
+    changed in place) through ``future`` with the monitor's input rule (``settings``,
+    SET_COLS; the future is in deck axes already); ``clock`` is
+    ``(t0, t_first, dt, horizon)`` [s]: the start, the first future sample's time, the
+    sample interval and how far to run. The outcome goes into ``res`` (RES_COLS) and theta/psi
+    every ``fan_every`` samples into ``fan_row`` (when it has room)."""
+    t0, t_first, dt, horizon = clock
+    no_out, no_log, no_count = no_buffers()
     t_end = t0 + horizon
-    cos_y, sin_y = obj[OBJ_COS], obj[OBJ_SIN]
-    clearance = obj[OBJ_CLEARANCE]
-    psi = P[c.P_PSI]
+    clearance = obj[lay.OBJ_CLEARANCE]
+    psi = P[lay.P_PSI]
+    rotation = int(settings[lay.SET_ROTATION])
+    rotating = rotation != c.ROTATION_OFF
+    has_wz = future.shape[1] > lay.CH_WZ
     # the maxima over the horizon only
-    st[c.S_MAX_THETA_NORM] = abs(st[c.S_THETA]) / psi
-    st[c.S_MAX_SLIDE] = abs(st[c.S_U] - st[c.S_U0])
-    res[RES_OVERTURNED] = 0.0
-    res[RES_T_OVERTURN] = math.nan
-    res[RES_CLEARANCE] = 0.0
-    res[RES_WARNING] = 0.0
-    res[RES_STALLED] = 0.0
-    res[RES_LIFTOFF] = 0.0
-    t_prev, ah_prev, av_prev = t0, last[LAST_A_H], last[LAST_A_V]
-    w_prev, r_prev = last[LAST_RATE], last[LAST_PHI_DD]
+    st[lay.S_MAX_THETA_NORM] = abs(st[lay.S_THETA]) / psi
+    st[lay.S_MAX_SLIDE] = abs(st[lay.S_U] - st[lay.S_U0])
+    res[lay.RES_OVERTURNED] = 0.0
+    res[lay.RES_T_OVERTURN] = math.nan
+    res[lay.RES_CLEARANCE] = 0.0
+    res[lay.RES_WARNING] = 0.0
+    res[lay.RES_STALLED] = 0.0
+    res[lay.RES_LIFTOFF] = 0.0
     for j in range(future.shape[0]):
         t = t_first + j * dt
         if t <= t0:
@@ -107,57 +102,62 @@ def run_future(st, P, obj, last, future, t0, t_first, dt, horizon, rotation, res
         if t > t_end:
             t = t_end
         x = future[j]
-        a_h = x[CH_FX] * cos_y + x[CH_FY] * sin_y
-        a_v = x[CH_AZ]
-        r = 0.0
-        w = 0.0
-        if rotation != ROTATION_OFF:
-            w = -(x[CH_WY] * cos_y - x[CH_WX] * sin_y)
-            r = w if rotation == ROTATION_ACCEL else (w - w_prev) / (t - t_prev)
-        mode = int(st[c.S_MODE])
+        w_x = x[lay.CH_WX] if rotating else 0.0
+        w_y = x[lay.CH_WY] if rotating else 0.0
+        w_z = x[lay.CH_WZ] if rotating and has_wz else 0.0
+        alpha = deck_alpha(settings, deck, t - last[lay.LAST_T], w_x, w_y, w_z, True)
+        omega = (w_x, w_y, w_z) if rotation == c.ROTATION_RATE else (0.0, 0.0, 0.0)
+        remember_deck(deck, w_x, w_y, w_z, alpha[0], alpha[1], alpha[2])
+        a_h, a_v, r = object_input(obj, settings, (x[lay.CH_FX], x[lay.CH_FY], x[lay.CH_AZ]),
+                                   omega, alpha)
+        mode = int(st[lay.S_MODE])
         if mode != c.OVERTURNED and mode != c.LIFTOFF and mode != c.STALLED:
-            exc = segment(t_prev, ah_prev, av_prev, t, a_h, a_v, r_prev, r)
+            exc = segment(last[lay.LAST_T], last[lay.LAST_A_H], last[lay.LAST_A_V], t, a_h, a_v,
+                          last[lay.LAST_PHI_DD], r)
             advance(st, P, exc, t, no_out, no_log, no_count, 1)
-        mode = int(st[c.S_MODE])
+        remember(last, t, a_h, a_v, r)
+        mode = int(st[lay.S_MODE])
         if mode == c.OVERTURNED:
-            res[RES_OVERTURNED] = 1.0
-            if math.isnan(res[RES_T_OVERTURN]):
-                res[RES_T_OVERTURN] = st[c.S_T] - t0
+            res[lay.RES_OVERTURNED] = 1.0
+            if math.isnan(res[lay.RES_T_OVERTURN]):
+                res[lay.RES_T_OVERTURN] = st[lay.S_T] - t0
         elif mode == c.LIFTOFF:
-            res[RES_LIFTOFF] = 1.0
+            res[lay.RES_LIFTOFF] = 1.0
         elif mode == c.STALLED:
-            res[RES_STALLED] = 1.0
-        net = st[c.S_U] - st[c.S_U0]
+            res[lay.RES_STALLED] = 1.0
+        net = st[lay.S_U] - st[lay.S_U0]
         if abs(net) >= clearance:
-            res[RES_CLEARANCE] = 1.0
-        if res[RES_WARNING] == 0.0:
-            eta = energy_ratio(st[c.S_THETA], st[c.S_OMEGA], P[c.P_G] + a_v, P)
-            risk, _ = risk_level(mode, eta, st[c.S_THETA] / psi, net, obj)
-            if risk >= RISK_WARNING:
-                res[RES_WARNING] = 1.0
+            res[lay.RES_CLEARANCE] = 1.0
+        if res[lay.RES_WARNING] == 0.0:
+            eta = energy_ratio(st[lay.S_THETA], st[lay.S_OMEGA], P[lay.P_G] + a_v, P)
+            risk, _ = risk_level(mode, eta, st[lay.S_THETA] / psi, net, obj)
+            if risk >= c.RISK_WARNING:
+                res[lay.RES_WARNING] = 1.0
         if fan_every > 0 and j % fan_every == 0 and j // fan_every < fan_row.shape[0]:
-            fan_row[j // fan_every] = st[c.S_THETA] / psi
-        t_prev, ah_prev, av_prev, w_prev, r_prev = t, a_h, a_v, w, r
+            fan_row[j // fan_every] = st[lay.S_THETA] / psi
         if t >= t_end:
             break
-    res[RES_MAX_THETA_NORM] = st[c.S_MAX_THETA_NORM]
-    res[RES_MAX_SLIDE] = st[c.S_MAX_SLIDE]
+    res[lay.RES_MAX_THETA_NORM] = st[lay.S_MAX_THETA_NORM]
+    res[lay.RES_MAX_SLIDE] = st[lay.S_MAX_SLIDE]
 
 
 @parallel_kernel
-def run_ensemble(mean, coefs, chol, tail, t_first, dt, steps, burn, seeds, scales, states,
-                 params, objects, last, t0, horizon, rotation, out, fan, fan_every):
+def run_ensemble(model, clock, steps, burn, seeds, scales, fleet, settings, out, fan,
+                 fan_every):
     """Draw one deck future per seed in ``seeds`` (M,) int64 with its noise scale in
-    ``scales`` (M,) (after ``burn`` samples, see :func:`draw_future`) and run every object
-    through it (see the module docstring); members run in parallel."""
+    ``scales`` (M,) from ``model`` ``(mean, coefs, chol, tail)``: ``steps`` samples after
+    ``burn`` thrown away (see :func:`draw_future`); run every object of ``fleet`` ``(states,
+    params, objects, last, deck)`` through it from a copy of its state (see :func:`run_future` for
+    ``clock`` and ``settings``). Members run in parallel."""
+    mean, coefs, chol, tail = model
+    states, params, objects, last, deck = fleet
     n = states.shape[0]
     for m in prange(seeds.shape[0]):
         future = draw_future(mean, coefs, chol, tail, steps, seeds[m], burn, scales[m])
         for i in range(n):
-            st = states[i].copy()
             fan_row = fan[m, i] if m < fan.shape[0] else np.empty(0)
-            run_future(st, params[i], objects[i], last[i], future, t0, t_first, dt, horizon,
-                       rotation, out[m, i], fan_row, fan_every)
+            run_future(states[i].copy(), params[i], objects[i], last[i].copy(), deck.copy(),
+                       settings, future, clock, out[m, i], fan_row, fan_every)
 
 
 @kernel

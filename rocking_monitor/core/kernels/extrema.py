@@ -11,7 +11,7 @@ event (slip stop) or a mode without slip.
 
 import math
 
-from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.detect import cubic_extremum
 from rocking_monitor.core.kernels.dynamics import energy_ratio_and_rate, g_eff_rate
 from rocking_monitor.core.kernels.jit import kernel
@@ -25,19 +25,21 @@ PEAK_ITERATIONS = 4  # secant steps on the energy ratio's rate (each a real step
 @kernel
 def eta_and_rate(theta, omega, alpha, g_eff, t, exc, P):
     """Energy ratio and its time derivative [1/s] at a rocking state."""
-    psi = P[c.P_PSI]
-    return energy_ratio_and_rate(theta, omega, alpha, g_eff, g_eff_rate(exc, t), P[c.P_R], psi,
+    psi = P[lay.P_PSI]
+    return energy_ratio_and_rate(theta, omega, alpha, g_eff, g_eff_rate(exc, t), P[lay.P_R], psi,
                                  math.cos(psi))
 
 
 @kernel
-def theta_peak(mode, sigma, nu, th, om, al, u, v, t, dt, k1u, k1v, th1, om1, al1, exc, P,
-               max_tn):
-    """Running maximum of ``|theta| / psi`` with the peak inside the step from ``t`` to
-    ``t + dt`` (if ``|theta|`` turns there and would beat ``max_tn``)."""
+def theta_peak(start, dt, end, exc, P, max_tn):
+    """Running maximum of ``|theta| / psi`` with the peak inside the rocking step of size
+    ``dt`` from ``start`` (a ``StepStart``) to ``end`` ``(th1, om1, al1)`` (if ``|theta|``
+    turns there and would beat ``max_tn``)."""
+    sigma, th, om, al = start.sigma, start.th, start.om, start.k1om
+    th1, om1, al1 = end
     if not (sigma * om > 0.0 and sigma * om1 <= 0.0):
         return max_tn
-    psi = P[c.P_PSI]
+    psi = P[lay.P_PSI]
     t_peak = hermite_root(0.0, sigma * om, sigma * al, math.nan, dt, sigma * om1, sigma * al1,
                           math.nan, 0.0)
     s = t_peak / dt
@@ -46,21 +48,22 @@ def theta_peak(mode, sigma, nu, th, om, al, u, v, t, dt, k1u, k1v, th1, om1, al1
     estimate = k0 + s * (k1 + s * (k2 + s * (k3 + s * (k4 + s * k5))))
     if estimate / psi <= max_tn or not (0.0 < t_peak < dt):
         return max_tn
-    r = step(mode, sigma, nu, th, om, u, v, t, t_peak, om, al, k1u, k1v, exc, P)
-    e = stage(mode, sigma, nu, r[c.R_TH], r[c.R_OM], r[c.R_V], r[c.R_AH], r[c.R_G],
-              r[c.R_PHIDD], P)
-    q = sigma * r[c.R_TH]
-    dq = sigma * r[c.R_OM]
-    ddq = sigma * e[c.G_DOM]
+    r = step(start, t_peak, exc, P)
+    e = stage(start.mode, sigma, start.nu, r[lay.R_TH], r[lay.R_OM], r[lay.R_V], r[lay.R_AH],
+              r[lay.R_G], r[lay.R_PHIDD], P)
+    q = sigma * r[lay.R_TH]
+    dq = sigma * r[lay.R_OM]
+    ddq = sigma * e[lay.G_DOM]
     peak = q + dq * dq / (2.0 * -ddq) if ddq < 0.0 else q
     return max(max_tn, peak / psi)
 
 
 @kernel
-def eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, eta0, deta0, eta1,
-             deta1, exc, P, max_eta):
-    """Running maximum of the energy ratio with the peak inside the step (if the ratio
-    turns there and would beat ``max_eta``)."""
+def eta_peak(start, dt, ends, exc, P, max_eta):
+    """Running maximum of the energy ratio with the peak inside the step of size ``dt`` from
+    ``start`` (a ``StepStart``), given the ratio and its rate at both ends ``(eta0, deta0,
+    eta1, deta1)`` (if the ratio turns there and would beat ``max_eta``)."""
+    eta0, deta0, eta1, deta1 = ends
     if not (deta0 > 0.0 and deta1 < 0.0) or math.isnan(eta0) or math.isnan(eta1):
         return max_eta
     s, estimate, curv = cubic_extremum(eta0, deta0 * dt, eta1, deta1 * dt, True)
@@ -69,8 +72,7 @@ def eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, eta0, d
     # the rate's zero by secant steps on real steps from the step's start, the interpolant's
     # curvature only as the first slope: its error at long steps under-reported the peak
     t_a = s * dt
-    eta_a, deta_a = _eta_probe(mode, sigma, nu, th, om, u, v, t, t_a, k1th, k1om, k1u, k1v,
-                               exc, P)
+    eta_a, deta_a = _eta_probe(start, t_a, exc, P)
     ddeta = curv / (dt * dt)
     for _ in range(PEAK_ITERATIONS):
         if not ddeta < 0.0 or deta_a == 0.0:
@@ -78,8 +80,7 @@ def eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, eta0, d
         t_b = min(max(t_a - deta_a / ddeta, 0.0), dt)
         if t_b == t_a:
             break
-        eta_b, deta_b = _eta_probe(mode, sigma, nu, th, om, u, v, t, t_b, k1th, k1om, k1u,
-                                   k1v, exc, P)
+        eta_b, deta_b = _eta_probe(start, t_b, exc, P)
         slope = (deta_b - deta_a) / (t_b - t_a)
         if eta_b >= eta_a or deta_b * deta_b < deta_a * deta_a:
             t_a, eta_a, deta_a = t_b, eta_b, deta_b
@@ -94,9 +95,10 @@ def eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, eta0, d
 
 
 @kernel
-def _eta_probe(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
-    """The energy ratio and its rate [1/s] after a real step of ``dt`` from the step start."""
-    r = step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
-    e = stage(mode, sigma, nu, r[c.R_TH], r[c.R_OM], r[c.R_V], r[c.R_AH], r[c.R_G],
-              r[c.R_PHIDD], P)
-    return eta_and_rate(r[c.R_TH], r[c.R_OM], e[c.G_DOM], r[c.R_G], t + dt, exc, P)
+def _eta_probe(start, dt, exc, P):
+    """The energy ratio and its rate [1/s] after a real step of ``dt`` from ``start``."""
+    r = step(start, dt, exc, P)
+    e = stage(start.mode, start.sigma, start.nu, r[lay.R_TH], r[lay.R_OM], r[lay.R_V],
+              r[lay.R_AH], r[lay.R_G], r[lay.R_PHIDD], P)
+    return eta_and_rate(r[lay.R_TH], r[lay.R_OM], e[lay.G_DOM], r[lay.R_G], start.t + dt, exc,
+                        P)

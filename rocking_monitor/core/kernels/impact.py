@@ -15,13 +15,14 @@ used instead.
 import math
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.jit import kernel
 
 
 @kernel
 def delassus(sigma1, P):
     """Inverse-inertia matrix entries ``(W_tt, W_tn, W_nn)`` per unit mass at O' (§5.1)."""
-    psi = P[c.P_PSI]
+    psi = P[lay.P_PSI]
     s = math.sin(psi)
     co = math.cos(psi)
     return 1.0 + 3.0 * co * co, 3.0 * sigma1 * s * co, 1.0 + 3.0 * s * s
@@ -29,8 +30,8 @@ def delassus(sigma1, P):
 
 @kernel
 def _rotation_change(sigma1, p_t, p_n, P):
-    R = P[c.P_R]
-    return 3.0 * (sigma1 * P[c.P_B] * p_n + P[c.P_H] * p_t) / (R * R)
+    R = P[lay.P_R]
+    return 3.0 * (sigma1 * P[lay.P_B] * p_n + P[lay.P_H] * p_t) / (R * R)
 
 
 @kernel
@@ -38,7 +39,7 @@ def impact_no_slip(sigma1, omega1, v1, P):
     """Plastic impact that stops O' dead: ``P = -W^-1 v0`` (Housner for ``v1 = 0``)."""
     w_tt, w_tn, w_nn = delassus(sigma1, P)
     v_t0 = v1
-    v_n0 = 2.0 * sigma1 * P[c.P_B] * omega1
+    v_n0 = 2.0 * sigma1 * P[lay.P_B] * omega1
     det = w_tt * w_nn - w_tn * w_tn
     p_t = -(w_nn * v_t0 - w_tn * v_n0) / det
     p_n = -(-w_tn * v_t0 + w_tt * v_n0) / det
@@ -54,10 +55,10 @@ def impact_incremental(sigma1, omega1, v1, P):
     reverses; compression ends at ``v_n = 0``.
     """
     w_tt, w_tn, w_nn = delassus(sigma1, P)
-    mu_s = P[c.P_MU_S_IMPACT]
-    mu_k = P[c.P_MU_K_IMPACT]
+    mu_s = P[lay.P_MU_S_IMPACT]
+    mu_k = P[lay.P_MU_K_IMPACT]
     v_t = v1
-    v_n = 2.0 * sigma1 * P[c.P_B] * omega1
+    v_n = 2.0 * sigma1 * P[lay.P_B] * omega1
     p_t = 0.0
     p_n = 0.0
     for _ in range(4):
@@ -102,10 +103,10 @@ def impact_algebraic(sigma1, omega1, v1, e_c, P):
     self-consistent.
     """
     w_tt, w_tn, w_nn = delassus(sigma1, P)
-    mu_s = P[c.P_MU_S_IMPACT]
-    mu_k = P[c.P_MU_K_IMPACT]
+    mu_s = P[lay.P_MU_S_IMPACT]
+    mu_k = P[lay.P_MU_K_IMPACT]
     v_t0 = v1
-    v_n0 = 2.0 * sigma1 * P[c.P_B] * omega1
+    v_n0 = 2.0 * sigma1 * P[lay.P_B] * omega1
     target_n = -(1.0 + e_c) * v_n0
     det = w_tt * w_nn - w_tn * w_tn
     p_t = (w_nn * (-v_t0) - w_tn * target_n) / det
@@ -131,19 +132,19 @@ def impact_algebraic(sigma1, omega1, v1, e_c, P):
 @kernel
 def apply_impact(sigma1, omega1, v1, P):
     """Post-impact ``(omega2, v2, landed_flat, fallback)`` for the configured law (D2, D3)."""
-    law = P[c.P_ROCKING_IMPACT]
+    law = P[lay.P_ROCKING_IMPACT]
     fallback = False
     if law == c.ROCKING_IMPACT_RATIO or law == c.ROCKING_IMPACT_UNDAMPED:
-        omega2 = P[c.P_RATIO] * omega1
+        omega2 = P[lay.P_RATIO] * omega1
         v2 = v1
     elif law == c.ROCKING_IMPACT_PAPER:
-        omega2, v2, ok = impact_algebraic(sigma1, omega1, v1, P[c.P_E_CORNER], P)
+        omega2, v2, ok = impact_algebraic(sigma1, omega1, v1, P[lay.P_E_CORNER], P)
         if not ok:
             omega2, v2 = impact_incremental(sigma1, omega1, v1, P)
             fallback = True
     else:
-        friction = P[c.P_FRICTION_IMPACT]
-        if friction == c.FRICTION_IMPACT_NONE or P[c.P_MU_S_IMPACT] == math.inf:
+        friction = P[lay.P_FRICTION_IMPACT]
+        if friction == c.FRICTION_IMPACT_NONE or P[lay.P_MU_S_IMPACT] == math.inf:
             omega2, v2 = impact_no_slip(sigma1, omega1, v1, P)
         elif friction == c.FRICTION_IMPACT_ALGEBRAIC:
             omega2, v2, ok = impact_algebraic(sigma1, omega1, v1, 0.0, P)
@@ -155,9 +156,9 @@ def apply_impact(sigma1, omega1, v1, P):
     if omega2 * omega1 > 0.0 or omega1 == 0.0:
         return omega2, v2, False, fallback
     # The old corner cannot lift: the block lands flat (§5.2, D14).
-    x_dot1 = v1 - P[c.P_H] * omega1
-    y_dot1 = sigma1 * P[c.P_B] * omega1
-    mu = P[c.P_MU_K_IMPACT]
+    x_dot1 = v1 - P[lay.P_H] * omega1
+    y_dot1 = sigma1 * P[lay.P_B] * omega1
+    mu = P[lay.P_MU_K_IMPACT]
     cut = abs(x_dot1) if mu == math.inf else min(abs(x_dot1), mu * abs(y_dot1))
     x_dot2 = x_dot1 - math.copysign(cut, x_dot1)
     return 0.0, x_dot2, True, fallback

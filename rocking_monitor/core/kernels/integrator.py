@@ -1,6 +1,6 @@
 """Event-locating integration of one block over an interval, compiled.
 
-:func:`advance` integrates a state vector (layout ``codes.S_*``) from its time to a target
+:func:`advance` integrates a state vector (layout ``layout.S_*``) from its time to a target
 time under one excitation vector. Steps are fixed (RK4: the interval is cut into equal steps
 no longer than the step bound, a pure function of the current and target times, so an
 interrupted and resumed run takes the same steps) or adaptive (Dormand-Prince 5(4) or DOP853,
@@ -30,18 +30,18 @@ import math
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.apply import apply_event
 from rocking_monitor.core.kernels.detect import find_event, may_cross
 from rocking_monitor.core.kernels.dop853 import dop853_step
-from rocking_monitor.core.kernels.dynamics import EXC_LEN, energy_ratio, energy_ratio_and_rate
+from rocking_monitor.core.kernels.dynamics import energy_ratio, energy_ratio_and_rate
 from rocking_monitor.core.kernels.extrema import eta_and_rate, eta_peak, theta_peak
 from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 from rocking_monitor.core.kernels.locate import EPS, slopes, tolerance
+from rocking_monitor.core.kernels.records import StepStart
 from rocking_monitor.core.kernels.stages import deck, stage
 from rocking_monitor.core.kernels.steppers import dopri5_step, rk4_step
 
-OUT_COLS = c.OUT_COLS
-EVENT_COLS = c.EVENT_COLS
 # rows one loop turn can add to the series and to the event log (a step or an event, and a
 # stall's closing row): the buffers need this much room at the top of each turn
 ROOM_PER_TURN = 4
@@ -52,31 +52,32 @@ FLAT_BAND = 0.05  # full-contact margins below this share of the deck's scale ar
 def step_bound(exc, P):
     """The longest step [s]: ``P_STEP``, and under harmonic deck motion ``1 / P_EXC_STEPS``
     of the period of its fastest component (so no onset or dip can hide inside a step)."""
-    h = P[c.P_STEP]
-    if exc[0] == 0.0:
+    h = P[lay.P_STEP]
+    if exc[lay.EXC_KIND] == lay.EXC_HARMONIC:
         w = 0.0
-        for k in (1, 4, 7):
+        for k in (lay.EXC_A_H, lay.EXC_A_V, lay.EXC_A_R):
             if exc[k] != 0.0:
-                w = max(w, abs(exc[k + 1]))
+                w = max(w, abs(exc[k + 1]))  # the channel's frequency follows its amplitude
         if w > 0.0:
-            h = min(h, 2.0 * math.pi / (w * P[c.P_EXC_STEPS]))
+            h = min(h, 2.0 * math.pi / (w * P[lay.P_EXC_STEPS]))
     return h
 
 
 @kernel
 def _flat_band(exc, P):
     """Margin [m/s^2] below which full-contact margins are searched exactly in a step."""
-    scale = P[c.P_G]
-    if exc[0] == 0.0:
-        scale += abs(exc[1]) + abs(exc[4]) + abs(exc[7]) * 4.0 * P[c.P_R] / (
-            3.0 * math.cos(P[c.P_PSI]))
+    scale = P[lay.P_G]
+    if exc[lay.EXC_KIND] == lay.EXC_HARMONIC:
+        scale += abs(exc[lay.EXC_A_H]) + abs(exc[lay.EXC_A_V]) + abs(exc[lay.EXC_A_R]) * 4.0 * P[
+            lay.P_R] / (
+            3.0 * math.cos(P[lay.P_PSI]))
     return FLAT_BAND * scale
 
 
 @kernel
 def _append(buf, counters, which, values):
-    """Append ``values`` (a tuple in the buffer's column order: ``codes.OUT_*`` for the
-    series, ``codes.EV_LOG_*`` for the event log) as the next row of ``buf``, whose fill
+    """Append ``values`` (a tuple in the buffer's column order: ``SERIES_*`` for the
+    series, ``EV_LOG_*`` for the event log) as the next row of ``buf``, whose fill
     level is ``counters[which]``; a full buffer takes nothing (the caller checks room)."""
     n = counters[which]
     if n < buf.shape[0]:
@@ -89,13 +90,14 @@ def _append(buf, counters, which, values):
 @kernel
 def _log_event(evlog, counters, t, kind, mode_from, mode_to, th, om_pre, om_post, v_pre,
                v_post, sigma):
-    _append(evlog, counters, 1, (t, float(kind), float(mode_from), float(mode_to), th, om_pre,
-                                 om_post, v_pre, v_post, sigma))
+    _append(evlog, counters, lay.BUF_EVENTS, (t, float(kind), float(mode_from),
+                                              float(mode_to), th, om_pre, om_post, v_pre,
+                                              v_post, sigma))
 
 
 @kernel
 def _record(out, counters, t, th, om, u, v, mode, sigma, nu):
-    _append(out, counters, 0, (t, th, om, u, v, float(mode), sigma, nu))
+    _append(out, counters, lay.BUF_SERIES, (t, th, om, u, v, float(mode), sigma, nu))
 
 
 @kernel
@@ -115,21 +117,20 @@ def _g_rate(harmonic, amp, w, phase, slope, t):
 
 
 @inline_kernel  # in the step loop: the searches (calls passing arrays) run only at a turn
-def _peaks(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, eta0, deta0,
-           g_rate, exc, P, max_tn, max_eta):
+def _peaks(s, dt, r, e1, eta_start, g_rate, exc, P, max_tn, max_eta):
     """The running maxima of ``|theta| / psi`` and the energy ratio over the rocking step
-    ``r`` (stage ``e1`` at its end) of size ``dt``, peaks inside it included; returns them
-    with the energy ratio and its rate at the step's end (the next step's start).
-    ``g_rate`` [m/s^3] is the rate of g' at the step's end."""
-    if sigma * om > 0.0 and sigma * r[c.R_OM] <= 0.0:
-        max_tn = theta_peak(mode, sigma, nu, th, om, k1om, u, v, t, dt, k1u, k1v, r[c.R_TH],
-                            r[c.R_OM], e1[c.G_DOM], exc, P, max_tn)
-    psi = P[c.P_PSI]
-    eta1, deta1 = energy_ratio_and_rate(r[c.R_TH], r[c.R_OM], e1[c.G_DOM], r[c.R_G], g_rate,
-                                        P[c.P_R], psi, math.cos(psi))
+    ``r`` (stage ``e1`` at its end) of size ``dt`` from ``s`` (a ``StepStart``), peaks inside
+    it included; returns them with the energy ratio and its rate at the step's end (the next
+    step's start). ``eta_start`` is ``(eta0, deta0)``, the ratio and its rate at the start,
+    ``g_rate`` [m/s^3] the rate of g' at the step's end."""
+    eta0, deta0 = eta_start
+    if s.sigma * s.om > 0.0 and s.sigma * r[lay.R_OM] <= 0.0:
+        max_tn = theta_peak(s, dt, (r[lay.R_TH], r[lay.R_OM], e1[lay.G_DOM]), exc, P, max_tn)
+    psi = P[lay.P_PSI]
+    eta1, deta1 = energy_ratio_and_rate(r[lay.R_TH], r[lay.R_OM], e1[lay.G_DOM], r[lay.R_G],
+                                        g_rate, P[lay.P_R], psi, math.cos(psi))
     if deta0 > 0.0 and deta1 < 0.0:
-        max_eta = eta_peak(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, eta0,
-                           deta0, eta1, deta1, exc, P, max_eta)
+        max_eta = eta_peak(s, dt, (eta0, deta0, eta1, deta1), exc, P, max_eta)
     if eta1 > max_eta:
         max_eta = eta1
     return max_tn, max_eta, eta1, deta1
@@ -139,37 +140,38 @@ def _peaks(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, et
 def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     """Integrate state ``st`` in place up to ``t_target`` [s] under excitation ``exc``.
 
-    ``out`` (rows of ``OUT_COLS``) receives the state after every ``rec_every``-th step and at
+    ``out`` (rows of ``SERIES_COLS``) receives the state after every ``rec_every``-th step and at
     every event, ``evlog`` (rows of ``EVENT_COLS``) every impact and transition; ``counters``
-    holds their fill levels ``[n_out, n_events]``. Pass zero-row arrays to record nothing.
+    holds their fill levels (``BUF_SERIES``, ``BUF_EVENTS``). Pass zero-row arrays
+    (:func:`drivers.no_buffers`) to record nothing.
     Returns 0 when ``t_target`` was reached (or the object is frozen: overturned, lifted off
     or stalled), 1 when it stopped early (at a step boundary) because a buffer is nearly
     full: enlarge it and call again.
     """
-    t = st[c.S_T]
-    th = st[c.S_THETA]
-    om = st[c.S_OMEGA]
-    u = st[c.S_U]
-    v = st[c.S_V]
-    mode = int(st[c.S_MODE])
-    sigma = st[c.S_SIGMA]
-    nu = st[c.S_NU]
-    impacts = st[c.S_IMPACTS]
-    sig_impacts = st[c.S_SIG_IMPACTS]
-    flags = int(st[c.S_FLAGS])
-    max_tn = st[c.S_MAX_THETA_NORM]
-    max_eta = st[c.S_MAX_ETA]
-    max_slide = st[c.S_MAX_SLIDE]
-    u0 = st[c.S_U0]
-    t_event = st[c.S_EVENT_T]
-    dt_next = st[c.S_DT_NEXT]
-    steps = int(st[c.S_STEPS])
-    burst_t = st[c.S_BURST_T]
-    burst_n = int(st[c.S_BURST_N])
-    psi = P[c.P_PSI]
-    adaptive = P[c.P_METHOD] != c.METHOD_RK4
+    t = st[lay.S_T]
+    th = st[lay.S_THETA]
+    om = st[lay.S_OMEGA]
+    u = st[lay.S_U]
+    v = st[lay.S_V]
+    mode = int(st[lay.S_MODE])
+    sigma = st[lay.S_SIGMA]
+    nu = st[lay.S_NU]
+    impacts = st[lay.S_IMPACTS]
+    sig_impacts = st[lay.S_SIG_IMPACTS]
+    flags = int(st[lay.S_FLAGS])
+    max_tn = st[lay.S_MAX_THETA_NORM]
+    max_eta = st[lay.S_MAX_ETA]
+    max_slide = st[lay.S_MAX_SLIDE]
+    u0 = st[lay.S_U0]
+    t_event = st[lay.S_EVENT_T]
+    dt_next = st[lay.S_DT_NEXT]
+    steps = int(st[lay.S_STEPS])
+    burst_t = st[lay.S_BURST_T]
+    burst_n = int(st[lay.S_BURST_N])
+    psi = P[lay.P_PSI]
+    adaptive = P[lay.P_METHOD] != c.METHOD_RK4
     # step-size control (Hairer): the factor is err^(-1/(order of the error estimate + 1))
-    dop853 = P[c.P_METHOD] == c.METHOD_DOP853
+    dop853 = P[lay.P_METHOD] == c.METHOD_DOP853
     grow_max = 10.0 if dop853 else 5.0
     recording = out.shape[0] > 0
     logging = evlog.shape[0] > 0
@@ -185,29 +187,30 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             th + om + u + v + t)):
         stall = c.STALL_NON_FINITE
     h_max = step_bound(exc, P)
-    harmonic = exc[0] == 0.0
+    harmonic = exc[lay.EXC_KIND] == lay.EXC_HARMONIC
     # the rate of g' = g + a_v, for the energy ratio's rate (see dynamics.g_eff_rate)
-    av_rate_amp = exc[4] * exc[5] if harmonic else 0.0
-    av_w = exc[5] if harmonic else 0.0
-    av_phase = exc[6] if harmonic else 0.0
-    av_slope = 0.0 if harmonic or exc[4] <= exc[1] else (exc[6] - exc[3]) / (exc[4] - exc[1])
+    av_rate_amp = exc[lay.EXC_A_V] * exc[lay.EXC_W_V] if harmonic else 0.0
+    av_w = exc[lay.EXC_W_V] if harmonic else 0.0
+    av_phase = exc[lay.EXC_PHI_V] if harmonic else 0.0
+    av_slope = 0.0 if harmonic or exc[lay.EXC_T1] <= exc[lay.EXC_T0] else (
+        exc[lay.EXC_AV1] - exc[lay.EXC_AV0]) / (exc[lay.EXC_T1] - exc[lay.EXC_T0])
     band = _flat_band(exc, P)
     # a bound on the loop: the steps the interval needs, with room for every event
     span = max(t_target - t, 0.0)
     max_turns = 100000 + 64 * int(min(span / h_max, 1e9)) if stall == 0 else 0
     # event values at the step start, at its end, the tolerances
-    work = np.zeros((3, c.N_EVENTS))
+    work = np.zeros((3, lay.N_EVENTS))
     ev0 = work[0]
     ev1 = work[1]
     tols = work[2]
-    fresh = np.zeros(c.N_EVENTS, dtype=np.bool_)
-    for j in range(c.N_EVENTS):
+    fresh = np.zeros(lay.N_EVENTS, dtype=np.bool_)
+    for j in range(lay.N_EVENTS):
         tols[j] = tolerance(j, P)
     restart = True
     rejected = False
     rejections = 0
     same_instant = 0
-    zeno_run = 0  # impacts in a row closer together than ZENO_RESOLUTION_ULPS of round-off
+    zeno_run = 0  # impacts in a row closer together than ZENO_INTERVAL (or the round-off)
     last_impact_t = -math.inf
     turns = 0
     k1th = k1om = k1u = k1v = 0.0
@@ -223,17 +226,17 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
         if restart:
             a_h0, g_eff0, phi_dd0 = deck(exc, t, P)
             e = stage(mode, sigma, nu, th, om, v, a_h0, g_eff0, phi_dd0, P)
-            k1th, k1om, k1u, k1v = e[c.G_DTH], e[c.G_DOM], e[c.G_DU], e[c.G_DV]
-            for j in range(c.N_EVENTS):
-                ev0[j] = e[c.G_EV + j]
+            k1th, k1om, k1u, k1v = e[lay.G_DTH], e[lay.G_DOM], e[lay.G_DU], e[lay.G_DV]
+            for j in range(lay.N_EVENTS):
+                ev0[j] = e[lay.G_EV + j]
                 fresh[j] = abs(ev0[j]) <= tols[j]
             if rocking:
                 eta0, deta0 = eta_and_rate(th, om, k1om, g_eff0, t, exc, P)
             restart = False
-        if recording and counters[0] + room > out.shape[0]:
+        if recording and counters[lay.BUF_SERIES] + room > out.shape[0]:
             status = 1
             break
-        if logging and counters[1] + room > evlog.shape[0]:
+        if logging and counters[lay.BUF_EVENTS] + room > evlog.shape[0]:
             status = 1
             break
         remaining = t_target - t
@@ -244,14 +247,13 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 stall = c.STALL_STEP_UNDERFLOW
                 break
             # the steppers called directly, as RK4 below: through `step` DOP853 is 8 % slower
+            start = StepStart(mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u, k1v)
             if dop853:
-                r = dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v,
-                                exc, P)
+                r = dop853_step(start, dt, exc, P)
             else:
-                r = dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v,
-                                exc, P)
-            err = r[c.R_ERR]
-            if not math.isfinite(err + r[c.R_TH] + r[c.R_OM] + r[c.R_U] + r[c.R_V]):
+                r = dopri5_step(start, dt, exc, P)
+            err = r[lay.R_ERR]
+            if not math.isfinite(err + r[lay.R_TH] + r[lay.R_OM] + r[lay.R_U] + r[lay.R_V]):
                 err = math.inf  # a non-finite trial is rejected like an inaccurate one
             if err > 1.0:
                 rejections += 1
@@ -279,19 +281,20 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             n = math.ceil(remaining / h_max * (1.0 - 1e-12))
             dt = remaining / max(n, 1)
             # called directly: through the method dispatch of `step` RK4 runs at half speed
-            r = rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
-            if not math.isfinite(r[c.R_TH] + r[c.R_OM] + r[c.R_U] + r[c.R_V]):
+            start = StepStart(mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u, k1v)
+            r = rk4_step(start, dt, exc, P)
+            if not math.isfinite(r[lay.R_TH] + r[lay.R_OM] + r[lay.R_U] + r[lay.R_V]):
                 stall = c.STALL_NON_FINITE
                 break
         t1 = t_target if dt == remaining else t + dt
-        e1 = stage(mode, sigma, nu, r[c.R_TH], r[c.R_OM], r[c.R_V], r[c.R_AH], r[c.R_G],
-                   r[c.R_PHIDD], P)
+        e1 = stage(mode, sigma, nu, r[lay.R_TH], r[lay.R_OM], r[lay.R_V], r[lay.R_AH], r[lay.R_G],
+                   r[lay.R_PHIDD], P)
         # the full search only where the cheap scalar test says an event may be inside
         look = False
-        for j in range(c.N_EVENTS):
+        for j in range(lay.N_EVENTS):
             d0 = slopes(j, sigma, nu, k1th, k1om, k1v)[0]
-            d1 = slopes(j, sigma, nu, e1[c.G_DTH], e1[c.G_DOM], e1[c.G_DV])[0]
-            if may_cross(j, flat, ev0[j], e1[c.G_EV + j], r[c.R_MIN + j], r[c.R_MIN_AT + j],
+            d1 = slopes(j, sigma, nu, e1[lay.G_DTH], e1[lay.G_DOM], e1[lay.G_DV])[0]
+            if may_cross(j, flat, ev0[j], e1[lay.G_EV + j], r[lay.R_MIN + j], r[lay.R_MIN_AT + j],
                          d0 * dt, d1 * dt, -tols[j] if fresh[j] else 0.0, band, harmonic):
                 look = True
                 break
@@ -299,24 +302,23 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
         best_dt = 0.0
         best_r = r
         if look:
-            best_j, best_dt, best_r = find_event(mode, sigma, nu, th, om, u, v, t, dt, k1th,
-                                                 k1om, k1u, k1v, r, e1, ev0, fresh, tols,
-                                                 band, harmonic, exc, P)
+            best_j, best_dt, best_r = find_event(start, dt, r, e1, ev0, fresh, tols,
+                                                 (band, harmonic), exc, P)
 
         if best_j < 0:
             if rocking:
                 max_tn, max_eta, eta0, deta0 = _peaks(
-                    mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, r, e1, eta0,
-                    deta0, _g_rate(harmonic, av_rate_amp, av_w, av_phase, av_slope, t1), exc, P,
+                    start, dt, r, e1, (eta0, deta0),
+                    _g_rate(harmonic, av_rate_amp, av_w, av_phase, av_slope, t1), exc, P,
                     max_tn, max_eta)
             t = t1
-            th = r[c.R_TH]
-            om = r[c.R_OM]
-            u = r[c.R_U]
-            v = r[c.R_V]
-            k1th, k1om, k1u, k1v = e1[c.G_DTH], e1[c.G_DOM], e1[c.G_DU], e1[c.G_DV]
-            for j in range(c.N_EVENTS):
-                ev1[j] = e1[c.G_EV + j]
+            th = r[lay.R_TH]
+            om = r[lay.R_OM]
+            u = r[lay.R_U]
+            v = r[lay.R_V]
+            k1th, k1om, k1u, k1v = e1[lay.G_DTH], e1[lay.G_DOM], e1[lay.G_DU], e1[lay.G_DV]
+            for j in range(lay.N_EVENTS):
+                ev1[j] = e1[lay.G_EV + j]
                 fresh[j] = fresh[j] and abs(ev1[j]) <= tols[j]
                 ev0[j] = ev1[j]
             steps += 1
@@ -336,18 +338,17 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             dt_next = min(dt_next, dt)
         if best_dt > 0.0:
             if rocking:
-                eb = stage(mode, sigma, nu, best_r[c.R_TH], best_r[c.R_OM], best_r[c.R_V],
-                           best_r[c.R_AH], best_r[c.R_G], best_r[c.R_PHIDD], P)
+                eb = stage(mode, sigma, nu, best_r[lay.R_TH], best_r[lay.R_OM], best_r[lay.R_V],
+                           best_r[lay.R_AH], best_r[lay.R_G], best_r[lay.R_PHIDD], P)
                 max_tn, max_eta, _, _ = _peaks(
-                    mode, sigma, nu, th, om, u, v, t, best_dt, k1th, k1om, k1u, k1v, best_r,
-                    eb, eta0, deta0,
+                    start, best_dt, best_r, eb, (eta0, deta0),
                     _g_rate(harmonic, av_rate_amp, av_w, av_phase, av_slope, t + best_dt),
                     exc, P, max_tn, max_eta)
             t = t + best_dt
-            th = best_r[c.R_TH]
-            om = best_r[c.R_OM]
-            u = best_r[c.R_U]
-            v = best_r[c.R_V]
+            th = best_r[lay.R_TH]
+            om = best_r[lay.R_OM]
+            u = best_r[lay.R_U]
+            v = best_r[lay.R_V]
         tn = abs(th) / psi
         if tn > max_tn:
             max_tn = tn
@@ -375,7 +376,8 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             impacts += 1
             if significant:
                 sig_impacts += 1
-            if t - last_impact_t <= c.ZENO_RESOLUTION_ULPS * EPS * max(1.0, abs(t)):
+            if t - last_impact_t <= max(c.ZENO_INTERVAL,
+                                        c.ZENO_RESOLUTION_ULPS * EPS * abs(t)):
                 zeno_run += 1
             else:
                 zeno_run = 0
@@ -408,29 +410,29 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
             _record(out, counters, t, th, om, u, v, c.STALLED, sigma, nu)
         mode = c.STALLED
         flags |= c.F_STALLED
-        st[c.S_STALL_REASON] = stall
+        st[lay.S_STALL_REASON] = stall
         t_event = t
         t = max(t, t_target) if math.isfinite(t_target) else t
-    st[c.S_T] = t if status == 1 else max(t, t_target)
-    st[c.S_THETA] = th
-    st[c.S_OMEGA] = om
-    st[c.S_U] = u
-    st[c.S_V] = v
-    st[c.S_MODE] = mode
-    st[c.S_SIGMA] = sigma
-    st[c.S_NU] = nu
-    st[c.S_IMPACTS] = impacts
-    st[c.S_SIG_IMPACTS] = sig_impacts
-    st[c.S_FLAGS] = flags
-    st[c.S_MAX_THETA_NORM] = max_tn
-    st[c.S_MAX_ETA] = max_eta
-    st[c.S_MAX_SLIDE] = max_slide
-    st[c.S_EVENT_T] = t_event
-    st[c.S_DT_NEXT] = dt_next
-    st[c.S_STEPS] = steps
-    st[c.S_BURST_T] = burst_t
-    st[c.S_BURST_N] = burst_n
+    st[lay.S_T] = t if status == 1 else max(t, t_target)
+    st[lay.S_THETA] = th
+    st[lay.S_OMEGA] = om
+    st[lay.S_U] = u
+    st[lay.S_V] = v
+    st[lay.S_MODE] = mode
+    st[lay.S_SIGMA] = sigma
+    st[lay.S_NU] = nu
+    st[lay.S_IMPACTS] = impacts
+    st[lay.S_SIG_IMPACTS] = sig_impacts
+    st[lay.S_FLAGS] = flags
+    st[lay.S_MAX_THETA_NORM] = max_tn
+    st[lay.S_MAX_ETA] = max_eta
+    st[lay.S_MAX_SLIDE] = max_slide
+    st[lay.S_EVENT_T] = t_event
+    st[lay.S_DT_NEXT] = dt_next
+    st[lay.S_STEPS] = steps
+    st[lay.S_BURST_T] = burst_t
+    st[lay.S_BURST_N] = burst_n
     return status
 
 
-__all__ = ['EXC_LEN', 'EVENT_COLS', 'OUT_COLS', 'ROOM_PER_TURN', 'advance', 'step_bound']
+__all__ = ['ROOM_PER_TURN', 'advance', 'step_bound']

@@ -9,7 +9,7 @@ root of the Hermite interpolant of the bracket's ends; otherwise, and for *fresh
 
 import math
 
-from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 from rocking_monitor.core.kernels.stages import stage
 from rocking_monitor.core.kernels.steppers import step
@@ -22,34 +22,35 @@ def slopes(j, sigma, nu, dth, dom, dv):
     """First and second time derivatives of event function ``j`` (``codes.EV_*``) from the
     state derivatives; NaN where the stage does not give them (the force margins, the slip
     stop's curvature)."""
-    if j == c.EV_IMPACT:
+    if j == lay.EV_IMPACT:
         return sigma * dth, sigma * dom
-    if j == c.EV_OVERTURN:
+    if j == lay.EV_OVERTURN:
         return -sigma * dth, -sigma * dom
-    if j == c.EV_SLIP_STOP:
+    if j == lay.EV_SLIP_STOP:
         return nu * dv, math.nan
     return math.nan, math.nan
 
 
 @kernel
-def probe(j, mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
-    """A real step of size ``dt`` from the step start: event ``j``'s value, first and second
-    derivatives at its end, and the step's result (``codes.R_*``)."""
-    r = step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
-    e = stage(mode, sigma, nu, r[c.R_TH], r[c.R_OM], r[c.R_V], r[c.R_AH], r[c.R_G],
-              r[c.R_PHIDD], P)
-    d1, d2 = slopes(j, sigma, nu, e[c.G_DTH], e[c.G_DOM], e[c.G_DV])
-    return e[c.G_EV + j], d1, d2, r
+def probe(j, s, dt, exc, P):
+    """A real step of size ``dt`` from the step start ``s`` (a ``StepStart``): event ``j``'s
+    value, first and second derivatives at its end, and the step's result (``layout.R_*``)."""
+    mode, sigma, nu = s.mode, s.sigma, s.nu
+    r = step(s, dt, exc, P)
+    e = stage(mode, sigma, nu, r[lay.R_TH], r[lay.R_OM], r[lay.R_V], r[lay.R_AH], r[lay.R_G],
+              r[lay.R_PHIDD], P)
+    d1, d2 = slopes(j, sigma, nu, e[lay.G_DTH], e[lay.G_DOM], e[lay.G_DV])
+    return e[lay.G_EV + j], d1, d2, r
 
 
 @kernel
 def tolerance(j, P):
     """Event tolerance of function ``j``: rad, m/s or m/s^2."""
-    if j <= c.EV_OVERTURN:
-        return P[c.P_THETA_TOL]
-    if j == c.EV_SLIP_STOP:
-        return P[c.P_V_TOL]
-    return P[c.P_F_TOL]
+    if j <= lay.EV_OVERTURN:
+        return P[lay.P_THETA_TOL]
+    if j == lay.EV_SLIP_STOP:
+        return P[lay.P_V_TOL]
+    return P[lay.P_F_TOL]
 
 
 @kernel
@@ -105,20 +106,21 @@ def hermite_root(a, ga, da, ca, b, gb, db, cb, target):
 
 
 @kernel
-def locate(j, fresh, b, gb, db, cb, rb, mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u,
-           k1v, g0, d0, c0, exc, P):
+def locate(j, fresh, s, ev_start, ev_end, exc, P):
     """Step size in ``(0, b]`` at which event ``j`` crosses zero, on the crossed side, and
-    the step's result there.
+    the step's result there, for a step from ``s`` (a ``StepStart``).
 
-    ``gb <= 0`` is the event value at ``b``, ``db``, ``cb`` its first and second derivatives
-    and ``rb`` the step to ``b``; ``g0 > 0``, ``d0``, ``c0`` the same at 0 (unused when
-    fresh). Where both slopes are known each trial is the root of the Hermite interpolant on
-    the bracket, aimed half a tolerance past zero: one or two real steps locate an impact. A
-    fresh function is searched on ``g(dt) / dt``, which removes its trivial root at 0.
-    At most 200 trials.
+    ``ev_end`` is ``(b, gb, db, cb, rb)``: ``gb <= 0`` the event value at ``b``, ``db``,
+    ``cb`` its first and second derivatives and ``rb`` the step to ``b``; ``ev_start`` is
+    ``(g0, d0, c0)``, the same at 0 with ``g0 > 0`` (unused when fresh). Where both slopes
+    are known each trial is the root of the Hermite interpolant on the bracket, aimed half a
+    tolerance past zero: one or two real steps locate an impact. A fresh function is searched
+    on ``g(dt) / dt``, which removes its trivial root at 0. At most 200 trials.
     """
+    b, gb, db, cb, rb = ev_end
+    g0, d0, c0 = ev_start
     tol = tolerance(j, P)
-    t_eps = 16.0 * EPS * max(1.0, abs(t))
+    t_eps = 16.0 * EPS * max(1.0, abs(s.t))
     a = 0.0
     da = d0
     ca = c0
@@ -152,8 +154,7 @@ def locate(j, fresh, b, gb, db, cb, rb, mode, sigma, nu, th, om, u, v, t, k1th, 
             m = 0.5 * (a + b)
         if not (a < m < b):
             m = 0.5 * (a + b)
-        gm, dm, cm, rm = probe(j, mode, sigma, nu, th, om, u, v, t, m, k1th, k1om, k1u, k1v,
-                               exc, P)
+        gm, dm, cm, rm = probe(j, s, m, exc, P)
         qm = gm / m if fresh else gm
         if qm <= 0.0:
             b = m

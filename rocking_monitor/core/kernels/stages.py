@@ -7,7 +7,7 @@ step's cost. Inlining everywhere would triple the cold compile time for no measu
 in the other steppers.
 """
 
-from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.dynamics import deck_accel, geometric_events, rhs_deck
 from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 
@@ -15,7 +15,7 @@ from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 def _deck(exc, t, P):
     """Deck ``(a_h, g_eff, phi_dd)`` at time ``t`` [s] (m/s^2, m/s^2, rad/s^2)."""
     a_h, a_v, phi_dd = deck_accel(exc, t)
-    return a_h, P[c.P_G] + a_v, phi_dd
+    return a_h, P[lay.P_G] + a_v, phi_dd
 
 
 def _stage(mode, sigma, nu, th, om, v, a_h, g_eff, phi_dd, P):

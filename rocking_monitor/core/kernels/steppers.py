@@ -9,18 +9,20 @@ margin A and force margin B (see :func:`rocking_monitor.core.kernels.dynamics.rh
 import math
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.dop853 import dop853_step
 from rocking_monitor.core.kernels.jit import kernel
 from rocking_monitor.core.kernels.stages import deck, stage
 
 
 @kernel
-def rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
-    """Classic RK4 step of size ``dt`` from ``(th, om, u, v)`` at ``t`` with ``k1`` known.
+def rk4_step(s, dt, exc, P):
+    """Classic RK4 step of size ``dt`` from the step start ``s`` (a ``StepStart``).
 
     Returns the new state, an error estimate (always 0), the minimum of each event function
-    over the two midpoint stages and where (0.5), and the deck at ``t + dt`` (``codes.R_*``).
+    over the two midpoint stages and where (0.5), and the deck at ``t + dt`` (``layout.R_*``).
     """
+    mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u, k1v = s
     hh = 0.5 * dt
     ah_m, g_m, r_m = deck(exc, t + hh, P)  # both midpoint stages share it
     ah_1, g_1, r_1 = deck(exc, t + dt, P)
@@ -54,9 +56,10 @@ _E1, _E3, _E4, _E5, _E6, _E7 = (71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0,
 
 
 @kernel
-def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
+def dopri5_step(s, dt, exc, P):
     """Dormand-Prince 5(4) step; returns the 5th-order state, the scaled error norm
     (``<= 1`` means accept, with ``P_RTOL``/``P_ATOL``) and the interior event minima."""
+    mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u, k1v = s
     x1, y1, z1, w1 = k1th, k1om, k1u, k1v
     ah_1, g_1, r_1 = deck(exc, t + dt, P)
     ah2, g2, r2 = deck(exc, t + _C2 * dt, P)
@@ -86,8 +89,8 @@ def dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc,
     u1 = u + dt * (_B1 * z1 + _B3 * z3 + _B4 * z4 + _B5 * z5 + _B6 * z6)
     v1 = v + dt * (_B1 * w1 + _B3 * w3 + _B4 * w4 + _B5 * w5 + _B6 * w6)
     x7, y7, z7, w7, _, _, _, _, _ = stage(mode, sigma, nu, th1, om1, v1, ah_1, g_1, r_1, P)
-    rtol = P[c.P_RTOL]
-    atol = P[c.P_ATOL]
+    rtol = P[lay.P_RTOL]
+    atol = P[lay.P_ATOL]
     err = 0.0
     for e, y0, yn in (
         (_E1 * x1 + _E3 * x3 + _E4 * x4 + _E5 * x5 + _E6 * x6 + _E7 * x7, th, th1),
@@ -121,11 +124,12 @@ def _min_at(g2, g3, g4, g5):
 
 
 @kernel
-def step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P):
-    """One step with the configured method (``P_METHOD``)."""
-    method = P[c.P_METHOD]
+def step(s, dt, exc, P):
+    """One step of size ``dt`` [s] from ``s`` (a ``StepStart``) with the configured method
+    (``P_METHOD``)."""
+    method = P[lay.P_METHOD]
     if method == c.METHOD_DOPRI5:
-        return dopri5_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
+        return dopri5_step(s, dt, exc, P)
     if method == c.METHOD_DOP853:
-        return dop853_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
-    return rk4_step(mode, sigma, nu, th, om, u, v, t, dt, k1th, k1om, k1u, k1v, exc, P)
+        return dop853_step(s, dt, exc, P)
+    return rk4_step(s, dt, exc, P)

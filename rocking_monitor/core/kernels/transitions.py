@@ -10,6 +10,7 @@ once (the integrator's no-progress guard, D16, catches what is left).
 
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.dynamics import (
     deck_accel,
     rest_margins,
@@ -34,7 +35,7 @@ def _sign(x):
 def _rest_margins_at(t, exc, P):
     """REST's (tipping, sliding) margins [m/s^2] under the deck at time ``t`` [s]."""
     a_h, a_v, phi_dd = deck_accel(exc, t)
-    return rest_margins(a_h, P[c.P_G] + a_v, phi_dd, P)
+    return rest_margins(a_h, P[lay.P_G] + a_v, phi_dd, P)
 
 
 @kernel
@@ -45,7 +46,7 @@ def slip_onset(sigma, theta, omega, t, exc, P):
     points against ``nu`` (§4, slip-direction consistency).
     """
     a_h, a_v, phi_dd = deck_accel(exc, t)
-    g_eff = P[c.P_G] + a_v
+    g_eff = P[lay.P_G] + a_v
     _, _, f_x, _ = rock_margins(sigma, theta, omega, a_h, g_eff, phi_dd, P)
     nu = -_sign(f_x)
     _, u_ddot, _, _ = rock_slide_accels(sigma, nu, theta, omega, a_h, g_eff, phi_dd, P)
@@ -59,7 +60,7 @@ def select_rock_or_rock_slide(sigma, theta, omega, t, exc, P):
     Returns ``(mode, nu, flags)``.
     """
     a_h, a_v, phi_dd = deck_accel(exc, t)
-    g_eff = P[c.P_G] + a_v
+    g_eff = P[lay.P_G] + a_v
     friction, f_y, _, _ = rock_margins(sigma, theta, omega, a_h, g_eff, phi_dd, P)
     if f_y <= 0.0:
         return c.LIFTOFF, 0.0, c.F_LIFTOFF
@@ -78,22 +79,22 @@ def select_flat(v, t, exc, P):
     on ``a_h``. Returns ``(mode, sigma, nu, flags)``.
     """
     a_h, a_v, phi_dd = deck_accel(exc, t)
-    g_eff = P[c.P_G] + a_v
+    g_eff = P[lay.P_G] + a_v
     if g_eff <= 0.0:
         return c.LIFTOFF, 1.0, 0.0, c.F_LIFTOFF
-    k = P[c.P_B] / P[c.P_H]
-    mu_s = P[c.P_MU_S]
+    k = P[lay.P_B] / P[lay.P_H]
+    mu_s = P[lay.P_MU_S]
     if v != 0.0:
         nu = _sign(v)
-        if P[c.P_MU_K] <= k:
+        if P[lay.P_MU_K] <= k:
             return c.SLIDE, 1.0, nu, 0
         return c.ROCK_SLIDE, -nu, nu, 0
     tip_margin, slide_margin = rest_margins(a_h, g_eff, phi_dd, P)
     tips = tip_margin <= 0.0
     slides = slide_margin <= 0.0
-    tol = P[c.P_F_TOL]
+    tol = P[lay.P_F_TOL]
     if (tips and tip_margin >= -tol) or (slides and slide_margin >= -tol):
-        tip_later, slide_later = _rest_margins_at(t + TANGENCY_TAU / P[c.P_P], exc, P)
+        tip_later, slide_later = _rest_margins_at(t + TANGENCY_TAU / P[lay.P_P], exc, P)
         tips = tips and (tip_margin < -tol or tip_later < 0.0)
         slides = slides and (slide_margin < -tol or slide_later < 0.0)
     if not (tips or slides):
@@ -103,6 +104,6 @@ def select_flat(v, t, exc, P):
         mode, nu, flags = select_rock_or_rock_slide(sigma, 0.0, 0.0, t, exc, P)
         return mode, sigma, nu, flags
     nu = -_sign(a_h)
-    if P[c.P_MU_K] <= k:
+    if P[lay.P_MU_K] <= k:
         return c.SLIDE, 1.0, nu, 0
     return c.ROCK_SLIDE, -nu, nu, 0

@@ -1,0 +1,201 @@
+"""A forecast from its job: the deck model fitted to the job's bins, the members' futures,
+every object run through each, and the probabilities with their intervals (what the
+forecast worker process runs)."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
+from rocking_monitor.core.forecast.deck_model import (
+    burn_in,
+    fit_deck_model,
+    level_scales,
+    variance_dof,
+)
+from rocking_monitor.core.forecast.settings import ForecastSettings
+from rocking_monitor.core.forecast.validity import Validity, input_validity, validity_text
+from rocking_monitor.core.kernels import ensemble as e
+
+WILSON_Z = 1.959963984540054  # two-sided 95 %
+MEMBER_CHUNKS = 20  # with a progress callback: the members in this many calls (same bits)
+
+
+def wilson_interval(successes: np.ndarray | int, n: int,
+                    z: float = WILSON_Z) -> tuple[np.ndarray, np.ndarray]:
+    """Wilson score interval ``(low, high)`` of a binomial proportion ``successes / n``."""
+    p = np.asarray(successes, dtype=float) / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * np.sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / denom
+    # exactly 0 (1) when no (every) member has the event, not a round-off away from it
+    low = np.where(p <= 0.0, 0.0, np.clip(centre - half, 0.0, 1.0))
+    high = np.where(p >= 1.0, 1.0, np.clip(centre + half, 0.0, 1.0))
+    return low, high
+
+
+@dataclass
+class ForecastJob:
+    """Everything a forecast needs, copied at its instant (picklable: it can be computed in
+    another process)."""
+
+    t0: float                 # [s] the deck sample the forecast starts from
+    slot: int                 # which period of stamps (seeds the members)
+    settings: ForecastSettings
+    bins: np.ndarray          # (N, q) deck channels, oldest first
+    within_var: np.ndarray    # (N,)
+    t_last_bin: float         # [s] centre of the newest bin
+    gaps: bool
+    input_settings: np.ndarray  # (SET_COLS,) how the monitor reads its input
+    deck: np.ndarray            # (DECK_COLS,) the deck's rotation at t0
+    names: list[str]
+    states: np.ndarray
+    params: np.ndarray
+    objects: np.ndarray
+    last: np.ndarray
+    stamp: tuple[int, int] = (0, 0)  # the t0 sample's header stamp (sec, nanosec)
+
+
+@dataclass(frozen=True)
+class ObjectForecast:
+    """One object's forecast (probabilities [1] with Wilson 95 % intervals)."""
+
+    name: str
+    p_overturn: float
+    p_overturn_interval: tuple[float, float]
+    p_clearance: float
+    p_clearance_interval: tuple[float, float]
+    p_warning: float
+    p_warning_interval: tuple[float, float]
+    theta_norm_max_median: float
+    theta_norm_max_p95: float
+    slide_max_median: float  # [m]
+    slide_max_p95: float     # [m]
+    time_to_overturn_mean: float  # [s] after t0 among members that overturn; NaN if none
+    overturned: int               # members that overturned
+    stalled: int                  # members the solver froze
+    lifted_off: int               # members thrown off the base (outside the model)
+    already_overturned: bool = False  # overturned before the forecast's start
+
+
+@dataclass
+class ForecastResult:
+    """A forecast at ``t0`` for every object."""
+
+    t0: float
+    horizon: float
+    members: int
+    window_used: float        # [s] of input the deck model was fitted to
+    validity: int             # Validity bits
+    order: int                # the deck model's autoregression order
+    objects: list[ObjectForecast]
+    outcomes: np.ndarray = field(repr=False)  # (M, n, RES_COLS)
+    fan: np.ndarray = field(repr=False)       # (F, n, L) theta/psi every fan_dt
+    fan_dt: float = 1.0
+    stamp: tuple[int, int] = (0, 0)  # the t0 sample's header stamp (sec, nanosec)
+
+    @property
+    def valid(self) -> bool:
+        return self.validity & ~(Validity.STALLED | Validity.LIFTOFF) == 0
+
+    @property
+    def reason(self) -> str:
+        return validity_text(self.validity)
+
+
+def member_seeds(seed: int, window: np.ndarray, members: int) -> np.ndarray:
+    """Per-member seeds (uint32 values) from the settings' seed and the forecast's own
+    input, the deck ``window`` (bins) it is fitted to: every forecast draws its own futures
+    (drawn per period index, every forecast in the same slot of any run shared its members
+    and level draws, and so its errors), while the same input gives the same members (a
+    replay, or the demo run again). The objects of one forecast share each member's future:
+    they stand on the same deck in the same sea."""
+    digest = hashlib.sha256(np.ascontiguousarray(window, dtype=float).tobytes()).digest()
+    words = [int.from_bytes(digest[i:i + 4], 'little') for i in range(0, 16, 4)]
+    return np.random.SeedSequence([int(seed) & 0xFFFFFFFF, *words]
+                                  ).generate_state(members).astype(np.int64)
+
+
+def forecast_params(params: np.ndarray, step_tau: float) -> np.ndarray:
+    """The objects' parameters with the fixed RK4 step no finer than ``step_tau``."""
+    out = params.copy()
+    rk4 = out[:, lay.P_METHOD] == c.METHOD_RK4
+    out[rk4, lay.P_STEP] = np.maximum(out[rk4, lay.P_STEP], step_tau / out[rk4, lay.P_P])
+    return out
+
+
+def compute_forecast(job: ForecastJob,
+                     on_progress: Callable[[float], None] | None = None) -> ForecastResult:
+    """Fit the deck model to the job's window, draw the members and run every object.
+    ``on_progress(fraction)`` is told of the members done (each member depends on its own
+    seed alone, so running them in chunks gives the same result)."""
+    s = job.settings
+    model = fit_deck_model(job.bins, s.max_order)
+    validity = input_validity(job.bins, job.within_var, job.gaps, job.settings)
+    if not model.stable:
+        validity |= Validity.UNSTABLE_FIT
+    tail = np.ascontiguousarray(job.bins[-model.order:])
+    burn = 0 if s.conditioned else burn_in(model, s.dt)
+    t_first = job.t_last_bin + s.dt
+    steps = int(math.ceil((job.t0 + s.horizon - t_first) / s.dt)) + 1
+    n = job.states.shape[0]
+    seeds = member_seeds(s.seed, job.bins, s.members)
+    scales = (level_scales(variance_dof(job.bins), seeds) if s.level_uncertainty
+              else np.ones(s.members))
+    out = np.zeros((s.members, n, lay.RES_COLS))
+    fan_every = max(1, int(round(s.fan_dt / s.dt)))
+    fan = np.full((min(s.fan_members, s.members), n, steps // fan_every + 1), math.nan)
+    params = forecast_params(job.params, s.step_tau)
+    chunk = s.members if on_progress is None else max(1, -(-s.members // MEMBER_CHUNKS))
+    for a in range(0, s.members, chunk):
+        b = min(a + chunk, s.members)
+        e.run_ensemble((model.mean, model.coefs, model.chol, tail),
+                       (job.t0, t_first, s.dt, s.horizon), steps, burn, seeds[a:b], scales[a:b],
+                       (job.states, params, job.objects, job.last, job.deck),
+                       job.input_settings, out[a:b],
+                       fan[min(a, fan.shape[0]):], fan_every)
+        if on_progress is not None:
+            on_progress(b / s.members)
+    objects = [_summary(name, out[:, i], job.states[i, lay.S_MODE] == c.OVERTURNED)
+               for i, name in enumerate(job.names)]
+    if any(o.stalled for o in objects):
+        validity |= Validity.STALLED
+    if any(o.lifted_off for o in objects):
+        validity |= Validity.LIFTOFF
+    return ForecastResult(t0=job.t0, horizon=s.horizon, members=s.members,
+                          window_used=job.bins.shape[0] * s.dt, validity=int(validity),
+                          order=model.order, objects=objects, outcomes=out, fan=fan,
+                          fan_dt=fan_every * s.dt, stamp=job.stamp)
+
+
+def _summary(name: str, res: np.ndarray, already_overturned: bool = False
+             ) -> ObjectForecast:
+    n = res.shape[0]
+
+    def prob(col: int) -> tuple[float, tuple[float, float]]:
+        hits = int(np.count_nonzero(res[:, col] > 0.5))
+        lo, hi = wilson_interval(hits, n)
+        return hits / n, (float(lo), float(hi))
+
+    p_ov, i_ov = prob(lay.RES_OVERTURNED)
+    p_cl, i_cl = prob(lay.RES_CLEARANCE)
+    p_w, i_w = prob(lay.RES_WARNING)
+    over = res[:, lay.RES_OVERTURNED] > 0.5
+    tn, sl = res[:, lay.RES_MAX_THETA_NORM], res[:, lay.RES_MAX_SLIDE]
+    return ObjectForecast(
+        name=name, p_overturn=p_ov, p_overturn_interval=i_ov, p_clearance=p_cl,
+        p_clearance_interval=i_cl, p_warning=p_w, p_warning_interval=i_w,
+        theta_norm_max_median=float(np.median(tn)),
+        theta_norm_max_p95=float(np.quantile(tn, 0.95)),
+        slide_max_median=float(np.median(sl)), slide_max_p95=float(np.quantile(sl, 0.95)),
+        time_to_overturn_mean=float(res[over, lay.RES_T_OVERTURN].mean()) if over.any()
+        else math.nan,
+        overturned=int(over.sum()), stalled=int(np.count_nonzero(res[:, lay.RES_STALLED])),
+        lifted_off=int(np.count_nonzero(res[:, lay.RES_LIFTOFF])),
+        already_overturned=bool(already_overturned))

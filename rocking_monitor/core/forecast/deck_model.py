@@ -1,0 +1,160 @@
+"""The deck model: a vector autoregression fitted to a window of bins (order by BIC), the
+futures it draws, and the uncertainty of the sea level a finite window leaves."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rocking_monitor.core.kernels import ensemble as e
+
+QUIET_STD = 1e-6  # [m/s^2 or rad/s] a channel below this is held at its mean
+UNIT_ROOT_SLACK = 1.01  # a fit this close to the unit circle is a spectral line: pulled in
+STABLE_RADIUS = 0.999   # ... to this companion radius
+
+
+@dataclass(frozen=True)
+class DeckModel:
+    """A vector autoregression of the deck channels (see :mod:`.kernels.ensemble`)."""
+
+    mean: np.ndarray   # (q,)
+    coefs: np.ndarray  # (p, q, q)
+    chol: np.ndarray   # (q, q) lower factor of the residual covariance
+    order: int
+    stable: bool
+
+    @property
+    def residual_cov(self) -> np.ndarray:
+        return self.chol @ self.chol.T
+
+
+def _lagged(y: np.ndarray, p: int, first: int) -> tuple[np.ndarray, np.ndarray]:
+    """Regressors ``[y_{t-1} .. y_{t-p}]`` and targets ``y_t`` for ``t >= first``."""
+    n = y.shape[0]
+    z = np.hstack([y[first - 1 - j:n - 1 - j] for j in range(p)])
+    return z, y[first:]
+
+
+def _companion_radius(coefs: np.ndarray) -> float:
+    p, q, _ = coefs.shape
+    top = np.hstack(list(coefs))
+    comp = np.vstack([top, np.eye(q * (p - 1), q * p)]) if p > 1 else top
+    return float(np.max(np.abs(np.linalg.eigvals(comp))))
+
+
+def _lower_factor(cov: np.ndarray) -> np.ndarray:
+    scale = max(float(np.trace(cov)) / cov.shape[0], 1e-300)
+    for jitter in (0.0, 1e-12, 1e-9, 1e-6):
+        try:
+            return np.linalg.cholesky(cov + jitter * scale * np.eye(cov.shape[0]))
+        except np.linalg.LinAlgError:
+            continue
+    w, v = np.linalg.eigh(cov)
+    return np.linalg.cholesky(v @ np.diag(np.maximum(w, 1e-12 * scale)) @ v.T)
+
+
+def fit_deck_model(x: np.ndarray, max_order: int) -> DeckModel:
+    """Fit ``x`` (N, q) samples at a constant spacing by least squares, the order by BIC
+    (over a common sample so the orders compare); the highest stable order is kept if the
+    best is not stable. Quiet channels (std below ``QUIET_STD``) are held at their mean."""
+    x = np.asarray(x, dtype=float)
+    n, q = x.shape
+    max_order = int(min(max_order, (n - 1) // 4))
+    if max_order < 1:
+        raise ValueError(f'the deck model needs at least 5 samples (got {n})')
+    mean = x.mean(axis=0)
+    active = np.flatnonzero(x.std(axis=0) > QUIET_STD)
+    coefs = np.zeros((1, q, q))
+    chol = np.zeros((q, q))
+    if active.size == 0:
+        return DeckModel(mean, coefs, chol, 1, True)
+    y = x[:, active] - mean[active]
+    qa = active.size
+    best = None
+    for p in range(1, max_order + 1):
+        z, target = _lagged(y, p, max_order)
+        b, *_ = np.linalg.lstsq(z, target, rcond=None)
+        resid = target - z @ b
+        cov = resid.T @ resid / resid.shape[0]
+        sign, logdet = np.linalg.slogdet(cov)
+        if sign <= 0:
+            # channels that depend on each other (f_y = c f_x, a channel with no innovation
+            # of its own) leave the covariance singular and slogdet's sign to round-off:
+            # compare such fits on the eigenvalues floored at round-off of the largest
+            w = np.linalg.eigvalsh(cov)
+            floor = 1e-12 * max(float(w.max()), 1e-300)
+            logdet = float(np.sum(np.log(np.maximum(w, floor))))
+        bic = logdet + math.log(resid.shape[0]) * p * qa * qa / resid.shape[0]
+        a = b.T.reshape(qa, p, qa).transpose(1, 0, 2)  # a[k] multiplies y_{t-1-k}
+        stable = _companion_radius(a) < 1.0
+        key = (stable, -bic)
+        if best is None or key > best[0]:
+            best = (key, p, a, resid)
+    _, p, a, resid = best
+    # the residual covariance of the chosen fit on all of its samples, unbiased
+    z, target = _lagged(y, p, p)
+    b = np.linalg.lstsq(z, target, rcond=None)[0]
+    a = b.T.reshape(qa, p, qa).transpose(1, 0, 2)
+    resid = target - z @ b
+    cov = resid.T @ resid / max(resid.shape[0] - p * qa, 1)
+    radius = _companion_radius(a)
+    if 1.0 <= radius < UNIT_ROOT_SLACK:
+        # a deck tone (a spectral line) is a unit root, and least squares puts it just
+        # outside the circle as often as inside: scaling lag k by rho^(k+1) scales every root
+        # by rho, so the tone carries on instead of growing
+        rho = STABLE_RADIUS / radius
+        a = a * (rho ** np.arange(1, p + 1))[:, None, None]
+        radius = _companion_radius(a)
+    coefs = np.zeros((p, q, q))
+    coefs[np.ix_(range(p), active, active)] = a
+    chol[np.ix_(active, active)] = _lower_factor(cov)
+    return DeckModel(mean, coefs, chol, p, radius < 1.0)
+
+
+def draw_futures(model: DeckModel, tail: np.ndarray, steps: int, seeds: np.ndarray,
+                 burn: int = 0) -> np.ndarray:
+    """Futures (M, steps, q) continuing ``tail`` (>= order, q), one per seed (for checks and
+    plots; the ensemble kernel draws them in place)."""
+    tail = np.ascontiguousarray(tail[-model.order:], dtype=float)
+    return np.stack([e.draw_future(model.mean, model.coefs, model.chol, tail, steps, int(s),
+                                   burn) for s in seeds])
+
+
+def burn_in(model: DeckModel, dt: float) -> int:
+    """Samples after which a future no longer remembers its start: ten times the slowest
+    decay time of the model (from its companion matrix's largest eigenvalue), at least
+    ten orders."""
+    radius = _companion_radius(model.coefs)
+    decay = -1.0 / math.log(radius) if 0.0 < radius < 1.0 else 0.0
+    return int(min(max(10.0 * decay, 10.0 * model.order), 1e5))
+
+
+def variance_dof(x: np.ndarray) -> float:
+    """Effective degrees of freedom of the variance estimate of ``x`` (N, q): Bartlett's
+    ``N / (1 + 2 sum_k rho_k^2)`` for each channel (lags up to N/4), the smallest over the
+    channels that move (the least certain one)."""
+    n = x.shape[0]
+    y = x - x.mean(axis=0)
+    var = y.var(axis=0)
+    loud = var > max(float(var.max()) * 1e-3, QUIET_STD ** 2)
+    best = math.inf
+    size = 1 << int(math.ceil(math.log2(2 * n)))
+    for ch in np.flatnonzero(loud):
+        spec = np.fft.rfft(y[:, ch], size)
+        acov = np.fft.irfft(spec * np.conj(spec), size)[:n // 4] / n
+        rho = acov[1:] / acov[0]
+        best = min(best, n / (1.0 + 2.0 * float(np.sum(rho * rho))))
+    return best
+
+
+def level_scales(dof: float, seeds: np.ndarray) -> np.ndarray:
+    """Per-member noise multipliers ``sqrt(dof / chi2(dof))``: the sea's variance given its
+    estimate from a window with ``dof`` degrees of freedom (scale-invariant prior), so a
+    short window widens the spread of the members instead of trusting one estimate."""
+    if not math.isfinite(dof):
+        return np.ones(seeds.shape[0])
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(
+        [int(v) & 0xFFFFFFFF for v in seeds[:4]] + [seeds.shape[0]])))
+    return np.sqrt(dof / rng.chisquare(dof, seeds.shape[0]))

@@ -1,0 +1,97 @@
+"""Whether a forecast's input fits the deck model: the validity flags and their texts, and
+the checks of a window of bins (short, gaps, not stationary, energy the bins miss, a
+spectral line)."""
+
+from __future__ import annotations
+
+from enum import IntFlag
+
+import numpy as np
+
+from rocking_monitor.core.forecast.deck_model import QUIET_STD
+from rocking_monitor.core.forecast.settings import ForecastSettings
+
+NONSTATIONARY_RATIO = 2.5  # variance of one half of the window over the other's
+HIGH_FREQUENCY_FRACTION = 0.2  # within-bin variance over the total that the bins miss
+HIGH_FREQUENCY_FLOOR = 0.1  # [m/s^2] within-bin std below this cannot matter (0.01 g)
+LINE_SHARE = 0.8  # a channel with this share of its variance in one line is a tone
+LINE_HALF_WIDTH = 2  # [periodogram bins] either side of the peak: a Hann window's main lobe
+
+
+class Validity(IntFlag):
+    """Why a forecast may not mean what it says (``RiskForecast.validity``)."""
+
+    VALID = 0
+    WINDOW_SHORT = 1     #: fewer than ``window`` seconds of contiguous input
+    INPUT_GAPS = 2       #: a gap in the input inside the window (the stretch after it used)
+    NONSTATIONARY = 4    #: the two halves of the window differ in variance by > 2.5 times
+    UNSTABLE_FIT = 8     #: no stable autoregression fits the window
+    HIGH_FREQUENCY = 16  #: > 20 % of the input's variance (and > 0.1 m/s^2) is faster than
+    #: the bins resolve
+    STALLED = 32         #: the solver stalled in some members (counted as not overturned)
+    LIFTOFF = 64         #: the deck threw an object off its base in some members (outside
+    #: the model; counted as WARNING and above, not as overturned)
+    LINE_SPECTRUM = 128  #: a moving channel's variance sits in one spectral line (a test
+    #: tone, machinery vibration): a deterministic motion, not a sea the model continues
+
+
+VALIDITY_TEXT = {
+    Validity.WINDOW_SHORT: 'window not yet full',
+    Validity.INPUT_GAPS: 'input gaps in the window',
+    Validity.NONSTATIONARY: 'non-stationary input (the window halves differ in variance)',
+    Validity.UNSTABLE_FIT: 'no stable deck model fits the window',
+    Validity.HIGH_FREQUENCY: 'input has strong motion faster than the forecast resolves',
+    Validity.STALLED: 'the solver stalled in some members',
+    Validity.LIFTOFF: 'lift-off in some members (outside the model)',
+    Validity.LINE_SPECTRUM: 'the input is a spectral line (a tone, not a sea the deck model '
+                            'can continue)',
+}
+
+
+def validity_text(flags: int) -> str:
+    """The validity bits in words, joined by '; ' ('' when valid)."""
+    return '; '.join(text for bit, text in VALIDITY_TEXT.items() if flags & bit)
+
+
+def line_share(x: np.ndarray) -> np.ndarray:
+    """Per channel of ``x`` (N, q), the share of its variance within ``LINE_HALF_WIDTH``
+    periodogram bins of its highest peak (Hann window, mean removed): 1 for a pure tone,
+    0.92 for a tone with 7 % of its power as white noise, 0.85 at 15 % (below the line from
+    about 20 %, where the deck model has an innovation to learn); at most 0.55 for the project's
+    JONSWAP seas (Hs 1-6 m, Tp 6-14 s, gamma 1-7, every heading) and 0.43 for narrow swells
+    (gamma 10-20, Tp 12-20 s), 600 s windows of 0.25 s bins (docs/model.md)."""
+    x = x - x.mean(axis=0)
+    power = np.abs(np.fft.rfft(x * np.hanning(x.shape[0])[:, None], axis=0)) ** 2
+    power[0] = 0.0
+    total = power.sum(axis=0)
+    peak = np.argmax(power, axis=0)
+    out = np.zeros(x.shape[1])
+    for j in range(x.shape[1]):
+        lo, hi = max(0, peak[j] - LINE_HALF_WIDTH), peak[j] + LINE_HALF_WIDTH + 1
+        out[j] = power[lo:hi, j].sum() / total[j] if total[j] > 0.0 else 0.0
+    return out
+
+
+def input_validity(bins: np.ndarray, within_var: np.ndarray, gaps: bool,
+                   s: ForecastSettings) -> int:
+    """The :class:`Validity` bits of a forecast's input: ``bins`` (N, q) the window's bin
+    means, oldest first, ``within_var`` (N,) their within-bin variance summed over channels
+    [(m/s^2)^2], ``gaps`` whether a gap cut the window short."""
+    flags = Validity.VALID
+    if bins.shape[0] * s.dt < s.window - 2.0 * s.dt:
+        flags |= Validity.WINDOW_SHORT
+    if gaps:
+        flags |= Validity.INPUT_GAPS
+    var = bins.var(axis=0)
+    half = bins.shape[0] // 2
+    v1, v2 = bins[:half].var(axis=0), bins[half:].var(axis=0)
+    loud = var > max(float(var.max()) * 1e-3, QUIET_STD ** 2)
+    ratio = np.maximum(v1[loud], v2[loud]) / np.maximum(np.minimum(v1[loud], v2[loud]), 1e-300)
+    if ratio.size and float(ratio.max()) > NONSTATIONARY_RATIO:
+        flags |= Validity.NONSTATIONARY
+    within = float(within_var.mean())
+    if within > max(HIGH_FREQUENCY_FRACTION * float(var.sum()), HIGH_FREQUENCY_FLOOR ** 2):
+        flags |= Validity.HIGH_FREQUENCY
+    if np.any(loud) and line_share(bins[:, loud]).max() >= LINE_SHARE:
+        flags |= Validity.LINE_SPECTRUM
+    return int(flags)

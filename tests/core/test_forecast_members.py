@@ -1,0 +1,57 @@
+"""A forecast member steps each object exactly as the monitor would on the same samples:
+the same input rule (rotation low-pass, lever-arm transfer where the object stands), the
+same model step, bit for bit."""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from rocking_monitor.analysis.seastate import SeaState, deck_motion
+from rocking_monitor.core import Block
+from rocking_monitor.core import layout as lay
+from rocking_monitor.core.forecast import forecast_params
+from rocking_monitor.core.kernels import ensemble
+from rocking_monitor.core.monitor import Monitor, MonitoredObject, MonitorSettings
+
+COMPARED = [lay.S_T, lay.S_THETA, lay.S_OMEGA, lay.S_U, lay.S_V, lay.S_MODE, lay.S_SIGMA,
+            lay.S_NU, lay.S_IMPACTS, lay.S_FLAGS]
+
+
+@pytest.mark.parametrize('rotation_filter', [0.0, 0.05])
+def test_a_member_steps_each_object_as_the_monitor_would_where_it_stands(rotation_filter):
+    sea = SeaState(hs=3.0, heading=math.radians(80.0), imu_position=(0.0, 0.0, 0.0), seed=4)
+    past = deck_motion(sea, 60.0, 4.0)
+    future = deck_motion(sea, 30.0, 4.0, t0=60.25)
+    # at the IMU a low-friction crate that slides; 27 m away a block that rocks there only
+    objects = [MonitoredObject('at_imu', Block(1.0, 4.0, mu_s=0.06, mu_k=0.05), yaw=0.6),
+               MonitoredObject('away', Block(1.0, 4.0, mu_s=0.6, mu_k=0.5), yaw=0.6,
+                               position=(25.0, -4.0, 10.0))]
+    mon = Monitor(objects, MonitorSettings(gravity_included=False, deck_rotation='gyro',
+                                           rotation_filter=rotation_filter))
+    mon.process_batch(past.t, past.f[:, 0], past.f[:, 1], past.f[:, 2] - 9.80665,
+                      *past.omega[:, :2].T, w_z=past.omega[:, 2])
+    # the monitor goes on over the future's samples from the same state, on the members'
+    # model step
+    params = forecast_params(mon.params, 0.05)
+    twin = copy.deepcopy(mon)
+    twin.params = params.copy()
+    a_z = future.f[:, 2] - 9.80665
+    twin.process_batch(future.t, future.f[:, 0], future.f[:, 1], a_z,
+                       *future.omega[:, :2].T, w_z=future.omega[:, 2])
+    channels = np.column_stack([future.f[:, 0], future.f[:, 1], a_z, future.omega])
+    t0 = float(mon.t)
+    clock = (t0, float(future.t[0]), 0.25, float(future.t[-1]) - t0)
+    for i in range(len(objects)):
+        st = mon.states[i].copy()
+        res = np.zeros(lay.RES_COLS)
+        ensemble.run_future(st, params[i], mon.object_rows[i], mon.last_rows[i].copy(),
+                            mon.deck_row.copy(), mon.settings_row, channels, clock, res,
+                            np.empty(0), 0)
+        np.testing.assert_array_equal(st[COMPARED], twin.states[i, COMPARED])
+        assert res[lay.RES_OVERTURNED] == float(twin.states[i, lay.S_MODE] == 4)
+    # a real comparison: over the future the crate slid and the block rocked, neither fell
+    assert abs(twin.states[0, lay.S_U] - mon.states[0, lay.S_U]) > 0.01
+    assert twin.states[1, lay.S_IMPACTS] > mon.states[1, lay.S_IMPACTS]
+    assert not (twin.states[:, lay.S_MODE] == 4).any()
