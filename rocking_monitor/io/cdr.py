@@ -264,7 +264,7 @@ def write_states(buf, stamp_pos, field_pos, kinds, cols, rows, sec, nsec):
 @_jit
 def write_state_series(template, stamp_pos, field_pos, kinds, cols, rows, sec, nsec):
     """One object's RockingState at each of ``m`` samples: ``(m, len(template))`` bytes from
-    its ``rows`` (m, OUT_COLS) and stamps ``sec, nsec`` (m,)."""
+    its ``rows`` (m, STATUS_COLS) and stamps ``sec, nsec`` (m,)."""
     m = rows.shape[0]
     out = np.empty((m, template.shape[0]), dtype=np.uint8)
     for k in range(m):
@@ -312,21 +312,21 @@ class StateMessages:
         return self._each[i]
 
     def each(self, rows: np.ndarray, sec: int, nsec: int) -> list[bytes]:
-        """One RockingState per object from the output rows (n, OUT_COLS)."""
+        """One RockingState per object from the output rows (n, STATUS_COLS)."""
         write_states(self._all, self._all_stamps, self._all_fields, FIELD_KINDS, FIELD_COLS,
                      rows, sec, nsec)
         raw, b = self._all, self._bounds
         return [raw[b[i]:b[i + 1]].tobytes() for i in range(len(self.names))]
 
     def array(self, rows: np.ndarray, sec: int, nsec: int) -> bytes:
-        """One RockingStateArray of every object from the output rows (n, OUT_COLS)."""
+        """One RockingStateArray of every object from the output rows (n, STATUS_COLS)."""
         write_states(self._array, self._array_stamps, self._array_fields, FIELD_KINDS,
                      FIELD_COLS, rows, sec, nsec)
         return self._array.tobytes()
 
     def series(self, i: int, rows: np.ndarray, sec: np.ndarray, nsec: np.ndarray
                ) -> np.ndarray:
-        """Object ``i``'s messages at many samples (rows (m, OUT_COLS)); (m, L) bytes."""
+        """Object ``i``'s messages at many samples (rows (m, STATUS_COLS)); (m, L) bytes."""
         buf, stamp, fields = self._each[i]
         return write_state_series(buf, stamp, fields, FIELD_KINDS, FIELD_COLS,
                                   np.ascontiguousarray(rows),
@@ -335,7 +335,7 @@ class StateMessages:
 
     def array_series(self, rows: np.ndarray, sec: np.ndarray, nsec: np.ndarray
                      ) -> list[bytes]:
-        """The RockingStateArray at many samples (rows (m, n, OUT_COLS))."""
+        """The RockingStateArray at many samples (rows (m, n, STATUS_COLS))."""
         return [self.array(rows[k], int(sec[k]), int(nsec[k])) for k in range(rows.shape[0])]
 
 
@@ -358,9 +358,9 @@ def encode_alert(sec: int, nanosec: int, frame_id: str, object_name: str, level:
 
 
 # Columns of decode_states' output: stamp, where the object name is, then the contract's
-# fields in their order (S_FIELDS + j for STATE_FIELDS[j]).
-S_SEC, S_NANOSEC, S_NAME_START, S_NAME_LEN, S_OK, S_FIELDS = range(6)
-STATE_COLS = S_FIELDS + len(STATE_FIELDS)
+# fields in their order (ROW_FIELDS + j for STATE_FIELDS[j]).
+ROW_SEC, ROW_NANOSEC, ROW_NAME_START, ROW_NAME_LEN, ROW_OK, ROW_FIELDS = range(6)
+STATE_COLS = ROW_FIELDS + len(STATE_FIELDS)
 
 
 @_jit
@@ -371,7 +371,7 @@ def _decode_states(buf, starts, lengths, kinds, sizes, out):
         r = out[k]
         s = starts[k]
         n = lengths[k]
-        if not _payload(buf, r, S_OK, s, n, 24):
+        if not _payload(buf, r, ROW_OK, s, n, 24):
             continue
         b = s + 4
         pos = 8
@@ -392,27 +392,27 @@ def _decode_states(buf, starts, lengths, kinds, sizes, out):
                 break
             kind = kinds[j]
             if kind == 0:
-                r[S_FIELDS + j] = buf[b + pos]
+                r[ROW_FIELDS + j] = buf[b + pos]
             elif kind == 1:
-                r[S_FIELDS + j] = _u32(buf, b + pos)
+                r[ROW_FIELDS + j] = _u32(buf, b + pos)
             else:
                 raw[:] = buf[b + pos:b + pos + 8]
-                r[S_FIELDS + j] = scratch[0]
+                r[ROW_FIELDS + j] = scratch[0]
             pos += size
         if not complete:
-            r[S_FIELDS:] = np.nan
+            r[ROW_FIELDS:] = np.nan
             continue
-        r[S_SEC] = np.int32(_u32(buf, b))
-        r[S_NANOSEC] = _u32(buf, b + 4)
-        r[S_NAME_START] = name_start
-        r[S_NAME_LEN] = max(name_len - 1, 0)
-        r[S_OK] = 1.0
+        r[ROW_SEC] = np.int32(_u32(buf, b))
+        r[ROW_NANOSEC] = _u32(buf, b + 4)
+        r[ROW_NAME_START] = name_start
+        r[ROW_NAME_LEN] = max(name_len - 1, 0)
+        r[ROW_OK] = 1.0
 
 
 def decode_states(buf: np.ndarray, starts: np.ndarray, lengths: np.ndarray,
                   out: np.ndarray) -> None:
     """Decode RockingState messages into ``out`` (STATE_COLS); the object name is left in
-    ``buf`` at ``S_NAME_START`` (absolute offset) with ``S_NAME_LEN`` bytes (no NUL)."""
+    ``buf`` at ``ROW_NAME_START`` (absolute offset) with ``ROW_NAME_LEN`` bytes (no NUL)."""
     _decode_states(buf, starts, lengths, FIELD_KINDS, FIELD_SIZES, out)
 
 

@@ -25,7 +25,12 @@ import yaml
 from rocking_monitor.core import schema
 from rocking_monitor.core.block import Block, ModelOptions
 from rocking_monitor.core.forecast import ForecastAlertSettings, ForecastSettings
-from rocking_monitor.core.monitor import MonitoredObject, MonitorSettings, RiskThresholds
+from rocking_monitor.core.monitor import (
+    MonitoredObject,
+    MonitorSettings,
+    RiskThresholds,
+    lever_arm_problem,
+)
 from rocking_monitor.core.output_rules import MAX_DEADBAND, AlertSettings
 from rocking_monitor.core.schema import Param
 
@@ -45,6 +50,20 @@ NODE_PARAMS = (
           choices=('off', 'gyro', 'angular_accel')),
     Param('rotation_filter', 0.05, 's', "time constant of the low-pass filter on the deck's "
           'angular acceleration (0: none)', low=0.0, high=10.0),
+    Param('imu_x', 0.0, 'm', "the IMU's position along the deck's x axis (forward; deck frame "
+          'frame_id, REP-103); objects away from it are excited where they stand',
+          low=-schema.POSITION_LIMIT, high=schema.POSITION_LIMIT),
+    Param('imu_y', 0.0, 'm', "the IMU's position along the deck's y axis (to port)",
+          low=-schema.POSITION_LIMIT, high=schema.POSITION_LIMIT),
+    Param('imu_z', 0.0, 'm', "the IMU's height along the deck's z axis (up)",
+          low=-schema.POSITION_LIMIT, high=schema.POSITION_LIMIT),
+    Param('imu_roll', 0.0, 'rad', "the IMU's mounting: roll of its axes against the deck's "
+          '(fixed axes x, y, z: R = Rz(yaw) Ry(pitch) Rx(roll), v_deck = R v_imu)',
+          low=-math.pi, high=math.pi),
+    Param('imu_pitch', 0.0, 'rad', "the IMU's mounting: pitch of its axes against the deck's",
+          low=-math.pi / 2.0, high=math.pi / 2.0),
+    Param('imu_yaw', 0.0, 'rad', "the IMU's mounting: yaw of its axes against the deck's",
+          low=-math.pi, high=math.pi),
     Param('input_queue_depth', 50, 'samples', 'subscription queue depth (sensor-data QoS)',
           low=1, high=10000),
     Param('max_gap', 0.5, 's', 'a longer gap between stamps restarts the objects from rest',
@@ -251,7 +270,8 @@ def build_object(name: str, v: dict) -> MonitoredObject:
         thresholds = RiskThresholds(v['warning_energy'], v['critical_energy'],
                                     v['warning_theta_norm'], v['critical_theta_norm'])
         return MonitoredObject(name, block, yaw=v['yaw'], clearance=v['clearance'],
-                               options=options, thresholds=thresholds)
+                               options=options, thresholds=thresholds,
+                               position=(v['x'], v['y'], v['z']))
     except ValueError as err:
         raise ConfigError(f'object {name}: {err}') from None
 
@@ -269,7 +289,13 @@ def monitor_config(flat: dict) -> tuple[dict, list[MonitoredObject], MonitorSett
     settings = MonitorSettings(gravity_included=node['gravity_included'],
                                max_gap=node['max_gap'], max_accel=node['max_accel'],
                                deck_rotation=node['deck_rotation'],
-                               rotation_filter=node['rotation_filter'])
+                               rotation_filter=node['rotation_filter'],
+                               imu_position=(node['imu_x'], node['imu_y'], node['imu_z']),
+                               imu_mounting=(node['imu_roll'], node['imu_pitch'],
+                                             node['imu_yaw']))
+    problem = lever_arm_problem(objects, settings)
+    if problem:
+        raise ConfigError(f'parameters x, y, z and imu_x, imu_y, imu_z: {problem}')
     return node, objects, settings
 
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.forecast import (
     Forecaster,
     ForecastLevels,
@@ -31,23 +32,16 @@ from rocking_monitor.core.forecast import (
     compute_forecast,
     forecast_reason,
 )
-from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk
 from rocking_monitor.core.output_rules import LevelChange, OutputRules, alert_fields
 from rocking_monitor.core.state_fields import FIELD_COLUMN, FLOAT_FIELDS
 from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table
-from rocking_monitor.io.bag_read import (
-    STATE_TYPE,
-    BagError,
-    DeckRecord,
-    bag_files,
-    read_deck,
-    scan_metadata,
-    walk,
-)
+from rocking_monitor.io.bag_files import BagError, bag_files
+from rocking_monitor.io.bag_read import STATE_TYPE, DeckRecord, read_deck
 from rocking_monitor.io.forecast_msg import FORECAST_TYPE, encode_forecast, forecast_values
 from rocking_monitor.io.mcap_record import Recorder
+from rocking_monitor.io.mcap_stream import scan_metadata, walk
 from rocking_monitor.io.rosbag2 import (
     alerts_profile,
     array_profile,
@@ -64,14 +58,16 @@ ALERT_TYPE = 'rocking_monitor_msgs/msg/RiskAlert'
 OUTPUTS = {'states': ('states', STATE_TYPE), 'array': ('state_array', ARRAY_TYPE),
            'alerts': ('alerts', ALERT_TYPE), 'forecast': ('forecast', FORECAST_TYPE),
            'forecast_alerts': ('forecast_alerts', ALERT_TYPE),
-           'changes': ('parameter_changes', 'std_msgs/msg/String')}
+           'changes': ('parameter_changes', 'std_msgs/msg/String'),
+           # the deck layout (ros.markers), not recorded: the recorded configuration has it
+           'markers': ('markers', 'visualization_msgs/msg/MarkerArray')}
 
 
 @dataclass(frozen=True)
 class NodeTopics:
     """The output topics of a node whose fully qualified name is ``prefix`` (``-r __ns:=
     /vessel -r __node:=deck_monitor`` makes it ``/vessel/deck_monitor``): ``states``,
-    ``array``, ``alerts``, ``forecast``, ``forecast_alerts`` and ``changes`` (see
+    ``array``, ``alerts``, ``forecast``, ``forecast_alerts``, ``changes`` and ``markers`` (see
     ``OUTPUTS``). The parameter changes topic holds a std_msgs/String with JSON
     ``{"after_accepted": n, "stamp": [sec, nanosec], "changes": {name: value}}``: the change
     applies from the (n + 1)-th accepted sample on, in the node and in a replay alike."""
@@ -180,7 +176,7 @@ def recorded_config(path: str | pathlib.Path) -> dict | None:
 class ReplayResult:
     """What a replay did. ``verdict`` per deck sample (``monitor_kernel`` codes; -1 for a
     sample skipped as 'not reported'); ``accepted`` the indices of the accepted samples and
-    ``rows`` (a, n, OUT_COLS) the objects' statuses after each; ``keep`` (a, n) marks the
+    ``rows`` (a, n, STATUS_COLS) the objects' statuses after each; ``keep`` (a, n) marks the
     published states (every ``publish_every``-th accepted sample per object, the objects
     staggered, as the node's output rules say); ``levels`` (a, n) the annunciated
     alert levels and ``level_changes`` the alerts sent, as the node's output rules give
@@ -280,13 +276,14 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
             sel = sel[:candidate + 1]
         # the angular columns count only when settings.deck_rotation asks for them
         v, out = monitor.process_batch(deck.t[sel], deck.f[sel, 0], deck.f[sel, 1],
-                                       deck.f[sel, 2], deck.omega[sel, 0], deck.omega[sel, 1])
+                                       deck.f[sel, 2], deck.omega[sel, 0], deck.omega[sel, 1],
+                                       w_z=deck.omega[sel, 2])
         verdict[sel] = v
-        ok = (v == k.ACCEPTED) | (v == k.ACCEPTED_AFTER_GAP)
+        ok = (v == c.ACCEPTED) | (v == c.ACCEPTED_AFTER_GAP)
         if forecaster is not None:
             a = sel[ok]
             forecaster.add(deck.t[a], deck.f[a, 0], deck.f[a, 1], deck.f[a, 2],
-                           deck.omega[a, 0], deck.omega[a, 1])
+                           deck.omega[a, 0], deck.omega[a, 1], deck.omega[a, 2])
             last = sel[-1]
             if candidate >= 0 and ok[-1] and forecaster.due(float(deck.t[last])):
                 result = compute_forecast(forecaster.job(
@@ -309,8 +306,8 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
     for _, change in pending:  # changes after the last sample change nothing published
         flat_params.update(change)
     n = len(objects)
-    rows = np.concatenate(outs) if outs else np.empty((0, n, k.OUT_COLS))
-    ok = (verdict == k.ACCEPTED) | (verdict == k.ACCEPTED_AFTER_GAP)
+    rows = np.concatenate(outs) if outs else np.empty((0, n, lay.STATUS_COLS))
+    ok = (verdict == c.ACCEPTED) | (verdict == c.ACCEPTED_AFTER_GAP)
     return ReplayResult(topics=topics, deck=deck, verdict=verdict,
                         accepted=np.flatnonzero(ok), rows=rows,
                         keep=np.concatenate(keeps) if keeps else np.zeros((0, n), bool),
@@ -420,9 +417,9 @@ def forecast_alert(sec: int, nsec: int, frame: str, obj: MonitoredObject, row: n
     forecast's start, the forecast's reason)."""
     return cdr.encode_alert(sec, nsec, frame, obj.name, level=level, previous_level=previous,
                             changed=True, reason=forecast_reason(fr.objects[i], fr, alerts),
-                            energy_ratio=float(row[k.O_ETA]),
-                            theta_norm=float(row[k.O_THETA_NORM]),
-                            net_slide=float(row[k.O_NET_SLIDE]), clearance=obj.clearance)
+                            energy_ratio=float(row[lay.STATUS_ETA]),
+                            theta_norm=float(row[lay.STATUS_THETA_NORM]),
+                            net_slide=float(row[lay.STATUS_NET_SLIDE]), clearance=obj.clearance)
 
 
 def write_csv(path: str | pathlib.Path, result: ReplayResult) -> None:
@@ -434,10 +431,10 @@ def write_csv(path: str | pathlib.Path, result: ReplayResult) -> None:
         f.write('t_s,object,mode,risk,' + ','.join(FLOAT_FIELDS) + ',impacts\n')
         for j, i in zip(*np.nonzero(result.keep)):
             obj, row = result.objects[i], result.rows[j, i]
-            f.write(f'{t[j]:.9f},{obj.name},{c.Mode(int(row[k.O_MODE])).name},'
-                    f'{Risk(int(row[k.O_RISK])).name},'
+            f.write(f'{t[j]:.9f},{obj.name},{c.Mode(int(row[lay.STATUS_MODE])).name},'
+                    f'{Risk(int(row[lay.STATUS_RISK])).name},'
                     + ','.join(f'{row[col]:.9g}' for col in cols)
-                    + f',{int(row[k.O_IMPACTS])}\n')
+                    + f',{int(row[lay.STATUS_IMPACTS])}\n')
 
 
 def summary_lines(result: ReplayResult) -> list[str]:

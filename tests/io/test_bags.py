@@ -16,7 +16,8 @@ from rocking_monitor_msgs.msg import RiskAlert  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 
 from rocking_monitor.io import cdr  # noqa: E402
-from rocking_monitor.io.bag_read import BagError, bag_files, list_topics, read_deck  # noqa: E402
+from rocking_monitor.io.bag_files import BagError, bag_files  # noqa: E402
+from rocking_monitor.io.bag_read import list_topics, read_deck  # noqa: E402
 from rocking_monitor.io.mcap_record import Recorder  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]

@@ -5,7 +5,7 @@ RockingStateArray encoding and decoding against rclpy's own (de)serialization.""
 import numpy as np
 import pytest
 
-from rocking_monitor.core.kernels import monitor_kernel as k
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.state_fields import STATE_FIELDS
 from rocking_monitor.io import cdr
 from rocking_monitor.io.msgs_pkg import message_texts
@@ -34,13 +34,13 @@ def test_contract_is_the_message_field_order_and_types():
     assert fields[2:] == [(name, kind) for name, kind, _ in STATE_FIELDS]
     # every column named once, none of them the time or the inputs
     cols = [col for _, _, col in STATE_FIELDS]
-    assert len(set(cols)) == len(cols) and k.O_T not in cols and k.O_A_H not in cols
+    assert len(set(cols)) == len(cols) and lay.STATUS_T not in cols and lay.STATUS_A_H not in cols
 
 
 def _rows(n, seed=0):
     """Output rows whose every contract field holds its own value (ints where ints go)."""
     rng = np.random.default_rng(seed)
-    rows = np.full((n, k.OUT_COLS), np.nan)
+    rows = np.full((n, lay.STATUS_COLS), np.nan)
     for i in range(n):
         for _, kind, col in STATE_FIELDS:
             rows[i, col] = (rng.integers(0, 6) if kind == 'uint8' else
@@ -93,9 +93,9 @@ def test_decoder_gives_back_every_field_and_refuses_a_cut_message():
     starts = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
     out = np.empty((3, cdr.STATE_COLS))
     cdr.decode_states(buf, starts, lengths, out)
-    assert out[:, cdr.S_OK].tolist() == [1.0, 1.0, 0.0]
+    assert out[:, cdr.ROW_OK].tolist() == [1.0, 1.0, 0.0]
     for i in range(2):
-        got = out[i, cdr.S_FIELDS:]
+        got = out[i, cdr.ROW_FIELDS:]
         np.testing.assert_array_equal(got, rows[i, [col for _, _, col in STATE_FIELDS]])
-        s, n = int(out[i, cdr.S_NAME_START]), int(out[i, cdr.S_NAME_LEN])
+        s, n = int(out[i, cdr.ROW_NAME_START]), int(out[i, cdr.ROW_NAME_LEN])
         assert buf[s:s + n].tobytes().decode() == names[i]
