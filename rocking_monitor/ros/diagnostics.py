@@ -6,11 +6,13 @@ with a level; the status takes the highest level and names every problem, highes
 
 * ERROR: no input for ``silence_error`` s (also before the first sample); the input check
   found a misconfigured IMU; a sample arrived more than ``max_stamp_lag`` s after its stamp;
-  the recording failed.
+  the recording failed; objects stand away from the IMU but its rotation input is stuck
+  (:class:`~rocking_monitor.core.input_check.RotationCheck`).
 * WARN: no input for ``silence_warn`` s; inputs lost in the last ``DROP_HOLD`` s (gaps in the
   publishers' sequence numbers, or the middleware's ``message_lost`` event); the stamp lag
   growing (the node falling behind: its input queue fills); an input frame other than
-  ``frame_id``; rejected samples; model stalls.
+  ``frame_id``; rejected samples; model stalls; lever arms read from an angular acceleration
+  input (no centripetal term).
 
 The figures go out as values: received, processed, dropped, lost, rate, latency, lag.
 """
@@ -102,9 +104,10 @@ class InputHealth:
         return latest, growth
 
     def status(self, cfg: dict, counters: MonitorCounters, input_problem: str | None,
-               input_name: str, recording: str, recording_error: str | None
-               ) -> DiagnosticStatus:
-        """The input's DiagnosticStatus now (``cfg``: the node values)."""
+               input_name: str, recording: str, recording_error: str | None,
+               rotation: tuple[str | None, str] | None = None) -> DiagnosticStatus:
+        """The input's DiagnosticStatus now (``cfg``: the node values; ``rotation``: the
+        lever-arm check's problem and standing note, None without lever arms)."""
         now = time.monotonic()
         span = max(now - self._window_start, 1e-9)
         rate = self._window_accepted / span
@@ -127,6 +130,10 @@ class InputHealth:
                                     f'max_stamp_lag {cfg["max_stamp_lag"]} s)'))
         if recording_error:
             problems.append((ERROR, recording_error))
+        if rotation is not None and rotation[0]:
+            problems.append((ERROR, f'lever arm: {rotation[0]}'))
+        if rotation is not None and rotation[1]:
+            problems.append((WARN, f'lever arm: {rotation[1]}'))
         if now - self._last_loss < DROP_HOLD:
             problems.append((WARN, f'deck inputs lost: {self.dropped} missing in the '
                                    f'publishers\' sequence, {self.lost} reported lost by the '
@@ -163,6 +170,8 @@ class InputHealth:
             'frame_mismatches': self.frame_mismatches,
             'input_check': 'pending' if input_problem is None else input_problem or 'OK',
             'recording': recording,
+            'lever_arm_check': 'no lever arm' if rotation is None else (
+                'pending' if rotation[0] is None else rotation[0] or 'OK'),
         }
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         return st

@@ -32,12 +32,15 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rocking_monitor_msgs.msg import RiskAlert, RiskForecast, RockingState, RockingStateArray
+from visualization_msgs.msg import MarkerArray
 
 from rocking_monitor import stop_signals
+from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.forecast import Forecaster, ForecastLevels, forecast_reason
-from rocking_monitor.core.input_check import InputCheck
-from rocking_monitor.core.kernels import monitor_kernel as k
+from rocking_monitor.core.input_check import InputCheck, RotationCheck
 from rocking_monitor.core.monitor import Monitor, Risk
 from rocking_monitor.core.output_rules import LevelChange, alert_fields
 from rocking_monitor.io import cdr
@@ -74,6 +77,7 @@ from rocking_monitor.ros import diagnostics
 from rocking_monitor.ros.convert import DECK_CLASSES, offered_qos, qos_from_profile
 from rocking_monitor.ros.descriptors import declare
 from rocking_monitor.ros.forecast_worker import ForecastWorker
+from rocking_monitor.ros.markers import LayoutMarkers
 
 RCLError = _rclpy.RCLError  # what a publish raises once the context has been shut down
 InvalidHandle = _rclpy.InvalidHandle
@@ -126,6 +130,16 @@ class RockingMonitorNode(Node):
             event_callbacks=quiet)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10,
                                               event_callbacks=quiet)
+        # the deck layout for RViz and Foxglove, at a diagnostics tick when it changed
+        # (latched for late viewers); derived from the configuration, which the recording
+        # carries
+        self.markers_pub = self.create_publisher(
+            MarkerArray, self.topics.markers, QoSProfile(
+                depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL), event_callbacks=quiet)
+        self._marker_levels: tuple | None = None  # the levels the last ~/markers showed
+        self._layout: tuple | None = None  # (layout, its LayoutMarkers)
+        self._publish_markers()  # built before the first sample, and latched from now on
         self._setup_forecast(len(objects), quiet)
         sensor_qos = qos_from_profile(sensor_profile(self.node_cfg['input_queue_depth']))
         self._recorded_qos: dict[str, str] = {}
@@ -146,6 +160,10 @@ class RockingMonitorNode(Node):
         self._last_stamp = (0, 0)
         self._next_reject_log = 0.0
         self.input_check = InputCheck(settings.gravity_included, settings.g)
+        away = tuple(o.name for o in objects if o.position != settings.imu_position)
+        self.rotation_check = RotationCheck(away, settings.deck_rotation) if away else None
+        if self.rotation_check is not None and self.rotation_check.note:
+            self.get_logger().warning(self.rotation_check.note)
 
         if self.node_cfg['record_path']:
             self.recorder = BackgroundRecorder(Recorder(
@@ -159,7 +177,7 @@ class RockingMonitorNode(Node):
             from rocking_monitor.viz.live_feed import RerunFeed  # rerun only when asked for
             self.rerun = RerunFeed(objects, self.node_cfg['rerun_mode'],
                                    self.node_cfg['rerun_path'],
-                                   self.node_cfg['rerun_draw_rate'])
+                                   self.node_cfg['rerun_draw_rate'], settings.imu_position)
             self.get_logger().info(f'Rerun views: {self.rerun.target}')
         self.create_timer(self.node_cfg['diagnostics_period'], self._publish_diagnostics)
         self._alert_timer = None
@@ -308,20 +326,37 @@ class RockingMonitorNode(Node):
             self._reject('linear_acceleration marked as not reported (covariance[0] = -1)')
             return
         fx, fy, fz = d[cdr.D_FX], d[cdr.D_FY], d[cdr.D_FZ]
-        if self.input_check.problem is None and self.input_check.add(t, fx, fy, fz):
+        wx, wy, wz = d[cdr.D_WX], d[cdr.D_WY], d[cdr.D_WZ]
+        if self.input_check.problem is None and self.input_check.add(
+                t, *self.monitor.to_deck(fx, fy, fz)):
             self.get_logger().error(f'input check: {self.input_check.problem}')
-        verdict = self.monitor.process_sample(t, fx, fy, fz, d[cdr.D_WX], d[cdr.D_WY])
-        if verdict != k.ACCEPTED and verdict != k.ACCEPTED_AFTER_GAP:
+        verdict = self.monitor.process_sample(t, fx, fy, fz, wx, wy, wz)
+        if verdict != c.ACCEPTED and verdict != c.ACCEPTED_AFTER_GAP:
             self._reject(self.monitor.rejection_text(verdict, t, fx, fy, fz))
             return
         self._last_stamp = (sec, nsec)
+        if self.rotation_check is not None:
+            self._check_rotation(t, fx, fy, fz, wx, wy, wz)
         self._send(self.monitor.status, sec, nsec, log_ns)
         if self.forecaster is not None:
-            self.forecaster.add_sample(t, fx, fy, fz, d[cdr.D_WX], d[cdr.D_WY])
+            self.forecaster.add_sample(t, fx, fy, fz, wx, wy, wz)
             if self.forecaster.due(t):
                 self._start_forecast(sec, nsec)
         self.health.processed(time.perf_counter() - received,
                               now_ns * 1e-9 - t if now_ns else None)
+
+    def _check_rotation(self, t: float, fx: float, fy: float, fz: float, wx: float, wy: float,
+                        wz: float) -> None:
+        """Watch the rotation input that carries the lever arms (logged when it changes)."""
+        check = self.rotation_check
+        before = check.problem
+        dfx, dfy, _ = self.monitor.to_deck(fx, fy, fz)
+        now = check.add(t, dfx, dfy, *self.monitor.to_deck(wx, wy, wz))
+        if now != before and now is not None and (now or before):
+            if now:
+                self.get_logger().error(f'lever arm: {now}')
+            else:
+                self.get_logger().info('lever arm: the rotation input moves again')
 
     def _send(self, rows: np.ndarray, sec: int, nsec: int, log_ns: int) -> None:
         """The outputs of one accepted sample, as the output rules say (``log_ns``: the
@@ -412,7 +447,7 @@ class RockingMonitorNode(Node):
         rows = self.monitor.status
         log_ns = self.get_clock().now().nanoseconds
         for i, obj in enumerate(self.monitor.objects):
-            sec, nsec = divmod(int(round(float(rows[i, k.O_T]) * 1e9)), 1_000_000_000)
+            sec, nsec = divmod(int(round(float(rows[i, lay.STATUS_T]) * 1e9)), 1_000_000_000)
             self._publish_alert(cdr.encode_alert(
                 sec, nsec, self.frame_id, obj.name,
                 **alert_fields(obj, rows[i], int(levels[i]), int(levels[i]))),
@@ -450,9 +485,11 @@ class RockingMonitorNode(Node):
             self.node_cfg['record_path'] if self._recording() else self.recorder.error)
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
+        check = self.rotation_check
         arr.status.append(self.health.status(
             self.node_cfg, self.monitor.counters, self.input_check.problem, self.resolved_input,
-            recording, None if self.recorder is None else self.recorder.error))
+            recording, None if self.recorder is None else self.recorder.error,
+            rotation=None if check is None else (check.problem, check.note)))
         levels = self.rules.levels
         for s, level in zip(self.monitor.statuses, levels):
             arr.status.append(diagnostics.object_status(s, int(level)))
@@ -466,6 +503,21 @@ class RockingMonitorNode(Node):
         if self._stopping:
             return
         self.diag_pub.publish(self.diagnostics())
+        self._publish_markers()
+
+    def _publish_markers(self) -> None:
+        """``~/markers`` when the layout or an annunciated level changed since the last
+        (latched, so a viewer that joins later gets the last one)."""
+        objects = self.monitor.objects
+        layout = (self.monitor.settings.imu_position, self.frame_id,
+                  tuple((o.position, o.yaw, o.block.width, o.block.height) for o in objects))
+        levels = tuple(int(x) for x in self.rules.levels)
+        if self._layout is None or layout != self._layout[0]:
+            self._layout = (layout, LayoutMarkers(objects, layout[0], self.frame_id))
+        elif levels == self._marker_levels:
+            return
+        self._marker_levels = levels
+        self.markers_pub.publish(self._layout[1].data(levels))
 
     def stop_input(self) -> None:
         """Take no more samples and publish nothing more (the first step of a clean

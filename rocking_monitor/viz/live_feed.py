@@ -8,18 +8,19 @@ from collections import deque
 import numpy as np
 
 from rocking_monitor.viz.recording import open_stream
-from rocking_monitor.viz.rerun_log import StreamLogger, log_forecast_result
+from rocking_monitor.viz.rerun_log import DeckPlan, StreamLogger, log_forecast_result
 
 
 class RerunFeed:
     """Live Rerun views fed from the deck callback without slowing it: the callback only
     queues the statuses; a thread logs them five times a second."""
 
-    def __init__(self, objects, mode: str, path: str, draw_rate: float) -> None:
+    def __init__(self, objects, mode: str, path: str, draw_rate: float,
+                 imu: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
         names = [o.name for o in objects]
         self.rec, self.target = open_stream('rocking_monitor', names, mode, path)
         self._logger = StreamLogger(self.rec, names, [o.block for o in objects],
-                                    draw_rate=draw_rate)
+                                    draw_rate=draw_rate, plan=DeckPlan.of(objects, imu))
         self._queue: deque = deque()
         self._t0: float | None = None
         self._stop = threading.Event()
@@ -27,7 +28,7 @@ class RerunFeed:
         self._thread.start()
 
     def add(self, t: float, rows: np.ndarray) -> None:
-        """Queue the output rows (n, OUT_COLS; a copy) of the sample at ``t`` [s]."""
+        """Queue the output rows (n, STATUS_COLS; a copy) of the sample at ``t`` [s]."""
         self._queue.append((t, rows))
 
     def add_forecast(self, result) -> None:

@@ -15,11 +15,13 @@ from collections.abc import Sequence
 import numpy as np
 import rerun as rr
 
-from rocking_monitor.core.kernels import monitor_kernel as k
-from rocking_monitor.core.monitor import MonitoredObject
+from rocking_monitor.core import layout as lay
+from rocking_monitor.core.monitor import Monitor, MonitoredObject, MonitorSettings
 from rocking_monitor.io import params as table
-from rocking_monitor.io.bag_read import BagError, read_deck, read_forecasts, read_states
+from rocking_monitor.io.bag_files import BagError
+from rocking_monitor.io.bag_read import read_deck, read_forecasts, read_states
 from rocking_monitor.viz.rerun_log import (
+    DeckPlan,
     StreamLogger,
     blueprint,
     log_forecast,
@@ -53,18 +55,22 @@ def replay_to_rrd(result, path: str | pathlib.Path, draw_rate: float = 2.0) -> p
     """A replay's statuses (every accepted sample) as a Rerun recording."""
     _rows_to_rrd('rocking_monitor_replay', path, result.objects,
                  result.deck.t[result.accepted], result.rows, draw_rate,
-                 forecasts=[fr for _, fr in result.forecasts])
+                 forecasts=[fr for _, fr in result.forecasts],
+                 imu=result.monitor.settings.imu_position)
     return pathlib.Path(path)
 
 
 def _rows_to_rrd(app_id: str, path, objects: Sequence[MonitoredObject], t: np.ndarray,
-                 rows: np.ndarray, draw_rate: float, forecasts=(), forecast_msgs=()) -> None:
-    """Statuses ``rows`` (m, n, OUT_COLS) at times ``t`` [s] as the default views, with the
-    forecasts (``ForecastResult``s, or RiskForecast fields read from a bag)."""
+                 rows: np.ndarray, draw_rate: float, forecasts=(), forecast_msgs=(),
+                 imu: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
+    """Statuses ``rows`` (m, n, STATUS_COLS) at times ``t`` [s] as the default views, with the
+    forecasts (``ForecastResult``s, or RiskForecast fields read from a bag) and the deck plan
+    (the IMU at ``imu`` [m])."""
     names = [o.name for o in objects]
     rec, _ = open_stream(app_id, names, 'save', path)
     logger = StreamLogger(rec, names, [o.block for o in objects],
-                          t0=float(t[0]) if t.size else 0.0, draw_rate=draw_rate)
+                          t0=float(t[0]) if t.size else 0.0, draw_rate=draw_rate,
+                          plan=DeckPlan.of(objects, imu))
     for start in range(0, t.size, 20000):
         logger.add_many(t[start:start + 20000], rows[start:start + 20000])
         logger.flush()
@@ -78,14 +84,16 @@ def _rows_to_rrd(app_id: str, path, objects: Sequence[MonitoredObject], t: np.nd
 
 
 def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
-               objects: Sequence[MonitoredObject], gravity_included: bool = True,
-               g: float = 9.80665, deck_bag: str | pathlib.Path | None = None,
-               draw_rate: float = 5.0, check_crc: bool = True
-               ) -> tuple[pathlib.Path, list[str]]:
+               objects: Sequence[MonitoredObject], settings: MonitorSettings | None = None,
+               deck_bag: str | pathlib.Path | None = None, draw_rate: float = 5.0,
+               check_crc: bool = True) -> tuple[pathlib.Path, list[str]]:
     """The RockingState messages of ``bag`` as the monitor's views. The deck acceleration
     (and so the Poincare section) comes from the deck topic of ``deck_bag`` (default: the
-    same bag), matched to the states by header stamp; without one, those views stay empty.
-    Returns the path and the problems met (truncated files, missing deck)."""
+    same bag), matched to the states by header stamp, and is taken to each object where it
+    stands by the monitor's own input rule (``settings``: how the run read its input);
+    without a deck topic, those views stay empty. Returns the path and the problems met
+    (truncated files, missing deck)."""
+    settings = settings or MonitorSettings()
     states, problems = read_states(bag, check_crc=check_crc)
     forecast_msgs, forecast_problems = read_forecasts(bag, check_crc=check_crc)
     problems = problems + [p for p in forecast_problems if p not in problems]
@@ -96,7 +104,7 @@ def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
                        f'{", ".join(states)}')
     by_name = {o.name: o for o in objects}
     t = np.unique(np.concatenate([states[n].t for n in names]))
-    rows = np.full((t.size, len(names), k.OUT_COLS), math.nan)
+    rows = np.full((t.size, len(names), lay.STATUS_COLS), math.nan)
     for i, n in enumerate(names):
         s = states[n]
         j = np.searchsorted(t, s.t)
@@ -110,24 +118,22 @@ def bag_to_rrd(bag: str | pathlib.Path, path: str | pathlib.Path,
         if not match.all():
             problems.append(f'{int((~match).sum())} states have no deck sample with their '
                             f'stamp')
-        f = deck.f[d]
-        a_v = (f[:, 2] - g) if gravity_included else f[:, 2]
-        for i, n in enumerate(names):
-            o = by_name[n]
-            a_h = f[:, 0] * math.cos(o.yaw) + f[:, 1] * math.sin(o.yaw)
-            rows[:, i, k.O_A_H] = np.where(match, a_h, np.nan)
-            rows[:, i, k.O_A_V] = np.where(match, a_v, np.nan)
+        shown = [by_name[n] for n in names]
+        exc = Monitor(shown, settings).excitations(deck.t, *deck.f.T, *deck.omega.T)[d]
+        for i in range(len(names)):
+            rows[:, i, lay.STATUS_A_H] = np.where(match, exc[:, i, 0], np.nan)
+            rows[:, i, lay.STATUS_A_V] = np.where(match, exc[:, i, 1], np.nan)
     except BagError as err:
         problems.append(f'no deck acceleration: {err}')
     _rows_to_rrd('rocking_monitor_view', path, [by_name[n] for n in names], t, rows,
-                 draw_rate, forecast_msgs=forecast_msgs)
+                 draw_rate, forecast_msgs=forecast_msgs, imu=settings.imu_position)
     return pathlib.Path(path), problems
 
 
 def _fill_forward(rows: np.ndarray) -> np.ndarray:
     """Objects published at different stamps: hold each one's last state."""
     for i in range(rows.shape[1]):
-        valid = ~np.isnan(rows[:, i, k.O_T])
+        valid = ~np.isnan(rows[:, i, lay.STATUS_T])
         idx = np.where(valid, np.arange(rows.shape[0]), 0)
         np.maximum.accumulate(idx, out=idx)
         rows[:, i] = rows[idx, i]

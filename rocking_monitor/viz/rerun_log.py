@@ -28,14 +28,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import Block
-from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Risk
 from rocking_monitor.viz.block_shape import outline
 
@@ -57,9 +58,11 @@ _UP_TO_NOW = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite
 
 
 def blueprint(names: Sequence[str]) -> rrb.Blueprint:
-    """Default layout: one tab per object with its histories, the block, the phase portrait
-    and Poincare section, and its events."""
-    tabs = []
+    """Default layout: the deck plan (top view: the IMU and every object where it stands, in
+    its risk colour), then one tab per object with its histories, the block, the phase
+    portrait and Poincare section, and its events (the first object's tab open)."""
+    tabs = [rrb.Spatial2DView(origin='/deck_plan', name='deck plan (top view, x forward, '
+                                                        'y to port) [m]')]
     for name in names:
         tabs.append(rrb.Horizontal(
             rrb.Vertical(
@@ -85,7 +88,9 @@ def blueprint(names: Sequence[str]) -> rrb.Blueprint:
                 row_shares=[3, 3, 2, 2],
             ),
             column_shares=[1, 1], name=name))
-    return rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=True)
+    # the first object's tab opens: its block and section fit the screen; the plan is the
+    # tab beside it
+    return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=1 if names else 0), collapse_panels=True)
 
 
 def log_styles(rec: rr.RecordingStream, names: Sequence[str]) -> None:
@@ -159,8 +164,45 @@ def upward_crossings(t: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return i, frac
 
 
+@dataclass(frozen=True)
+class DeckPlan:
+    """Where the IMU and the objects stand on the deck (deck frame, [m]) and each object's
+    yaw [rad] and width [m], for the top view."""
+
+    imu: tuple[float, float, float]
+    positions: tuple[tuple[float, float, float], ...]
+    yaws: tuple[float, ...]
+    widths: tuple[float, ...]
+
+    @classmethod
+    def of(cls, objects, imu: Sequence[float] = (0.0, 0.0, 0.0)) -> DeckPlan:
+        return cls(tuple(float(x) for x in imu), tuple(tuple(o.position) for o in objects),
+                   tuple(o.yaw for o in objects), tuple(o.block.width for o in objects))
+
+    def footprints(self) -> list[np.ndarray]:
+        """Each object's footprint in the view (a square of its width, turned by its yaw;
+        the plan's y axis points up)."""
+        out = []
+        for (x, y, _), yaw, w in zip(self.positions, self.yaws, self.widths):
+            corners = 0.5 * w * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1], [1, 1]], float)
+            c, s = math.cos(yaw), math.sin(yaw)
+            turned = corners @ np.array([[c, s], [-s, c]])
+            out.append((turned + [x, y]) * [1.0, Y_UP])
+        return out
+
+
+def log_plan(rec: rr.RecordingStream, names: Sequence[str], plan: DeckPlan) -> None:
+    """The plan's static part: the IMU, and each object's name at its position."""
+    rec.log('deck_plan/imu', rr.Points2D([(plan.imu[0], Y_UP * plan.imu[1])],
+                                         labels=['IMU'], colors=[(255, 255, 255)],
+                                         radii=rr.Radius.ui_points(6.0)), static=True)
+    rec.log('deck_plan/names', rr.Points2D(
+        [(x, Y_UP * y) for x, y, _ in plan.positions], labels=list(names),
+        colors=[(200, 200, 200)] * len(names), radii=rr.Radius.ui_points(2.0)), static=True)
+
+
 class StreamLogger:
-    """Logs monitor outputs (rows of ``monitor_kernel.OUT_COLS`` per object) to Rerun.
+    """Logs monitor outputs (rows of ``layout.STATUS_COLS`` per object) to Rerun.
 
     ``add(t, rows)`` buffers one sample (cheap: the node calls it on its hot path);
     ``flush()`` logs what was buffered: every sample as time series and as a point of the
@@ -170,7 +212,8 @@ class StreamLogger:
     """
 
     def __init__(self, rec: rr.RecordingStream, names: Sequence[str], blocks: Sequence[Block],
-                 t0: float = 0.0, draw_rate: float = 20.0, trail_seconds: float = 5.0) -> None:
+                 t0: float = 0.0, draw_rate: float = 20.0, trail_seconds: float = 5.0,
+                 plan: DeckPlan | None = None) -> None:
         self.rec = rec
         self.names = list(names)
         self.blocks = list(blocks)
@@ -180,9 +223,13 @@ class StreamLogger:
         self._t: list[float] = []
         self._rows: list[np.ndarray] = []
         self._carry_t = np.empty(0)                       # the tail kept between flushes
-        self._carry = np.empty((0, len(self.names), k.OUT_COLS))
+        self._carry = np.empty((0, len(self.names), lay.STATUS_COLS))
         self._last_draw = -math.inf
         log_styles(rec, self.names)
+        self.plan = plan
+        self._footprints = plan.footprints() if plan is not None else []
+        if plan is not None:
+            log_plan(rec, self.names, plan)
 
     def add(self, t: float, rows: np.ndarray) -> None:
         self._t.append(t)
@@ -196,7 +243,7 @@ class StreamLogger:
         if not self._t:
             return
         t = np.asarray(self._t) - self.t0
-        rows = np.stack(self._rows)             # (m, n, OUT_COLS)
+        rows = np.stack(self._rows)             # (m, n, STATUS_COLS)
         self._t, self._rows = [], []
         tt = np.concatenate([self._carry_t, t])
         rr_ = np.concatenate([self._carry, rows])
@@ -205,14 +252,26 @@ class StreamLogger:
         for i, name in enumerate(self.names):
             r = rr_[:, i]
             scale = self.blocks[i].p * self.blocks[i].psi
-            x, y = r[:, k.O_THETA_NORM], r[:, k.O_THETA_DOT] / scale
+            x, y = r[:, lay.STATUS_THETA_NORM], r[:, lay.STATUS_THETA_DOT] / scale
             self._series(name, t, rows[:, i], x[new], y[new])
             self._events(name, tt, r, self._carry_t.size)
             self._poincare_points(name, tt, r, x, y)
             self._drawings(i, name, tt, r, x, y, draw)
+        if self.plan is not None:
+            self._draw_plan(tt, rr_, draw)
         keep = tt >= tt[-1] - self.trail_seconds
         keep[-1] = True
         self._carry_t, self._carry = tt[keep], rr_[keep]
+
+    def _draw_plan(self, t: np.ndarray, rows: np.ndarray, draw: list[int]) -> None:
+        """Every object's footprint on the plan in its risk colour at the drawn samples."""
+        for j in draw:
+            self.rec.set_time(TIMELINE, duration=float(t[j]))
+            risks = [int(r) if math.isfinite(r) else 0 for r in rows[j, :, lay.STATUS_RISK]]
+            self.rec.log('deck_plan/objects', rr.LineStrips2D(
+                self._footprints, colors=[RISK_COLOURS[r] for r in risks],
+                radii=rr.Radius.ui_points(3.0),
+                labels=[f'{n}: {RISK_NAMES[r]}' for n, r in zip(self.names, risks)]))
 
     def _draw_indices(self, t: np.ndarray, first_new: int) -> list[int]:
         out = []
@@ -226,17 +285,17 @@ class StreamLogger:
                 y: np.ndarray) -> None:
         times = [rr.TimeColumn(TIMELINE, duration=t)]
         self.rec.send_columns(f'{name}/theta_norm', indexes=times,
-                              columns=rr.Scalars.columns(scalars=r[:, k.O_THETA_NORM]))
+                              columns=rr.Scalars.columns(scalars=r[:, lay.STATUS_THETA_NORM]))
         self.rec.send_columns(f'{name}/net_slide', indexes=times,
-                              columns=rr.Scalars.columns(scalars=r[:, k.O_NET_SLIDE]))
-        send_levels(self.rec, name, t, r[:, k.O_MODE], r[:, k.O_RISK])
+                              columns=rr.Scalars.columns(scalars=r[:, lay.STATUS_NET_SLIDE]))
+        send_levels(self.rec, name, t, r[:, lay.STATUS_MODE], r[:, lay.STATUS_RISK])
         self.rec.send_columns(f'{name}/deck', indexes=times, columns=rr.Scalars.columns(
-            scalars=r[:, [k.O_A_H, k.O_A_V]]).partition([2] * t.size))
+            scalars=r[:, [lay.STATUS_A_H, lay.STATUS_A_V]]).partition([2] * t.size))
         self.rec.send_columns(f'{name}/phase/path', indexes=times, columns=rr.Points2D.columns(
             positions=np.stack([x, Y_UP * y], axis=1)))
 
     def _events(self, name: str, t: np.ndarray, r: np.ndarray, first_new: int) -> None:
-        mode, impacts = r[:, k.O_MODE], r[:, k.O_IMPACTS]
+        mode, impacts = r[:, lay.STATUS_MODE], r[:, lay.STATUS_IMPACTS]
         j0 = max(first_new, 1)
         changed = np.flatnonzero((mode[j0:] != mode[j0 - 1:-1]) |
                                  (impacts[j0:] > impacts[j0 - 1:-1])) + j0
@@ -255,7 +314,7 @@ class StreamLogger:
                          y: np.ndarray) -> None:
         first_new = self._carry_t.size
         lo = max(first_new - 1, 0)
-        idx, frac = upward_crossings(t[lo:], r[lo:, k.O_A_H])
+        idx, frac = upward_crossings(t[lo:], r[lo:, lay.STATUS_A_H])
         if idx.size == 0:
             return
         idx = idx + lo
@@ -273,17 +332,17 @@ class StreamLogger:
         for j in draw:
             row = r[j]
             self.rec.set_time(TIMELINE, duration=float(t[j]))
-            sigma = -1.0 if row[k.O_THETA] < 0 else 1.0
-            shape = outline(row[k.O_THETA], sigma, row[k.O_NET_SLIDE], block.width,
+            sigma = -1.0 if row[lay.STATUS_THETA] < 0 else 1.0
+            shape = outline(row[lay.STATUS_THETA], sigma, row[lay.STATUS_NET_SLIDE], block.width,
                             block.height)
-            colour = RISK_COLOURS[int(row[k.O_RISK])]
-            floor = np.array([[row[k.O_NET_SLIDE] - 2 * block.width, 0.0],
-                              [row[k.O_NET_SLIDE] + 2 * block.width, 0.0]])
+            colour = RISK_COLOURS[int(row[lay.STATUS_RISK])]
+            floor = np.array([[row[lay.STATUS_NET_SLIDE] - 2 * block.width, 0.0],
+                              [row[lay.STATUS_NET_SLIDE] + 2 * block.width, 0.0]])
             self.rec.log(f'{name}/block', rr.LineStrips2D(
                 [shape * [1.0, Y_UP], floor], colors=[colour, (90, 90, 90)],
                 radii=rr.Radius.ui_points([2.5, 1.0]),
-                labels=[f'{MODE_NAMES[int(row[k.O_MODE])]}, risk {RISK_NAMES[int(row[k.O_RISK])]}',
-                        'deck']))
+                labels=[f'{MODE_NAMES[int(row[lay.STATUS_MODE])]}, '
+                        f'risk {RISK_NAMES[int(row[lay.STATUS_RISK])]}', 'deck']))
             start = np.searchsorted(t, t[j] - self.trail_seconds)
             if j - start >= 1:
                 self.rec.log(f'{name}/phase/recent', rr.LineStrips2D(

@@ -21,6 +21,7 @@ from sensor_msgs.msg import Imu  # noqa: E402
 
 from rocking_monitor.core import Block, Sampled, StreamingModel, simulate  # noqa: E402
 from rocking_monitor.core import codes as c  # noqa: E402
+from rocking_monitor.core import layout as lay  # noqa: E402
 from rocking_monitor.ros.convert import seconds_to_stamp  # noqa: E402
 from tests.ros.helpers import PARAMS, G, Harness, deck_record, start_node_process  # noqa: E402
 
@@ -41,8 +42,8 @@ def test_published_states_match_the_model_sample_for_sample(ros):
         for i, o in enumerate(objects):
             msg = by_name[o.name][k]
             assert msg.header.stamp == seconds_to_stamp(ti)
-            assert msg.theta == model.states[i, c.S_THETA]
-            assert msg.net_slide == model.states[i, c.S_U] - model.states[i, c.S_U0]
+            assert msg.theta == model.states[i, lay.S_THETA]
+            assert msg.net_slide == model.states[i, lay.S_U] - model.states[i, lay.S_U0]
     # ... and against the batch model of the same samples.
     gen = objects[0]
     batch = simulate(gen.block, Sampled(t, a_h, a_v), t[-1], gen.options, t0=t[0])
@@ -86,8 +87,8 @@ def test_a_stalled_object_is_restarted_and_diagnostics_say_so(ros):
         for ti, ah, av in zip(t[:10], a_h[:10], a_v[:10]):
             h.send(ti, (ah, 0.0, G + av))
         assert h.node.monitor.counters.stalls == 0
-        h.node.monitor.states[0, c.S_MODE] = c.STALLED
-        h.node.monitor.states[0, c.S_FLAGS] = c.F_STALLED
+        h.node.monitor.states[0, lay.S_MODE] = c.STALLED
+        h.node.monitor.states[0, lay.S_FLAGS] = c.F_STALLED
         h.send(t[10], (a_h[10], 0.0, G + a_v[10]))
         assert h.node.monitor.counters.stalls == 1
         assert h.node.monitor.statuses[0].mode != c.Mode.STALLED
@@ -180,7 +181,7 @@ def test_node_in_another_process(ros, tmp_path):
         model = StreamingModel(Block(1.0, 4.0, mu_s=0.35, mu_k=0.3))
         for i in keep:
             model.update(t[i], a_h[i], a_v[i])
-        assert gen[-1].theta == model.states[0, c.S_THETA]
+        assert gen[-1].theta == model.states[0, lay.S_THETA]
         ex.shutdown()
     finally:
         peer.destroy_node()

@@ -19,8 +19,9 @@ from sensor_msgs.msg import Imu  # noqa: E402
 
 from rocking_monitor.analysis.seastate import DeckMotion  # noqa: E402
 from rocking_monitor.core import Block, Harmonic  # noqa: E402
-from rocking_monitor.io.bag_read import list_topics, read_deck, walk  # noqa: E402
+from rocking_monitor.io.bag_read import list_topics, read_deck  # noqa: E402
 from rocking_monitor.io.deck_bag import write_imu_bag  # noqa: E402
+from rocking_monitor.io.mcap_stream import walk  # noqa: E402
 from rocking_monitor.io.replay import STATES_TOPIC, replay  # noqa: E402
 from rocking_monitor.ros.bag_player import play  # noqa: E402
 from rocking_monitor.ros.convert import seconds_to_stamp  # noqa: E402

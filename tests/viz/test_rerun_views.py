@@ -11,6 +11,7 @@ import pytest
 
 from rocking_monitor.analysis.seastate import DeckMotion
 from rocking_monitor.core import Block, Harmonic, simulate
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.state import cm_position
 from rocking_monitor.io.deck_bag import write_imu_bag
 from rocking_monitor.io.replay import run_replay
@@ -80,7 +81,7 @@ def test_replay_views_have_every_entity_and_the_poincare_section_of_the_model(tm
     assert 'ROCK' in modes
     np.testing.assert_array_equal(scalars(got['/tall/theta_norm'])[:, 0] if scalars(
         got['/tall/theta_norm']).ndim > 1 else scalars(got['/tall/theta_norm']),
-        result.rows[:, 0, 1 + 6])  # O_THETA_NORM
+        result.rows[:, 0, 1 + 6])  # STATUS_THETA_NORM
     assert 140 <= len(got['/tall/block']['deck_time']) <= 151   # 30 s at 5 Hz
     events = got['/tall/events']['TextLog:text']
     assert any('impact' in str(e) for e in events) and any('->' in str(e) for e in events)
@@ -136,3 +137,26 @@ def test_serve_mode_offers_a_grpc_address():
         rec.disconnect()
     with pytest.raises(ValueError, match='rerun mode must be one of save, spawn, serve'):
         open_stream('x', ['box'], 'stream')
+
+
+def test_the_deck_plan_shows_every_object_where_it_stands_in_its_risk_colour(tmp_path):
+    """The top view read back: one footprint per object, a square of its width turned by
+    its yaw, centred at its (x, y) with the plan's y up, in the colour of its risk level."""
+    from rocking_monitor.viz.rerun_log import RISK_COLOURS
+    _, _, bag = _harmonic_bag(tmp_path, seconds=10.0)
+    flat = {'objects': ['tall', 'wide'], 'deck_rotation': 'gyro', 'imu_x': 1.0,
+            'tall.width': 1.0, 'tall.height': 4.0, 'tall.x': 12.0, 'tall.y': 3.0,
+            'tall.yaw': 0.5, 'wide.width': 2.0, 'wide.height': 2.0, 'wide.x': -8.0}
+    result = run_replay(bag, flat)
+    got = components(replay_to_rrd(result, tmp_path / 'plan.rrd', draw_rate=5.0))
+    plan = got['/deck_plan/objects']
+    last = [np.asarray(s, dtype=float) for s in plan['LineStrips2D:strips'][-1]]
+    for strip, (x, y, w, yaw) in zip(last, ((12.0, 3.0, 1.0, 0.5), (-8.0, 0.0, 2.0, 0.0))):
+        np.testing.assert_allclose(strip[:4].mean(axis=0), (x, Y_UP * y), atol=1e-5)
+        np.testing.assert_allclose(np.linalg.norm(np.diff(strip, axis=0), axis=1), w, rtol=1e-6)
+        edge = strip[1] - strip[0]  # the first edge runs back along the rocking axis (-x)
+        turn = math.atan2(Y_UP * edge[1], edge[0]) - (yaw + math.pi)
+        assert math.remainder(turn, 2.0 * math.pi) == pytest.approx(0.0, abs=1e-6)  # float32
+    colours = plan['LineStrips2D:colors'][-1]
+    packed = [(c >> 24 & 255, c >> 16 & 255, c >> 8 & 255) for c in colours]
+    assert packed == [RISK_COLOURS[int(v)] for v in result.rows[-1, :, lay.STATUS_RISK]]
