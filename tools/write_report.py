@@ -2,8 +2,9 @@
 
 Runs ``rocking-monitor analyze reproduce`` in a subprocess (default run lengths) into
 ``build/report``, then writes the report to ``docs/`` with a header naming the commit it was
-computed at, the date, the wall time and the peak memory, and without the image links (the
-PNGs stay in ``build/report``). With ``--second-set`` (``make report SECOND_SET=1``) it runs
+computed at, the date, the wall time and the peak memory; the figures it shows go to
+``docs/paper_figures/`` (reduced to 1000 px and 256 colours; full size in ``build/report``).
+With ``--second-set`` (``make report SECOND_SET=1``) it runs
 the reproduction again over a second set of realizations (``--member-start 24``) into
 ``build/report_second`` and the chaotic Fig. 3 run compiled for a generic CPU and with
 another toolchain, and says in the report how the verdicts compare; the verdicts go to
@@ -108,7 +109,7 @@ def other_toolchain_agrees() -> str:
 def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
     """The report's section on what two machines would see."""
     sys.path.insert(0, str(ROOT))
-    from rocking_monitor.analysis.paper_report import compare_verdicts
+    from rocking_monitor.analysis.paper import compare_verdicts
     cmp = compare_verdicts(first, second)
     diffs = cmp.lines()
     same, n = cpu_targets_agree()
@@ -147,6 +148,32 @@ def machines_section(first: pathlib.Path, second: pathlib.Path) -> str:
     return '\n'.join(lines)
 
 
+FIGURE_DIR = ROOT / 'docs' / 'paper_figures'
+FIGURE_WIDTH = 1000  # [px] the report's figures in docs/, enough to read the axes
+REASONS_HEAD = '## Why our results can differ'  # the section the machines paragraph precedes
+IMAGE_LINK = re.compile(r'^!\[([^\]]*)\]\(([^)/]+\.png)\)$', re.MULTILINE)
+
+
+def publish_figures(body: str, source: pathlib.Path, folder: pathlib.Path) -> str:
+    """Copy every figure the report links to from ``source`` into ``folder`` (reduced to
+    ``FIGURE_WIDTH`` and a 256-colour palette, so the repository stays small), remove the
+    ones no longer linked, and point the links there."""
+    from PIL import Image
+    folder.mkdir(parents=True, exist_ok=True)
+    names = IMAGE_LINK.findall(body)
+    for old in folder.glob('*.png'):
+        if old.name not in {n for _, n in names}:
+            old.unlink()
+    for _, name in names:
+        with Image.open(source / name) as im:
+            im = im.convert('RGB')
+            if im.width > FIGURE_WIDTH:
+                im = im.resize((FIGURE_WIDTH, round(im.height * FIGURE_WIDTH / im.width)),
+                               Image.LANCZOS)
+            im.quantize(256).save(folder / name, optimize=True)
+    return IMAGE_LINK.sub(lambda m: f'![{m.group(1)}]({folder.name}/{m.group(2)})', body)
+
+
 def main(argv: list[str]) -> int:
     second_set = '--second-set' in argv
     dirty = subprocess.run(['git', 'status', '--porcelain', '--', 'rocking_monitor'],
@@ -166,7 +193,7 @@ def main(argv: list[str]) -> int:
     # the same reproduction over another set of realizations (what a second machine's
     # round-off gives), and the compiled core on a generic CPU target
     body = (out / 'report.md').read_text()
-    body = re.sub(r'^!\[[^\]]*\]\([^)]*\)\n', '', body, flags=re.MULTILINE)
+    body = publish_figures(body, out, FIGURE_DIR)
     seconds2 = None
     if second_set:
         second = ROOT / 'build' / 'report_second'
@@ -175,7 +202,7 @@ def main(argv: list[str]) -> int:
                         'reproduce', '--member-start', str(SECOND_START), '--out',
                         str(second)], cwd=ROOT, check=True)
         seconds2 = time.monotonic() - start2
-        body = body.replace('## Summary', machines_section(out, second) + '## Summary', 1)
+        body = body.replace(REASONS_HEAD, machines_section(out, second) + REASONS_HEAD, 1)
     verdicts = json.loads((out / 'verdicts.json').read_text())
     verdicts['commit'] = commit
     (ROOT / 'docs' / 'paper_verdicts.json').write_text(json.dumps(verdicts, indent=1) + '\n')
@@ -185,7 +212,8 @@ def main(argv: list[str]) -> int:
               f's on this machine, peak memory {peak_mb:.0f} MB in its largest process'
               + (f' (the second set of realizations another {seconds2:.0f} s)'
                  if seconds2 is not None else '')
-              + '. The figures are in build/report/. -->\n\n')
+              + '. The figures are in docs/paper_figures/ (full size in build/report/). '
+              '-->\n\n')
     (ROOT / 'docs' / 'paper_reproduction.md').write_text(header + body)
     subprocess.run([sys.executable, str(ROOT / 'tools' / 'report_fingerprint.py'), '--write'],
                    cwd=ROOT, check=True)

@@ -21,13 +21,13 @@ import numpy as np
 
 from rocking_monitor.analysis.seastate import SeaState, deck_motion
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.forecast import (
     Forecaster,
     ForecastSettings,
     compute_forecast,
     wilson_interval,
 )
-from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, MonitoredObject
 
 EVENTS = ('overturn', 'clearance', 'warning')
@@ -51,13 +51,13 @@ class CalibrationRun:
 
 
 def outcomes(rows: np.ndarray, clearance: np.ndarray) -> np.ndarray:
-    """What happened over monitor output ``rows`` (m, n, OUT_COLS): per object (n, 3) the
+    """What happened over monitor output ``rows`` (m, n, STATUS_COLS): per object (n, 3) the
     events of :data:`EVENTS` as 0/1."""
-    mode, risk = rows[:, :, k.O_MODE], rows[:, :, k.O_RISK]
-    slide = np.abs(rows[:, :, k.O_NET_SLIDE])
+    mode, risk = rows[:, :, lay.STATUS_MODE], rows[:, :, lay.STATUS_RISK]
+    slide = np.abs(rows[:, :, lay.STATUS_NET_SLIDE])
     return np.stack([(mode == c.OVERTURNED).any(axis=0),
                      (slide >= clearance).any(axis=0),
-                     (risk >= k.RISK_WARNING).any(axis=0)], axis=1).astype(float)
+                     (risk >= c.RISK_WARNING).any(axis=0)], axis=1).astype(float)
 
 
 def run_calibration(name: str, sea: SeaState, objects: Sequence[MonitoredObject],
@@ -81,7 +81,7 @@ def run_calibration(name: str, sea: SeaState, objects: Sequence[MonitoredObject]
         if not forecaster.due(float(deck.t[cut - 1])):
             raise ValueError(f'{name}: a history of {history} s is shorter than the '
                              f'forecast min_window ({settings.min_window} s)')
-        gone = monitor.status[:, k.O_MODE] == c.OVERTURNED
+        gone = monitor.status[:, lay.STATUS_MODE] == c.OVERTURNED
         result = compute_forecast(forecaster.job())
         t_end = deck.t[cut - 1] + settings.horizon
         stop = int(np.searchsorted(deck.t, t_end, side='right'))

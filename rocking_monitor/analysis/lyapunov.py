@@ -27,8 +27,9 @@ import numpy as np
 
 from rocking_monitor.analysis.case import Case
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import parameter_vector
-from rocking_monitor.core.kernels.integrator import EVENT_COLS, OUT_COLS, advance
+from rocking_monitor.core.kernels.integrator import advance
 from rocking_monitor.core.state import initial_state
 
 
@@ -92,8 +93,8 @@ def benettin(step: Callable[[], float], separation: Callable[[], float | None],
     return LyapunovResult(lam, lam * period, err, running, times_a, skipped, False)
 
 
-_FREE = {c.REST: (), c.SLIDE: (c.S_V,), c.ROCK: (c.S_THETA, c.S_OMEGA),
-         c.ROCK_SLIDE: (c.S_THETA, c.S_OMEGA, c.S_V)}
+_FREE = {c.REST: (), c.SLIDE: (lay.S_V,), c.ROCK: (lay.S_THETA, lay.S_OMEGA),
+         c.ROCK_SLIDE: (lay.S_THETA, lay.S_OMEGA, lay.S_V)}
 
 
 class _Pair:
@@ -105,8 +106,8 @@ class _Pair:
         self.exc = case.excitation().vector()
         self.p, self.psi, self.R = block.p, block.psi, block.R
         # normalized coordinate = scale * SI coordinate
-        self.scale = {c.S_THETA: 1.0 / self.psi, c.S_OMEGA: 1.0 / (self.psi * self.p),
-                      c.S_V: 1.0 / (self.p * self.R)}
+        self.scale = {lay.S_THETA: 1.0 / self.psi, lay.S_OMEGA: 1.0 / (self.psi * self.p),
+                      lay.S_V: 1.0 / (self.p * self.R)}
         self.ref = initial_state(self.P, self.exc, 0.0, case.theta_norm0 * self.psi,
                                  case.theta_norm_dot0 * self.psi * self.p)
         self.pert = self.ref.copy()
@@ -114,8 +115,8 @@ class _Pair:
         self.t = 0.0
         self.k = 0  # excitation periods done
         self.d0 = d0
-        self._out = np.zeros((0, OUT_COLS))
-        self._log = np.zeros((0, EVENT_COLS))
+        self._out = np.zeros((0, lay.SERIES_COLS))
+        self._log = np.zeros((0, lay.EVENT_COLS))
         self._cnt = np.zeros(3, dtype=np.int64)
 
     def advance(self, n_periods: int = 1, reference_only: bool = False) -> float:
@@ -131,8 +132,8 @@ class _Pair:
         return n_periods * self.period * self.p
 
     def overturned(self) -> bool:
-        return self.ref[c.S_MODE] in (c.OVERTURNED, c.LIFTOFF) or \
-            self.pert[c.S_MODE] in (c.OVERTURNED, c.LIFTOFF)
+        return self.ref[lay.S_MODE] in (c.OVERTURNED, c.LIFTOFF) or \
+            self.pert[lay.S_MODE] in (c.OVERTURNED, c.LIFTOFF)
 
     def diff(self) -> np.ndarray:
         return np.array([(self.pert[k] - self.ref[k]) * s for k, s in self.scale.items()])
@@ -141,14 +142,14 @@ class _Pair:
         a, b = self.ref, self.pert
         if self.overturned():
             return None
-        if a[c.S_MODE] != b[c.S_MODE] or a[c.S_SIGMA] != b[c.S_SIGMA] or \
-                a[c.S_NU] != b[c.S_NU]:
+        if a[lay.S_MODE] != b[lay.S_MODE] or a[lay.S_SIGMA] != b[lay.S_SIGMA] or \
+                a[lay.S_NU] != b[lay.S_NU]:
             return None
         return float(np.linalg.norm(self.diff()))
 
     def kick(self, direction: np.ndarray) -> bool:
         """Set pert = ref + d0 * direction on the free coordinates (False if none)."""
-        free = _FREE.get(int(self.ref[c.S_MODE]), ())
+        free = _FREE.get(int(self.ref[lay.S_MODE]), ())
         keys = list(self.scale)
         comp = np.array([direction[keys.index(k)] if k in free else 0.0 for k in keys])
         n = np.linalg.norm(comp)
@@ -157,7 +158,7 @@ class _Pair:
         new = self.ref.copy()
         for k, v in zip(keys, comp / n * self.d0):
             new[k] = self.ref[k] + v / self.scale[k]
-        if c.S_THETA in free and np.sign(new[c.S_THETA]) != self.ref[c.S_SIGMA]:
+        if lay.S_THETA in free and np.sign(new[lay.S_THETA]) != self.ref[lay.S_SIGMA]:
             return False
         self.pert[:] = new
         return True

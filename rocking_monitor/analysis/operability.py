@@ -23,8 +23,8 @@ import numpy as np
 from rocking_monitor.analysis.parallel import run_many
 from rocking_monitor.analysis.seastate import SeaState, deck_motion
 from rocking_monitor.core import codes as c
+from rocking_monitor.core import layout as lay
 from rocking_monitor.core.forecast import wilson_interval
-from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.monitor import Monitor, MonitoredObject
 
 FORMAT = 'rocking_monitor.operability/1'
@@ -108,8 +108,8 @@ def run_cell(sea: dict, objects: list[dict], members: int, duration: float, rate
         monitor = Monitor(objs)
         f = deck.f
         _, rows = monitor.process_batch(deck.t, f[:, 0], f[:, 1], f[:, 2])
-        over += (rows[-1, :, k.O_MODE] == c.OVERTURNED).astype(int)
-        slid += (np.abs(rows[:, :, k.O_NET_SLIDE]) >= clearance).any(axis=0).astype(int)
+        over += (rows[-1, :, lay.STATUS_MODE] == c.OVERTURNED).astype(int)
+        slid += (np.abs(rows[:, :, lay.STATUS_NET_SLIDE]) >= clearance).any(axis=0).astype(int)
     return {'overturned': over.tolist(), 'clearance': slid.tolist()}
 
 

@@ -16,8 +16,10 @@ The model (documented in ``docs/model.md``):
 * IMU: at ``imu_position`` [m] (x forward, y left, z up from the centre of rotation). The
   specific force in deck axes is ``f = R^T (a + g z_hat)`` with ``R`` the attitude (roll about
   x, then pitch about y) and ``a`` the absolute acceleration of the IMU point (translation plus
-  the Euler and centripetal terms of the rotation); at rest ``f = (0, 0, g)``. Roll and pitch
-  therefore appear as horizontal specific force, ``g sin(phi)``, as on a real deck.
+  the Euler and centripetal terms of the rotation, with the attitude's exact angular
+  velocity); at rest ``f = (0, 0, g)``. The gyro reads that angular velocity in deck axes.
+  Roll and pitch therefore appear as horizontal specific force, ``g sin(phi)``, as on a real
+  deck.
 """
 
 from __future__ import annotations
@@ -135,11 +137,13 @@ def deck_motion(sea: SeaState, duration: float, rate: float, t0: float = 0.0,
     phi, phi_d, phi_dd = out['roll']
     th, th_d, th_dd = out['pitch']
     r = np.asarray(sea.imu_position, dtype=float)
-    # attitude R = Rx(phi) Ry(theta) applied as deck -> world; angular velocity (small angles
-    # kept exact in the attitude, linear in the rates)
+    # attitude R = Rx(phi) Ry(theta) applied as deck -> world; its angular velocity, from
+    # R' R^T = [omega]x: omega = phi' x + theta' Rx(phi) y, exact (a gyro on this deck reads
+    # R^T omega), and its derivative
     cp, sp, ct, st = np.cos(phi), np.sin(phi), np.cos(th), np.sin(th)
-    omega_w = np.stack([phi_d, th_d, np.zeros_like(phi_d)], axis=1)
-    alpha_w = np.stack([phi_dd, th_dd, np.zeros_like(phi_dd)], axis=1)
+    omega_w = np.stack([phi_d, th_d * cp, th_d * sp], axis=1)
+    alpha_w = np.stack([phi_dd, th_dd * cp - th_d * phi_d * sp, th_dd * sp + th_d * phi_d * cp],
+                       axis=1)
     # rotation matrices (m, 3, 3): R = Rx(phi) @ Ry(theta)
     R = np.zeros((t.size, 3, 3))
     R[:, 0, 0], R[:, 0, 1], R[:, 0, 2] = ct, 0.0, st

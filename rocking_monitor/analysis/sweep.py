@@ -46,7 +46,8 @@ class RunLengths:
     """Periods of transient and of sampling per point, and of the Lyapunov run (0: none).
     ``doubled``: also classify the samples after twice the transient, from the same run
     (the convergence check: a sweep whose verdicts change then had too short a
-    transient)."""
+    transient). ``also_after``: further transients [periods] whose windows are classified
+    from the same run too (``SweepResult.after``), so one run serves several horizons."""
 
     n_transient: int = 300
     n_sampled: int = 100
@@ -54,6 +55,12 @@ class RunLengths:
     doubled: bool = False
     exponent_everywhere: bool = True  # False: only where the samples are not periodic,
     #                                   at rest or overturned (where the exponent decides)
+    also_after: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'also_after', tuple(int(w) for w in self.also_after))
+        if any(w < 1 for w in self.also_after):
+            raise ValueError(f'also_after must hold transients >= 1 (got {self.also_after})')
 
 
 ARRAYS = ('theta_norm', 'theta_norm_dot', 'kind', 'n', 'm', 'overturned', 'max_theta_norm',
@@ -118,12 +125,16 @@ def run_point(case_dict: dict, lengths: dict) -> dict:
     case = Case(**case_dict)
     n_tr, n_s = lengths['n_transient'], lengths['n_sampled']
     doubled = lengths.get('doubled', False)
-    end = (2 * n_tr if doubled else n_tr) + n_s
-    # a doubled run records every step: the first window's largest angle is read from it
-    res = run(case, (end + 0.5) * case.period_tau, record_every=1 if doubled else 10 ** 9)
+    after = [int(w) for w in lengths.get('also_after', ())]
+    windows = [n_tr] + ([2 * n_tr] if doubled else []) + after
+    end = max(windows) + n_s
+    # a run with several windows records every step: each window's largest angle is read
+    # from it
+    res = run(case, (end + 0.5) * case.period_tau,
+              record_every=1 if len(windows) > 1 else 10 ** 9)
     lyap = None
     overturned_early = res.overturned and overturn_tau(res) <= (n_tr + n_s) * case.period_tau
-    sections = [_window(res, case, w, n_s) for w in ([n_tr, 2 * n_tr] if doubled else [n_tr])]
+    sections = [_window(res, case, w, n_s) for w in windows]
     needed = lengths.get('exponent_everywhere', True) or any(
         classify(sec).kind not in (PERIODIC, REST, OVERTURNED) for sec in sections)
     if lengths.get('n_lyapunov', 0) and not overturned_early and needed:
@@ -133,6 +144,13 @@ def run_point(case_dict: dict, lengths: dict) -> dict:
     if doubled:
         rec['doubled'] = _record(res, case, sections[1], n_s, lyap, known)
         del rec['doubled']['_known']
+    if after:
+        rec['after'] = []
+        for sec in sections[len(windows) - len(after):]:
+            # no exponent beyond the first windows: it was measured after n_tr only
+            r = _record(res, case, sec, n_s, None, known)
+            del r['_known']
+            rec['after'].append(r)
     return rec
 
 
@@ -171,7 +189,8 @@ class SweepResult:
     ``members``: the ensemble (this sweep first), each member the sweep with every point in
     a chaotic window (``ensembled``) replaced by a realization of it with
     ``A_h + k * member_shift``; ``doubled``: the same sweep classified after twice the
-    transient (its own members too)."""
+    transient (its own members too); ``after``: the same sweep classified after each of
+    ``lengths.also_after`` (from the same runs, its own members too; not saved)."""
 
     base: Case
     axes: dict[str, np.ndarray]
@@ -192,6 +211,7 @@ class SweepResult:
     members: list[SweepResult] = field(default_factory=list)
     ensembled: np.ndarray | None = None
     doubled: SweepResult | None = None
+    after: dict[int, SweepResult] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         k = self.kind.size
@@ -321,9 +341,9 @@ def sweep(base: Case, axes: dict[str, Sequence[float]], lengths: RunLengths | No
     if members > 1:
         points = sensitive(np.array([r['kind'] for r in res]),
                            np.array([r['transient_chaotic'] for r in res]))
-        if lengths.doubled:
-            points |= sensitive(np.array([r['doubled']['kind'] for r in res]),
-                                np.array([r['doubled']['transient_chaotic'] for r in res]))
+        for w in _windows(lengths):
+            points |= sensitive(np.array([w(r)['kind'] for r in res]),
+                                np.array([w(r)['transient_chaotic'] for r in res]))
         idx = np.flatnonzero(points)
         margs = [(realization(cases[i], k, member_shift).to_dict(), vars(lengths))
                  for i in idx for k in range(1, members)]
@@ -343,7 +363,17 @@ def sweep(base: Case, axes: dict[str, Sequence[float]], lengths: RunLengths | No
         out.doubled = _ensemble(base, axes, lengths,
                                 [[r['doubled'] for r in rk] for rk in nominal], meta,
                                 points if members > 1 else None)
+    for j, w in enumerate(lengths.also_after):
+        out.after[w] = _ensemble(base, axes, lengths,
+                                 [[r['after'][j] for r in rk] for rk in nominal], meta,
+                                 points if members > 1 else None)
     return out
+
+
+def _windows(lengths: RunLengths) -> list[Callable[[dict], dict]]:
+    """How to read each window beside the first from a point's record."""
+    out = [lambda r: r['doubled']] if lengths.doubled else []
+    return out + [lambda r, j=j: r['after'][j] for j in range(len(lengths.also_after))]
 
 
 def _ensemble(base: Case, axes: dict, lengths: RunLengths, records: list[list[dict]],
@@ -381,6 +411,9 @@ def extend_members(res: SweepResult, more: int, workers: int | None = None,
         if res.doubled is not None:
             res.doubled.members.append(_with_points(res.doubled, idx,
                                                     [r['doubled'] for r in recs]))
+        for q, w in enumerate(res.lengths.also_after):
+            res.after[w].members.append(_with_points(res.after[w], idx,
+                                                     [r['after'][q] for r in recs]))
     return res
 
 

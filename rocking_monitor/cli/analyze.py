@@ -159,8 +159,7 @@ def _sweep(args, case):
 
 
 def _reproduce(args, case):
-    from rocking_monitor.analysis.paper import Settings
-    from rocking_monitor.analysis.paper_report import reproduce
+    from rocking_monitor.analysis.paper import Settings, reproduce
     from rocking_monitor.analysis.sweep import RunLengths
     # the defaults are Settings' own (an exponent wherever it decides a sweep point's
     # class, the doubled transient, the ensembles); --full lengthens every run
@@ -211,7 +210,7 @@ def _title(case, swept: dict | None = None) -> str:
 
 
 def _compare(args, case) -> int:
-    from rocking_monitor.analysis.paper_report import compare_verdicts
+    from rocking_monitor.analysis.paper import compare_verdicts
     cmp = compare_verdicts(args.first, args.second)
     for line in cmp.lines():
         print(line)

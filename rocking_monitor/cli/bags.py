@@ -14,7 +14,8 @@ from rocking_monitor.cli.progress import Progress
 
 def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.io import params as table
-    from rocking_monitor.io.bag_read import BagError, describe, list_topics, read_deck
+    from rocking_monitor.io.bag_files import BagError
+    from rocking_monitor.io.bag_read import describe, list_topics, read_deck
     from rocking_monitor.io.replay import replay, summary_lines
     try:
         if args.list:
@@ -97,12 +98,11 @@ def seastate_command(args: argparse.Namespace, rest: list[str]) -> int:
 
 def view_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.io import params as table
-    from rocking_monitor.io.bag_read import BagError
+    from rocking_monitor.io.bag_files import BagError
     from rocking_monitor.viz.recording import bag_to_rrd, objects_of
     try:
         objects, settings = objects_of(args.bag, args.params_file)
-        path, problems = bag_to_rrd(args.bag, args.out, objects, settings.gravity_included,
-                                    settings.g, deck_bag=args.deck,
+        path, problems = bag_to_rrd(args.bag, args.out, objects, settings, deck_bag=args.deck,
                                     check_crc=not args.ignore_crc)
     except (BagError, table.ConfigError) as err:
         return fail('view', str(err))

@@ -28,15 +28,25 @@ DEMO_FORECAST = {'forecast_window': 10.0, 'forecast_min_window': 10.0, 'forecast
                  'forecast_dt': 0.05}
 SENSOR_NOISE = 0.02  # [m/s^2] white noise on each axis, as an accelerometer has
 DEFAULT_PARAMS = pathlib.Path(__file__).resolve().parents[2] / 'config' / 'deck_equipment.yaml'
+# The deck also pitches, by PITCH [rad] at the tone's frequency, read by the IMU's gyro; the
+# container stands 10 m forward of the IMU, where the pitch's Euler term adds to its
+# vertical excitation (the generator stands at the IMU). The tone's frequency is far above a
+# ship's motions, so the gyro is differentiated unfiltered.
+PITCH = math.radians(0.01)
+DEMO_GEOMETRY = {'deck_rotation': 'gyro', 'rotation_filter': 0.0, 'container.x': 10.0}
 
 
-def deck_motion(t: float) -> tuple[float, float, float]:
-    """Specific force (f_x, f_y, f_z) [m/s^2] of the demo deck at time t [s] from the start."""
+def deck_motion(t: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """Specific force (f_x, f_y, f_z) [m/s^2] and angular velocity (w_x, w_y, w_z) [rad/s]
+    of the demo deck at the IMU, at time t [s] from the start."""
     block = Block(1.0, 4.0)
     scale = block.psi * block.g
     w = PAPER_CASE['Omega'] * block.p
     s = math.sin(w * t)
-    return PAPER_CASE['A_h'] * scale * s, 0.0, block.g + PAPER_CASE['A_v'] * scale * s
+    pitch = PITCH * s
+    return ((PAPER_CASE['A_h'] * scale * s - block.g * math.sin(pitch), 0.0,
+             block.g * math.cos(pitch) + PAPER_CASE['A_v'] * scale * s),
+            (0.0, PITCH * w * math.cos(w * t), 0.0))
 
 
 def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
@@ -83,8 +93,9 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
             Parameter('record_path', Parameter.Type.STRING, str(mcap_path)),
             Parameter('rerun_mode', Parameter.Type.STRING, 'save'),
             Parameter('rerun_path', Parameter.Type.STRING, str(rrd_path))] + [
-            Parameter(k, Parameter.Type.DOUBLE if isinstance(v, float) else
-                      Parameter.Type.INTEGER, v) for k, v in DEMO_FORECAST.items()])
+            Parameter(k, {float: Parameter.Type.DOUBLE, int: Parameter.Type.INTEGER,
+                          str: Parameter.Type.STRING}[type(v)], v)
+            for k, v in {**DEMO_FORECAST, **DEMO_GEOMETRY}.items()])
     except table.ConfigError as err:
         print(f'rocking-monitor demo: invalid configuration: {err}', file=sys.stderr)
         rclpy.try_shutdown()
@@ -133,6 +144,7 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
           f'{", ".join(names)}; recording to {out}')
     import numpy as np
     noise = np.random.default_rng(0).normal(0.0, SENSOR_NOISE, (n_samples + 1, 3))
+    sent = np.full((n_samples + 1, 7), np.nan)  # t, f, w as sent: the excitation summary
     # stamped as a deck IMU does, by the (here shared) clock at acquisition, from the next
     # whole second: the stamps' fractions, and with them every state and forecast, are then
     # the same in every run of the demo (a float stamp's round-off depends on its fraction)
@@ -146,13 +158,16 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
             if stop:
                 break
             t = k / rate
-            f_x, f_y, f_z = deck_motion(t)
+            (f_x, f_y, f_z), w = deck_motion(t)
             msg = Imu()
             msg.header.stamp = seconds_to_stamp(start_stamp + t)
             msg.header.frame_id = node.frame_id
             msg.linear_acceleration.x = f_x + noise[k, 0]
             msg.linear_acceleration.y = f_y + noise[k, 1]
             msg.linear_acceleration.z = f_z + noise[k, 2]
+            msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = w
+            sent[k] = (t, msg.linear_acceleration.x, msg.linear_acceleration.y,
+                       msg.linear_acceleration.z, *w)
             pub.publish(msg)
             while time.monotonic() < start + (k + 1) / rate:
                 executor.spin_once(timeout_sec=max(0.0, start + (k + 1) / rate -
@@ -192,6 +207,8 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
             print(f'  {name}: impacts={m.impact_count} max|theta/psi|={m.max_theta_norm:.3f} '
                   f'max E/Ecrit={m.max_energy_ratio:.3f} slide={m.net_slide:+.3f} m '
                   f'risk {Risk(m.risk_level).name}')
+    for line in excitation_summary(node.monitor, sent[~np.isnan(sent[:, 0])]):
+        print(f'  {line}')
     for kv in diag.status[0].values:
         if kv.key in ('received', 'processed', 'dropped_sequence_gaps', 'latency_p99_ms',
                       'latency_max_ms'):
@@ -201,3 +218,33 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
     print(f'outputs in {out}:\n  {mcap_path.name} (MCAP: deck input and every output)\n'
           f'  {rrd_path.name} (Rerun recording: open with `rerun {rrd_path}`)')
     return 0
+
+
+def excitation_summary(monitor, sent) -> list[str]:
+    """How much each object's position changed its excitation: RMS of ``a_h``, ``a_v``
+    [m/s^2] where it stands, and of the difference from what it would get at the IMU
+    (``sent``: rows of t, f_x, f_y, f_z, w_x, w_y, w_z)."""
+    import dataclasses
+
+    import numpy as np
+
+    from rocking_monitor.core.monitor import Monitor
+
+    imu = monitor.settings.imu_position
+    at_imu = Monitor([dataclasses.replace(o, position=imu) for o in monitor.objects],
+                     monitor.settings)
+    cols = sent.T
+    here = monitor.excitations(*cols)
+    there = at_imu.excitations(*cols)
+
+    def rms(x):
+        return float(np.sqrt(np.nanmean(x * x)))
+
+    lines = []
+    for i, o in enumerate(monitor.objects):
+        where = ', '.join(f'{v:g}' for v in o.position)
+        lines.append(f'{o.name} at ({where}) m: RMS a_h {rms(here[:, i, 0]):.2f}, a_v '
+                     f'{rms(here[:, i, 1]):.2f} m/s^2; its position changed them by RMS '
+                     f'{rms(here[:, i, 0] - there[:, i, 0]):.2f}, '
+                     f'{rms(here[:, i, 1] - there[:, i, 1]):.2f} m/s^2')
+    return lines

@@ -13,6 +13,7 @@ import numpy as np
 
 from rocking_monitor.cli.common import fail, value_range
 from rocking_monitor.cli.progress import Progress
+from rocking_monitor.core import layout as lay
 
 
 def _flat_params(params_file: str | None, bag: pathlib.Path | None) -> dict:
@@ -50,9 +51,8 @@ def actual_outcomes(result, horizon: float) -> np.ndarray:
 def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.analysis.forecast_plots import forecast_history
     from rocking_monitor.core import codes as c
-    from rocking_monitor.core.kernels import monitor_kernel as k
     from rocking_monitor.io import params as table
-    from rocking_monitor.io.bag_read import BagError
+    from rocking_monitor.io.bag_files import BagError
     from rocking_monitor.io.replay import run_replay
     try:
         flat = dict(_flat_params(args.params_file, args.bag))
@@ -98,13 +98,13 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     tt = result.deck.t[result.accepted]
     over_at = []
     for i in range(len(names)):
-        hit = np.flatnonzero(rows[:, i, k.O_MODE] == c.OVERTURNED)
+        hit = np.flatnonzero(rows[:, i, lay.STATUS_MODE] == c.OVERTURNED)
         over_at.append(float(tt[hit[0]]) if hit.size else math.nan)
     t_start = float(result.deck.t[0])
     # the objects' modes where each forecast starts: an overturned one is said so, not
     # given as "P(overturn) 1.000"
-    already = np.array([[rows[sample, i, k.O_MODE] == c.OVERTURNED for i in range(len(names))]
-                        for sample, _ in result.forecasts])
+    already = np.array([[rows[sample, i, lay.STATUS_MODE] == c.OVERTURNED
+                         for i in range(len(names))] for sample, _ in result.forecasts])
     out = pathlib.Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -28,6 +28,10 @@ def runs():
             for name, hs in cal.STANDARD_SEAS.items()}
 
 
+def _validity(job):
+    return forecast.input_validity(job.bins, job.within_var, job.gaps, job.settings)
+
+
 def test_benign_sea_gives_exactly_zero_and_nothing_happens(runs):
     run = runs['benign']
     assert np.all(run.forecast == 0.0)
@@ -128,19 +132,19 @@ def test_a_growing_storm_a_gap_vibration_and_a_short_window_are_flagged():
     g = np.array([0.0, 0.0, 9.80665])
     ramp = np.linspace(0.4, 1.6, deck.t.size)[:, None]  # the sea's amplitude x4 over 10 min
     storm = g + (deck.f - g) * ramp
-    assert forecast._input_validity(_job(storm, deck.t)) == V.NONSTATIONARY
+    assert _validity(_job(storm, deck.t)) == V.NONSTATIONARY
     # 2 s without input at 400 s: the window restarts after it
     keep = (deck.t < 400.0) | (deck.t > 402.0)
     job = _job(deck.f[keep], deck.t[keep], cal.standard_settings(period=1e4, min_window=150.0))
-    assert forecast._input_validity(job) == V.INPUT_GAPS | V.WINDOW_SHORT
+    assert _validity(job) == V.INPUT_GAPS | V.WINDOW_SHORT
     assert job.bins.shape[0] * 0.25 == pytest.approx(198.0, abs=1.0)
     # a 3 Hz vibration of 1 m/s^2 that 0.25 s bins cannot follow
     shaken = deck.f + np.column_stack([np.sin(2 * np.pi * 3.0 * deck.t), 0 * deck.t,
                                        0 * deck.t])
-    assert forecast._input_validity(_job(shaken, deck.t)) & V.HIGH_FREQUENCY
+    assert _validity(_job(shaken, deck.t)) & V.HIGH_FREQUENCY
     short = _job(deck.f[deck.t <= 300.0], deck.t[deck.t <= 300.0],
                  cal.standard_settings(period=1e4, min_window=200.0))
-    assert forecast._input_validity(short) == V.WINDOW_SHORT
+    assert _validity(short) == V.WINDOW_SHORT
 
 
 def test_drawn_futures_have_the_window_s_spectrum_and_zero_crossing_period():

@@ -53,8 +53,9 @@ def test_the_committed_verdicts_are_the_report_s():
     main = [v for v in verdicts['verdicts'] if v['figure'] != 'sliding chaos'
             and 'transient x2' not in v['law']]
     assert len(main) >= 40
+    from rocking_monitor.analysis.paper.shares import cell
     for v in main:
-        assert f'**{v["verdict"]}**: {v["measured"]}' in report, v
+        assert f'**{v["verdict"]}**: {cell(v["measured"])}' in report, v
 
 
 def test_the_report_s_second_set_shares_no_realization_with_the_first():
@@ -64,3 +65,40 @@ def test_the_report_s_second_set_shares_no_realization_with_the_first():
     assert writer.MEMBERS == Settings().members
     first_ends = Settings().member_start + 2 * Settings().members  # doubled where borderline
     assert writer.SECOND_START >= first_ends
+
+
+def test_the_report_s_figures_go_to_docs_reduced_and_the_links_follow(tmp_path):
+    """make report copies each linked PNG beside the report (at most 1000 px wide, a
+    palette image), drops figures no longer linked, and points the links there."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    from PIL import Image
+    wr = _tool('write_report')
+    source, docs = tmp_path / 'build', tmp_path / 'paper_figures'
+    source.mkdir()
+    docs.mkdir()
+    (docs / 'stale.png').write_bytes(b'old')
+    fig, ax = plt.subplots(figsize=(16, 8), dpi=100)
+    ax.plot([0, 1], [0, 1])
+    fig.savefig(source / 'fig9b_housner.png')
+    plt.close(fig)
+    body = '| a | table |\n\n![Fig. 9b housner](fig9b_housner.png)\n\ntext\n'
+    out = wr.publish_figures(body, source, docs)
+    assert '![Fig. 9b housner](paper_figures/fig9b_housner.png)' in out
+    assert '| a | table |' in out and out.endswith('text\n')
+    with Image.open(docs / 'fig9b_housner.png') as im:
+        assert im.width == wr.FIGURE_WIDTH and im.height == 500 and im.mode == 'P'
+    assert not (docs / 'stale.png').exists()
+
+
+def test_the_committed_report_opens_with_its_summary_and_shows_its_figures():
+    """What a researcher reads first: the summary, then the paper's numbers beside ours;
+    every figure linked is committed beside the report."""
+    text = REPORT.read_text()
+    sections = re.findall(r'^## (.+)$', text, flags=re.MULTILINE)
+    assert sections[:2] == ['Summary', "The paper's numbers beside ours"]
+    links = re.findall(r'^!\[[^\]]*\]\(([^)]+)\)$', text, flags=re.MULTILINE)
+    assert len(links) >= 20
+    for link in links:
+        assert (REPORT.parent / link).is_file(), link

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from rocking_monitor.analysis import sliding_chaos as sc
+from rocking_monitor.analysis.paper import sliding_chaos as sc
 
 CHAOS = dict(label='chaotic', exponent=0.3)
 OVER = dict(overturned=True, overturn_tau=120.0, label='overturned')
@@ -186,7 +186,7 @@ def test_variants_and_starts_build_the_cases_they_name():
 
 
 def test_horizon_rows_count_verdicts_that_change_with_the_run_length():
-    from rocking_monitor.analysis import horizon
+    from rocking_monitor.analysis.paper import horizon
 
     def row(t, verdict, overturned):
         return horizon.HorizonRow('5', 'A_v = 2 or higher overturns in all cases', t,

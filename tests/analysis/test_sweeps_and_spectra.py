@@ -134,8 +134,7 @@ def test_bad_sweep_parameters_are_named():
 
 
 def test_reproduce_writes_figures_and_a_report(tmp_path):
-    from rocking_monitor.analysis.paper import Settings
-    from rocking_monitor.analysis.paper_report import reproduce
+    from rocking_monitor.analysis.paper import Settings, reproduce
     report = reproduce(tmp_path, Settings(sweep=RunLengths(40, 20), tau_end=1500.0,
                                           psd_start=500.0, lyapunov_periods=200),
                        only=('13',))

@@ -46,15 +46,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocking_monitor.analysis.case import Case, run
-from rocking_monitor.analysis.paper import (
-    FIGURES,
-    MIN_ONE_WAY_SLIDE,
-    SHARE_NO,
-    SHARE_YES,
-    borderline,
-    case_run,
-    slid_one_way,
-)
+from rocking_monitor.analysis.paper.figures import FIGURES
+from rocking_monitor.analysis.paper.rules import MIN_ONE_WAY_SLIDE, slid_one_way
+from rocking_monitor.analysis.paper.runs import case_run
+from rocking_monitor.analysis.paper.shares import SHARE_NO, SHARE_YES, borderline
 from rocking_monitor.analysis.poincare import overturn_tau
 from rocking_monitor.analysis.sweep import realization
 from rocking_monitor.core import codes

@@ -3,8 +3,8 @@
 With e = 1 the stroboscopic map of the rocking block preserves area: there is no attractor
 and no steady state, and overturning is a first-passage event whose chance grows with the
 time allowed. A finding such as "all A_v >= 2 overturn" is then a statement about a horizon.
-This study runs the undamped sweeps (Figs. 2 and 5) at half, once, twice and ten times
-the reproduction's transient and judges each of their findings at each length, on the
+This study runs the undamped sweeps (Figs. 2 and 5) to ten times the reproduction's
+transient and judges each of their findings after half, once, twice and ten times it, on the
 reproduction's ensemble: every point in a chaotic window is run as its members, and a
 finding's verdict is the share of the member sweeps that satisfy it (as in the main tables),
 judged again on twice the members where that share lies near a line (``paper.borderline``).
@@ -17,13 +17,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rocking_monitor.analysis.paper import (
-    FIGURES,
-    LAWS_UNDAMPED,
-    borderline,
-    judge,
-    leading_share,
-)
+from rocking_monitor.analysis.paper import rules
+from rocking_monitor.analysis.paper.figures import FIGURES, LAWS_UNDAMPED
+from rocking_monitor.analysis.paper.shares import borderline, cell, judge, leading_share
 from rocking_monitor.analysis.sweep import RunLengths, bifurcation, extend_members
 
 FACTORS = (0.5, 1.0, 2.0, 10.0)  # of the reproduction's sweep transient
@@ -47,35 +43,48 @@ def study(settings, on_progress: Callable[[str, float], None] | None = None
           ) -> list[HorizonRow]:
     """Every undamped sweep's findings at each of ``FACTORS`` x ``settings.sweep_undamped``'s
     transient, judged on ``settings``' ensemble (no exponents: the findings judged here are
-    about amplitude and overturning)."""
+    about amplitude and overturning). One run per point serves every length: it goes on to
+    the longest, and each length's window of samples is classified from it (the shorter
+    runs were the same trajectory cut short). Where a share at any length lies near a line,
+    every length is judged again on twice the members."""
     figures = [f for f in FIGURES if f.laws == LAWS_UNDAMPED and f.parameter is not None]
+    transients = sorted({max(1, int(round(settings.sweep_undamped.n_transient * factor)))
+                         for factor in FACTORS})
+    lengths = RunLengths(transients[0], settings.sweep_undamped.n_sampled, 0,
+                         also_after=tuple(transients[1:]))
     rows: list[HorizonRow] = []
-    jobs = [(f, factor) for f in figures for factor in FACTORS]
-    for k, (fig, factor) in enumerate(jobs):
+    for k, fig in enumerate(figures):
         if on_progress is not None:
-            on_progress(f'horizon fig {fig.number} x{factor:g}', k / len(jobs))
-        lengths = RunLengths(max(1, int(round(settings.sweep_undamped.n_transient * factor))),
-                             settings.sweep_undamped.n_sampled, 0)
+            on_progress(f'horizon fig {fig.number}', k / len(figures))
         start, stop, step = fig.values
         values = np.round(np.arange(start, stop + 1e-9, step * settings.step_scale), 10)
         case = fig.base.with_(rocking_impact=LAWS_UNDAMPED[0])
         res = bifurcation(case, fig.parameter, values, lengths, workers=settings.workers,
                           members=settings.members, member_shift=settings.member_shift,
                           member_start=settings.member_start)
-        ctx = {'self': res, 'period': case.period_tau, 'p': case.block().p}
-        horizon = (lengths.n_transient + lengths.n_sampled) * case.period_tau
         # told by exponents in the main tables, not measured here
-        statements = [st for st in fig.statements if st.check.__name__ != '_no_periodic']
-        verdicts = [judge(st.check, ctx) for st in statements]
+        statements = [st for st in fig.statements if st.check is not rules.no_periodic]
+
+        verdicts = _judged(res, transients, statements, case)
         if settings.extend_borderline and len(res.members) > 1 and any(
-                borderline(leading_share(text)) for _, text in verdicts):
+                borderline(leading_share(text)) for v in verdicts.values() for _, text in v):
             extend_members(res, settings.members, workers=settings.workers)
-            verdicts = [judge(st.check, ctx) for st in statements]
-        for st, (ok, text) in zip(statements, verdicts):
-            rows.append(HorizonRow(fig.number, st.text, lengths.n_transient, horizon, ok,
-                                   text, int(np.count_nonzero(res.overturned)),
-                                   int(res.overturned.size)))
+            verdicts = _judged(res, transients, statements, case)
+        for t in transients:
+            window = res if t == transients[0] else res.after[t]
+            horizon = (t + lengths.n_sampled) * case.period_tau
+            for st, (ok, text) in zip(statements, verdicts[t]):
+                rows.append(HorizonRow(fig.number, st.text, t, horizon, ok, text,
+                                       int(np.count_nonzero(window.overturned)),
+                                       int(window.overturned.size)))
     return rows
+
+
+def _judged(res, transients: list[int], statements: list, case) -> dict[int, list]:
+    """Each statement's verdict in each length's window (the first is ``res`` itself)."""
+    return {t: [judge(st.check, {'self': res if t == transients[0] else res.after[t],
+                                 'period': case.period_tau, 'p': case.block().p})
+                for st in statements] for t in transients}
 
 
 def report_lines(rows: list[HorizonRow]) -> list[str]:
@@ -98,9 +107,9 @@ def report_lines(rows: list[HorizonRow]) -> list[str]:
         for t in lengths:
             r = next(x for x in rows if (x.figure, x.statement, x.transient) == (fig, text, t))
             verdict = {True: 'yes', False: 'no', None: 'n/a'}[r.verdict]
-            cells.append(f'**{verdict}**: {r.measured} ({r.overturned} of {r.points} points '
+            cells.append(f'**{verdict}**: {cell(r.measured)} ({r.overturned} of {r.points} points '
                          'overturn)')
-        lines.append(f'| {fig} | {text} | ' + ' | '.join(cells) + ' |')
+        lines.append(f'| {fig} | {cell(text)} | ' + ' | '.join(cells) + ' |')
     changed = [k for k in keys if len({r.verdict for r in rows
                                        if (r.figure, r.statement) == k}) > 1]
     lines += ['', f'{len(changed)} of {len(keys)} undamped findings change their verdict with '

@@ -1,39 +1,31 @@
-"""The reproduction as a whole: run every figure of :mod:`.paper`, the undamped horizon
-study (:mod:`.horizon`) and the sliding-chaos study (:mod:`.sliding_chaos`), then write the
-report (``report.md``) and the verdicts (``verdicts.json``), and compare two reproductions'
-verdicts (``analyze compare``).
-
-It sits above the three it reads, so none of them imports it (``paper`` used to import the
-two studies inside its functions, an import circle a test now forbids).
-"""
+"""The reproduction as a whole: run every figure, the undamped horizon study
+(:mod:`.horizon`) and the sliding-chaos study (:mod:`.sliding_chaos`), then write the report
+(``report.md``) and the verdicts (``verdicts.json``)."""
 
 from __future__ import annotations
 
-import math
 import pathlib
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
-from rocking_monitor.analysis import horizon, sliding_chaos
-from rocking_monitor.analysis.paper import (
-    FIGURES,
-    HELPERS,
-    SHARE_NO,
-    SHARE_YES,
-    Figure,
+from rocking_monitor.analysis.paper import horizon, sliding_chaos
+from rocking_monitor.analysis.paper.compare import VERDICTS
+from rocking_monitor.analysis.paper.figures import FIGURES, HELPERS, Figure
+from rocking_monitor.analysis.paper.judging import context_of, has_borderline, judge_outcome
+from rocking_monitor.analysis.paper.runs import (
     Outcome,
     Settings,
-    Share,
-    _fmt,
-    _judge_outcome,
-    ensemble_summary,
     extend_outcome,
-    has_borderline,
-    leading_share,
     run_case,
     run_sweep,
-    sweep_summary,
 )
+from rocking_monitor.analysis.paper.shares import (
+    SHARE_NO,
+    SHARE_YES,
+    cell,
+    fmt,
+    leading_share,
+)
+from rocking_monitor.analysis.paper.summaries import ensemble_summary, sweep_summary
 
 
 def _give_back_memory() -> None:
@@ -78,12 +70,12 @@ def reproduce(out: str | pathlib.Path, settings: Settings | None = None,
             outcomes[(fig.number, law)] = run_sweep(fig, law, settings, out)
         _give_back_memory()
     for o in outcomes.values():
-        _judge_outcome(o, outcomes, settings)
+        judge_outcome(o, outcomes, settings)
         if settings.extend_borderline and has_borderline(o):
             if on_progress is not None:
                 on_progress(f'fig {o.figure.number} {o.law}: more members', 1.0)
             extend_outcome(o, settings)
-            _judge_outcome(o, outcomes, settings)
+            judge_outcome(o, outcomes, settings)
             _give_back_memory()
     if on_progress is not None:
         on_progress('report', 1.0)
@@ -159,9 +151,9 @@ def convergence_lines(figures: list[Figure], outcomes: dict[tuple[str, str], Out
              '|---|---|---|---|---|']
     for number, law, text, ok, ok2, measured2 in rows:
         n_tr = settings.lengths_for(law).n_transient
-        lines.append(f'| {number} | {law} | {text} | **{_fmt(ok)}** ({n_tr}) | '
-                     f'**{_fmt(ok2)}** ({2 * n_tr})' + (f': {measured2}' if ok != ok2 else '')
-                     + ' |')
+        lines.append(f'| {number} | {law} | {cell(text)} | **{fmt(ok)}** ({n_tr}) | '
+                     f'**{fmt(ok2)}** ({2 * n_tr})' + (f': {cell(measured2)}' if ok != ok2
+                                                       else '') + ' |')
     lines += ['', f'{len(changed)} of {len(rows)} sweep findings change their verdict when '
               'the transient doubles' + (': ' + '; '.join(
                   f'Fig. {r[0]} {r[1]} "{r[2]}"' for r in changed) if changed else '') + '.',
@@ -169,18 +161,96 @@ def convergence_lines(figures: list[Figure], outcomes: dict[tuple[str, str], Out
     return lines
 
 
+LAWS = ('housner', 'paper', 'undamped')
+
+
+def verdict_table(figures: list[Figure], outcomes: dict[tuple[str, str], Outcome]
+                  ) -> list[tuple[Figure, int, dict[str, bool | None]]]:
+    """Every finding of the paper once: its figure, its index and its verdict under each
+    law it was run with (a finding is one statement of the paper, whatever it contains)."""
+    rows = []
+    for fig in figures:
+        for i in range(len(fig.statements)):
+            verdicts = {law: outcomes[(fig.number, law)].checks[i][1] for law in fig.laws
+                        if (fig.number, law) in outcomes}
+            if verdicts:
+                rows.append((fig, i, verdicts))
+    return rows
+
+
+def summary_lines(figures: list[Figure], outcomes: dict[tuple[str, str], Outcome]
+                  ) -> list[str]:
+    """The report's first screen: how many of the paper's findings reproduce, with which
+    law, and for each that reproduces with none the model assumption that explains it."""
+    rows = verdict_table(figures, outcomes)
+    if not rows:
+        return []
+    any_yes = [r for r in rows if True in r[2].values()]
+    split = [r for r in rows if True not in r[2].values() and None in r[2].values()]
+    none = [r for r in rows if True not in r[2].values() and None not in r[2].values()]
+    per_law = []
+    for law in LAWS:
+        judged = [v[law] for _, _, v in rows if law in v]
+        if judged:
+            per_law.append(f'{sum(v is True for v in judged)} of {len(judged)} with `{law}`')
+    lines = ['## Summary', '',
+             f'The paper states {len(rows)} findings about these figures. **{len(any_yes)} '
+             f'reproduce** with at least one impact law ({", ".join(per_law)}); '
+             f'**{len(none)} reproduce with none**; {len(split)} '
+             f'{"is" if len(split) == 1 else "are"} undecided (the ensemble '
+             'splits, or the verdict changes when the transient doubles). A finding is '
+             'counted once, whatever it contains, and the studies\' own statements are not '
+             'counted.', '',
+             '| Fig. | finding (paper) | ' + ' | '.join(f'`{law}`' for law in LAWS)
+             + ' | where no law reproduces it: why |',
+             '|---|---|' + '---|' * len(LAWS) + '---|']
+    for fig, i, verdicts in rows:
+        st = fig.statements[i]
+        why = '' if True in verdicts.values() else (st.if_not or 'not explained yet')
+        cells = [fmt(verdicts[law]) if law in verdicts else '' for law in LAWS]
+        lines.append(f'| {fig.number} | {cell(st.text)} | ' + ' | '.join(cells)
+                     + f' | {cell(why)} |')
+    return lines + ['']
+
+
+def numbers_lines(figures: list[Figure], outcomes: dict[tuple[str, str], Outcome]
+                  ) -> list[str]:
+    """The paper's numbers beside ours, law by law: exponents (the ensemble's mean with
+    twice its standard error), thresholds and amplitudes (the case itself)."""
+    lines = ['## The paper\'s numbers beside ours', '',
+             '| Fig. | finding | paper | ' + ' | '.join(f'`{law}`' for law in LAWS) + ' |',
+             '|---|---|---|' + '---|' * len(LAWS)]
+    count = 0
+    for fig in figures:
+        for st in fig.statements:
+            number = getattr(st.check, 'number', None)
+            if number is None:
+                continue
+            cells = [number(context_of(outcomes[(fig.number, law)], outcomes))
+                     if (fig.number, law) in outcomes else '' for law in LAWS]
+            if not any(cells):
+                continue
+            count += 1
+            lines.append(f'| {fig.number} | {cell(st.text)} | {cell(st.check.paper)} | '
+                         + ' | '.join(cell(c) for c in cells) + ' |')
+    return lines + [''] if count else []
+
+
 def write_report(path: pathlib.Path, figures: list[Figure],
                  outcomes: dict[tuple[str, str], Outcome], settings: Settings,
                  sliding=None, horizons: list | None = None) -> pathlib.Path:
-    """The report: a table per figure, the sliding-chaos study (``sliding``: a
-    ``sliding_chaos.Study``),
-    the undamped findings against the run length (``horizons``: its rows), the summary
-    and the reasons results can differ."""
+    """The report: the summary (what reproduces, with which law, and why not), the paper's
+    numbers beside ours, how it was judged, a table and the figures per figure, the
+    sliding-chaos study (``sliding``: a ``sliding_chaos.Study``), the undamped findings
+    against the run length (``horizons``: its rows) and the reasons results can differ."""
     lines = ['# The paper reproduced', '',
              'Each finding the paper states beside what we compute, with the spec\'s default '
              'impact law (`housner`) and the paper-literal one (`paper`); undamped figures '
              '(e = 1) use `undamped`. "yes" means our result satisfies the rule quoted after '
-             'the finding; every rule is in `rocking_monitor/analysis/paper.py`.', '',
+             'the finding; every finding and its rule is in '
+             '`rocking_monitor/analysis/paper/figures.py` and `rules.py`.', '']
+    lines += summary_lines(figures, outcomes) + numbers_lines(figures, outcomes)
+    lines += ['## How it was judged', '',
              f'Run lengths: damped sweeps {settings.sweep.n_transient} transient '
              f'(undamped {settings.sweep_undamped.n_transient}) + {settings.sweep.n_sampled} '
              f'sampled periods per point, the damped ones classified again after twice the '
@@ -217,7 +287,6 @@ def write_report(path: pathlib.Path, figures: list[Figure],
              'from tau = 0, over at least 20 periods before the response settles or '
              'overturns) is named in the response type: "chaotic transient (T tau), then '
              'X".', '']
-    summary = {law: [0, 0] for law in ('housner', 'paper', 'undamped')}
     for fig in figures:
         lines += [f'## Fig. {fig.number}: {fig.title}', '']
         lines += ['| finding (paper) | ' + ' | '.join(f'{law}' for law in fig.laws) + ' |',
@@ -230,22 +299,20 @@ def write_report(path: pathlib.Path, figures: list[Figure],
                     cells.append('not run')
                     continue
                 _, ok, text = o.checks[i]
-                if ok is not None:
-                    summary[law][0] += bool(ok)
-                    summary[law][1] += 1
-                cells.append(f'**{_fmt(ok)}**: {text}')
-            lines.append(f'| {st.text} | ' + ' | '.join(cells) + ' |')
+                cells.append(f'**{fmt(ok)}**: {cell(text)}')
+            lines.append(f'| {cell(st.text)} | ' + ' | '.join(cells) + ' |')
         if fig.parameter is None and settings.members > 1:
             cells = [ensemble_summary(outcomes[(fig.number, law)].result)
                      if (fig.number, law) in outcomes else 'not run' for law in fig.laws]
             counts = [len(outcomes[(fig.number, law)].result.members) for law in fig.laws
                       if (fig.number, law) in outcomes]
             lines.append(f'| *the ensemble ({_members_text(settings, counts)})* | '
-                         + ' | '.join(cells) + ' |')
+                         + ' | '.join(cell(c) for c in cells) + ' |')
         elif fig.parameter is not None:
             cells = [sweep_summary(outcomes[(fig.number, law)].result)
                      if (fig.number, law) in outcomes else 'not run' for law in fig.laws]
-            lines.append('| *chaotic windows and transients* | ' + ' | '.join(cells) + ' |')
+            lines.append('| *chaotic windows and transients* | '
+                         + ' | '.join(cell(c) for c in cells) + ' |')
         lines.append('')
         lines += [f'![Fig. {fig.number} {law}]({outcomes[(fig.number, law)].png.name})'
                   for law in fig.laws if (fig.number, law) in outcomes]
@@ -255,17 +322,12 @@ def write_report(path: pathlib.Path, figures: list[Figure],
         lines += sliding_chaos.report_lines(sliding) + ['']
     if horizons:
         lines += horizon.report_lines(horizons) + ['']
-    lines += ['## Summary', '']
-    for law, (ok, n) in summary.items():
-        if n:
-            lines.append(f'* `{law}`: {ok} of {n} checked findings reproduced.')
-    lines += ['', REASONS]
+    lines += [REASONS]
     path.write_text('\n'.join(lines) + '\n')
     write_verdicts(path.with_name(VERDICTS), outcomes, settings, sliding, horizons)
     return path
 
 
-VERDICTS = 'verdicts.json'
 
 
 def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
@@ -282,117 +344,23 @@ def write_verdicts(path: pathlib.Path, outcomes: dict[tuple[str, str], Outcome],
         windows = [o.transient_checks, o.doubled_checks] if o.doubled_checks else [o.checks]
         for i, (text, ok, measured) in enumerate(o.checks):
             rows.append({'figure': number, 'law': law, 'finding': text,
-                         'verdict': _fmt(ok), 'measured': measured,
+                         'verdict': fmt(ok), 'measured': measured,
                          'shares': [leading_share(w[i][2]) for w in windows]})
         for text, ok, measured in o.doubled_checks:
             rows.append({'figure': number, 'law': law + ', transient x2', 'finding': text,
-                         'verdict': _fmt(ok), 'measured': measured,
+                         'verdict': fmt(ok), 'measured': measured,
                          'shares': [leading_share(measured)]})
     for h in horizons or ():
         if h.transient == settings.sweep_undamped.n_transient:
             continue  # the main table's own verdict: counted there, not twice
         rows.append({'figure': h.figure, 'law': f'undamped at {h.transient} periods',
-                     'finding': h.statement, 'verdict': _fmt(h.verdict),
+                     'finding': h.statement, 'verdict': fmt(h.verdict),
                      'measured': h.measured, 'shares': [leading_share(h.measured)]})
     if sliding:
         for text, ok, measured in sliding_chaos.statements(sliding):
             rows.append({'figure': 'sliding chaos', 'law': 'study', 'finding': text,
-                         'verdict': _fmt(ok), 'measured': measured})
+                         'verdict': fmt(ok), 'measured': measured})
     path.write_text(json.dumps({'members': settings.members,
                                 'member_start': settings.member_start,
                                 'verdicts': rows}, indent=1) + '\n')
     return path
-
-
-@dataclass
-class Comparison:
-    """Two reproductions' figure verdicts, undamped findings at each run length and
-    sliding-chaos statements (their sensitive runs are the set's realizations): how many
-    findings both judged (``shared``), those judged differently (``differ``) and those only
-    one has (``missing``). The verdicts after twice the transient are already in each damped
-    sweep's verdict (n/a when they change): they are not compared again."""
-
-    shared: int
-    differ: list[tuple[tuple, tuple, tuple]]  # (figure, law, finding), (verdict, measured,
-    #                                            shares per window) x2
-    missing: list[str]
-
-    @property
-    def agree(self) -> int:
-        return self.shared - len(self.differ)
-
-    @property
-    def opposite(self) -> int:
-        """Differences that are "yes" in one and "no" in the other (not a split)."""
-        return sum(1 for _, x, y in self.differ if {x[0], y[0]} == {'yes', 'no'})
-
-    @property
-    def within_sampling(self) -> int:
-        """Differences whose shares two ensembles of their size could give for the same
-        underlying shares (Fisher's exact test, p >= 0.05 in every window): a threshold
-        crossed by sampling, not a change of physics."""
-        return sum(1 for _, x, y in self.differ if share_p(x[2], y[2]) >= 0.05)
-
-    @property
-    def testable(self) -> int:
-        """Differences with a share on both sides in at least one window."""
-        return sum(1 for _, x, y in self.differ if not math.isnan(share_p(x[2], y[2])))
-
-    def lines(self) -> list[str]:
-        out = []
-        for k, x, y in self.differ:
-            p = share_p(x[2], y[2])
-            note = '' if math.isnan(p) else (
-                f' [the shares: Fisher exact p = {p:.2f}, '
-                f'{"within sampling" if p >= 0.05 else "not sampling alone"}]')
-            out.append(f'Fig. {k[0]} ({k[1]}) "{k[2]}": {x[0]} ({x[1]}) vs {y[0]} ({y[1]})'
-                       + note)
-        return out + self.missing
-
-
-
-
-def fisher_p(k1: int, n1: int, k2: int, n2: int) -> float:
-    """Two-sided Fisher exact p that k1 of n1 and k2 of n2 come from one share."""
-    k, n = k1 + k2, n1 + n2
-
-    def prob(i: int) -> float:  # hypergeometric: i of the k successes in the first sample
-        return math.comb(k, i) * math.comb(n - k, n1 - i) / math.comb(n, n1)
-
-    seen = prob(k1)
-    return min(1.0, sum(q for i in range(max(0, k - n2), min(k, n1) + 1)
-                        if (q := prob(i)) <= seen * (1 + 1e-9)))
-
-
-def share_p(a: Sequence[Share], b: Sequence[Share]) -> float:
-    """The smallest Fisher p over the windows (the transient, twice it) where both have a
-    share; NaN where none has."""
-    ps = [fisher_p(x[0], x[1], y[0], y[1]) for x, y in zip(a, b) if x and y]
-    return min(ps) if ps else math.nan
-
-
-def compare_verdicts(a: str | pathlib.Path, b: str | pathlib.Path) -> Comparison:
-    """The figure verdicts of two reproductions (``a`` and ``b``: their ``verdicts.json``
-    or the folders holding it)."""
-    import json
-
-    def load(p) -> dict:
-        p = pathlib.Path(p)
-        p = p / VERDICTS if p.is_dir() else p
-        try:
-            data = json.loads(p.read_text())
-            rows = {(r['figure'], r['law'], r['finding']): (
-                str(r['verdict']), str(r['measured']),
-                tuple(tuple(w) if w else None for w in r['shares']) if 'shares' in r
-                else (leading_share(str(r['measured'])),))
-                for r in data['verdicts']}
-        except (OSError, ValueError, KeyError, TypeError) as err:
-            raise ValueError(f'{p}: not a reproduction\'s {VERDICTS} ({err})') from None
-        return {k: v for k, v in rows.items() if not k[1].endswith('transient x2')}
-
-    va, vb = load(a), load(b)
-    differ = [(k, va[k], vb[k]) for k in sorted(set(va) & set(vb)) if va[k][0] != vb[k][0]]
-    missing = [f'Fig. {k[0]} ({k[1]}) "{k[2]}": only in '
-               f'{"the first" if k in va else "the second"}'
-               for k in sorted(set(va) ^ set(vb))]
-    return Comparison(len(set(va) & set(vb)), differ, missing)
