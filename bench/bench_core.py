@@ -26,6 +26,7 @@ from rocking_monitor.core import Block, Harmonic, ModelOptions, StreamingModel, 
 from rocking_monitor.core import codes as c  # noqa: E402
 from rocking_monitor.core.block import parameter_vector  # noqa: E402
 from rocking_monitor.core.kernels.jit import kernel  # noqa: E402
+from rocking_monitor.core.kernels.records import StepStart  # noqa: E402
 from rocking_monitor.core.kernels.steppers import rk4_step  # noqa: E402
 from tests.event_cases import CASES, failing_cases  # noqa: E402
 from tests.reference import rock_reference  # noqa: E402
@@ -42,7 +43,7 @@ def _bare_steps(mode, n, P, exc, dt):
     t = 0.0
     for _ in range(n):
         # restart from the same state each step so the mode stays valid; k1 from the last
-        r = rk4_step(mode, 1.0, 1.0, th, om, u, v, t, dt, om, 0.1, v, -0.1, exc, P)
+        r = rk4_step(StepStart(mode, 1.0, 1.0, th, om, u, v, t, om, 0.1, v, -0.1), dt, exc, P)
         acc += r[0] + r[3]
         t += dt
     return acc

@@ -14,7 +14,11 @@ arrived (the rest are drops, wherever they happened), end-to-end latency from in
 to arrival in the listener (p50, p99, max; the array message, and the last object's
 ``~/states`` message), node CPU [% of one core] and RSS over the run, and the model's own
 cost per object-sample on the same deck motion (in-process, batch) beside the node's cost
-per object-sample. Prints the table; asserts nothing.
+per object-sample. Then the lever-arm cases (``bench_node.py lever`` alone): 100 objects at
+200 Hz and 10 at 1 kHz, each object at a position of its own (the gyro carried, the transfer
+on), beside the same case with every object at the IMU. Prints the tables; asserts nothing.
+``BENCH_SECONDS`` sets the seconds per case (6 by default; the p99 of a 6 s run rests on its
+12 slowest samples, so compare runs of 30 s or more).
 """
 
 import math
@@ -32,7 +36,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 G = 9.80665
-SECONDS = 6.0
+SECONDS = float(os.environ.get('BENCH_SECONDS', 6.0))  # [s] per case
 RATES = (100, 200, 1000)
 OBJECTS = (1, 10, 100)
 TICKS = os.sysconf('SC_CLK_TCK')
@@ -44,11 +48,23 @@ def publish_every(rate: float, n_obj: int) -> int:
     return max(1, math.ceil(rate * n_obj / 1000))
 
 
-def deck(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The demo's deck motion (the paper's case with sliding): every object rocks."""
+def deck(t: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The demo's deck motion (the paper's case with sliding, and its small pitch): every
+    object rocks. Returns f_x, f_y, f_z [m/s^2] and w_x, w_y, w_z [rad/s]."""
     from rocking_monitor.cli.demo import deck_motion
-    f = np.array([deck_motion(x) for x in t])
-    return f[:, 0], f[:, 1], f[:, 2]
+    both = [deck_motion(x) for x in t]
+    f = np.array([b[0] for b in both])
+    w = np.array([b[1] for b in both])
+    return f[:, 0], f[:, 1], f[:, 2], w[:, 0], w[:, 1], w[:, 2]
+
+
+def lever_arms(n: int) -> dict:
+    """Each object at a position of its own on a 60 x 20 m deck (the IMU at the origin),
+    with the gyro read for the transfer (what a deployment with a layout runs)."""
+    return {'deck_rotation': 'gyro', 'rotation_filter': 0.0,
+            **{f'obj{i}': {'x': -30.0 + 60.0 * (i % 10) / 9.0,
+                           'y': -10.0 + 20.0 * (i // 10 % 10) / 9.0, 'z': 2.0 + i % 3}
+               for i in range(n)}}
 
 
 def params_file(folder: pathlib.Path, n: int, rate: float, record: str,
@@ -65,7 +81,11 @@ def params_file(folder: pathlib.Path, n: int, rate: float, record: str,
     p['publish_every'] = publish_every(rate, n)
     p['input_queue_depth'] = 200
     p['record_path'] = record
-    p.update(extra or {})
+    for key, value in (extra or {}).items():
+        if isinstance(value, dict):
+            p[key].update(value)
+        else:
+            p[key] = value
     path = folder / f'params_{n}_{rate}.yaml'
     path.write_text(yaml.safe_dump(base))
     return path
@@ -85,7 +105,7 @@ def run_publisher(rate: float, seconds: float, out: str) -> None:
     time.sleep(1.0)  # let every other match settle
     n = int(seconds * rate)
     t = np.arange(n) / rate
-    fx, fy, fz = deck(t)
+    fx, fy, fz, wx, wy, wz = deck(t)
     stamps = np.zeros(n, dtype=np.int64)
     msg = Imu()
     msg.header.frame_id = 'deck_link'
@@ -99,6 +119,8 @@ def run_publisher(rate: float, seconds: float, out: str) -> None:
         msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 1_000_000_000)
         msg.linear_acceleration.x, msg.linear_acceleration.y = fx[k], fy[k]
         msg.linear_acceleration.z = fz[k]
+        msg.angular_velocity.x, msg.angular_velocity.y = wx[k], wy[k]
+        msg.angular_velocity.z = wz[k]
         pub.publish(msg)
         stamps[k] = now
     achieved = n / (time.monotonic() - start)
@@ -245,21 +267,50 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool,
                 node_level=int(got['node_level']), node_message=str(got['node_message']))
 
 
-def model_cost(n_obj: int, rate: int) -> float:
+def model_cost(n_obj: int, rate: int, extra: dict | None = None) -> float:
     """The model's own cost [us per object-sample] on the same deck motion, batch."""
     from rocking_monitor.core.monitor import Monitor
     from rocking_monitor.io import params as table
     flat = table.flatten(yaml.safe_load(params_file(
-        pathlib.Path(tempfile.gettempdir()), n_obj, rate, '').read_text())['/**'][
+        pathlib.Path(tempfile.gettempdir()), n_obj, rate, '', extra).read_text())['/**'][
         'ros__parameters'])
     _, objects, settings = table.monitor_config(flat)
     t = np.arange(int(SECONDS * rate)) / rate
-    fx, fy, fz = deck(t)
-    Monitor(objects, settings).process_batch(t[:10], fx[:10], fy[:10], fz[:10])
+    fx, fy, fz, wx, wy, wz = deck(t)
+    Monitor(objects, settings).process_batch(t[:10], fx[:10], fy[:10], fz[:10], wx[:10],
+                                             wy[:10], w_z=wz[:10])
     mon = Monitor(objects, settings)
     start = time.perf_counter()
-    mon.process_batch(t, fx, fy, fz, store=False)
+    mon.process_batch(t, fx, fy, fz, wx, wy, store=False, w_z=wz)
     return (time.perf_counter() - start) / (t.size * n_obj) * 1e6
+
+
+LEVER_CASES = ((100, 200), (10, 1000))
+
+
+def lever_main(cases=LEVER_CASES) -> None:
+    """Each object where it stands (lever arms, the gyro read) beside the same case with
+    every object at the IMU, in the same run."""
+    print('lever arms: every object at its own position (gyro transfer) against all at the '
+          'IMU; no recording')
+    print(f'{"objects":>7} {"Hz":>5} {"layout":>8} {"sent":>6} {"got":>6} {"drop":>5} '
+          f'{"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} {"CPU %":>6} {"model us/os":>11} '
+          f'{"diag":>4}')
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = pathlib.Path(tmp)
+        for n_obj, rate in cases:
+            for layout in ('at IMU', 'spread'):
+                extra = lever_arms(n_obj) if layout == 'spread' else {'deck_rotation': 'gyro',
+                                                                      'rotation_filter': 0.0}
+                model = model_cost(n_obj, rate, extra)
+                r = measure(folder, n_obj, rate, False, extra)
+                p50, p99, mx = r['lat']
+                print(f'{n_obj:7d} {rate:5d} {layout:>8} {r["sent"]:6d} {r["arrived"]:6d} '
+                      f'{r["sent"] - r["arrived"]:5d} {p50:7.2f} {p99:7.2f} {mx:7.2f} '
+                      f'{r["cpu"]:6.1f} {model:11.2f} '
+                      f'{("OK", "WARN", "ERROR", "STALE")[r["node_level"]]:>4}', flush=True)
+                if r['node_level'] != 0:
+                    print(f'      worst /diagnostics during the run: {r["node_message"]}')
 
 
 def main(objects=OBJECTS, rates=RATES, records=(False, True)) -> None:
@@ -299,8 +350,11 @@ if __name__ == '__main__':
         run_publisher(float(sys.argv[2]), float(sys.argv[3]), sys.argv[4])
     elif len(sys.argv) > 1 and sys.argv[1] == 'listen':
         run_listener(float(sys.argv[2]), sys.argv[3])
+    elif len(sys.argv) > 1 and sys.argv[1] == 'lever':  # bench_node.py lever: the layouts
+        lever_main()
     elif len(sys.argv) > 1:  # bench_node.py OBJECTS RATE [rec]: one case
         main((int(sys.argv[1]),), (int(sys.argv[2]),),
              (True,) if sys.argv[3:] == ['rec'] else (False,))
     else:
         main()
+        lever_main()

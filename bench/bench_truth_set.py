@@ -13,7 +13,10 @@ Prints, per state, the mean forecast P(overturn) beside the observed rate with i
 error (z), the Brier score, skill against the base rate and against a forecaster that knows
 each state's true rate, the Brier decomposition (reliability, resolution, uncertainty), how
 often the forecast's interval holds the state's observed rate, and writes a reliability
-diagram (PNG). ``python bench/bench_truth_set.py [records per state] [out.png]``.
+diagram (PNG); the forecasts' validity flags are counted (a flagged forecast raises no
+alert in the node). ``python bench/bench_truth_set.py [records per state] [out.png] [dt]
+[max order]``: ``dt`` [s] and the order are the deck model's (``forecast_dt``,
+``forecast_max_order``; 0.25 and 40 by default).
 """
 
 from __future__ import annotations
@@ -112,16 +115,16 @@ def deck(state, rng, seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return np.array(out_t), np.array(out_fx), np.array(out_fz)
 
 
-def one_record(state, seed: int, members: int) -> tuple[float, tuple[float, float], bool,
-                                                         bool]:
+def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int = 40
+               ) -> tuple[float, tuple[float, float], bool, bool, int]:
     """Forecast at HISTORY s from the record's first HISTORY s; and what happened next:
-    ``(p, interval, overturned_within, overturned_before)``."""
+    ``(p, interval, overturned_within, overturned_before, validity)``."""
     t, fx, fz = deck(state, np.random.default_rng(seed), HISTORY + HORIZON)
     t = t + 1000.0
     block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
     monitor = Monitor([MonitoredObject('block', block)])
     settings = ForecastSettings(window=HISTORY, min_window=HISTORY, horizon=HORIZON,
-                                members=members, period=HISTORY)
+                                members=members, period=HISTORY, dt=dt, max_order=max_order)
     fc = Forecaster(monitor, settings)
     k = int(np.searchsorted(t, t[0] + HISTORY))
     fy = np.zeros_like(fx)
@@ -133,7 +136,7 @@ def one_record(state, seed: int, members: int) -> tuple[float, tuple[float, floa
     o = result.objects[0]
     _, rows = monitor.process_batch(t[k + 1:], fx[k + 1:], fy[k + 1:], fz[k + 1:])
     within = bool(np.any(rows[:, 0, 1] == codes.OVERTURNED)) and not before
-    return o.p_overturn, o.p_overturn_interval, within, bool(before)
+    return o.p_overturn, o.p_overturn_interval, within, bool(before), result.validity
 
 
 def brier_parts(p: np.ndarray, y: np.ndarray, bins: int = 10) -> tuple[float, float, float]:
@@ -151,19 +154,21 @@ def brier_parts(p: np.ndarray, y: np.ndarray, bins: int = 10) -> tuple[float, fl
 
 
 def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
-         members: int = 200) -> None:
+         members: int = 200, dt: float = 0.25, max_order: int = 40) -> None:
     start = time.perf_counter()
     all_p, all_y, all_state = [], [], []
     print(f'{"state":>9} {"n":>3} {"observed":>9} {"mean P":>7} {"z":>6} {"Brier":>6} '
-          f'{"skill*":>7} {"covers":>6} {"before":>6}')
+          f'{"skill*":>7} {"covers":>6} {"before":>6} {"flagged":>7}')
     for s_index, state in enumerate(STATES):
-        p, y, intervals, before = [], [], [], 0
+        p, y, intervals, before, flagged = [], [], [], 0, 0
         n_records = max(1, int(round(records * RECORDS_FACTOR[state[0]])))
         for r in range(n_records):
-            pr, (lo, hi), within, was = one_record(state, 1000 * s_index + r, members)
+            pr, (lo, hi), within, was, validity = one_record(state, 1000 * s_index + r,
+                                                             members, dt, max_order)
             if was:
                 before += 1
                 continue
+            flagged += validity != 0
             p.append(pr)
             y.append(float(within))
             intervals.append((lo, hi))
@@ -180,7 +185,7 @@ def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
         ref = float(np.mean((rate - y) ** 2))
         skill = 1.0 - brier / ref if ref > 0 else float('nan')
         print(f'{state[0]:>9} {y.size:>3} {rate:9.3f} {p.mean():7.3f} {z:6.2f} {brier:6.3f} '
-              f'{skill:7.3f} {covers:6.2f} {before:>6}')
+              f'{skill:7.3f} {covers:6.2f} {before:>6} {flagged:>7}')
         all_p.append(p)
         all_y.append(y)
         all_state.append(np.full(y.size, s_index))
@@ -227,4 +232,5 @@ def _reliability_png(p: np.ndarray, y: np.ndarray, path: pathlib.Path) -> None:
 if __name__ == '__main__':
     args = sys.argv[1:]
     main(int(args[0]) if args else 30, args[1] if len(args) > 1 else
-         'build/truth_set_reliability.png')
+         'build/truth_set_reliability.png', dt=float(args[2]) if len(args) > 2 else 0.25,
+         max_order=int(args[3]) if len(args) > 3 else 40)

@@ -8,6 +8,12 @@
     gravity_included: true  # input is specific force including gravity (raw accelerometer: +9.81 on z at rest); false for acceleration without gravity
     deck_rotation: 'off'  # the deck's angular acceleration in the rocking equations (spec §9 Euler moment): off, gyro (Imu angular_velocity, differentiated between samples) or angular_accel (AccelStamped accel.angular)
     rotation_filter: 0.05  # [s] time constant of the low-pass filter on the deck's angular acceleration (0: none)
+    imu_x: 0.0  # [m] the IMU's position along the deck's x axis (forward; deck frame frame_id, REP-103); objects away from it are excited where they stand
+    imu_y: 0.0  # [m] the IMU's position along the deck's y axis (to port)
+    imu_z: 0.0  # [m] the IMU's height along the deck's z axis (up)
+    imu_roll: 0.0  # [rad] the IMU's mounting: roll of its axes against the deck's (fixed axes x, y, z: R = Rz(yaw) Ry(pitch) Rx(roll), v_deck = R v_imu)
+    imu_pitch: 0.0  # [rad] the IMU's mounting: pitch of its axes against the deck's
+    imu_yaw: 0.0  # [rad] the IMU's mounting: yaw of its axes against the deck's
     input_queue_depth: 50  # [samples] subscription queue depth (sensor-data QoS)
     max_gap: 0.5  # [s] a longer gap between stamps restarts the objects from rest (settable at run time)
     max_accel: 49.03325  # [m/s^2] samples beyond this (any axis, gravity removed) are rejected as implausible (settable at run time)
@@ -51,6 +57,9 @@
       mu_k_impact: -1.0  # kinetic friction at impact (-1: same as mu_k)
       restitution: auto  # 'auto' (Housner's impulse law) or a number in [0, 1] (theta_dot ratio at impact; 1.0 undamped)
       yaw: 0.0  # [rad] angle from the deck's x axis to the object's rocking axis
+      x: 0.0  # [m] base centre's position along the deck's x axis (forward; deck frame, as imu_x)
+      y: 0.0  # [m] base centre's position along the deck's y axis (to port)
+      z: 0.0  # [m] base centre's height along the deck's z axis (up)
       clearance: 0.5  # [m] sliding distance to the nearest obstacle (.inf: none)
       warning_energy: 0.5  # energy ratio E/E_crit for WARNING (settable at run time)
       critical_energy: 0.9  # energy ratio E/E_crit for CRITICAL (settable at run time)
@@ -69,6 +78,9 @@
       mu_k_impact: -1.0  # kinetic friction at impact (-1: same as mu_k)
       restitution: auto  # 'auto' (Housner's impulse law) or a number in [0, 1] (theta_dot ratio at impact; 1.0 undamped)
       yaw: 0.5  # [rad] angle from the deck's x axis to the object's rocking axis
+      x: 0.0  # [m] base centre's position along the deck's x axis (forward; deck frame, as imu_x)
+      y: 0.0  # [m] base centre's position along the deck's y axis (to port)
+      z: 0.0  # [m] base centre's height along the deck's z axis (up)
       clearance: 1.0  # [m] sliding distance to the nearest obstacle (.inf: none)
       warning_energy: 0.5  # energy ratio E/E_crit for WARNING (settable at run time)
       critical_energy: 0.9  # energy ratio E/E_crit for CRITICAL (settable at run time)

@@ -53,3 +53,33 @@ def test_command_line_flags_take_the_case_defaults():
     simulate = {a.dest: a.default for a in sub['simulate']._actions}
     for name in ('width', 'height', 'mu_s', 'mu_k', 'A_h', 'A_v', 'Omega'):
         assert simulate[name] == case[name], name
+
+
+def test_node_settings_and_the_core_s_settings_share_their_defaults():
+    """Every node-level parameter that sets a core setting (the monitor's, the forecast's,
+    the alerts') has that setting's default: a node started without a parameters file and
+    the Python API behave alike."""
+    from rocking_monitor.core.forecast import ForecastAlertSettings, ForecastSettings
+    from rocking_monitor.core.monitor import MonitorSettings
+    from rocking_monitor.core.output_rules import AlertSettings
+    node = {p.name: p.default for p in table.NODE_PARAMS}
+    pairs = {MonitorSettings: {'gravity_included': 'gravity_included', 'max_gap': 'max_gap',
+                               'max_accel': 'max_accel', 'deck_rotation': 'deck_rotation',
+                               'rotation_filter': 'rotation_filter'},
+             ForecastSettings: {f: f'forecast_{f}' for f in (
+                 'window', 'min_window', 'horizon', 'members', 'period', 'dt', 'max_order',
+                 'step_tau', 'seed')},
+             ForecastAlertSettings: {'alert_probability': 'forecast_alert_probability',
+                                     'critical_probability': 'forecast_critical_probability'},
+             AlertSettings: {'deadband': 'alert_deadband', 'on_delay': 'alert_on_delay',
+                             'off_delay': 'alert_off_delay'}}
+    checked = 0
+    for cls, names in pairs.items():
+        defaults = {f.name: f.default for f in dataclasses.fields(cls)}
+        for field, param in names.items():
+            assert node[param] == defaults[field], (cls.__name__, field, param)
+            checked += 1
+    settings = MonitorSettings()
+    assert (node['imu_x'], node['imu_y'], node['imu_z']) == settings.imu_position
+    assert (node['imu_roll'], node['imu_pitch'], node['imu_yaw']) == settings.imu_mounting
+    assert checked == 19

@@ -1,4 +1,5 @@
-"""Layering (imports point down only) and one source of truth for enum values."""
+"""Layering (imports point down only), one kernel contract (array layouts, kernel signatures)
+and one source of truth for enum values."""
 
 import ast
 import pathlib
@@ -7,7 +8,8 @@ import subprocess
 import sys
 
 from rocking_monitor.core import codes as c
-from rocking_monitor.core.monitor import Risk
+from rocking_monitor.core import layout
+from rocking_monitor.core.monitor import REASON_TEXT, Risk
 from rocking_monitor.io.msgs_pkg import message_texts
 
 PKG = pathlib.Path(__file__).resolve().parents[1] / 'rocking_monitor'
@@ -129,3 +131,57 @@ def test_message_constants_match_code_enums():
     assert _constants(state, 'RISK_') == {r.name: r.value for r in Risk}
     assert _constants(state, 'FLAG_') == {f.name: f.value for f in c.Flag if f.value}
     assert _constants(texts['RiskAlert'], 'LEVEL_') == {r.name: r.value for r in Risk}
+
+
+# each layout prefix and the name of its length
+LAYOUT_GROUPS = {'S_': 'N_STATE', 'P_': 'N_PARAM', 'EV_': 'N_EVENTS', 'SERIES_': 'SERIES_COLS',
+                 'EV_LOG_': 'EVENT_COLS', 'BUF_': 'N_BUF', 'STROBE_': 'STROBE_COLS',
+                 'OBJ_': 'OBJ_COLS', 'SAMPLE_': 'SAMPLE_COLS', 'SET_': 'SET_COLS',
+                 'LAST_': 'LAST_COLS', 'DECK_': 'DECK_COLS', 'CNT_': 'N_COUNTERS',
+                 'STATUS_': 'STATUS_COLS',
+                 'ALARM_': 'ALARM_COLS', 'RES_': 'RES_COLS'}
+
+
+def test_every_layout_names_each_slot_once():
+    """Each prefix of ``core/layout.py`` has one meaning: its slots are 0..N-1, each named
+    once, and no name of one group starts with another group's prefix by accident."""
+    names = {n: v for n, v in vars(layout).items() if n.isupper()}
+    for prefix, length in LAYOUT_GROUPS.items():
+        others = [q for q in LAYOUT_GROUPS if q != prefix and q.startswith(prefix)]
+        slots = {n: v for n, v in names.items() if n.startswith(prefix) and n != length
+                 and not any(n.startswith(q) for q in others)}
+        assert sorted(slots.values()) == list(range(names[length])), prefix
+    # the excitation vector: both kinds fit in EXC_LEN, after the kind slot
+    harmonic = [names[f'EXC_{a}_{ch}'] for ch in 'HVR' for a in ('A', 'W', 'PHI')]
+    segment = [names[f'EXC_{n}'] for n in ('T0', 'AH0', 'AV0', 'T1', 'AH1', 'AV1', 'R0', 'R1')]
+    for kind in (harmonic, segment):
+        assert len(set(kind)) == len(kind) and min(kind) > layout.EXC_KIND
+        assert max(kind) < layout.EXC_LEN
+    # the cdr decoder's columns do not reuse the state's prefix
+    cdr = (PKG / 'io' / 'cdr.py').read_text()
+    assert not re.search(r'^S_\w+', cdr, re.MULTILINE)
+
+
+def test_no_kernel_takes_more_than_twelve_parameters():
+    """Long lists of positional scalars are bundled into named records
+    (``kernels/records.py``) or tuples named in the docstring."""
+    long = []
+    for path in sorted((PKG / 'core' / 'kernels').glob('*.py')):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef) and len(node.args.args) > 12:
+                long.append(f'{path.name}:{node.name} ({len(node.args.args)})')
+    assert long == []
+
+
+def test_plain_int_copies_follow_their_enums():
+    assert {n: getattr(c, n) for n in ('REST', 'SLIDE', 'ROCK', 'ROCK_SLIDE', 'OVERTURNED',
+                                       'LIFTOFF', 'STALLED')} == {m.name: m.value for m in c.Mode}
+    assert {f'F_{f.name}': f.value for f in c.Flag if f.value} == {
+        n: v for n, v in vars(c).items() if n.startswith('F_')}
+    assert {f'RISK_{r.name}': r.value for r in Risk} == {
+        n: v for n, v in vars(c).items() if n.startswith('RISK_')}
+    assert {f'WHY_{w.name}': w.value for w in c.Why} == {
+        n: v for n, v in vars(c).items() if n.startswith('WHY_')}
+    assert sorted(REASON_TEXT) == [w.value for w in c.Why]
+    assert {f'STALL_{r.name}': r.value for r in c.StallReason if r.value} == {
+        n: v for n, v in vars(c).items() if n.startswith('STALL_')}

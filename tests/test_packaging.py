@@ -14,7 +14,8 @@ DISTRIBUTIONS = {'numpy': 'numpy', 'numba': 'numba', 'yaml': 'PyYAML', 'mcap': '
                  'scipy': 'scipy', 'matplotlib': 'matplotlib', 'dask': 'dask',
                  'distributed': 'distributed', 'rerun': 'rerun-sdk'}
 ROS = ('rclpy', 'rcl_interfaces', 'rosgraph_msgs', 'builtin_interfaces', 'std_msgs',
-       'sensor_msgs', 'geometry_msgs', 'diagnostic_msgs', 'rocking_monitor_msgs')
+       'sensor_msgs', 'geometry_msgs', 'diagnostic_msgs', 'visualization_msgs',
+       'rocking_monitor_msgs')
 
 
 def _top_imports(paths):

@@ -43,6 +43,13 @@ def test_demo_names_modes_and_risks(work):
     assert re.search(r'generator: (REST|ROCK|SLIDE|ROCK_SLIDE) risk [A-Z]+', out)
     assert 'mode=' not in out and 'risk=' not in out
     assert (work / 'demo' / 'demo.mcap').is_file()
+    # the container stands 10 m forward of the IMU on a pitching deck: its vertical
+    # excitation changed by the pitch's Euler term; the generator at the IMU's is unchanged
+    moved = {m.group(1): (float(m.group(2)), float(m.group(3))) for m in re.finditer(
+        r'(\w+) at \([-\d., ]+\) m: RMS a_h [\d.]+, a_v [\d.]+ m/s\^2; its position '
+        r'changed them by RMS ([\d.]+), ([\d.]+) m/s\^2', out)}
+    assert moved['generator'] == (0.0, 0.0)
+    assert moved['container'][1] > 0.2
 
 
 def test_seastate_replay_list_view_and_republish(work):
