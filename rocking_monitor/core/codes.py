@@ -74,6 +74,10 @@ MAX_REJECTIONS = 64
 # monitor stopped ordinary rocking as ZENO there.
 ZENO_INTERVAL = 1e-9
 ZENO_RESOLUTION_ULPS = 64.0
+# The monitor's clock counts from its first sample and moves its origin on by whole seconds
+# once its time passes this [s] (2^16 s, 18 h): the model's time stays below 2^17 s, where its
+# round-off is 1.5e-11 s, however long the node runs.
+CLOCK_REBASE_AFTER = 65536.0
 
 # Event kinds in the event log.
 EVENT_IMPACT = 0

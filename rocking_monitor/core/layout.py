@@ -19,7 +19,7 @@ prefix has one meaning:
 ``OBJ_``       a monitored object's row (``OBJ_COLS``): yaw, thresholds, clearance
 ``SET_``       the monitor's input settings (``SET_COLS``)
 ``LAST_``      an object's last accepted sample (``LAST_COLS``)
-``DECK_``      the deck's rotation at the last accepted sample (``DECK_COLS``)
+``DECK_``      the deck stream at the last accepted sample: rotation, clock origin
 ``CNT_``       the monitor's sample counters (``N_COUNTERS``, int64)
 ``STATUS_``    an object's status after a sample (``STATUS_COLS``): the monitor's output row
 ``ALARM_``     an object's annunciation state (``ALARM_COLS``)
@@ -165,11 +165,13 @@ SET_COLS = 19
 # deck's angular acceleration about its lateral axis in theta's sense [rad/s^2].
 LAST_T, LAST_A_H, LAST_A_V, LAST_PHI_DD = range(4)
 LAST_COLS = 4
-# The deck's rotation at the last accepted sample (deck axes): the rotation input as read
-# (rate [rad/s] or angular acceleration [rad/s^2]) and the angular acceleration used
-# [rad/s^2] (differentiated and low-passed).
-DECK_W_X, DECK_W_Y, DECK_W_Z, DECK_ALPHA_X, DECK_ALPHA_Y, DECK_ALPHA_Z = range(6)
-DECK_COLS = 6
+# The deck stream at the last accepted sample: its rotation (deck axes; the rotation input as
+# read, rate [rad/s] or angular acceleration [rad/s^2], and the angular acceleration used
+# [rad/s^2], differentiated and low-passed) and the clock's origin [s]: the model's time
+# (S_T, LAST_T, ...) is the stamp minus DECK_T_ORIGIN, a whole number of seconds (see
+# monitor_kernel), so the model never integrates at an epoch stamp's round-off.
+DECK_W_X, DECK_W_Y, DECK_W_Z, DECK_ALPHA_X, DECK_ALPHA_Y, DECK_ALPHA_Z, DECK_T_ORIGIN = range(7)
+DECK_COLS = 7
 CNT_ACCEPTED, CNT_NONFINITE, CNT_STAMP, CNT_IMPLAUSIBLE, CNT_GAPS, CNT_STALLS = range(6)
 N_COUNTERS = 6
 # An object's status after a sample: time [s], Mode, Risk, Why, Flag bits, theta [rad],

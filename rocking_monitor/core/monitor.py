@@ -282,7 +282,8 @@ class Monitor:
     @property
     def last_rows(self) -> np.ndarray:
         """The last accepted sample per object (n, ``layout.LAST_COLS``): what the
-        next sample's segment starts from."""
+        next sample's segment starts from (``LAST_T`` on the model's clock, see
+        :attr:`clock_origin`)."""
         return self._last
 
     @property
@@ -313,7 +314,8 @@ class Monitor:
 
     @property
     def deck_row(self) -> np.ndarray:
-        """The deck's rotation at the last accepted sample (``layout.DECK_COLS``)."""
+        """The deck's rotation at the last accepted sample and the clock's origin
+        (``layout.DECK_COLS``)."""
         return self._deck
 
     def to_deck(self, x: np.ndarray | float, y: np.ndarray | float, z: np.ndarray | float
@@ -331,7 +333,13 @@ class Monitor:
     def t(self) -> float | None:
         """Stamp of the last accepted sample [s], or None before the first."""
         t = self._last[0, lay.LAST_T]
-        return None if math.isnan(t) else float(t)
+        return None if math.isnan(t) else float(t + self._deck[lay.DECK_T_ORIGIN])
+
+    @property
+    def clock_origin(self) -> float:
+        """The stamp [s] the model's time counts from (``states[:, S_T]`` and
+        ``last_rows[:, LAST_T]`` are stamps minus it; 0 before the first sample)."""
+        return float(self._deck[lay.DECK_T_ORIGIN])
 
     @property
     def counters(self) -> MonitorCounters:

@@ -72,8 +72,9 @@ def test_gyro_rates_are_differentiated_into_the_model(yaw):
     alpha_x, alpha_y = (np.concatenate([[0.0], np.diff(w) / np.diff(t)]) for w in (wx, wy))
     phi_dd = -(alpha_y * math.cos(yaw) - alpha_x * math.sin(yaw))  # theta's sense
     model = StreamingModel(block)
+    clock = t - mon.clock_origin  # the monitor's model runs on the time since its origin
     for k in range(t.size):
-        model.update(t[k], fx[k] * math.cos(yaw) + fy[k] * math.sin(yaw), 0.0, phi_dd[k])
+        model.update(clock[k], fx[k] * math.cos(yaw) + fy[k] * math.sin(yaw), 0.0, phi_dd[k])
     np.testing.assert_array_equal(mon.states, model.states)
     assert abs(mon.states[0, 1]) > 0.0
 

@@ -19,8 +19,10 @@ COMPARED = [lay.S_T, lay.S_THETA, lay.S_OMEGA, lay.S_U, lay.S_V, lay.S_MODE, lay
             lay.S_NU, lay.S_IMPACTS, lay.S_FLAGS]
 
 
+@pytest.mark.parametrize('origin', [0.0, 1797927000.0])  # [s] stamps from 0, and of 2026
 @pytest.mark.parametrize('rotation_filter', [0.0, 0.05])
-def test_a_member_steps_each_object_as_the_monitor_would_where_it_stands(rotation_filter):
+def test_a_member_steps_each_object_as_the_monitor_would_where_it_stands(rotation_filter,
+                                                                        origin):
     sea = SeaState(hs=3.0, heading=math.radians(80.0), imu_position=(0.0, 0.0, 0.0), seed=4)
     past = deck_motion(sea, 60.0, 4.0)
     future = deck_motion(sea, 30.0, 4.0, t0=60.25)
@@ -30,7 +32,7 @@ def test_a_member_steps_each_object_as_the_monitor_would_where_it_stands(rotatio
                                position=(25.0, -4.0, 10.0))]
     mon = Monitor(objects, MonitorSettings(gravity_included=False, deck_rotation='gyro',
                                            rotation_filter=rotation_filter))
-    mon.process_batch(past.t, past.f[:, 0], past.f[:, 1], past.f[:, 2] - 9.80665,
+    mon.process_batch(past.t + origin, past.f[:, 0], past.f[:, 1], past.f[:, 2] - 9.80665,
                       *past.omega[:, :2].T, w_z=past.omega[:, 2])
     # the monitor goes on over the future's samples from the same state, on the members'
     # model step
@@ -38,11 +40,13 @@ def test_a_member_steps_each_object_as_the_monitor_would_where_it_stands(rotatio
     twin = copy.deepcopy(mon)
     twin.params = params.copy()
     a_z = future.f[:, 2] - 9.80665
-    twin.process_batch(future.t, future.f[:, 0], future.f[:, 1], a_z,
+    twin.process_batch(future.t + origin, future.f[:, 0], future.f[:, 1], a_z,
                        *future.omega[:, :2].T, w_z=future.omega[:, 2])
     channels = np.column_stack([future.f[:, 0], future.f[:, 1], a_z, future.omega])
-    t0 = float(mon.t)
-    clock = (t0, float(future.t[0]), 0.25, float(future.t[-1]) - t0)
+    # the members run on the monitor's clock (stamps minus its origin)
+    t0 = float(mon.t) - mon.clock_origin
+    t_first = float(future.t[0]) + origin - mon.clock_origin
+    clock = (t0, t_first, 0.25, t_first + float(future.t[-1] - future.t[0]) - t0)
     for i in range(len(objects)):
         st = mon.states[i].copy()
         res = np.zeros(lay.RES_COLS)

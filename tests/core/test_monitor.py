@@ -68,7 +68,8 @@ def test_monitor_states_equal_the_streaming_model():
     mon.process_batch(t[ok], fx[ok], fy[ok], fz[ok])
     model = StreamingModel([o.block for o in _objects()])
     yaw = np.array([0.0, 0.5])
-    for s in zip(t[ok], fx[ok], fy[ok], fz[ok]):
+    clock = t[ok] - mon.clock_origin  # the monitor's model runs on the time since its origin
+    for s in zip(clock, fx[ok], fy[ok], fz[ok]):
         model.update(s[0], s[1] * np.cos(yaw) + s[2] * np.sin(yaw), s[3] - G)
     np.testing.assert_array_equal(mon.states, model.states)
 

@@ -189,19 +189,30 @@ def test_a_zeno_point_with_the_settle_rules_off_is_named_and_stopped_soon(height
     assert settled.final.mode == c.Mode.REST  # with the default rules it settles instead
 
 
+DEMO_OBJECTS = [MonitoredObject(f'b{i}', Block(width, 4.0, mu_s=0.35, mu_k=0.3))
+                for i, width in enumerate((1.27, 1.28, 1.3))]
+
+
+def _demo_deck(t):
+    """The demo's deck at times ``t`` [s]: (f, w), (m, 3) each."""
+    from rocking_monitor.cli.demo import deck_motion
+    both = [deck_motion(x) for x in t]
+    return np.array([b[0] for b in both]), np.array([b[1] for b in both])
+
+
+def _run(mon, stamps, f, w):
+    _, out = mon.process_batch(stamps, *f.T, *w[:, :2].T, w_z=w[:, 2])
+    return out
+
+
 def _demo_deck_from(origins, seconds=10.0, rate=200.0):
     """Monitors of three blocks on the demo's deck, stamped from each of ``origins`` [s]."""
-    from rocking_monitor.cli.demo import deck_motion
     t = np.arange(int(seconds * rate)) / rate
-    both = [deck_motion(x) for x in t]
-    f = np.array([b[0] for b in both])
-    w = np.array([b[1] for b in both])
-    objects = [MonitoredObject(f'b{i}', Block(width, 4.0, mu_s=0.35, mu_k=0.3))
-               for i, width in enumerate((1.27, 1.28, 1.3))]
+    f, w = _demo_deck(t)
     out = []
     for origin in origins:
-        mon = Monitor(objects)
-        mon.process_batch(origin + t, *f.T, *w[:, :2].T, w_z=w[:, 2])
+        mon = Monitor(DEMO_OBJECTS)
+        _run(mon, origin + t, f, w)
         out.append(mon)
     return out
 
@@ -219,10 +230,51 @@ def test_an_epoch_stamp_does_not_stop_ordinary_rocking_as_zeno():
         assert mon.states[:, lay.S_IMPACTS].min() > 10  # they rock
 
 
-@pytest.mark.xfail(strict=True, reason='open: the model integrates in absolute stamp time, '
-                   'whose round-off at 1.8e9 s (2.4e-7 s) coarsens its event location; '
-                   'the monitor needs a time origin (docs/model.md, Zeno settling)')
-def test_the_same_deck_from_an_epoch_stamp_gives_the_same_impacts():
-    at_zero, at_epoch = _demo_deck_from((0.0, EPOCH))
-    np.testing.assert_array_equal(at_zero.states[:, lay.S_IMPACTS],
-                                  at_epoch.states[:, lay.S_IMPACTS])
+def test_the_model_runs_on_the_time_since_the_first_sample():
+    """At an epoch stamp (round-off 2.4e-7 s) the model counts from the first sample's whole
+    second: the deck stamped from 1.8e9 s gives the model bits of the same deck stamped from
+    0 with the same differences, and each status carries its sample's own stamp. (The
+    epoch's rounding of the stamps is a 1e-7 s jitter of the input, and the first block's
+    stick-slip rocking is that sensitive: docs/model.md, the monitor's clock.)"""
+    t = np.arange(2000) / 200.0
+    f, w = _demo_deck(t)
+    stamps = EPOCH + t
+    at_epoch, shifted = Monitor(DEMO_OBJECTS), Monitor(DEMO_OBJECTS)
+    out = _run(at_epoch, stamps, f, w)
+    _run(shifted, stamps - EPOCH, f, w)
+    assert at_epoch.clock_origin == EPOCH and at_epoch.t == stamps[-1]
+    np.testing.assert_array_equal(at_epoch.states, shifted.states)
+    np.testing.assert_array_equal(at_epoch.last_rows, shifted.last_rows)
+    np.testing.assert_array_equal(out[:, :, lay.STATUS_T],
+                                  np.broadcast_to(stamps[:, None], out.shape[:2]))
+    assert at_epoch.states[:, lay.S_IMPACTS].min() > 10  # they rock
+
+
+def test_the_clock_moves_on_after_18_hours_and_the_motion_does_not_notice():
+    """The model's time stays below 2^17 s however long the node runs: past
+    CLOCK_REBASE_AFTER its origin moves on by whole seconds (exact subtractions). A run whose
+    deck episode starts 65530 s after its first sample (a gap between: a restart from rest)
+    moves its clock 6 s into the episode, keeps every status's stamp exact, and rocks as the
+    same episode does from a fresh start, to round-off."""
+    dt = 2.0 ** -8  # exact stamps at both magnitudes
+    t = np.arange(12 * 256) * dt
+    f, w = _demo_deck(t)
+    start = 65530.0
+    long_run, fresh = Monitor(DEMO_OBJECTS), Monitor(DEMO_OBJECTS)
+    _run(long_run, np.array([0.0]), np.array([[0.0, 0.0, 9.80665]]), np.zeros((1, 3)))
+    out = _run(long_run, start + t, f, w)
+    _run(fresh, start + t, f, w)
+    assert c.CLOCK_REBASE_AFTER == 65536.0
+    assert long_run.clock_origin == 65535.0 and fresh.clock_origin == start
+    assert long_run.counters.gaps == 1
+    np.testing.assert_array_equal(out[:, :, lay.STATUS_T],
+                                  np.broadcast_to((start + t)[:, None], out.shape[:2]))
+    assert long_run.t == fresh.t == start + t[-1]
+    np.testing.assert_array_equal(long_run.states[:, lay.S_T] + 65535.0,
+                                  fresh.states[:, lay.S_T] + start)
+    np.testing.assert_array_equal(long_run.states[:, lay.S_IMPACTS],
+                                  fresh.states[:, lay.S_IMPACTS])
+    assert fresh.states[:, lay.S_IMPACTS].min() > 10
+    for slot in (lay.S_THETA, lay.S_OMEGA, lay.S_U):
+        np.testing.assert_allclose(long_run.states[:, slot], fresh.states[:, slot],
+                                   rtol=0, atol=1e-7)

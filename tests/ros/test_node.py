@@ -37,8 +37,10 @@ def test_published_states_match_the_model_sample_for_sample(ros):
     yaws = [o.yaw for o in objects]
     model = StreamingModel([o.block for o in objects], [o.options for o in objects])
     by_name = {o.name: [m for m in h.states if m.object_name == o.name] for o in objects}
+    origin = h.node.monitor.clock_origin  # the model runs on the time since the first sample's
+    assert origin == math.floor(t[0])     # whole second
     for k, (ti, ah, av) in enumerate(zip(t, a_h, a_v)):
-        model.update(ti, ah * np.cos(yaws), np.full(2, av))
+        model.update(ti - origin, ah * np.cos(yaws), np.full(2, av))
         for i, o in enumerate(objects):
             msg = by_name[o.name][k]
             assert msg.header.stamp == seconds_to_stamp(ti)
@@ -46,7 +48,8 @@ def test_published_states_match_the_model_sample_for_sample(ros):
             assert msg.net_slide == model.states[i, lay.S_U] - model.states[i, lay.S_U0]
     # ... and against the batch model of the same samples.
     gen = objects[0]
-    batch = simulate(gen.block, Sampled(t, a_h, a_v), t[-1], gen.options, t0=t[0])
+    batch = simulate(gen.block, Sampled(t - origin, a_h, a_v), t[-1] - origin, gen.options,
+                     t0=t[0] - origin)
     assert by_name[gen.name][-1].theta == batch.final.theta
     assert by_name[gen.name][-1].impact_count == batch.final.impacts > 5
     assert max(m.net_slide for m in by_name['container']) > 0.05
@@ -179,8 +182,9 @@ def test_node_in_another_process(ros, tmp_path):
         keep = [i for i, st in enumerate(sent) if (st.sec, st.nanosec) in got]
         assert len(keep) == len(gen)
         model = StreamingModel(Block(1.0, 4.0, mu_s=0.35, mu_k=0.3))
+        origin = math.floor(t[keep[0]])  # the monitor's clock: from the first sample's second
         for i in keep:
-            model.update(t[i], a_h[i], a_v[i])
+            model.update(t[i] - origin, a_h[i], a_v[i])
         assert gen[-1].theta == model.states[0, lay.S_THETA]
         ex.shutdown()
     finally:

@@ -153,10 +153,13 @@ def compute_forecast(job: ForecastJob,
     fan = np.full((min(s.fan_members, s.members), n, steps // fan_every + 1), math.nan)
     params = forecast_params(job.params, s.step_tau)
     chunk = s.members if on_progress is None else max(1, -(-s.members // MEMBER_CHUNKS))
+    # the members run on the monitor's clock (stamps minus its origin; both exact)
+    origin = job.deck[lay.DECK_T_ORIGIN]
+    clock = (job.t0 - origin, t_first - origin, s.dt, s.horizon)
     for a in range(0, s.members, chunk):
         b = min(a + chunk, s.members)
         e.run_ensemble((model.mean, model.coefs, model.chol, tail),
-                       (job.t0, t_first, s.dt, s.horizon), steps, burn, seeds[a:b], scales[a:b],
+                       clock, steps, burn, seeds[a:b], scales[a:b],
                        (job.states, params, job.objects, job.last, job.deck),
                        job.input_settings, out[a:b],
                        fan[min(a, fan.shape[0]):], fan_every)

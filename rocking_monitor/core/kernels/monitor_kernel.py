@@ -13,7 +13,8 @@ Arrays (all float64 unless said otherwise; ``n`` objects, ``m`` samples; slots i
 * ``objects`` (n, OBJ_COLS): yaw cosine and sine, thresholds and clearance (``OBJ_*``);
 * ``settings`` (SET_COLS,): how the input is read (``SET_*``);
 * ``last`` (n, LAST_COLS): each object's last accepted sample (``LAST_*``; ``LAST_T`` is NaN
-  before the first); ``deck`` (DECK_COLS): the deck's rotation then (``DECK_*``);
+  before the first); ``deck`` (DECK_COLS): the deck's rotation then and the clock's origin
+  (``DECK_*``);
 * ``counters`` int64 (N_COUNTERS,): ``CNT_*``;
 * ``samples`` (m, SAMPLE_COLS): time [s], acceleration or specific force [m/s^2] and the
   rotation input (angular velocity [rad/s] from a gyro or angular acceleration [rad/s^2], as
@@ -23,6 +24,13 @@ Arrays (all float64 unless said otherwise; ``n`` objects, ``m`` samples; slots i
 * ``out`` (m or 0, n, STATUS_COLS): each object's status after each accepted sample
   (``STATUS_*``); rows of rejected samples are left as they are. With zero rows nothing is
   stored.
+
+The clock: samples carry their stamps [s] (1.8e9 s since the epoch, whose round-off is
+2.4e-7 s), but the model runs on ``stamp - origin``: the first accepted sample's stamp floored
+to a whole second, moved on by whole seconds once the model's time passes
+``codes.CLOCK_REBASE_AFTER``. Both subtractions are exact, so the output rows carry the
+samples' own stamps, and the model's event location and Zeno guard work at the resolution of
+the time since the run began, not of the calendar.
 """
 
 import math
@@ -88,7 +96,19 @@ def _restart(st, P, t, a_h, a_v, r):
 
 
 @kernel
-def _store(row, st, P, obj, a_h, a_v):
+def _rebase(states, last, deck, shift):
+    """Move the clock's origin on by ``shift`` whole seconds: every model time (the states'
+    ``S_T``, ``S_EVENT_T``, ``S_BURST_T`` and the last samples' ``LAST_T``) drops by it."""
+    deck[lay.DECK_T_ORIGIN] += shift
+    for i in range(states.shape[0]):
+        states[i, lay.S_T] -= shift
+        states[i, lay.S_EVENT_T] -= shift
+        states[i, lay.S_BURST_T] -= shift
+        last[i, lay.LAST_T] -= shift
+
+
+@kernel
+def _store(row, st, P, obj, a_h, a_v, origin):
     """Energy ratio, maxima and risk of one object after a sample, into ``row``
     (lay.STATUS_COLS). The maxima are the integrator's, taken inside its steps (exact peaks)."""
     th = st[lay.S_THETA]
@@ -105,7 +125,7 @@ def _store(row, st, P, obj, a_h, a_v):
     theta_norm = th / P[lay.P_PSI]
     risk, why = risk_level(int(st[lay.S_MODE]), eta, theta_norm, net, obj)
     q = P[lay.P_PSI] - abs(th)
-    row[lay.STATUS_T] = st[lay.S_T]
+    row[lay.STATUS_T] = st[lay.S_T] + origin
     row[lay.STATUS_MODE] = st[lay.S_MODE]
     row[lay.STATUS_RISK] = risk
     row[lay.STATUS_REASON] = why
@@ -144,8 +164,8 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
     accepted = 0
     for k in range(samples.shape[0]):
         x = samples[k]
-        t, fx, fy, fz, wx, wy, wz = deck_sample(settings, x)
-        if not (math.isfinite(t) and math.isfinite(fx) and math.isfinite(fy)
+        stamp, fx, fy, fz, wx, wy, wz = deck_sample(settings, x)
+        if not (math.isfinite(stamp) and math.isfinite(fx) and math.isfinite(fy)
                 and math.isfinite(fz) and math.isfinite(wx) and math.isfinite(wy)
                 and math.isfinite(wz)):
             counters[lay.CNT_NONFINITE] += 1
@@ -153,6 +173,8 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
             continue
         t_last = last[0, lay.LAST_T]
         started = not math.isnan(t_last)
+        origin = deck[lay.DECK_T_ORIGIN] if started else math.floor(stamp)
+        t = stamp - origin
         if started and t <= t_last:
             counters[lay.CNT_STAMP] += 1
             verdict[k] = c.REJECT_STAMP
@@ -162,6 +184,14 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
             counters[lay.CNT_IMPLAUSIBLE] += 1
             verdict[k] = c.REJECT_IMPLAUSIBLE
             continue
+        if not started:
+            deck[lay.DECK_T_ORIGIN] = origin
+        elif t >= c.CLOCK_REBASE_AFTER:
+            shift = math.floor(t_last)
+            _rebase(states, last, deck, shift)
+            origin += shift
+            t -= shift
+            t_last -= shift
         gap = started and t - t_last > settings[lay.SET_MAX_GAP]
         verdict[k] = c.ACCEPTED_AFTER_GAP if gap else c.ACCEPTED
         if gap:
@@ -188,7 +218,7 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
                               last[i, lay.LAST_PHI_DD], r)
                 advance(st, params[i], exc, t, no_out, no_log, no_count, 1)
             remember(last[i], t, a_h, a_v, r)
-            _store(status[i], st, params[i], obj, a_h, a_v)
+            _store(status[i], st, params[i], obj, a_h, a_v, origin)
             if storing:
                 out[k, i, :] = status[i]
         counters[lay.CNT_ACCEPTED] += 1
