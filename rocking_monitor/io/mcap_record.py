@@ -17,8 +17,6 @@ from __future__ import annotations
 import pathlib
 import re
 import sys
-import threading
-from collections import deque
 
 from mcap.writer import CompressionType, Writer
 
@@ -243,88 +241,3 @@ class Recorder:
             except OSError:
                 pass
             self._stream = None
-
-
-class BackgroundRecorder:
-    """A :class:`Recorder` written by its own thread, so a live callback only queues its
-    messages (and zstd, which releases the GIL, compresses on the other core).
-
-    The queue holds at most ``max_queued`` writes; beyond that a write is refused and
-    counted in :attr:`refused` (the disk cannot keep up): never silently, never without
-    bound. ``error`` and ``ok`` are the recorder's, seen as soon as the thread meets them.
-    """
-
-    def __init__(self, recorder: Recorder, max_queued: int = 200_000,
-                 period: float = 0.02) -> None:
-        self.recorder = recorder
-        self.max_queued = max_queued
-        self.refused = 0
-        self._queue: deque = deque()
-        self._period = period
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, name='recorder', daemon=True)
-        self._thread.start()
-
-    @property
-    def ok(self) -> bool:
-        return self.recorder.ok
-
-    @property
-    def error(self) -> str | None:
-        if self.recorder.error:
-            return self.recorder.error
-        if self.refused:
-            return (f'recording to {self.recorder.path} is behind: {self.refused} messages '
-                    'not recorded (the disk does not keep up)')
-        return None
-
-    @property
-    def paths(self) -> list[pathlib.Path]:
-        return self.recorder.paths
-
-    def _put(self, item: tuple) -> bool:
-        if not self.recorder.ok:
-            return False
-        if len(self._queue) >= self.max_queued:
-            self.refused += 1
-            return False
-        self._queue.append(item)
-        return True
-
-    def write(self, topic: str, datatype: str, data: bytes, log_time_ns: int,
-              publish_time_ns: int | None = None, qos: str = RELIABLE_QOS) -> bool:
-        """Queue one message (see :meth:`Recorder.write`); False if refused."""
-        return self._put(('write', topic, datatype, data, log_time_ns, publish_time_ns, qos))
-
-    def write_many(self, topic: str, datatype: str, payloads: list[bytes],
-                   log_times_ns: list[int], qos: str = RELIABLE_QOS) -> bool:
-        """Queue messages of one topic (see :meth:`Recorder.write_many`)."""
-        return self._put(('write_many', topic, datatype, payloads, log_times_ns, qos))
-
-    def flush(self) -> None:
-        """Queue a flush (the current chunk closed, metadata.yaml rewritten)."""
-        self._put(('flush',))
-
-    def _drain(self) -> None:
-        rec = self.recorder
-        for _ in range(len(self._queue)):
-            what, *args = self._queue.popleft()
-            if what == 'write':
-                topic, datatype, data, log_ns, pub_ns, qos = args
-                rec.write(topic, datatype, data, log_ns, pub_ns, qos=qos)
-            elif what == 'write_many':
-                topic, datatype, payloads, times, qos = args
-                rec.write_many(topic, datatype, payloads, times, qos=qos)
-            else:
-                rec.flush()
-
-    def _run(self) -> None:
-        while not self._stop.wait(self._period):
-            self._drain()
-
-    def close(self, timeout: float = 30.0) -> None:
-        """Write what is queued, finish the file and stop the thread."""
-        self._stop.set()
-        self._thread.join(timeout=timeout)
-        self._drain()
-        self.recorder.close()

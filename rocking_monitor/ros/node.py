@@ -46,12 +46,8 @@ from rocking_monitor.core.output_rules import LevelChange, alert_fields
 from rocking_monitor.io import cdr
 from rocking_monitor.io import params as table
 from rocking_monitor.io.forecast_msg import FORECAST_TYPE, encode_forecast, forecast_values
-from rocking_monitor.io.mcap_record import (
-    RELIABLE_QOS,
-    SENSOR_QOS,
-    BackgroundRecorder,
-    Recorder,
-)
+from rocking_monitor.io.mcap_record import RELIABLE_QOS, SENSOR_QOS
+from rocking_monitor.io.record_process import ProcessRecorder
 from rocking_monitor.io.replay import (
     ALERT_TYPE,
     ARRAY_TYPE,
@@ -88,7 +84,7 @@ class RockingMonitorNode(Node):
 
     def __init__(self, **kwargs) -> None:
         # set first, so a node destroyed half-built (a signal during start-up) cleans up
-        self.recorder: BackgroundRecorder | None = None
+        self.recorder: ProcessRecorder | None = None
         self.rerun = None
         self.sub = None
         self.forecast_worker: ForecastWorker | None = None
@@ -166,10 +162,11 @@ class RockingMonitorNode(Node):
             self.get_logger().warning(self.rotation_check.note)
 
         if self.node_cfg['record_path']:
-            self.recorder = BackgroundRecorder(Recorder(
+            # its own process: writing the bag never holds the deck callback
+            self.recorder = ProcessRecorder(
                 self.node_cfg['record_path'], metadata=self._metadata(),
                 split_seconds=self.node_cfg['record_split_seconds'],
-                split_bytes=int(self.node_cfg['record_split_megabytes'] * 1e6)))
+                split_bytes=int(self.node_cfg['record_split_megabytes'] * 1e6))
             if not self.recorder.ok:
                 self.get_logger().error(self.recorder.error)
         self._recording_error_logged = self.recorder is not None and not self.recorder.ok

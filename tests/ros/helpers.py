@@ -83,14 +83,16 @@ def deck_record(n, t0=1000.0, rate=RATE):
     return t, a_h, (G + a_v) - G
 
 
-def start_node_process(*ros_args):
-    """The node as a separate process (``rocking-monitor node``) with the project's params."""
+def start_node_process(*ros_args, session: bool = False):
+    """The node as a separate process (``rocking-monitor node``) with the project's params;
+    with ``session`` in a process group of its own (its children in it), as a service
+    manager starts it."""
     import subprocess
     import sys
     args = ['--ros-args', *ros_args] if ros_args else []
     return subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
                              '--params-file', str(PARAMS), *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+                            stderr=subprocess.STDOUT, text=True, start_new_session=session)
 
 
 def wait_for_subscriber(pub, timeout=60.0):

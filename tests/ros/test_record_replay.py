@@ -1,6 +1,8 @@
 """Record with the live node, replay the recording: the same states, bit for bit; a kill -9
 during recording leaves a readable file; the bag player feeds a live node."""
 
+import os
+import signal
 import threading
 import time
 
@@ -87,9 +89,14 @@ def test_replay_of_a_node_recording_reproduces_its_states(ros, tmp_path):
     assert len(lines) == 1 + len(recorded) and lines[0].startswith('t_s,object,mode,risk')
 
 
-def test_kill_9_while_recording_leaves_everything_up_to_the_last_chunk(ros, tmp_path):
+@pytest.mark.parametrize('killed', ['node', 'node and writer'])
+def test_kill_9_while_recording_loses_at_most_the_last_second(ros, tmp_path, killed):
+    """The bag is written by a process of the node's own. A kill -9 of the node alone: the
+    writer sees its pipe close and finishes the file (complete, nothing the node took is
+    missing). A kill -9 of both (the process group, as a service manager or the OOM killer
+    does): the file is truncated, everything up to the last flush (every second) is in it."""
     path = tmp_path / 'killed.mcap'
-    proc = start_node_process('-p', f'record_path:={path}')
+    proc = start_node_process('-p', f'record_path:={path}', session=True)
     peer = Node('test_kill_peer')
     try:
         pub = peer.create_publisher(Imu, '/imu/data', QoSProfile(
@@ -105,23 +112,31 @@ def test_kill_9_while_recording_leaves_everything_up_to_the_last_chunk(ros, tmp_
             time.sleep(0.01)
         time.sleep(0.3)
     finally:
-        proc.kill()
-        proc.communicate(timeout=30)
+        if killed == 'node':
+            proc.kill()
+        else:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate(timeout=30)  # its stdout closes when the writer has finished too
         peer.destroy_node()
     assert proc.returncode == -9
     deck = read_deck(path)
-    assert len(deck) >= 100
-    # The node records every sample it receives before it processes it, so nothing it took
-    # is missing up to the last flush. Samples sent before DDS discovery completed on the
-    # node's side never arrived (not a loss of the node's: it never had them); under load
-    # that can be the first few. So: one unbroken run of the samples sent, from near the start.
+    # The node records every sample it receives before it processes it. Samples sent before
+    # DDS discovery completed on the node's side never arrived (not a loss of the node's: it
+    # never had them); under load that can be the first few. So: one unbroken run of the
+    # samples sent, from near the start.
     i0 = int(np.searchsorted(t, deck.t[0]))
     assert i0 <= 20
     np.testing.assert_array_equal(deck.t, t[i0:i0 + len(deck)])
-    assert deck.problems and 'truncated' in deck.problems[0]
     topics = {tp.name: tp.count for tp in list_topics(path)[0]}
-    assert topics[STATES_TOPIC] >= 2 * 100
-    assert walk(path).stopped is not None
+    if killed == 'node':
+        assert not deck.problems and walk(path).stopped is None  # a finished file
+        assert len(deck) >= 250
+        assert topics[STATES_TOPIC] == 2 * len(deck)
+    else:
+        assert deck.problems and 'truncated' in deck.problems[0]
+        assert len(deck) >= 100
+        assert topics[STATES_TOPIC] >= 2 * 100
+        assert walk(path).stopped is not None
     # replayed without a params file: the configuration is read from the file's start
     from rocking_monitor.io.replay import run_replay
     result = run_replay(path)
