@@ -7,7 +7,7 @@ compiled inside the first callback and lost a cold start's first 0.8 s of input)
 The node calls :func:`warm_up` before it subscribes; ``make setup`` runs this module with
 the default configuration (``python -m rocking_monitor.io.warm_up``) so that a first start
 loads from the cache instead of compiling. The forecast's ensemble runs in its own process
-and is warmed there, at its first job, off the deck callback's path.
+and is warmed there when it starts (with the node), off the deck callback's path.
 """
 
 from __future__ import annotations

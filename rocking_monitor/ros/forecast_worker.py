@@ -42,6 +42,20 @@ def _lowest_priority() -> None:
         pass
 
 
+def _warm() -> None:
+    """Load (or compile) the forecast's kernels now, at the lowest priority, while the node
+    starts: loaded at the first job instead, with the process's start-up, they took a core
+    for a second of the run (bench_node: the deck's p99 rose from 1.7 to 6 ms around the
+    first forecast)."""
+    from rocking_monitor.core import Block
+    from rocking_monitor.core.monitor import Monitor, MonitoredObject
+    from rocking_monitor.io.warm_up import warm_forecast
+    try:
+        warm_forecast(Monitor([MonitoredObject('warm', Block(1.0, 4.0))]))
+    except Exception:  # noqa: BLE001 - a real job meets the same error and reports it
+        pass
+
+
 def _serve(conn, threads: int) -> None:
     """The worker's loop: a job in, a result (or an error text) out, until None or EOF."""
     import signal
@@ -53,6 +67,7 @@ def _serve(conn, threads: int) -> None:
 
     from rocking_monitor.core.forecast import compute_forecast
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    _warm()
     while True:
         try:
             job = conn.recv()
@@ -69,7 +84,8 @@ def _serve(conn, threads: int) -> None:
 
 
 class ForecastWorker:
-    """One forecast at a time in a spawned process (started at the first job)."""
+    """One forecast at a time in a spawned process (started by :meth:`start`, or again at
+    a job when it died)."""
 
     def __init__(self, threads: int = 0) -> None:
         self.threads = threads or default_threads()
@@ -79,6 +95,12 @@ class ForecastWorker:
         self.restarts = 0  #: times the process had to be started again
         self.error: str | None = None
         self.last_seconds = float('nan')  # compute time of the last forecast [s]
+
+    def start(self) -> None:
+        """Start the process now (the node does, before the deck comes: its start-up and
+        the kernels' loading never meet the deck callback); idempotent."""
+        if self._proc is None or not self._proc.is_alive():
+            self._start()
 
     def _start(self) -> None:
         ctx = multiprocessing.get_context('spawn')  # never fork a process with DDS threads

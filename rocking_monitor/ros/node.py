@@ -197,6 +197,7 @@ class RockingMonitorNode(Node):
         self.forecaster = Forecaster(self.monitor, self.forecast_settings)
         self.forecast_levels = ForecastLevels(n, self.forecast_alerts)
         self.forecast_worker = ForecastWorker(self.node_cfg['forecast_threads'])
+        self.forecast_worker.start()
         self._forecast_rows = None  # the objects' rows at the running forecast's start
         self.forecast_pub = self.create_publisher(
             RiskForecast, '~/forecast', qos_from_profile(forecast_profile(n)),
