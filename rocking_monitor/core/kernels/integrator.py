@@ -34,7 +34,11 @@ from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels.apply import apply_event
 from rocking_monitor.core.kernels.detect import find_event, may_cross
 from rocking_monitor.core.kernels.dop853 import dop853_step
-from rocking_monitor.core.kernels.dynamics import energy_ratio, energy_ratio_and_rate
+from rocking_monitor.core.kernels.dynamics import (
+    energy_ratio,
+    energy_ratio_and_rate,
+    rest_margins,
+)
 from rocking_monitor.core.kernels.extrema import eta_and_rate, eta_peak, theta_peak
 from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 from rocking_monitor.core.kernels.locate import EPS, slopes, tolerance
@@ -46,6 +50,8 @@ from rocking_monitor.core.kernels.steppers import dopri5_step, rk4_step
 # stall's closing row): the buffers need this much room at the top of each turn
 ROOM_PER_TURN = 4
 FLAT_BAND = 0.05  # full-contact margins below this share of the deck's scale are searched
+REST_SLACK = 1e-9  # REST's margins clear of this share of g at both ends of a linear segment:
+#                    the fixed-step loop there is only counted (see _rest_holds)
 
 
 @kernel
@@ -61,6 +67,22 @@ def step_bound(exc, P):
         if w > 0.0:
             h = min(h, 2.0 * math.pi / (w * P[lay.P_EXC_STEPS]))
     return h
+
+
+@inline_kernel
+def _rest_holds(exc, t_a, t_b, P):
+    """Whether REST certainly holds from ``t_a`` to ``t_b`` [s] of a linear segment, so a
+    step loop there cannot change the state: REST's margins (``rest_margins`` and ``g'``)
+    are affine minus absolute values of affine functions of time, hence concave, and their
+    least value over the interval is at one of its ends; both ends clear of the event
+    tolerance by ``REST_SLACK`` of g (far beyond the round-off of the stages between)."""
+    clear = 2.0 * P[lay.P_F_TOL] + REST_SLACK * P[lay.P_G]
+    for t in (t_a, t_b):
+        a_h, g_eff, phi_dd = deck(exc, t, P)
+        tipping, sliding = rest_margins(a_h, g_eff, phi_dd, P)
+        if not (tipping > clear and sliding > clear and g_eff > clear):
+            return False
+    return True
 
 
 @kernel
@@ -215,6 +237,18 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     turns = 0
     k1th = k1om = k1u = k1v = 0.0
     eta0 = deta0 = math.nan
+
+    if (mode == c.REST and stall == 0 and not adaptive and not harmonic and not recording
+            and not logging and _rest_holds(exc, t, t_target, P)):
+        # at rest through a sample interval (the common case of a monitor and of the
+        # forecast's members): no step can change the state, so the loop below is only
+        # counted, step for step (the same times, the same S_STEPS)
+        while t_target - t > t_end_eps and turns < max_turns:
+            turns += 1
+            remaining = t_target - t
+            dt = remaining / max(math.ceil(remaining / h_max * (1.0 - 1e-12)), 1)
+            t = t_target if dt == remaining else t + dt
+            steps += 1
 
     while stall == 0 and t_target - t > t_end_eps:
         turns += 1
