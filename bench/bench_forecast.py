@@ -5,7 +5,8 @@ and the node's deck callback while a forecast runs.
    times): for 1 and 10 objects, 100-1000 members and 5-30 min horizons, the wall time of
    an update on ONE thread (what the node's forecast process gets on this 2-core machine:
    every core but one), its CPU time, and members per second per core (object-members per
-   second for 10 objects); the target case (10 x 200 x 10 min) also on every core.
+   second for 10 objects); the target case (10 x 200 x 10 min) also on every core, and deck
+   scale (100 x 200 x 10 min on one thread; its target: within the 60 s forecast_period).
 2. The members' RK4 step: probabilities at step_tau 0.05 (the default) and 0.02 against the
    monitor's own step 0.004, on the same members: the largest difference over objects and
    events, beside the Wilson half-width.
@@ -187,7 +188,12 @@ def main() -> None:
         part3(cases=tuple(sys.argv[2:]) or ('off', 'on'))
         return
     quick = sys.argv[1:] == ['quick']
-    target = [(10, 200, 600.0, 1), (10, 200, 600.0, os.cpu_count() or 1)]
+    # the node's default case, on one thread and on every core; then deck scale (issue 28:
+    # 100 objects within one forecast_period of 60 s on one thread). The members' outcomes
+    # are the monitor's own step on the same samples: tests/core/test_forecast_members.py
+    # (the members against a twin monitor), tests/core/test_rest_fast_path.py (the counted
+    # rest interval against the full step loop, bit for bit)
+    target = [(10, 200, 600.0, 1), (10, 200, 600.0, os.cpu_count() or 1), (100, 200, 600.0, 1)]
     if quick:
         part1(target)
     else:

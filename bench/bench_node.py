@@ -24,6 +24,7 @@ on), beside the same case with every object at the IMU. Prints the tables; asser
 import math
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -167,6 +168,7 @@ def run_listener(seconds: float, out: str) -> None:
         ex.spin_once(timeout_sec=0.05)
     # the worst input status while the deck was publishing, and the last one then
     diag: dict[str, str] = {}
+    last_processed = -1
     if arrays:
         from rclpy.serialization import deserialize_message
         first, last = arrays[0][1], arrays[-1][1]
@@ -179,11 +181,17 @@ def run_listener(seconds: float, out: str) -> None:
                     worst = st.level[0]
                     diag = dict(values, level=str(st.level[0]), message=st.message)
                 diag.update({k: values[k] for k in ('latency_p99_ms', 'latency_max_ms')})
+        # the node's count of processed inputs once the deck stopped
+        for _, data in diags:
+            st = deserialize_message(data, DiagnosticArray).status[0]
+            last_processed = max(last_processed, int(next(
+                (kv.value for kv in st.values if kv.key == 'processed'), -1)))
     np.savez(out, arrays=np.array(arrays, dtype=np.int64).reshape(-1, 2),
              states=np.array(states, dtype=np.int64).reshape(-1, 2),
              node_p99=float(diag.get('latency_p99_ms', 'nan')),
              node_max=float(diag.get('latency_max_ms', 'nan')),
-             node_level=int(diag.get('level', -1)), node_message=diag.get('message', ''))
+             node_level=int(diag.get('level', -1)), node_message=diag.get('message', ''),
+             node_processed=int(last_processed))
     node.destroy_node()
     rclpy.shutdown()
 
@@ -192,6 +200,25 @@ def run_listener(seconds: float, out: str) -> None:
 def cpu_seconds(pid: int) -> float:
     fields = pathlib.Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / TICKS
+
+
+def children(pid: int) -> list[int]:
+    """The node's helper processes (its recording writer, its forecast process)."""
+    out = []
+    for task in pathlib.Path(f'/proc/{pid}/task').iterdir():
+        text = (task / 'children').read_text().split()
+        out.extend(int(c) for c in text)
+    return out
+
+
+def helpers_cpu(pids: list[int]) -> float:
+    total = 0.0
+    for pid in pids:
+        try:
+            total += cpu_seconds(pid)
+        except OSError:  # ended
+            pass
+    return total
 
 
 def rss_mib(pid: int) -> float:
@@ -207,12 +234,14 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool,
     bag = str(folder / f'rec_{n_obj}_{rate}') if record else ''
     params = params_file(folder, n_obj, rate, bag, extra)
     env = dict(os.environ)
-    node = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
-                             '--params-file', str(params)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, env=env)
+    node_log = folder / 'node.log'
+    with open(node_log, 'w') as log:
+        node = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
+                                 '--params-file', str(params)], stdout=log,
+                                stderr=subprocess.STDOUT, env=env)
     listen_out = folder / 'listen.npz'
     pub_out = folder / 'pub.npz'
-    listener = subprocess.Popen([sys.executable, __file__, 'listen', str(seconds + 5.0),
+    listener = subprocess.Popen([sys.executable, __file__, 'listen', str(seconds + 8.0),
                                  str(listen_out)], stdout=subprocess.PIPE, text=True, env=env)
     try:
         listener.stdout.readline()  # 'ready': the node is up
@@ -220,6 +249,8 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool,
                                       str(seconds), str(pub_out)], env=env)
         time.sleep(1.2)  # the publisher's match wait
         cpu0, wall0 = cpu_seconds(node.pid), time.monotonic()
+        helpers = children(node.pid)
+        helpers0 = helpers_cpu(helpers)
         # BENCH_PROFILE=out.txt: py-spy samples of every node thread (pip install py-spy)
         spy = os.environ.get('BENCH_PROFILE')
         if spy:
@@ -229,13 +260,19 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool,
                             '-o', spy],
                            capture_output=True, timeout=60)
         time.sleep(max(0.0, wall0 + seconds * 0.9 - time.monotonic()))
+        helpers = sorted(set(helpers) | set(children(node.pid)))
         cpu1, wall1 = cpu_seconds(node.pid), time.monotonic()
+        helpers1 = helpers_cpu(helpers)
         rss = rss_mib(node.pid)
         publisher.wait(timeout=120 + seconds)
         listener.wait(timeout=120 + seconds)
     finally:
+        exited = node.poll()
         node.terminate()
         node.wait(timeout=30)
+    if exited is not None:
+        raise SystemExit(f'the node exited ({exited}) during the case: '
+                         f'{node_log.read_text()[-2000:]}')
     sent = np.load(pub_out)
     got = np.load(listen_out)
     if os.environ.get('BENCH_DUMP'):  # a folder to keep the raw arrival records in
@@ -263,8 +300,10 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool,
                 lat_states=np.percentile(lat_s, 99) if lat_s.size else np.nan,
                 states=int(st.shape[0]), expected_states=expected_states,
                 cpu=100.0 * (cpu1 - cpu0) / (wall1 - wall0), rss=rss,
+                helpers_cpu=100.0 * (helpers1 - helpers0) / (wall1 - wall0),
                 node_p99=float(got['node_p99']), node_max=float(got['node_max']),
-                node_level=int(got['node_level']), node_message=str(got['node_message']))
+                node_level=int(got['node_level']), node_message=str(got['node_message']),
+                processed=int(got['node_processed']))
 
 
 def model_cost(n_obj: int, rate: int, extra: dict | None = None) -> float:
@@ -313,6 +352,63 @@ def lever_main(cases=LEVER_CASES) -> None:
                     print(f'      worst /diagnostics during the run: {r["node_message"]}')
 
 
+DECK_CASES = ((10, 1000), (100, 200))
+# what a deployment runs, beside the plain case: the forecast updating all through the run
+# (its window need not be full: a 10 s minimum and a 10 s period keep the forecast process busy
+# from the 11th second on, the worst case for the deck callback), and the recording
+DECK_MODES = {'plain': {'forecast_enabled': False},
+              'rec': {'forecast_enabled': False},
+              'fc': {'forecast_enabled': True, 'forecast_min_window': 10.0,
+                     'forecast_max_order': 10, 'forecast_period': 10.0},
+              'rec+fc': {'forecast_enabled': True, 'forecast_min_window': 10.0,
+                         'forecast_max_order': 10, 'forecast_period': 10.0}}
+
+
+def bag_counts(path: pathlib.Path) -> dict[str, int]:
+    """Messages per topic of a bag folder, read by rosbags (a reader nobody here wrote)."""
+    from rosbags.highlevel import AnyReader
+    counts: dict[str, int] = {}
+    with AnyReader([path]) as reader:
+        for conn, _, _ in reader.messages():
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    return counts
+
+
+def deck_main(cases=DECK_CASES, modes=('plain', 'rec', 'rec+fc')) -> None:
+    """The deck-scale cases with everything on that a deployment runs, beside the plain case
+    in the same run; each recording read back by rosbags and checked complete (every input
+    the node processed and its state array in the bag)."""
+    print(f'deck scale, {SECONDS:g} s per case: plain / recording / recording + forecast; '
+          'latency input publish -> ~/state_array in another process; CPU: the node, '
+          '"help": its writer and forecast processes (% of one core); "bag": inputs and '
+          'state arrays in the recording (rosbags) of the inputs the node processed')
+    print(f'{"objects":>7} {"Hz":>5} {"case":>7} {"sent":>6} {"got":>6} {"drop":>5} '
+          f'{"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} {"CPU %":>6} {"help %":>6} '
+          f'{"cb p99":>6} {"bag":>19} {"diag":>4}')
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = pathlib.Path(tmp)
+        for n_obj, rate in cases:
+            for mode in modes:
+                record = mode.startswith('rec')
+                r = measure(folder, n_obj, rate, record, DECK_MODES[mode])
+                bag = '-'
+                if record:
+                    counts = bag_counts(folder / f'rec_{n_obj}_{rate}')
+                    imu = counts.get('/imu/data', 0)
+                    arr = counts.get('/rocking_monitor/state_array', 0)
+                    bag = f'{imu}/{arr} of {r["processed"]}'
+                    if imu != r['processed'] or arr != imu:
+                        bag += ' !'
+                    shutil.rmtree(folder / f'rec_{n_obj}_{rate}')
+                p50, p99, mx = r['lat']
+                print(f'{n_obj:7d} {rate:5d} {mode:>7} {r["sent"]:6d} {r["arrived"]:6d} '
+                      f'{r["sent"] - r["arrived"]:5d} {p50:7.2f} {p99:7.2f} {mx:7.2f} '
+                      f'{r["cpu"]:6.1f} {r["helpers_cpu"]:6.1f} {r["node_p99"]:6.2f} {bag:>19} '
+                      f'{("OK", "WARN", "ERROR", "STALE")[r["node_level"]]:>4}', flush=True)
+                if r['node_level'] != 0:
+                    print(f'      worst /diagnostics during the run: {r["node_message"]}')
+
+
 def main(objects=OBJECTS, rates=RATES, records=(False, True)) -> None:
     print(f'{SECONDS:g} s per case; node CPU in % of one core; latency from input publish to '
           f'arrival in another process, after the first {WARM_UP:g} s; "st p99": the last '
@@ -352,9 +448,12 @@ if __name__ == '__main__':
         run_listener(float(sys.argv[2]), sys.argv[3])
     elif len(sys.argv) > 1 and sys.argv[1] == 'lever':  # bench_node.py lever: the layouts
         lever_main()
+    elif len(sys.argv) > 1 and sys.argv[1] == 'deck':  # bench_node.py deck [OBJ RATE]
+        deck_main(((int(sys.argv[2]), int(sys.argv[3])),) if len(sys.argv) > 3 else DECK_CASES)
     elif len(sys.argv) > 1:  # bench_node.py OBJECTS RATE [rec]: one case
         main((int(sys.argv[1]),), (int(sys.argv[2]),),
              (True,) if sys.argv[3:] == ['rec'] else (False,))
     else:
         main()
+        deck_main()
         lever_main()
