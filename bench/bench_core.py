@@ -2,7 +2,9 @@
 
 * RK4 steps per second per core in each mode: the bare step (a compiled loop over
   ``rk4_step`` at a fixed state of that mode), and whole trajectories through the event-
-  locating integrator (ROCK forced, SLIDE, the paper's Fig. 16 case with every mode);
+  locating integrator (ROCK forced, SLIDE, the paper's Fig. 16 case with every mode), beside
+  a plain-C RK4 loop of the ROCK case compiled by this bench (``cc -O3``, no event location)
+  in the same run, and the ratio;
 * the cost of one streaming sample;
 * the same trajectory with the scipy reference (tests/reference.py, DOP853) at equal
   accuracy, and the ratio, for the core's RK4 at several steps and its own DOP853 at several
@@ -10,9 +12,11 @@
 * start-up (import + first simulation) with a warm numba cache, and a cold compile.
 """
 
+import ctypes
 import math
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -62,6 +66,64 @@ def bare_rates(block):
         _bare_steps(mode, n, P, exc, dt)
         out[name] = n / (time.perf_counter() - t0)
     return out
+
+
+C_LOOP = r"""
+#include <math.h>
+/* Plain RK4 of pure rocking under harmonic deck motion (the model's ROCK equations, spec
+   3.3), impacts as a sign flip of the pivot with the rocking-impact ratio: no event
+   location, no peaks, no margins. Returns a checksum so the loop is not optimized away. */
+static inline double accel(double sigma, double th, double t, const double *k) {
+    /* k: R, psi, g, A_h, w_h, A_v, w_v */
+    double q = k[1] - sigma * th;
+    double a_h = k[3] * sin(k[4] * t), g_eff = k[2] + k[5] * sin(k[6] * t);
+    return -0.75 / k[0] * (sigma * g_eff * sin(q) - a_h * cos(q));
+}
+double rock_loop(long n, double dt, const double *k, double ratio) {
+    double th = 0.01, om = 0.0, t = 0.0, sigma = 1.0, acc = 0.0;
+    for (long i = 0; i < n; i++) {
+        double a1 = accel(sigma, th, t, k);
+        double th2 = th + 0.5 * dt * om, om2 = om + 0.5 * dt * a1;
+        double a2 = accel(sigma, th2, t + 0.5 * dt, k);
+        double th3 = th + 0.5 * dt * om2, om3 = om + 0.5 * dt * a2;
+        double a3 = accel(sigma, th3, t + 0.5 * dt, k);
+        double th4 = th + dt * om3, om4 = om + dt * a3;
+        double a4 = accel(sigma, th4, t + dt, k);
+        double th_new = th + dt / 6.0 * (om + 2.0 * om2 + 2.0 * om3 + om4);
+        om += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+        if (sigma * th_new < 0.0) { sigma = -sigma; om *= ratio; }
+        th = th_new;
+        t += dt;
+        acc += th;
+    }
+    return acc;
+}
+"""
+
+
+def c_loop_rate(block, case) -> float:
+    """Steps per second of :data:`C_LOOP`, compiled here with ``cc -O3`` (NaN without a C
+    compiler), on the ROCK case's block and deck motion at the model's step."""
+    cc = shutil.which('cc') or shutil.which('gcc')
+    if cc is None:
+        return math.nan
+    with tempfile.TemporaryDirectory() as tmp:
+        src, lib = pathlib.Path(tmp) / 'loop.c', pathlib.Path(tmp) / 'loop.so'
+        src.write_text(C_LOOP)
+        subprocess.run([cc, '-O3', '-shared', '-fPIC', str(src), '-o', str(lib), '-lm'],
+                       check=True, capture_output=True)
+        so = ctypes.CDLL(str(lib))
+        so.rock_loop.restype = ctypes.c_double
+        so.rock_loop.argtypes = [ctypes.c_long, ctypes.c_double,
+                                 ctypes.POINTER(ctypes.c_double), ctypes.c_double]
+        exc = Harmonic.paper(block, **case)
+        k = (ctypes.c_double * 7)(block.R, block.psi, block.g, exc.a_h_amp, exc.omega_h,
+                                  exc.a_v_amp, exc.omega_v)
+        dt = 0.004 / block.p
+        ratio = 1.0 - 1.5 * math.sin(block.psi) ** 2
+        n = 20_000_000
+        best, _ = _best_time(lambda: so.rock_loop(n, dt, k, ratio), 3)
+        return n / best
 
 
 def _best_time(fn, repeats):
@@ -179,10 +241,17 @@ def main():
         'paper Fig. 16 (rock, slide, rock-slide)': (block, dict(A_h=3.0, Omega=10.0,
                                                                 A_v=2.5)),
     }
+    rates = {}
     for name, (b, case) in cases.items():
         rate, run = trajectory_rate(b, Harmonic.paper(b, **case), 2000.0 / b.p)
+        rates[name] = rate
         print(f'   {name:42s} {rate / 1e6:6.2f} M steps/s  (final {run.final.mode.name}, '
               f'impacts {run.final.impacts})')
+    b, case = cases['ROCK (no sliding, forced)']
+    c_rate = c_loop_rate(b, case)
+    ratio = rates['ROCK (no sliding, forced)'] / c_rate
+    print(f'   {"plain-C RK4 loop, the ROCK case (cc -O3)":42s} {c_rate / 1e6:6.2f} M steps/s  '
+          f'(no events; the event-exact trajectory at {ratio:.2f}x of it, target >= 0.5)')
     for n_objects in (1, 10):
         model = StreamingModel([block] * n_objects)
         t = np.arange(0, 200.0, 0.01)
