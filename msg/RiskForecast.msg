@@ -42,3 +42,15 @@ string validity_reason      # the set bits in words ('' when valid)
 uint8 level                 # forecast level (RiskAlert LEVEL_*): CRITICAL when p_overturn >=
                             # forecast_critical_probability, WARNING when p_overturn or
                             # p_clearance >= forecast_alert_probability, else REST (0)
+
+# 95 % intervals of the same probabilities that also hold what the window cannot tell about
+# the sea's level (the members are drawn at levels from its estimate's sampling law, and a
+# fit of their outcomes on the level spans its 2.5-97.5 % range; docs/model.md). The
+# p_*_low/high above are the members' Monte Carlo error alone. Readers of recordings made
+# before these fields give NaN.
+float64 p_overturn_sea_low
+float64 p_overturn_sea_high
+float64 p_clearance_sea_low
+float64 p_clearance_sea_high
+float64 p_warning_sea_low
+float64 p_warning_sea_high

@@ -82,6 +82,11 @@ def test_forecast_from_a_bag_and_the_operability_chart(work):
     assert len(rows) == 4 * 2
     seen = header.index('overturned_within')
     assert all(r[seen] in ('0', '1') for r in rows[:6])
+    for event in ('overturn', 'clearance', 'warning'):  # the sea interval holds Wilson's
+        col = {k: header.index(f'p_{event}{k}') for k in ('_low', '_high', '_sea_low',
+                                                           '_sea_high')}
+        assert all(float(r[col['_sea_low']]) <= float(r[col['_low']]) <= float(r[col['_high']])
+                   <= float(r[col['_sea_high']]) for r in rows)
     assert rows[-1][seen] == rows[-2][seen] == ''  # the horizon runs past the bag's end
     # times in seconds into the bag, as the plot has them (the epoch stamp beside them)
     t_s = sorted({round(float(r[header.index('t_s')])) for r in rows})

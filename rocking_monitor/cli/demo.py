@@ -126,7 +126,8 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
             valid = f' (flags: {msg.validity_reason})'
         print(f'forecast from t={t:5.1f} s  {msg.object_name}: P(overturn within '
               f'{msg.horizon:g} s) {msg.p_overturn:.2f} [{msg.p_overturn_low:.2f}, '
-              f'{msg.p_overturn_high:.2f}]  P(slide to clearance) {msg.p_clearance:.2f}  '
+              f'{msg.p_overturn_high:.2f}; with the sea level {msg.p_overturn_sea_low:.2f}, '
+              f'{msg.p_overturn_sea_high:.2f}]  P(slide to clearance) {msg.p_clearance:.2f}  '
               f'P(WARNING) {msg.p_warning:.2f}  level {Risk(msg.level).name}{valid}',
               flush=True)
 

@@ -92,6 +92,9 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     high = np.array([[(o.p_overturn_interval[1], o.p_clearance_interval[1],
                        o.p_warning_interval[1]) for o in fr.objects]
                      for _, fr in result.forecasts])
+    sea = np.array([[(o.p_overturn_sea_interval, o.p_clearance_sea_interval,
+                      o.p_warning_sea_interval) for o in fr.objects]
+                    for _, fr in result.forecasts])  # (forecasts, objects, events, 2)
     actual = actual_outcomes(result, horizon)
     validity = np.array([fr.validity for _, fr in result.forecasts])
     rows = result.rows
@@ -109,7 +112,8 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     try:
         out.mkdir(parents=True, exist_ok=True)
         np.savez(out / 'forecast.npz', t=t - t_start, stamp=t, names=np.array(names), p=p,
-                 low=low, high=high, overturned_at_start=already,
+                 low=low, high=high, sea_low=sea[..., 0], sea_high=sea[..., 1],
+                 overturned_at_start=already,
                  actual=actual, validity=validity, horizon=horizon,
                  members=result.forecasts[0][1].members,
                  fan=np.stack([fr.fan for _, fr in result.forecasts]),
@@ -120,13 +124,16 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
             rows_out.writerow(
                 ['t_s', 'stamp_s', 'object', 'p_overturn', 'p_overturn_low', 'p_overturn_high',
                  'p_clearance', 'p_clearance_low', 'p_clearance_high', 'p_warning',
-                 'p_warning_low', 'p_warning_high', 'valid', 'validity_reason',
+                 'p_warning_low', 'p_warning_high', 'p_overturn_sea_low',
+                 'p_overturn_sea_high', 'p_clearance_sea_low', 'p_clearance_sea_high',
+                 'p_warning_sea_low', 'p_warning_sea_high', 'valid', 'validity_reason',
                  'overturned_at_start', 'overturned_within', 'clearance_within',
                  'warning_within'])
             for j, (_, fr) in enumerate(result.forecasts):
                 for i, name in enumerate(names):
                     vals = [f'{v:.6g}' for e in range(3) for v in (p[j, i, e], low[j, i, e],
                                                                   high[j, i, e])]
+                    vals += [f'{v:.6g}' for v in sea[j, i].ravel()]
                     seen = ['' if math.isnan(a) else str(int(a)) for a in actual[j, i]]
                     rows_out.writerow([f'{fr.t0 - t_start:.6f}', f'{fr.t0:.9f}', name, *vals,
                                        int(fr.valid), fr.reason, int(already[j, i]), *seen])
@@ -149,8 +156,10 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
             if already[j, i]:
                 print(head + 'already overturned at the forecast start')
                 continue
+            s_lo, s_hi = o.p_overturn_sea_interval
             print(head + f'P(overturn within {horizon:g} s) '
-                  f'{o.p_overturn:.3f} [{lo:.3f}, {hi:.3f}]  P(clearance) '
+                  f'{o.p_overturn:.3f} [{lo:.3f}, {hi:.3f}; with the sea level {s_lo:.3f}, '
+                  f'{s_hi:.3f}]  P(clearance) '
                   f'{o.p_clearance:.3f}  P(WARNING) {o.p_warning:.3f}'
                   + ('' if fr.valid else f'  (not valid: {fr.reason})'))
     print(f'wrote {out}/forecast.csv, forecast.npz, {png.name}')

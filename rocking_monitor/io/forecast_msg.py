@@ -26,7 +26,13 @@ FORECAST_FIELDS = (
     ('time_to_overturn_mean', 'float64'),
     ('valid', 'bool'), ('validity', 'uint32'), ('validity_reason', 'string'),
     ('level', 'uint8'),
+    ('p_overturn_sea_low', 'float64'), ('p_overturn_sea_high', 'float64'),
+    ('p_clearance_sea_low', 'float64'), ('p_clearance_sea_high', 'float64'),
+    ('p_warning_sea_low', 'float64'), ('p_warning_sea_high', 'float64'),
 )
+# fields added after the first recordings: a message without them (an older recording) reads
+# them as NaN
+LATER_FIELDS = frozenset(name for name, _ in FORECAST_FIELDS[-6:])
 _FORMAT = {'float64': ('<d', 8), 'uint32': ('<I', 4), 'uint8': ('<B', 1), 'bool': ('<?', 1)}
 
 
@@ -48,6 +54,12 @@ def forecast_values(result: ForecastResult, i: int, alerts: ForecastAlertSetting
         'time_to_overturn_mean': o.time_to_overturn_mean,
         'valid': result.valid, 'validity': result.validity,
         'validity_reason': result.reason, 'level': forecast_level(o, alerts, result),
+        'p_overturn_sea_low': o.p_overturn_sea_interval[0],
+        'p_overturn_sea_high': o.p_overturn_sea_interval[1],
+        'p_clearance_sea_low': o.p_clearance_sea_interval[0],
+        'p_clearance_sea_high': o.p_clearance_sea_interval[1],
+        'p_warning_sea_low': o.p_warning_sea_interval[0],
+        'p_warning_sea_high': o.p_warning_sea_interval[1],
     }
 
 
@@ -108,8 +120,11 @@ def decode_forecast(payload: bytes) -> dict:
             continue
         fmt, size = _FORMAT[kind]
         pos += (-pos) % size
+        if name in LATER_FIELDS and pos >= len(data):
+            out[name] = math.nan  # an older recording's message ends before them
+            continue
         out[name] = struct.unpack(fmt, take(size))[0]
     if not all(math.isfinite(out[n]) for n, k in FORECAST_FIELDS
-               if k == 'float64' and n != 'time_to_overturn_mean'):
+               if k == 'float64' and n != 'time_to_overturn_mean' and n not in LATER_FIELDS):
         raise ForecastDecodeError('RiskForecast holds a non-finite probability or figure')
     return out

@@ -86,3 +86,18 @@ def test_a_cut_or_corrupt_forecast_is_refused_with_a_reason():
     values['p_overturn'] = math.inf
     with pytest.raises(ForecastDecodeError, match='non-finite'):
         decode_forecast(encode_forecast(1, 2, 'deck', 'obj', values))
+
+
+def test_a_forecast_recorded_before_the_sea_intervals_reads_them_as_nan(monkeypatch):
+    import rocking_monitor.io.forecast_msg as fm
+    values = _values(3, 'ok')
+    before = [f for f in FORECAST_FIELDS if f[0] not in fm.LATER_FIELDS]
+    assert len(before) == len(FORECAST_FIELDS) - 6
+    monkeypatch.setattr(fm, 'FORECAST_FIELDS', tuple(before))
+    old = encode_forecast(1, 2, 'deck', 'obj', values)
+    monkeypatch.undo()
+    back = decode_forecast(old)
+    assert all(math.isnan(back[name]) for name in fm.LATER_FIELDS)
+    assert back['level'] == values['level'] and back['p_warning'] == values['p_warning']
+    new = decode_forecast(encode_forecast(1, 2, 'deck', 'obj', values))
+    assert all(new[name] == values[name] for name in fm.LATER_FIELDS)

@@ -46,6 +46,7 @@ from rocking_monitor.core.forecast.compute import (
     compute_forecast,
     forecast_params,
     member_seeds,
+    sea_interval,
     wilson_interval,
 )
 from rocking_monitor.core.forecast.deck_model import (
@@ -69,5 +70,6 @@ __all__ = ['alertable', 'burn_in', 'compute_forecast', 'DeckModel', 'DeckWindow'
            'forecast_reason', 'ForecastAlertSettings', 'Forecaster', 'ForecastJob',
            'ForecastLevels', 'ForecastResult', 'ForecastSettings', 'input_validity',
            'LEVEL_CRITICAL', 'LEVEL_OVERTURNED', 'LEVEL_REST', 'LEVEL_WARNING', 'line_share',
-           'member_seeds', 'no_alert_reason', 'ObjectForecast', 'Validity', 'validity_text',
+           'member_seeds', 'no_alert_reason', 'ObjectForecast', 'sea_interval', 'Validity',
+           'validity_text',
            'wilson_interval', 'WILSON_Z']

@@ -40,6 +40,61 @@ def wilson_interval(successes: np.ndarray | int, n: int,
     return low, high
 
 
+SEA_QUANTILES = (0.025, 0.975)  # the sea level's range the sea interval spans (95 %)
+SEA_NEWTON_STEPS = 25
+
+
+def _expit(x: float) -> float:
+    return 1.0 / (1.0 + math.exp(-x)) if x >= 0.0 else math.exp(x) / (1.0 + math.exp(x))
+
+
+def sea_interval(hits: np.ndarray, scales: np.ndarray, z: float = WILSON_Z
+                 ) -> tuple[float, float]:
+    """A 95 % interval for the event's probability that includes what the window cannot
+    tell about the sea's level, beside the members' Monte Carlo error.
+
+    Each member's future was drawn at its own level, ``scales`` (M,): the sea's standard
+    deviation over the window's estimate, drawn from that estimate's sampling law (see
+    ``deck_model.level_scales``), so the members say how the probability ``P(s)`` moves with
+    the level. A logistic fit of the members' outcomes ``hits`` (M,) bool on ``log s``
+    gives ``P`` at the level's 2.5 and 97.5 % quantiles (of the scales drawn); the interval
+    runs from the lower of the two, less the Monte Carlo error below the estimate (Wilson's),
+    to the higher, plus the error above it, and always holds the Wilson interval. (The fit's
+    own error at the quantiles, on 200 members, would widen it 2.2-fold where the level is
+    well known and does not matter.) Where the members cannot tell a slope
+    (no event, every member, or one level for all: ``level_uncertainty`` off) it is the
+    Wilson interval. The spectrum's shape estimated from a finite window is not in it
+    (docs/model.md)."""
+    hits = np.asarray(hits, dtype=bool)
+    n = hits.size
+    k = int(np.count_nonzero(hits))
+    w_lo, w_hi = (float(v) for v in wilson_interval(k, n, z))
+    x = np.log(np.asarray(scales, dtype=float))
+    spread = float(x.std())
+    if k == 0 or k == n or not spread > 1e-9:
+        return w_lo, w_hi
+    xc = (x - x.mean()) / spread
+    y = hits.astype(float)
+    a, b = math.log(k / (n - k)), 0.0
+    ridge = 1e-6  # keeps a separable table finite; far below any real slope's information
+    for _ in range(SEA_NEWTON_STEPS):
+        eta = np.clip(a + b * xc, -30.0, 30.0)
+        p = 1.0 / (1.0 + np.exp(-eta))
+        wgt = p * (1.0 - p)
+        g = np.array([np.sum(y - p), np.sum((y - p) * xc) - ridge * b])
+        h = np.array([[np.sum(wgt), np.sum(wgt * xc)],
+                      [np.sum(wgt * xc), np.sum(wgt * xc * xc) + ridge]])
+        step = np.linalg.solve(h, g)
+        a, b = a + float(step[0]), b + float(step[1])
+        if abs(step[0]) + abs(step[1]) < 1e-10:
+            break
+    ends = [_expit(a + b * float(q)) for q in np.quantile(xc, SEA_QUANTILES)]
+    p_hat = k / n
+    low = min(w_lo, min(ends) - (p_hat - w_lo))
+    high = max(w_hi, max(ends) + (w_hi - p_hat))
+    return max(0.0, low), min(1.0, high)
+
+
 @dataclass
 class ForecastJob:
     """Everything a forecast needs, copied at its instant (picklable: it can be computed in
@@ -82,6 +137,11 @@ class ObjectForecast:
     stalled: int                  # members the solver froze
     lifted_off: int               # members thrown off the base (outside the model)
     already_overturned: bool = False  # overturned before the forecast's start
+    # 95 % intervals that also hold what the window cannot tell about the sea's level
+    # (:func:`sea_interval`): wider than the Monte Carlo ones above, never narrower
+    p_overturn_sea_interval: tuple[float, float] = (math.nan, math.nan)
+    p_clearance_sea_interval: tuple[float, float] = (math.nan, math.nan)
+    p_warning_sea_interval: tuple[float, float] = (math.nan, math.nan)
 
 
 @dataclass
@@ -165,7 +225,7 @@ def compute_forecast(job: ForecastJob,
                        fan[min(a, fan.shape[0]):], fan_every)
         if on_progress is not None:
             on_progress(b / s.members)
-    objects = [_summary(name, out[:, i], job.states[i, lay.S_MODE] == c.OVERTURNED)
+    objects = [_summary(name, out[:, i], job.states[i, lay.S_MODE] == c.OVERTURNED, scales)
                for i, name in enumerate(job.names)]
     if any(o.stalled for o in objects):
         validity |= Validity.STALLED
@@ -177,18 +237,20 @@ def compute_forecast(job: ForecastJob,
                           fan_dt=fan_every * s.dt, stamp=job.stamp)
 
 
-def _summary(name: str, res: np.ndarray, already_overturned: bool = False
-             ) -> ObjectForecast:
+def _summary(name: str, res: np.ndarray, already_overturned: bool = False,
+             scales: np.ndarray | None = None) -> ObjectForecast:
     n = res.shape[0]
+    scales = np.ones(n) if scales is None else scales
 
-    def prob(col: int) -> tuple[float, tuple[float, float]]:
-        hits = int(np.count_nonzero(res[:, col] > 0.5))
-        lo, hi = wilson_interval(hits, n)
-        return hits / n, (float(lo), float(hi))
+    def prob(col: int) -> tuple[float, tuple[float, float], tuple[float, float]]:
+        hits = res[:, col] > 0.5
+        k = int(np.count_nonzero(hits))
+        lo, hi = wilson_interval(k, n)
+        return k / n, (float(lo), float(hi)), sea_interval(hits, scales)
 
-    p_ov, i_ov = prob(lay.RES_OVERTURNED)
-    p_cl, i_cl = prob(lay.RES_CLEARANCE)
-    p_w, i_w = prob(lay.RES_WARNING)
+    p_ov, i_ov, s_ov = prob(lay.RES_OVERTURNED)
+    p_cl, i_cl, s_cl = prob(lay.RES_CLEARANCE)
+    p_w, i_w, s_w = prob(lay.RES_WARNING)
     over = res[:, lay.RES_OVERTURNED] > 0.5
     tn, sl = res[:, lay.RES_MAX_THETA_NORM], res[:, lay.RES_MAX_SLIDE]
     return ObjectForecast(
@@ -201,4 +263,5 @@ def _summary(name: str, res: np.ndarray, already_overturned: bool = False
         else math.nan,
         overturned=int(over.sum()), stalled=int(np.count_nonzero(res[:, lay.RES_STALLED])),
         lifted_off=int(np.count_nonzero(res[:, lay.RES_LIFTOFF])),
-        already_overturned=bool(already_overturned))
+        already_overturned=bool(already_overturned), p_overturn_sea_interval=s_ov,
+        p_clearance_sea_interval=s_cl, p_warning_sea_interval=s_w)

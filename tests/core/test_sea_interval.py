@@ -1,0 +1,62 @@
+"""The forecast's sea interval: what the window cannot tell about the sea's level, beside
+the members' Monte Carlo error (core.forecast.sea_interval).
+
+The truth here is a probability that depends on the level as a logistic in log(level) with
+a slope the interval is not told; the members are drawn at levels from the estimate's
+sampling law (deck_model.level_scales), the sea's true level from the same law.
+"""
+
+import numpy as np
+import pytest
+
+from rocking_monitor.core.forecast import sea_interval, wilson_interval
+from rocking_monitor.core.forecast.deck_model import level_scales
+
+MEMBERS = 200
+TRIALS = 200
+
+
+def _coverage(dof, slope, rng):
+    """Shares of TRIALS in which the sea and the Wilson interval hold the true probability,
+    and the sea interval's mean width."""
+    sea = wilson = 0
+    width = 0.0
+    for k in range(TRIALS):
+        scales = level_scales(dof, np.arange(MEMBERS, dtype=np.int64) + 1000 * k)
+        p = 1.0 / (1.0 + np.exp(1.0 - slope * np.log(scales)))
+        hits = rng.random(MEMBERS) < p
+        true_scale = np.sqrt(dof / rng.chisquare(dof))
+        truth = 1.0 / (1.0 + np.exp(1.0 - slope * np.log(true_scale)))
+        lo, hi = sea_interval(hits, scales)
+        w_lo, w_hi = wilson_interval(int(hits.sum()), MEMBERS)
+        assert lo <= w_lo and hi >= w_hi  # always holds the Monte Carlo interval
+        sea += lo <= truth <= hi
+        wilson += w_lo <= truth <= w_hi
+        width += hi - lo
+    return sea / TRIALS, wilson / TRIALS, width / TRIALS
+
+
+@pytest.mark.parametrize('dof', [20.0, 80.0, 400.0])
+def test_the_sea_interval_holds_the_truth_where_the_level_matters(dof):
+    rng = np.random.default_rng(int(dof))
+    sea, wilson, _ = _coverage(dof, 12.0, rng)
+    assert sea >= 0.9
+    assert wilson < 0.7  # the Monte Carlo interval alone misleads here
+
+
+def test_where_the_level_does_not_matter_it_stays_near_the_monte_carlo_interval():
+    rng = np.random.default_rng(5)
+    sea, wilson, width = _coverage(80.0, 0.0, rng)
+    assert sea >= 0.9 and wilson >= 0.88
+    assert width < 2.5 * 0.125  # the Wilson interval of p ~ 0.27 of 200 is 0.125 wide
+
+
+def test_without_a_level_spread_or_an_event_it_is_the_wilson_interval():
+    rng = np.random.default_rng(1)
+    hits = rng.random(MEMBERS) < 0.3
+    w = tuple(float(v) for v in wilson_interval(int(hits.sum()), MEMBERS))
+    assert sea_interval(hits, np.ones(MEMBERS)) == pytest.approx(w)
+    scales = level_scales(30.0, np.arange(MEMBERS, dtype=np.int64))
+    none = np.zeros(MEMBERS, dtype=bool)
+    assert sea_interval(none, scales) == pytest.approx(
+        tuple(float(v) for v in wilson_interval(0, MEMBERS)))
