@@ -5,6 +5,7 @@ during start-up is then seen by the node's loop instead of killing the process m
 import contextlib
 import signal
 import sys
+import threading
 
 REQUESTED: list[int] = []  #: the signals received so far
 _INTERRUPTIBLE: list[bool] = []
@@ -27,10 +28,16 @@ def interruptible():
 
     def ask_again(unraisable) -> None:
         # the interrupt landed inside a C callback (llvmlite's object cache, while numba
-        # compiles), which swallows it: deliver the signal again, to land in Python code
+        # compiles), which swallows it: deliver the signal again, to land in Python code.
+        # Not from here: raised inside this hook, the interrupt is itself unraisable
+        # ("Exception ignored in sys.unraisablehook", and the compile went on); a moment
+        # later from another thread, it reaches the main thread's next Python line
         if unraisable.exc_type is not None and issubclass(unraisable.exc_type,
                                                           KeyboardInterrupt):
-            signal.raise_signal(signal.SIGINT)
+            if _INTERRUPTIBLE:
+                again = threading.Timer(0.005, signal.raise_signal, (signal.SIGINT,))
+                again.daemon = True
+                again.start()
             return
         previous_hook(unraisable)
 

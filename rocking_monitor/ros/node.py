@@ -103,9 +103,16 @@ class RockingMonitorNode(Node):
         self.node_cfg, objects, settings = table.monitor_config(self._flat_parameters())
         self.monitor = Monitor(objects, settings)
         self.rules = new_rules(self.monitor, self.node_cfg)
-        with stop_signals.interruptible():  # a compile on a cold cache can take a minute
-            warm_up(self.monitor, self.node_cfg, table.forecast_settings(self.node_cfg)[0]
-                    if self.node_cfg['forecast_enabled'] else None)
+        try:
+            with stop_signals.interruptible():  # a compile on a cold cache can take a minute
+                warm_up(self.monitor, self.node_cfg, table.forecast_settings(self.node_cfg)[0]
+                        if self.node_cfg['forecast_enabled'] else None)
+        except Exception:
+            # an interrupt that reached the compiler half way leaves it broken ("no compiled
+            # object yet"): after a stop request that is the stop, not a fault to report
+            if stop_signals.REQUESTED:
+                raise KeyboardInterrupt from None
+            raise
 
         self.frame_id = self.node_cfg['frame_id']
         # under the name the node runs as (remapped or namespaced), which replays follow
@@ -546,6 +553,7 @@ def main(args: list[str] | None = None) -> int:
     recording (summary written) and the Rerun feed, then shuts ROS down; exit 0.
     """
     import gc
+    import os
     import signal
     import sys
 
@@ -592,6 +600,14 @@ def main(args: list[str] | None = None) -> int:
             if node is not None:
                 node.destroy_node()
             rclpy.try_shutdown()
+        if node is None:
+            # stopped inside the warm-up: an interrupt in the middle of a compile can leave
+            # LLVM's state half-built, and its destructors crashed the interpreter's exit
+            # (SIGSEGV) once in a loaded run. Nothing is open (no recording, no child
+            # process yet): leave without them.
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(0)
         return 0
     finally:
         for sig, handler in previous.items():

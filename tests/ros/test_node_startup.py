@@ -56,15 +56,19 @@ def test_the_deck_callback_compiles_nothing_after_the_warm_up(tmp_path):
 
 
 @pytest.mark.timeout(120)
-def test_a_stop_request_during_a_cold_warm_up_is_acted_on_at_once(tmp_path):
+@pytest.mark.parametrize('delay', [3.0, 4.5, 6.0, 8.0])  # [s]: different kernels compiling
+def test_a_stop_request_during_a_cold_warm_up_is_acted_on_at_once(tmp_path, delay):
     """On an empty numba cache the warm-up compiles for about a minute; SIGINT there ends
-    the node within seconds, exit 0, no traceback (it was not acted on within 30 s)."""
+    the node within seconds, exit 0, no traceback (it was not acted on within 30 s). A race
+    with the compiler: an interrupt inside one of its C callbacks is swallowed and delivered
+    again, and one that breaks a compile half way is the stop too (it was a traceback, or a
+    SIGSEGV at exit, in 1 of 14 loaded runs); each delay lands in another phase."""
     env = {**os.environ, 'NUMBA_CACHE_DIR': str(tmp_path / 'cold_cache')}
     proc = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node'],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             env=env, cwd=ROOT)
     try:
-        time.sleep(6.0)  # imports done, compiling
+        time.sleep(delay)  # imports done, compiling
         assert proc.poll() is None
         sent = time.monotonic()
         proc.send_signal(signal.SIGINT)
