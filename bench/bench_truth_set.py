@@ -12,7 +12,8 @@ and forecasts the next 10 min; what happened is the monitor's run over the whole
 Prints, per state, the mean forecast P(overturn) beside the observed rate with its standard
 error (z), the Brier score, skill against the base rate and against a forecaster that knows
 each state's true rate, the Brier decomposition (reliability, resolution, uncertainty), how
-often the forecast's interval holds the state's observed rate, and writes a reliability
+often the forecast's intervals (Monte Carlo, and the sea interval) hold the state's observed
+rate, and writes a reliability
 diagram (PNG); the forecasts' validity flags are counted (a flagged forecast raises no
 alert in the node). ``python bench/bench_truth_set.py [records per state] [out.png] [dt]
 [max order]``: ``dt`` [s] and the order are the deck model's (``forecast_dt``,
@@ -116,9 +117,9 @@ def deck(state, rng, seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 
 def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int = 40
-               ) -> tuple[float, tuple[float, float], bool, bool, int]:
+               ) -> tuple[float, tuple[float, float], tuple[float, float], bool, bool, int]:
     """Forecast at HISTORY s from the record's first HISTORY s; and what happened next:
-    ``(p, interval, overturned_within, overturned_before, validity)``."""
+    ``(p, interval, sea_interval, overturned_within, overturned_before, validity)``."""
     t, fx, fz = deck(state, np.random.default_rng(seed), HISTORY + HORIZON)
     t = t + 1000.0
     block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
@@ -136,7 +137,8 @@ def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int 
     o = result.objects[0]
     _, rows = monitor.process_batch(t[k + 1:], fx[k + 1:], fy[k + 1:], fz[k + 1:])
     within = bool(np.any(rows[:, 0, 1] == codes.OVERTURNED)) and not before
-    return o.p_overturn, o.p_overturn_interval, within, bool(before), result.validity
+    return (o.p_overturn, o.p_overturn_interval, o.p_overturn_sea_interval, within,
+            bool(before), result.validity)
 
 
 def brier_parts(p: np.ndarray, y: np.ndarray, bins: int = 10) -> tuple[float, float, float]:
@@ -158,13 +160,13 @@ def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
     start = time.perf_counter()
     all_p, all_y, all_state = [], [], []
     print(f'{"state":>9} {"n":>3} {"observed":>9} {"mean P":>7} {"z":>6} {"Brier":>6} '
-          f'{"skill*":>7} {"covers":>6} {"before":>6} {"flagged":>7}')
+          f'{"skill*":>7} {"covers":>6} {"sea cov":>7} {"before":>6} {"flagged":>7}')
     for s_index, state in enumerate(STATES):
-        p, y, intervals, before, flagged = [], [], [], 0, 0
+        p, y, intervals, seas, before, flagged = [], [], [], [], 0, 0
         n_records = max(1, int(round(records * RECORDS_FACTOR[state[0]])))
         for r in range(n_records):
-            pr, (lo, hi), within, was, validity = one_record(state, 1000 * s_index + r,
-                                                             members, dt, max_order)
+            pr, (lo, hi), sea, within, was, validity = one_record(
+                state, 1000 * s_index + r, members, dt, max_order)
             if was:
                 before += 1
                 continue
@@ -172,6 +174,7 @@ def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
             p.append(pr)
             y.append(float(within))
             intervals.append((lo, hi))
+            seas.append(sea)
             print(f'\r  {state[0]}: {r + 1}/{n_records}', end='', file=sys.stderr,
                   flush=True)
         print('', file=sys.stderr)
@@ -179,13 +182,15 @@ def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
         rate = y.mean()
         covers = float(np.mean([lo <= rate <= hi for lo, hi in intervals])) if intervals \
             else float('nan')
+        sea_covers = float(np.mean([lo <= rate <= hi for lo, hi in seas])) if seas \
+            else float('nan')
         se = math.sqrt(max(rate * (1 - rate), 1e-12) / max(y.size, 1))
         z = (p.mean() - rate) / se if se > 1e-9 else float('nan')
         brier = float(np.mean((p - y) ** 2))
         ref = float(np.mean((rate - y) ** 2))
         skill = 1.0 - brier / ref if ref > 0 else float('nan')
         print(f'{state[0]:>9} {y.size:>3} {rate:9.3f} {p.mean():7.3f} {z:6.2f} {brier:6.3f} '
-              f'{skill:7.3f} {covers:6.2f} {before:>6} {flagged:>7}')
+              f'{skill:7.3f} {covers:6.2f} {sea_covers:7.2f} {before:>6} {flagged:>7}')
         all_p.append(p)
         all_y.append(y)
         all_state.append(np.full(y.size, s_index))
