@@ -38,7 +38,6 @@ from visualization_msgs.msg import MarkerArray
 
 from rocking_monitor import stop_signals
 from rocking_monitor.core import codes as c
-from rocking_monitor.core import layout as lay
 from rocking_monitor.core.forecast import Forecaster, ForecastLevels, forecast_reason
 from rocking_monitor.core.input_check import InputCheck, RotationCheck
 from rocking_monitor.core.monitor import Monitor, Risk
@@ -451,8 +450,10 @@ class RockingMonitorNode(Node):
         levels = self.rules.levels
         rows = self.monitor.status
         log_ns = self.get_clock().now().nanoseconds
+        # the statuses are the last accepted sample's: its header stamp, to the nanosecond
+        # (STATUS_T, a float, keeps 240 ns of an epoch stamp)
+        sec, nsec = self._last_stamp
         for i, obj in enumerate(self.monitor.objects):
-            sec, nsec = divmod(int(round(float(rows[i, lay.STATUS_T]) * 1e9)), 1_000_000_000)
             self._publish_alert(cdr.encode_alert(
                 sec, nsec, self.frame_id, obj.name,
                 **alert_fields(obj, rows[i], int(levels[i]), int(levels[i]))),

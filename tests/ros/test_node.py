@@ -193,3 +193,27 @@ def test_node_in_another_process(ros, tmp_path):
         out, _ = proc.communicate(timeout=30)
     assert proc.returncode == 0, out
     assert 'Traceback' not in out
+
+
+def test_steady_alerts_carry_the_last_sample_s_own_stamp_to_the_nanosecond(ros):
+    """An epoch stamp as a float keeps 240 ns: the steady alerts re-published every
+    alert_period took their stamp from it and missed the sample's by up to that."""
+    from rocking_monitor_msgs.msg import RiskAlert
+    h = Harness([Parameter('alert_period', Parameter.Type.DOUBLE, 0.2)])
+    alerts = []
+    h.peer.create_subscription(RiskAlert, h.node.topics.alerts, alerts.append, 100)
+    try:
+        stamps = [(1797927000, 123456789), (1797927000, 133456791)]
+        for sec, nsec in stamps:
+            msg = Imu()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nsec
+            msg.linear_acceleration.z = G
+            before = h.node.monitor.counters.accepted
+            h.pub.publish(msg)
+            assert h.spin_until(lambda b=before: h.node.monitor.counters.accepted > b)
+        n = len(h.node.monitor.objects)
+        assert h.spin_until(lambda: len(alerts) >= 2 * n, timeout=5.0)
+    finally:
+        h.close()
+    steady = [(a.header.stamp.sec, a.header.stamp.nanosec) for a in alerts[-n:]]
+    assert steady == [stamps[-1]] * n
