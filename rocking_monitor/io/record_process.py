@@ -30,6 +30,11 @@ NICE = 10
 START_TIMEOUT = 30.0  # [s] for the writer process to start and open its file
 
 
+def _state(rec: Recorder) -> tuple:
+    """What the writer tells the node: its error, its files, the messages written."""
+    return rec.error, [str(p) for p in rec.paths], rec.messages
+
+
 def _serve(conn, status, args: tuple, kwargs: dict) -> None:
     """The writer's loop: batches of writes in, the recorder's state out, until the batch
     that says close, or the pipe's end (the node died: finish the file)."""
@@ -42,7 +47,7 @@ def _serve(conn, status, args: tuple, kwargs: dict) -> None:
         pass
     rec = Recorder(*args, **kwargs)
     reported = (rec.error, len(rec.paths))
-    status.send((rec.error, [str(p) for p in rec.paths], rec.messages))
+    status.send(_state(rec))
     closing = False
     while not closing:
         try:
@@ -61,10 +66,10 @@ def _serve(conn, status, args: tuple, kwargs: dict) -> None:
         now = (rec.error, len(rec.paths))
         if now != reported or closing:
             reported = now
-            status.send((rec.error, [str(p) for p in rec.paths], rec.messages))
+            status.send(_state(rec))
     rec.close()
     try:
-        status.send((rec.error, [str(p) for p in rec.paths], rec.messages))
+        status.send(_state(rec))
     except OSError:
         pass
 

@@ -70,6 +70,13 @@ def step_bound(exc, P):
 
 
 @inline_kernel
+def _fixed_step(remaining, h_max):
+    """The fixed-step method's next step [s]: ``remaining`` split evenly into steps no longer
+    than ``h_max`` (the counted rest loop takes the same steps as the stepping one)."""
+    return remaining / max(math.ceil(remaining / h_max * (1.0 - 1e-12)), 1)
+
+
+@inline_kernel
 def _rest_holds(exc, t_a, t_b, P):
     """Whether REST certainly holds from ``t_a`` to ``t_b`` [s] of a linear segment, so a
     step loop there cannot change the state: REST's margins (``rest_margins`` and ``g'``)
@@ -246,7 +253,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
         while t_target - t > t_end_eps and turns < max_turns:
             turns += 1
             remaining = t_target - t
-            dt = remaining / max(math.ceil(remaining / h_max * (1.0 - 1e-12)), 1)
+            dt = _fixed_step(remaining, h_max)
             t = t_target if dt == remaining else t + dt
             steps += 1
 
@@ -312,8 +319,7 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
                 # step's error says nothing against the step that was planned
                 dt_next = max(dt_next, trial)
         else:
-            n = math.ceil(remaining / h_max * (1.0 - 1e-12))
-            dt = remaining / max(n, 1)
+            dt = _fixed_step(remaining, h_max)
             # called directly: through the method dispatch of `step` RK4 runs at half speed
             start = StepStart(mode, sigma, nu, th, om, u, v, t, k1th, k1om, k1u, k1v)
             r = rk4_step(start, dt, exc, P)
