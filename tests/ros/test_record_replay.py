@@ -132,6 +132,14 @@ def test_kill_9_while_recording_loses_at_most_the_last_second(ros, tmp_path, kil
         assert not deck.problems and walk(path).stopped is None  # a finished file
         assert len(deck) >= 250
         assert topics[STATES_TOPIC] == 2 * len(deck)
+        # ... as readers nobody here wrote see it: the mcap library finds the summary that
+        # only a finished file has, rosbags reads every input the node took
+        with open(path, 'rb') as f:
+            assert make_reader(f).get_summary() is not None
+        from rosbags.highlevel import AnyReader
+        with AnyReader([path]) as reader:
+            inputs = sum(1 for conn, _, _ in reader.messages() if conn.topic == '/imu/data')
+        assert inputs == len(deck)
     else:
         assert deck.problems and 'truncated' in deck.problems[0]
         assert len(deck) >= 100
