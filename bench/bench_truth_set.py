@@ -15,9 +15,11 @@ each state's true rate, the Brier decomposition (reliability, resolution, uncert
 often the forecast's intervals (Monte Carlo, and the sea interval) hold the state's observed
 rate, and writes a reliability
 diagram (PNG); the forecasts' validity flags are counted (a flagged forecast raises no
-alert in the node). ``python bench/bench_truth_set.py [records per state] [out.png] [dt]
-[max order]``: ``dt`` [s] and the order are the deck model's (``forecast_dt``,
-``forecast_max_order``; 0.25 and 40 by default).
+alert in the node) and the bin widths the forecasts took. ``python bench/bench_truth_set.py
+[records per state] [out.png] [dt] [max order] [dt_min]``: ``dt`` and ``dt_min`` [s] and the
+order are the deck model's (``forecast_dt``, ``forecast_dt_min``, ``forecast_max_order``;
+0.25, 0.05 and 40 by default: each forecast takes the coarsest width that holds the input's
+motion; ``dt_min`` = ``dt`` fixes the width).
 """
 
 from __future__ import annotations
@@ -116,16 +118,20 @@ def deck(state, rng, seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return np.array(out_t), np.array(out_fx), np.array(out_fz)
 
 
-def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int = 40
-               ) -> tuple[float, tuple[float, float], tuple[float, float], bool, bool, int]:
+def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int = 40,
+               dt_min: float = 0.05
+               ) -> tuple[float, tuple[float, float], tuple[float, float], bool, bool, int,
+                          float]:
     """Forecast at HISTORY s from the record's first HISTORY s; and what happened next:
-    ``(p, interval, sea_interval, overturned_within, overturned_before, validity)``."""
+    ``(p, interval, sea_interval, overturned_within, overturned_before, validity,
+    bin_width)``."""
     t, fx, fz = deck(state, np.random.default_rng(seed), HISTORY + HORIZON)
     t = t + 1000.0
     block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
     monitor = Monitor([MonitoredObject('block', block)])
     settings = ForecastSettings(window=HISTORY, min_window=HISTORY, horizon=HORIZON,
-                                members=members, period=HISTORY, dt=dt, max_order=max_order)
+                                members=members, period=HISTORY, dt=dt, dt_min=dt_min,
+                                max_order=max_order)
     fc = Forecaster(monitor, settings)
     k = int(np.searchsorted(t, t[0] + HISTORY))
     fy = np.zeros_like(fx)
@@ -138,7 +144,7 @@ def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int 
     _, rows = monitor.process_batch(t[k + 1:], fx[k + 1:], fy[k + 1:], fz[k + 1:])
     within = bool(np.any(rows[:, 0, 1] == codes.OVERTURNED)) and not before
     return (o.p_overturn, o.p_overturn_interval, o.p_overturn_sea_interval, within,
-            bool(before), result.validity)
+            bool(before), result.validity, result.bin_width)
 
 
 def brier_parts(p: np.ndarray, y: np.ndarray, bins: int = 10) -> tuple[float, float, float]:
@@ -156,21 +162,24 @@ def brier_parts(p: np.ndarray, y: np.ndarray, bins: int = 10) -> tuple[float, fl
 
 
 def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
-         members: int = 200, dt: float = 0.25, max_order: int = 40) -> None:
+         members: int = 200, dt: float = 0.25, max_order: int = 40,
+         dt_min: float = 0.05) -> None:
     start = time.perf_counter()
     all_p, all_y, all_state = [], [], []
     print(f'{"state":>9} {"n":>3} {"observed":>9} {"mean P":>7} {"z":>6} {"Brier":>6} '
-          f'{"skill*":>7} {"covers":>6} {"sea cov":>7} {"before":>6} {"flagged":>7}')
+          f'{"skill*":>7} {"covers":>6} {"sea cov":>7} {"before":>6} {"flagged":>7} '
+          'bin widths [s] x forecasts')
     for s_index, state in enumerate(STATES):
-        p, y, intervals, seas, before, flagged = [], [], [], [], 0, 0
+        p, y, intervals, seas, before, flagged, widths = [], [], [], [], 0, 0, []
         n_records = max(1, int(round(records * RECORDS_FACTOR[state[0]])))
         for r in range(n_records):
-            pr, (lo, hi), sea, within, was, validity = one_record(
-                state, 1000 * s_index + r, members, dt, max_order)
+            pr, (lo, hi), sea, within, was, validity, width = one_record(
+                state, 1000 * s_index + r, members, dt, max_order, dt_min)
             if was:
                 before += 1
                 continue
             flagged += validity != 0
+            widths.append(round(width, 6))
             p.append(pr)
             y.append(float(within))
             intervals.append((lo, hi))
@@ -190,7 +199,8 @@ def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
         ref = float(np.mean((rate - y) ** 2))
         skill = 1.0 - brier / ref if ref > 0 else float('nan')
         print(f'{state[0]:>9} {y.size:>3} {rate:9.3f} {p.mean():7.3f} {z:6.2f} {brier:6.3f} '
-              f'{skill:7.3f} {covers:6.2f} {sea_covers:7.2f} {before:>6} {flagged:>7}')
+              f'{skill:7.3f} {covers:6.2f} {sea_covers:7.2f} {before:>6} {flagged:>7} '
+              + ' '.join(f'{w:g}x{widths.count(w)}' for w in sorted(set(widths))))
         all_p.append(p)
         all_y.append(y)
         all_state.append(np.full(y.size, s_index))
@@ -238,4 +248,5 @@ if __name__ == '__main__':
     args = sys.argv[1:]
     main(int(args[0]) if args else 30, args[1] if len(args) > 1 else
          'build/truth_set_reliability.png', dt=float(args[2]) if len(args) > 2 else 0.25,
-         max_order=int(args[3]) if len(args) > 3 else 40)
+         max_order=int(args[3]) if len(args) > 3 else 40,
+         dt_min=float(args[4]) if len(args) > 4 else 0.05)

@@ -40,10 +40,11 @@
     forecast_horizon: 600.0  # [s] how far ahead the forecast looks
     forecast_members: 200  # [members] deck futures drawn per forecast
     forecast_period: 60.0  # [s] a forecast at the first accepted sample of each period of stamps
-    forecast_dt: 0.25  # [s] bin width of the deck model (the input is averaged over it)
+    forecast_dt: 0.25  # [s] coarsest bin width of the deck model (the input is averaged over bins; each forecast takes the coarsest width that holds the input's motion)
+    forecast_dt_min: 0.05  # [s] finest bin width of the deck model (forecast_dt must be a whole multiple; forecast_dt if finer)
     forecast_max_order: 40  # highest order of the deck model tried (BIC picks)
     forecast_step_tau: 0.05  # the members' RK4 step (normalized; an object's own step if coarser)
-    forecast_seed: 0  # seed of the members (with the forecast's period index)
+    forecast_seed: 0  # seed of the members (with the forecast's own input)
     forecast_threads: 0  # [threads] threads of the forecast process (0: every core but one)
     forecast_alert_probability: 0.1  # P(overturn) or P(clearance) that raises a WARNING on ~/forecast_alerts
     forecast_critical_probability: 0.5  # P(overturn) that raises a CRITICAL on ~/forecast_alerts

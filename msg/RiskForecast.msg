@@ -54,3 +54,8 @@ float64 p_clearance_sea_low
 float64 p_clearance_sea_high
 float64 p_warning_sea_low
 float64 p_warning_sea_high
+
+# [s] the width of the bins the deck model was fitted to: per forecast, the coarsest of
+# forecast_dt_min x (1, 2, 5, ...) up to forecast_dt that holds all but 2 % of the input's
+# variance (docs/model.md). NaN in recordings made before it.
+float64 bin_width

@@ -134,6 +134,10 @@ def test_forecast_says_an_object_already_overturned_and_titles_one_forecast(work
         header, *rows = list(csv.reader(f))
     gen = next(r for r in rows if r[header.index('object')] == 'generator')
     assert gen[header.index('overturned_at_start')] == '1'
+    # a slow deck: the coarsest bins hold it (csv and npz say which width was taken)
+    assert float(gen[header.index('bin_width_s')]) == 0.25
+    with np.load(work / 'fco' / 'forecast.npz') as z:
+        assert z['bin_width'].tolist() == [0.25]
     assert plot_title('b.mcap', 30.0, 60.0, 10.0) == 'b.mcap: forecast at 30 s, horizon 10 s'
     assert 'every 60 s' in plot_title('b.mcap', None, 60.0, 10.0)
 

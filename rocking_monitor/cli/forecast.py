@@ -97,6 +97,7 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                     for _, fr in result.forecasts])  # (forecasts, objects, events, 2)
     actual = actual_outcomes(result, horizon)
     validity = np.array([fr.validity for _, fr in result.forecasts])
+    bin_width = np.array([fr.bin_width for _, fr in result.forecasts])  # [s]
     rows = result.rows
     tt = result.deck.t[result.accepted]
     over_at = []
@@ -114,7 +115,7 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
         np.savez(out / 'forecast.npz', t=t - t_start, stamp=t, names=np.array(names), p=p,
                  low=low, high=high, sea_low=sea[..., 0], sea_high=sea[..., 1],
                  overturned_at_start=already,
-                 actual=actual, validity=validity, horizon=horizon,
+                 actual=actual, validity=validity, bin_width=bin_width, horizon=horizon,
                  members=result.forecasts[0][1].members,
                  fan=np.stack([fr.fan for _, fr in result.forecasts]),
                  events=np.array(['overturn', 'clearance', 'warning']))
@@ -127,7 +128,7 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                  'p_warning_low', 'p_warning_high', 'p_overturn_sea_low',
                  'p_overturn_sea_high', 'p_clearance_sea_low', 'p_clearance_sea_high',
                  'p_warning_sea_low', 'p_warning_sea_high', 'valid', 'validity_reason',
-                 'overturned_at_start', 'overturned_within', 'clearance_within',
+                 'bin_width_s', 'overturned_at_start', 'overturned_within', 'clearance_within',
                  'warning_within'])
             for j, (_, fr) in enumerate(result.forecasts):
                 for i, name in enumerate(names):
@@ -136,7 +137,8 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                     vals += [f'{v:.6g}' for v in sea[j, i].ravel()]
                     seen = ['' if math.isnan(a) else str(int(a)) for a in actual[j, i]]
                     rows_out.writerow([f'{fr.t0 - t_start:.6f}', f'{fr.t0:.9f}', name, *vals,
-                                       int(fr.valid), fr.reason, int(already[j, i]), *seen])
+                                       int(fr.valid), fr.reason, f'{fr.bin_width:g}',
+                                       int(already[j, i]), *seen])
         png = forecast_history(t - t_start, p, low, high, actual, names, horizon,
                                out / 'forecast.png', [x - t_start for x in over_at],
                                title=plot_title(args.bag.name, args.at,

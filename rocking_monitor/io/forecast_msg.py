@@ -29,10 +29,11 @@ FORECAST_FIELDS = (
     ('p_overturn_sea_low', 'float64'), ('p_overturn_sea_high', 'float64'),
     ('p_clearance_sea_low', 'float64'), ('p_clearance_sea_high', 'float64'),
     ('p_warning_sea_low', 'float64'), ('p_warning_sea_high', 'float64'),
+    ('bin_width', 'float64'),
 )
 # fields added after the first recordings: a message without them (an older recording) reads
 # them as NaN
-LATER_FIELDS = frozenset(name for name, _ in FORECAST_FIELDS[-6:])
+LATER_FIELDS = frozenset(name for name, _ in FORECAST_FIELDS[-7:])
 _FORMAT = {'float64': ('<d', 8), 'uint32': ('<I', 4), 'uint8': ('<B', 1), 'bool': ('<?', 1)}
 
 
@@ -60,6 +61,7 @@ def forecast_values(result: ForecastResult, i: int, alerts: ForecastAlertSetting
         'p_clearance_sea_high': o.p_clearance_sea_interval[1],
         'p_warning_sea_low': o.p_warning_sea_interval[0],
         'p_warning_sea_high': o.p_warning_sea_interval[1],
+        'bin_width': result.bin_width,
     }
 
 

@@ -119,13 +119,16 @@ NODE_PARAMS = (
           high=100000),
     Param('forecast_period', 60.0, 's', 'a forecast at the first accepted sample of each '
           'period of stamps', low=1.0, high=86400.0),
-    Param('forecast_dt', 0.25, 's', 'bin width of the deck model (the input is averaged '
-          'over it)', low=0.01, high=10.0),
+    Param('forecast_dt', 0.25, 's', 'coarsest bin width of the deck model (the input is '
+          'averaged over bins; each forecast takes the coarsest width that holds the '
+          "input's motion)", low=0.01, high=10.0),
+    Param('forecast_dt_min', 0.05, 's', 'finest bin width of the deck model (forecast_dt '
+          'must be a whole multiple; forecast_dt if finer)', low=0.01, high=10.0),
     Param('forecast_max_order', 40, '', 'highest order of the deck model tried (BIC picks)',
           low=1, high=200),
     Param('forecast_step_tau', 0.05, '1', "the members' RK4 step (normalized; an object's "
           'own step if coarser)', low=1e-4, high=0.05),
-    Param('forecast_seed', 0, '', 'seed of the members (with the forecast\'s period index)',
+    Param('forecast_seed', 0, '', 'seed of the members (with the forecast\'s own input)',
           low=0, high=2 ** 31 - 1),
     Param('forecast_threads', 0, 'threads', 'threads of the forecast process (0: every core '
           'but one)', low=0, high=1024),
@@ -306,6 +309,7 @@ def forecast_settings(node: dict) -> tuple[ForecastSettings, ForecastAlertSettin
             window=node['forecast_window'], min_window=node['forecast_min_window'],
             horizon=node['forecast_horizon'], members=node['forecast_members'],
             period=node['forecast_period'], dt=node['forecast_dt'],
+            dt_min=node['forecast_dt_min'],
             max_order=node['forecast_max_order'], step_tau=node['forecast_step_tau'],
             seed=node['forecast_seed']),
             ForecastAlertSettings(node['forecast_alert_probability'],

@@ -201,8 +201,7 @@ def forecast_status(stats: dict, worker, forecaster, settings, t_now: float | No
     period, or when none has come for two periods after the window filled; OK otherwise,
     also while the window fills (said so)."""
     st = DiagnosticStatus(name=f'{DIAG_NAME}: forecast', hardware_id='forecast')
-    bins, _, _ = forecaster.window.recent()
-    have = bins.shape[0] * settings.dt
+    have = forecaster.window.seconds()
     problems = []
     if worker.error:
         problems.append((ERROR, worker.error))
@@ -229,6 +228,7 @@ def forecast_status(stats: dict, worker, forecaster, settings, t_now: float | No
         ('forecasts', stats['made']), ('skipped_busy', stats['skipped_busy']),
         ('window_s', f'{have:.1f}'), ('horizon_s', settings.horizon),
         ('members', settings.members), ('update_s', f'{worker.last_seconds:.3f}'),
+        ('bin_width_s', f'{stats.get("last_bin_width", math.nan):g}'),
         ('threads', worker.threads), ('restarts', getattr(worker, 'restarts', 0)),
         ('last_t', last))]
     return st

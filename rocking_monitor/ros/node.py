@@ -23,6 +23,7 @@ What goes out when is :class:`core.output_rules.OutputRules`, the replay's rules
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -197,7 +198,8 @@ class RockingMonitorNode(Node):
         self.forecaster = None
         self.forecast_settings, self.forecast_alerts = table.forecast_settings(self.node_cfg)
         self.forecast_stats = {'made': 0, 'skipped_busy': 0, 'last_t': None,
-                               'last_validity': '', 'last_valid': True}
+                               'last_validity': '', 'last_valid': True,
+                               'last_bin_width': math.nan}
         if not self.node_cfg['forecast_enabled']:
             return
         self.forecaster = Forecaster(self.monitor, self.forecast_settings)
@@ -237,6 +239,7 @@ class RockingMonitorNode(Node):
         st['made'] += 1
         st['last_t'], st['last_valid'] = result.t0, result.valid
         st['last_validity'] = result.reason
+        st['last_bin_width'] = result.bin_width
         sec, nsec = result.stamp
         log_ns = self.get_clock().now().nanoseconds or sec * 1_000_000_000 + nsec
         msgs = [encode_forecast(sec, nsec, self.frame_id, obj.name,

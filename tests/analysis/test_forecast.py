@@ -29,7 +29,8 @@ def runs():
 
 
 def _validity(job):
-    return forecast.input_validity(job.bins, job.within_var, job.gaps, job.settings)
+    w = job.window
+    return forecast.input_validity(w.means, w.within, w.gaps, job.settings, w.dt)
 
 
 def test_benign_sea_gives_exactly_zero_and_nothing_happens(runs):
@@ -137,11 +138,20 @@ def test_a_growing_storm_a_gap_vibration_and_a_short_window_are_flagged():
     keep = (deck.t < 400.0) | (deck.t > 402.0)
     job = _job(deck.f[keep], deck.t[keep], cal.standard_settings(period=1e4, min_window=150.0))
     assert _validity(job) == V.INPUT_GAPS | V.WINDOW_SHORT
-    assert job.bins.shape[0] * 0.25 == pytest.approx(198.0, abs=1.0)
-    # a 3 Hz vibration of 1 m/s^2 that 0.25 s bins cannot follow
-    shaken = deck.f + np.column_stack([np.sin(2 * np.pi * 3.0 * deck.t), 0 * deck.t,
-                                       0 * deck.t])
-    assert _validity(_job(shaken, deck.t)) & V.HIGH_FREQUENCY
+    assert job.window.seconds == pytest.approx(198.0, abs=1.0)
+    # a 3 Hz vibration of 1 m/s^2: 0.25 s bins cannot follow it (flagged where they are the
+    # only width); from a 40 Hz input the forecast takes 0.05 s bins, which do (from the
+    # 10 Hz input, finer bins than 0.25 s are as wide as its sample spacing, some empty)
+    def shaken(d):
+        return d.f + np.column_stack([np.sin(2 * np.pi * 3.0 * d.t), 0 * d.t, 0 * d.t])
+    fixed = cal.standard_settings(period=1e4, dt_min=0.25)
+    assert _validity(_job(shaken(deck), deck.t, fixed)) & V.HIGH_FREQUENCY
+    assert _job(shaken(deck), deck.t).window.dt == pytest.approx(0.25)
+    fast = deck_motion(cal.standard_sea(2.2), 600.0, 40.0)
+    adaptive = _job(shaken(fast), fast.t)
+    assert adaptive.window.dt == pytest.approx(0.05)
+    assert not _validity(adaptive) & V.HIGH_FREQUENCY
+    assert _job(fast.f, fast.t).window.dt == pytest.approx(0.25)  # the sea alone: coarsest
     short = _job(deck.f[deck.t <= 300.0], deck.t[deck.t <= 300.0],
                  cal.standard_settings(period=1e4, min_window=200.0))
     assert _validity(short) == V.WINDOW_SHORT
@@ -159,11 +169,11 @@ def test_drawn_futures_have_the_window_s_spectrum_and_zero_crossing_period():
 
     def upcrossing_period(x):
         x = x - x.mean()
-        return 0.25 * x.size / max(1, np.count_nonzero((x[:-1] < 0) & (x[1:] >= 0)))
+        return job.window.dt * x.size / max(1, np.count_nonzero((x[:-1] < 0) & (x[1:] >= 0)))
 
     def peak_period(x):
         spec = np.abs(np.fft.rfft(x - x.mean())) ** 2
-        f = np.fft.rfftfreq(x.size, 0.25)
+        f = np.fft.rfftfreq(x.size, job.window.dt)
         k = np.convolve(spec, np.ones(9) / 9, mode='same')[1:].argmax() + 1
         return 1.0 / f[k]
 

@@ -350,17 +350,14 @@ def test_a_tone_is_flagged_as_a_line_spectrum_and_a_sea_is_not():
     """A deck that is one spectral line (a test tone with 7 % of its power as noise, as
     the demo's deck) is not a sea the deck model continues: LINE_SPECTRUM, not valid, no
     alert. Irregular seas, narrow swells included, are not flagged."""
-    import dataclasses
-
     from rocking_monitor.analysis.seastate import SeaState, deck_motion
     t = np.arange(0.0, 600.0, 0.25)
     rng = np.random.default_rng(1)
     tone = np.column_stack([np.sin(2 * np.pi * 0.137 * t) + 0.2 * rng.normal(size=t.size),
                             1e-4 * rng.normal(size=t.size), 0.5 * np.sin(2 * np.pi * 0.137 * t)])
     assert forecast.line_share(tone[:, [0, 2]]).min() > 0.9
-    job = dataclasses.replace(_quiet_monitor()[1].job(), bins=tone,
-                              within_var=np.zeros(t.size))
-    flags = forecast.input_validity(job.bins, job.within_var, job.gaps, job.settings)
+    settings = _quiet_monitor()[1].job().settings
+    flags = forecast.input_validity(tone, np.zeros(t.size), False, settings, 0.25)
     assert flags & forecast.Validity.LINE_SPECTRUM
     for sea in (SeaState(hs=3.0, tp=9.0, random_amplitudes=True, seed=4),
                 SeaState(hs=2.0, tp=16.0, gamma=20.0, heading=math.pi / 2, components=1024,
@@ -368,6 +365,5 @@ def test_a_tone_is_flagged_as_a_line_spectrum_and_a_sea_is_not():
         d = deck_motion(sea, 600.0, 4.0)
         x = np.column_stack([d.f[:, 0], d.f[:, 1], d.f[:, 2] - 9.80665])
         assert forecast.line_share(x).max() < 0.6
-        sea_job = dataclasses.replace(job, bins=x, within_var=np.zeros(x.shape[0]))
-        assert not forecast.input_validity(sea_job.bins, sea_job.within_var, sea_job.gaps,
-                                             sea_job.settings) & forecast.Validity.LINE_SPECTRUM
+        assert not forecast.input_validity(x, np.zeros(x.shape[0]), False, settings,
+                                           0.25) & forecast.Validity.LINE_SPECTRUM

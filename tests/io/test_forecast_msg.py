@@ -89,10 +89,14 @@ def test_a_cut_or_corrupt_forecast_is_refused_with_a_reason():
 
 
 def test_a_forecast_recorded_before_the_sea_intervals_reads_them_as_nan(monkeypatch):
+    """The fields appended after the first recordings (the sea intervals, the bin width)
+    read as NaN from a message without them."""
     import rocking_monitor.io.forecast_msg as fm
     values = _values(3, 'ok')
+    assert fm.LATER_FIELDS == {f'p_{e}_sea_{s}' for e in ('overturn', 'clearance', 'warning')
+                               for s in ('low', 'high')} | {'bin_width'}
     before = [f for f in FORECAST_FIELDS if f[0] not in fm.LATER_FIELDS]
-    assert len(before) == len(FORECAST_FIELDS) - 6
+    assert FORECAST_FIELDS[:len(before)] == tuple(before)  # appended, never inserted
     monkeypatch.setattr(fm, 'FORECAST_FIELDS', tuple(before))
     old = encode_forecast(1, 2, 'deck', 'obj', values)
     monkeypatch.undo()

@@ -85,19 +85,23 @@ def test_node_publishes_a_forecast_per_object_each_period(live_run):
             assert math.isclose(mid * 24, round(mid * 24), abs_tol=1e-9)  # member fractions
         assert m.window == pytest.approx(20.0, abs=0.5)
         assert m.valid == (m.validity & ~(32 | 64) == 0)
+        # the 20 Hz input fills 0.1 s and 0.25 s bins (0.05 s ones are as wide as its
+        # sample spacing): one of those, chosen per forecast
+        assert any(m.bin_width == pytest.approx(w) for w in (0.1, 0.25)), m.bin_width
     # the first forecast of each object is told on ~/forecast_alerts
     assert {a.object_name for a in alerts} == set(names)
     assert all(a.reason.startswith('forecast: P(overturn within 15 s)') for a in alerts)
     status = [s for s in diag.status if s.name.endswith('forecast')][0]
     values = {kv.key: kv.value for kv in status.values}
     assert values['forecasts'] == '3'
+    assert float(values['bin_width_s']) == pytest.approx(stats['last_bin_width'])
 
 
 def test_recorded_forecasts_are_read_by_mcap_ros2_as_sent(live_run):
     path, heard, *_ = live_run
     decoded = _decoded(path, FORECAST_TOPIC)
     key = ('object_name', 'p_overturn', 'p_warning', 'p_clearance', 'theta_norm_max_p95',
-           'slide_max_p95', 'validity', 'level', 'model_order')
+           'slide_max_p95', 'validity', 'level', 'model_order', 'bin_width')
     assert sorted(tuple(getattr(m, k) for k in key) for m in decoded) == \
         sorted(tuple(getattr(m, k) for k in key) for m in heard)
     ours, problems = read_forecasts(path)
@@ -131,7 +135,7 @@ def test_forecast_status_names_each_degraded_condition():
     from rocking_monitor.core.forecast import ForecastSettings
     from rocking_monitor.ros import diagnostics as d
     settings = ForecastSettings(window=60.0, min_window=60.0, max_order=10)
-    window = SimpleNamespace(recent=lambda: (np.zeros((100, 3)), None, False))
+    window = SimpleNamespace(seconds=lambda: 25.0)
     fc = SimpleNamespace(window=window)
     idle = SimpleNamespace(error=None, last_seconds=float('nan'), threads=1)
     fresh = {'made': 0, 'skipped_busy': 0, 'last_t': None, 'last_valid': True,

@@ -8,6 +8,7 @@ import hashlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -21,6 +22,7 @@ from rocking_monitor.core.forecast.deck_model import (
 )
 from rocking_monitor.core.forecast.settings import ForecastSettings
 from rocking_monitor.core.forecast.validity import Validity, input_validity, validity_text
+from rocking_monitor.core.forecast.window import FineBins, WindowBins, choose_bins
 from rocking_monitor.core.kernels import ensemble as e
 
 WILSON_Z = 1.959963984540054  # two-sided 95 %
@@ -103,10 +105,7 @@ class ForecastJob:
     t0: float                 # [s] the deck sample the forecast starts from
     slot: int                 # which period of stamps (seeds the members)
     settings: ForecastSettings
-    bins: np.ndarray          # (N, q) deck channels, oldest first
-    within_var: np.ndarray    # (N,)
-    t_last_bin: float         # [s] centre of the newest bin
-    gaps: bool
+    fine: FineBins            # the window's deck channels at the finest bin width
     input_settings: np.ndarray  # (SET_COLS,) how the monitor reads its input
     deck: np.ndarray            # (DECK_COLS,) the deck's rotation at t0
     names: list[str]
@@ -115,6 +114,17 @@ class ForecastJob:
     objects: np.ndarray
     last: np.ndarray
     stamp: tuple[int, int] = (0, 0)  # the t0 sample's header stamp (sec, nanosec)
+
+    @cached_property
+    def window(self) -> WindowBins:
+        """The bins the deck model is fitted to (:func:`window.choose_bins`; computed where
+        the forecast runs, not where the job is taken)."""
+        return choose_bins(self.fine, self.settings)
+
+    @property
+    def bins(self) -> np.ndarray:
+        """(N, q) the deck channels of :attr:`window`, oldest first."""
+        return self.window.means
 
 
 @dataclass(frozen=True)
@@ -159,6 +169,7 @@ class ForecastResult:
     fan: np.ndarray = field(repr=False)       # (F, n, L) theta/psi every fan_dt
     fan_dt: float = 1.0
     stamp: tuple[int, int] = (0, 0)  # the t0 sample's header stamp (sec, nanosec)
+    bin_width: float = math.nan  # [s] the deck model's bins (chosen per forecast)
 
     @property
     def valid(self) -> bool:
@@ -196,26 +207,28 @@ def compute_forecast(job: ForecastJob,
     ``on_progress(fraction)`` is told of the members done (each member depends on its own
     seed alone, so running them in chunks gives the same result)."""
     s = job.settings
-    model = fit_deck_model(job.bins, s.max_order)
-    validity = input_validity(job.bins, job.within_var, job.gaps, job.settings)
+    win = job.window
+    dt = win.dt
+    model = fit_deck_model(win.means, s.max_order)
+    validity = input_validity(win.means, win.within, win.gaps, s, dt)
     if not model.stable:
         validity |= Validity.UNSTABLE_FIT
-    tail = np.ascontiguousarray(job.bins[-model.order:])
-    burn = 0 if s.conditioned else burn_in(model, s.dt)
-    t_first = job.t_last_bin + s.dt
-    steps = int(math.ceil((job.t0 + s.horizon - t_first) / s.dt)) + 1
+    tail = np.ascontiguousarray(win.means[-model.order:])
+    burn = 0 if s.conditioned else burn_in(model, dt)
+    t_first = win.t_last + dt
+    steps = int(math.ceil((job.t0 + s.horizon - t_first) / dt)) + 1
     n = job.states.shape[0]
-    seeds = member_seeds(s.seed, job.bins, s.members)
-    scales = (level_scales(variance_dof(job.bins), seeds) if s.level_uncertainty
+    seeds = member_seeds(s.seed, win.means, s.members)
+    scales = (level_scales(variance_dof(win.means), seeds) if s.level_uncertainty
               else np.ones(s.members))
     out = np.zeros((s.members, n, lay.RES_COLS))
-    fan_every = max(1, int(round(s.fan_dt / s.dt)))
+    fan_every = max(1, int(round(s.fan_dt / dt)))
     fan = np.full((min(s.fan_members, s.members), n, steps // fan_every + 1), math.nan)
     params = forecast_params(job.params, s.step_tau)
     chunk = s.members if on_progress is None else max(1, -(-s.members // MEMBER_CHUNKS))
     # the members run on the monitor's clock (stamps minus its origin; both exact)
     origin = job.deck[lay.DECK_T_ORIGIN]
-    clock = (job.t0 - origin, t_first - origin, s.dt, s.horizon)
+    clock = (job.t0 - origin, t_first - origin, dt, s.horizon)
     for a in range(0, s.members, chunk):
         b = min(a + chunk, s.members)
         e.run_ensemble((model.mean, model.coefs, model.chol, tail),
@@ -232,9 +245,9 @@ def compute_forecast(job: ForecastJob,
     if any(o.lifted_off for o in objects):
         validity |= Validity.LIFTOFF
     return ForecastResult(t0=job.t0, horizon=s.horizon, members=s.members,
-                          window_used=job.bins.shape[0] * s.dt, validity=int(validity),
+                          window_used=win.seconds, validity=int(validity),
                           order=model.order, objects=objects, outcomes=out, fan=fan,
-                          fan_dt=fan_every * s.dt, stamp=job.stamp)
+                          fan_dt=fan_every * dt, stamp=job.stamp, bin_width=dt)
 
 
 def _summary(name: str, res: np.ndarray, already_overturned: bool = False,

@@ -75,8 +75,7 @@ class Forecaster:
         self._slot = slot
         if slot < 0 and self._at is not None:  # before the first instant asked for
             return False
-        bins, _, _ = self.window.recent()
-        return bins.shape[0] * self.settings.dt >= self.settings.min_window
+        return self.window.seconds() >= self.settings.min_window
 
     def next_candidate(self, t: np.ndarray) -> int:
         """Index of the first stamp in ``t`` [s] in another period than the last forecast
@@ -106,12 +105,10 @@ class Forecaster:
     def job(self, stamp: tuple[int, int] = (0, 0)) -> ForecastJob:
         """The forecast's input now (copies: the monitor may go on); ``stamp`` the header
         stamp of the sample it starts from."""
-        bins, within, gaps = self.window.recent()
         m = self.monitor
         return ForecastJob(
-            t0=float(m.t), slot=int(self._slot), settings=self.settings, bins=bins,
-            within_var=within, t_last_bin=self.window.last_bin_time, gaps=gaps,
-            input_settings=m.settings_row.copy(), deck=m.deck_row.copy(),
+            t0=float(m.t), slot=int(self._slot), settings=self.settings,
+            fine=self.window.fine(), input_settings=m.settings_row.copy(), deck=m.deck_row.copy(),
             names=[o.name for o in m.objects],
             states=m.states.copy(), params=m.params.copy(), objects=m.object_rows.copy(),
             last=m.last_rows.copy(), stamp=(int(stamp[0]), int(stamp[1])))

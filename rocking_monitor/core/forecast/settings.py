@@ -16,7 +16,10 @@ class ForecastSettings:
     horizon: float = 600.0     # [s] how far ahead
     members: int = 200         # futures drawn
     period: float = 60.0       # [s] a forecast at the first sample of each period of stamps
-    dt: float = 0.25           # [s] bin width of the deck model
+    # [s] the deck model's coarsest bin width; each forecast takes the coarsest width of
+    # dt_min x (1, 2, 5, 10, ...) up to dt that holds the input's motion (window.choose_bins)
+    dt: float = 0.25
+    dt_min: float = 0.05       # [s] the finest bin width (dt where dt is finer; = dt: fixed)
     max_order: int = 40        # highest autoregression order tried
     step_tau: float = 0.05     # the members' RK4 step (normalized; bench_forecast: as good)
     seed: int = 0
@@ -36,8 +39,16 @@ class ForecastSettings:
                 raise ValueError(f'forecast {name} must be in (0, {high:g}] (got {v!r})')
         for name, high in (('window', 86400.0), ('min_window', 86400.0),
                            ('horizon', 86400.0), ('period', 86400.0), ('dt', 10.0),
+                           ('dt_min', 10.0),
                            ('step_tau', 0.05), ('fan_dt', 3600.0)):
             positive(name, high)
+        if self.dt < self.dt_min:
+            object.__setattr__(self, 'dt_min', self.dt)
+        ratio = self.dt / self.dt_min
+        if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise ValueError(f'forecast dt ({self.dt:g} s) must be a whole multiple of dt_min '
+                             f'({self.dt_min:g} s): the bins of every width are sums of '
+                             'dt_min bins')
         if self.min_window > self.window:
             raise ValueError(f'forecast min_window ({self.min_window} s) must be <= window '
                              f'({self.window} s)')

@@ -73,12 +73,14 @@ def line_share(x: np.ndarray) -> np.ndarray:
 
 
 def input_validity(bins: np.ndarray, within_var: np.ndarray, gaps: bool,
-                   s: ForecastSettings) -> int:
+                   s: ForecastSettings, dt: float | None = None) -> int:
     """The :class:`Validity` bits of a forecast's input: ``bins`` (N, q) the window's bin
     means, oldest first, ``within_var`` (N,) their within-bin variance summed over channels
-    [(m/s^2)^2], ``gaps`` whether a gap cut the window short."""
+    [(m/s^2)^2], ``gaps`` whether a gap cut the window short, ``dt`` [s] the bins' width
+    (``s.dt`` when not given)."""
     flags = Validity.VALID
-    if bins.shape[0] * s.dt < s.window - 2.0 * s.dt:
+    dt = s.dt if dt is None else dt
+    if bins.shape[0] * dt < s.window - 2.0 * max(dt, s.dt):
         flags |= Validity.WINDOW_SHORT
     if gaps:
         flags |= Validity.INPUT_GAPS

@@ -162,15 +162,16 @@ def run_ensemble(model, clock, steps, burn, seeds, scales, fleet, settings, out,
 
 @kernel
 def bin_samples(ts, xs, dt, origin, acc, bins, bin_index, head):
-    """Add samples ``ts`` (m,) [s], ``xs`` (m, q) to running bin means of width ``dt`` [s]
+    """Add samples ``ts`` (m,) [s], ``xs`` (m, q) to running bins of width ``dt`` [s]
     aligned on ``origin + k dt`` (the first accepted sample's stamp: the same input gives
     the same bins whatever its absolute stamps).
 
     ``acc`` (2q + 2,): the open bin's index, sample count, sums (q) and sums of squares (q);
-    ``bins`` (B, q + 1) a ring of closed bins: means and the within-bin variance summed over
-    the channels; ``bin_index`` int64 (B,): each ring row's bin index; ``head`` int64 (1,): the
-    number of bins closed so far (row ``head % B`` is the next). A bin with no sample (a gap)
-    is closed as NaN.
+    ``bins`` (B, 2q + 1) a ring of closed bins: each one's sums (q), sums of squares (q) and
+    sample count, so that bins of any multiple of ``dt`` are exact sums of these rows;
+    ``bin_index`` int64 (B,): each ring row's bin index; ``head`` int64 (1,): the number of
+    bins closed so far (row ``head % B`` is the next). A bin with no sample is closed with
+    count 0.
     """
     q = xs.shape[1]
     B = bins.shape[0]
@@ -182,15 +183,11 @@ def bin_samples(ts, xs, dt, origin, acc, bins, bin_index, head):
                 row = head[0] % B
                 bin_index[row] = idx
                 if idx == start:
-                    n = acc[1]
-                    spread = 0.0
-                    for a in range(q):
-                        m = acc[2 + a] / n
-                        bins[row, a] = m
-                        spread += max(acc[2 + q + a] / n - m * m, 0.0)
-                    bins[row, q] = spread
+                    for a in range(2 * q):
+                        bins[row, a] = acc[2 + a]
+                    bins[row, 2 * q] = acc[1]
                 else:
-                    bins[row, :] = math.nan
+                    bins[row, :] = 0.0
                 head[0] += 1
             acc[1] = 0.0
             acc[2:] = 0.0

@@ -1,0 +1,120 @@
+"""The forecast's bin width, chosen per forecast from the input: bins of every width are exact
+sums of the finest ones, and the width taken is the coarsest that holds all but
+``HOLD_FRACTION`` of the input's variance, among widths the input's rate fills."""
+
+import numpy as np
+import pytest
+
+from rocking_monitor.core import forecast
+from rocking_monitor.core.forecast import window as win
+
+SETTINGS = forecast.ForecastSettings(window=60.0, min_window=30.0, max_order=4)
+
+
+def _direct_bins(t, x, origin, dt, window):
+    """Bins of width ``dt`` straight from the samples (numpy, not the ring): the complete
+    bins of the last ``window`` seconds before the open one, means and within variance."""
+    k = np.floor((t - origin) / dt).astype(int)
+    last = k[-1] - 1  # the newest bin is still open
+    first = max(k[0], last - int(round(window / dt)) + 1)
+    means, within = [], []
+    for j in range(first, last + 1):
+        xs = x[k == j]
+        means.append(xs.mean(axis=0))
+        within.append(xs.var(axis=0).sum())
+    return np.array(means), np.array(within), origin + (last + 0.5) * dt
+
+
+def _fed(t, x, settings=SETTINGS):
+    w = forecast.DeckWindow(settings, x.shape[1])
+    w.add(t, x)
+    return w
+
+
+def test_bins_of_every_width_are_the_sample_means_of_their_span():
+    rng = np.random.default_rng(3)
+    t = 1000.3 + np.cumsum(rng.uniform(0.002, 0.008, 40000))  # about 200 Hz, jittered
+    x = rng.normal(size=(t.size, 3)) + np.sin(0.4 * t)[:, None]
+    fine = _fed(t, x).fine()
+    assert fine.dt == 0.05
+    for factor in win.width_factors(SETTINGS):
+        got = fine.at(factor, SETTINGS.window)
+        means, within, t_last = _direct_bins(t, x, t[0], factor * 0.05, SETTINGS.window)
+        assert not got.gaps
+        assert got.means.shape == means.shape  # the window's 60 s, complete bins only
+        np.testing.assert_allclose(got.means, means, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(got.within, within, rtol=1e-7)
+        assert got.t_last == pytest.approx(t_last, abs=1e-9)
+        assert got.seconds == pytest.approx(60.0)
+
+
+def test_width_ladder_runs_from_the_coarsest_to_dt_min():
+    assert win.width_factors(SETTINGS) == [5, 2, 1]
+    s = forecast.ForecastSettings(dt=1.0, dt_min=0.01, min_window=200.0)
+    assert win.width_factors(s) == [100, 50, 20, 10, 5, 2, 1]
+    assert win.width_factors(forecast.ForecastSettings(dt=0.25, dt_min=0.25)) == [1]
+
+
+def test_settings_refuse_a_width_that_is_not_a_multiple_and_take_dt_when_finer():
+    with pytest.raises(ValueError, match='whole multiple of dt_min'):
+        forecast.ForecastSettings(dt=0.12, dt_min=0.05)
+    assert forecast.ForecastSettings(dt=0.02).dt_min == 0.02
+
+
+def _within_and_total(t, x, dt):
+    means, within, _ = _direct_bins(t, x, t[0], dt, SETTINGS.window)
+    return within.mean(), means.var(axis=0).sum() + within.mean()
+
+
+def _rule(t, x, widths=(0.25, 0.1, 0.05)):
+    """The rule from the samples directly: the coarsest width whose bins leave inside them
+    at most ``HOLD_FRACTION`` of the variance (or ``HOLD_FLOOR``) more than the finest."""
+    finest, _ = _within_and_total(t, x, widths[-1])
+    for dt in widths:
+        within, total = _within_and_total(t, x, dt)
+        if within - finest <= max(win.HOLD_FRACTION * total, win.HOLD_FLOOR ** 2):
+            return dt
+
+
+@pytest.mark.parametrize('freq, amp, noise, expect', [
+    (None, 0.0, 0.01, 0.25),  # a slow sea alone: the coarsest bins hold it
+    (3.0, 1.0, 0.01, 0.05),   # a strong 3 Hz vibration: 0.1 s bins lose 14 % of it, 0.05 s 4 %
+    (1.0, 1.0, 0.01, 0.1),    # a 1 Hz component: 0.25 s bins lose 19 % of it, 0.1 s 3 %
+    (3.0, 0.02, 0.01, 0.25),  # a vibration too weak to matter
+    (None, 0.0, 0.5, 0.25),   # loud white sensor noise: inside bins of every width alike
+])
+def test_the_coarsest_width_that_holds_the_motion_is_taken(freq, amp, noise, expect):
+    rng = np.random.default_rng(7)
+    t = np.arange(0.0, 90.0, 0.002) + 5e-4  # 500 Hz, off the bin edges
+    sea = 1.5 * np.sin(2 * np.pi * 0.09 * t) + 0.8 * np.sin(2 * np.pi * 0.13 * t + 1.0)
+    fx = sea + (amp * np.sin(2 * np.pi * freq * t) if freq else 0.0)
+    fx = fx + noise * rng.normal(size=t.size)
+    x = np.column_stack([fx, 0.3 * sea, 0.01 * rng.normal(size=t.size)])
+    chosen = win.choose_bins(_fed(t, x).fine(), SETTINGS)
+    assert chosen.dt == pytest.approx(expect)
+    assert chosen.dt == pytest.approx(_rule(t, x))
+
+
+def test_an_input_slower_than_the_fine_bins_takes_the_widths_it_fills():
+    """At 5 Hz, 0.05 s and 0.1 s bins are mostly empty: gaps of those widths, not of the
+    input. The forecast takes 0.25 s bins, the whole window, never a window cut short."""
+    t = np.arange(0.0, 90.0, 0.2) + 0.01
+    x = np.column_stack([np.sin(2 * np.pi * 0.1 * t) + np.sin(2 * np.pi * 2.2 * t),
+                         0 * t, 0 * t])
+    chosen = win.choose_bins(_fed(t, x).fine(), SETTINGS)
+    assert chosen.dt == pytest.approx(0.25)
+    assert not chosen.gaps and chosen.seconds == pytest.approx(60.0)
+    flags = forecast.input_validity(chosen.means, chosen.within, chosen.gaps, SETTINGS,
+                                    chosen.dt)
+    assert not flags & (forecast.Validity.INPUT_GAPS | forecast.Validity.WINDOW_SHORT)
+
+
+def test_a_gap_in_the_input_cuts_every_width_at_the_same_place():
+    t = np.arange(0.0, 90.0, 0.01) + 0.003
+    t = t[(t < 50.0) | (t > 53.0)]
+    x = np.column_stack([np.sin(2 * np.pi * 0.1 * t), 0 * t, 0 * t])
+    fine = _fed(t, x).fine()
+    for factor in win.width_factors(SETTINGS):
+        b = fine.at(factor, SETTINGS.window)
+        assert b.gaps
+        assert b.seconds == pytest.approx(90.0 - 53.0, abs=2 * factor * 0.05)
