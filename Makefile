@@ -38,7 +38,7 @@ bench: setup
 	ROS_DOMAIN_ID=$$(( ($$$$ % 100) + 100 )) $(PY) bench/bench_forecast.py
 
 report: setup
-	$(PY) tools/write_report.py $(if $(SECOND_SET),--second-set)
+	$(PY) tools/write_report.py $(if $(SECOND_SET),--second-set) $(if $(LONG_HORIZON),--long-horizon)
 
 other-toolchain: setup
 	$(PY) tools/other_toolchain.py

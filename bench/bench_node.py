@@ -235,8 +235,11 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool,
     params = params_file(folder, n_obj, rate, bag, extra)
     env = dict(os.environ)
     node_log = folder / 'node.log'
+    # BENCH_NODE_PREFIX: a command the node runs under (e.g. 'chrt -f -R 20')
+    prefix = os.environ.get('BENCH_NODE_PREFIX', '').split()
     with open(node_log, 'w') as log:
-        node = subprocess.Popen([sys.executable, '-m', 'rocking_monitor.cli.main', 'node',
+        node = subprocess.Popen([*prefix, sys.executable, '-m', 'rocking_monitor.cli.main',
+                                 'node',
                                  '--params-file', str(params)], stdout=log,
                                 stderr=subprocess.STDOUT, env=env)
     listen_out = folder / 'listen.npz'

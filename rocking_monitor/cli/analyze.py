@@ -160,6 +160,7 @@ def _sweep(args, case):
 
 def _reproduce(args, case):
     from rocking_monitor.analysis.paper import Settings, reproduce
+    from rocking_monitor.analysis.paper.horizon import LONG_HORIZON
     from rocking_monitor.analysis.sweep import RunLengths
     # the defaults are Settings' own (an exponent wherever it decides a sweep point's
     # class, the doubled transient, the ensembles); --full lengthens every run
@@ -172,7 +173,8 @@ def _reproduce(args, case):
                         lyapunov_periods=10000 if args.full else default.lyapunov_periods,
                         workers=args.workers, members=args.members,
                         member_start=args.member_start,
-                        extend_borderline=not args.fixed_members)
+                        extend_borderline=not args.fixed_members,
+                        **({'horizon_factors': LONG_HORIZON} if args.long_horizon else {}))
     progress = Progress('reproduce', enabled=None if not args.quiet else False)
     report = reproduce(args.out, settings, tuple(args.only) if args.only else None,
                        on_progress=progress)
@@ -292,6 +294,9 @@ def add_parsers(sub) -> None:
     p.add_argument('--member-start', type=int, default=0, help='first realization k '
                    '(A_h + k x 1e-6); another start is another set of realizations, as a '
                    'second machine\'s round-off would give [0]')
+    p.add_argument('--long-horizon', action='store_true', help='judge the undamped findings '
+                   'against the run length to ten times the transient (instead of four; '
+                   'doubles that study\'s time)')
     p.add_argument('--fixed-members', action='store_true', help='never add members where '
                    'a share lies near a verdict line (by default those are judged again '
                    'on twice the members)')

@@ -19,9 +19,17 @@ def rows():
     return horizon.study(TINY)
 
 
+def test_the_long_horizon_is_an_option_to_ten_times_the_transient():
+    from dataclasses import replace
+    long = horizon.study(replace(TINY, horizon_factors=horizon.LONG_HORIZON, members=1))
+    assert sorted({r.transient for r in long}) == [10, 20, 40, 200]
+    with pytest.raises(ValueError, match='horizon_factors'):
+        runs.Settings(horizon_factors=(1.0, -2.0))
+
+
 def test_each_undamped_finding_is_judged_at_every_length_on_the_ensemble(rows):
     lengths = sorted({r.transient for r in rows})
-    assert lengths == [10, 20, 40, 200]  # 0.5, 1, 2 and 10 times the transient
+    assert lengths == [10, 20, 40, 80]  # 0.5, 1, 2 and 4 times the transient
     assert {r.figure for r in rows} == {'2', '5'}
     # "no stable periodic response" is told by exponents, in the main tables only
     assert not any(r.statement.startswith('no stable periodic') for r in rows)
@@ -43,7 +51,7 @@ def test_each_undamped_finding_is_judged_at_every_length_on_the_ensemble(rows):
     # overturned within the shorter run has overturned in the longer one too
     for fig in ('2', '5'):
         over = {r.transient: r.overturned for r in rows if r.figure == fig}
-        assert over[10] <= over[20] <= over[40] <= over[200]
+        assert over[10] <= over[20] <= over[40] <= over[80]
 
 
 def test_horizon_verdicts_are_written_and_compared_like_the_figures(rows, tmp_path):
@@ -51,7 +59,7 @@ def test_horizon_verdicts_are_written_and_compared_like_the_figures(rows, tmp_pa
     data = json.loads(a.read_text())
     laws = {r['law'] for r in data['verdicts']}
     # the run length of the main tables is judged there: not written twice
-    assert laws == {f'undamped at {t} periods' for t in (10, 40, 200)}
+    assert laws == {f"undamped at {t} periods" for t in (10, 40, 80)}
     same = compare.compare_verdicts(a, a)
     assert same.shared == sum(1 for r in rows if r.transient != 20) and not same.differ
     flipped = data['verdicts'][0]

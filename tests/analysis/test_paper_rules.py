@@ -282,7 +282,7 @@ def test_a_borderline_case_is_judged_again_on_the_next_realizations():
                               members=3, workers=1)
     fig = figures.Figure('3x', 'test', FIG3, ('undamped',),
                        statements=(figures.Statement('overturns', rules.overturns),))
-    first = runs.run_members(runs.members_of(FIG3, settings), settings)
+    first, _ = runs.run_members(runs.members_of(FIG3, settings), settings)
     o = runs.Outcome(fig, 'undamped', first[0], None)
     o.result.members = first
     o.checks = [('overturns', True, '2 of 3 members; x')]

@@ -3,9 +3,10 @@
 With e = 1 the stroboscopic map of the rocking block preserves area: there is no attractor
 and no steady state, and overturning is a first-passage event whose chance grows with the
 time allowed. A finding such as "all A_v >= 2 overturn" is then a statement about a horizon.
-This study runs the undamped sweeps (Figs. 2 and 5) to ten times the reproduction's
-transient and judges each of their findings after half, once, twice and ten times it, on the
-reproduction's ensemble: every point in a chaotic window is run as its members, and a
+This study runs the undamped sweeps (Figs. 2 and 5) to a multiple of the reproduction's
+transient and judges each of their findings after each of ``Settings.horizon_factors`` times
+it (half, once, twice and four times by default; ``LONG_HORIZON``, ten times instead of
+four), on the reproduction's ensemble: every point in a chaotic window is run as its members, and a
 finding's verdict is the share of the member sweeps that satisfy it (as in the main tables),
 judged again on twice the members where that share lies near a line (``paper.borderline``).
 """
@@ -22,7 +23,7 @@ from rocking_monitor.analysis.paper.figures import FIGURES, LAWS_UNDAMPED
 from rocking_monitor.analysis.paper.shares import borderline, cell, judge, leading_share
 from rocking_monitor.analysis.sweep import RunLengths, bifurcation, extend_members
 
-FACTORS = (0.5, 1.0, 2.0, 10.0)  # of the reproduction's sweep transient
+LONG_HORIZON = (0.5, 1.0, 2.0, 10.0)  # of the reproduction's sweep transient (an option)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,7 +42,8 @@ class HorizonRow:
 
 def study(settings, on_progress: Callable[[str, float], None] | None = None
           ) -> list[HorizonRow]:
-    """Every undamped sweep's findings at each of ``FACTORS`` x ``settings.sweep_undamped``'s
+    """Every undamped sweep's findings at each of ``settings.horizon_factors`` x
+    ``settings.sweep_undamped``'s
     transient, judged on ``settings``' ensemble (no exponents: the findings judged here are
     about amplitude and overturning). One run per point serves every length: it goes on to
     the longest, and each length's window of samples is classified from it (the shorter
@@ -49,7 +51,7 @@ def study(settings, on_progress: Callable[[str, float], None] | None = None
     every length is judged again on twice the members."""
     figures = [f for f in FIGURES if f.laws == LAWS_UNDAMPED and f.parameter is not None]
     transients = sorted({max(1, int(round(settings.sweep_undamped.n_transient * factor)))
-                         for factor in FACTORS})
+                         for factor in settings.horizon_factors})
     lengths = RunLengths(transients[0], settings.sweep_undamped.n_sampled, 0,
                          also_after=tuple(transients[1:]))
     rows: list[HorizonRow] = []
@@ -91,8 +93,9 @@ def report_lines(rows: list[HorizonRow]) -> list[str]:
     lines = ['## Undamped findings against the run length', '',
              'With e = 1 the stroboscopic map preserves area: there is no attractor and no '
              'steady state, and overturning is a first-passage event, more likely the longer '
-             'the run. So each undamped sweep is run again at half, twice and ten times the '
-             'transient above, and its findings judged at each length on the same ensemble '
+             'the run. So each undamped sweep is run again to several lengths (the columns, '
+             'in periods of transient before the samples), and its findings judged at each '
+             'length on the same ensemble '
              'as the main tables (the damped sweeps settle on attractors; their convergence '
              'with the transient is the table above). The main tables give the undamped '
              'verdicts at the transient they state.', '',

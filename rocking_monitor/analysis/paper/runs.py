@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import pathlib
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -87,9 +88,17 @@ class Settings:
     member_shift: float = 1e-6   # [psi g] a round-off-scale change of the amplitude
     member_start: int = 0        # first k: another start is another set of realizations
     extend_borderline: bool = True  # a verdict on a share near a line: members x 2
+    # the undamped findings against the run length (analysis/paper/horizon.py): judged
+    # after these multiples of sweep_undamped's transient (LONG_HORIZON: to ten times it,
+    # which doubles the study's cost: `make report LONG_HORIZON=1`)
+    horizon_factors: tuple[float, ...] = (0.5, 1.0, 2.0, 4.0)
 
     def __post_init__(self) -> None:
         check_ensemble(self.members, self.member_shift, self.member_start)
+        if not self.horizon_factors or any(not (isinstance(f, (int, float)) and f > 0)
+                                           for f in self.horizon_factors):
+            raise ValueError('horizon_factors must be positive multiples of the transient '
+                             f'(got {self.horizon_factors!r})')
         for name in ('step_scale', 'lyapunov_periods'):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -144,25 +153,28 @@ def members_of(case: Case, settings: Settings) -> list[Case]:
             for k in range(start, start + max(1, settings.members))]
 
 
-def run_members(cases: list[Case], settings: Settings) -> list[CaseRun]:
-    """``run_member`` of each case, on ``settings.workers`` processes."""
-    if not cases:
-        return []
+def run_members(cases: list[Case], settings: Settings,
+                meanwhile: Callable[[], object] | None = None) -> tuple[list[CaseRun], object]:
+    """``run_member`` of each case, on ``settings.workers`` processes, and ``meanwhile()``
+    in this process while they run (its result second; None without it)."""
     import concurrent.futures as cf
     import os
     workers = min(len(cases), settings.workers or os.cpu_count() or 1)
-    if workers == 1:
-        return [run_member((m, settings)) for m in cases]
+    if workers <= 1:
+        return [run_member((m, settings)) for m in cases], meanwhile and meanwhile()
+    # the members are submitted (the workers forked from a small parent) before this
+    # process runs ``meanwhile``, so no core waits while it does
     with cf.ProcessPoolExecutor(workers) as pool:
-        return list(pool.map(run_member, [(m, settings) for m in cases]))
+        futures = [pool.submit(run_member, (m, settings)) for m in cases]
+        here = meanwhile() if meanwhile is not None else None
+        return [f.result() for f in futures], here
 
 
 def run_case(fig: Figure, law: str, settings: Settings, out: pathlib.Path) -> Outcome:
     case = fig.base.with_(rocking_impact=law)
-    # the members first, from a small parent: forked workers carry its whole memory
     first, *others = members_of(case, settings)
-    rest = run_members(others, settings)
-    res, spec, run_ = case_run(first, settings)
+    rest, (res, spec, run_) = run_members(others, settings,
+                                          meanwhile=lambda: case_run(first, settings))
     run_.members = [run_] + rest
     T = case.period_tau
     png = plots.case_figure(res, spec, run_.section, run_.lyapunov,
@@ -197,4 +209,4 @@ def extend_outcome(o: Outcome, settings: Settings) -> None:
         return
     case = o.figure.base.with_(rocking_impact=o.law)
     more = replace(settings, member_start=settings.member_start + len(res.members))
-    res.members = list(res.members) + run_members(members_of(case, more), more)
+    res.members = list(res.members) + run_members(members_of(case, more), more)[0]
