@@ -199,3 +199,16 @@ def test_the_demo_forecasts_the_same_in_every_run_and_raises_no_forecast_alert(t
     assert len(runs[0]) >= 4
     assert runs[0] == runs[1]
     assert all('level REST' in line or 'level OVERTURNED' in line for line in runs[0])
+
+
+def test_forecast_fans_of_different_widths_share_one_array():
+    """Each forecast's bin width sets its fan's points; the npz holds them in one array,
+    NaN past a shorter fan's end (np.stack failed when two forecasts took other widths)."""
+    import numpy as np
+
+    from rocking_monitor.cli.forecast import _fans
+    a, b = np.ones((2, 3, 601)), np.full((2, 3, 600), 2.0)
+    out = _fans([a, b])
+    assert out.shape == (2, 2, 3, 601)
+    assert np.all(out[0] == 1.0) and np.all(out[1, :, :, :600] == 2.0)
+    assert np.all(np.isnan(out[1, :, :, 600]))

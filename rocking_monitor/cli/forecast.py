@@ -117,7 +117,8 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                  overturned_at_start=already,
                  actual=actual, validity=validity, bin_width=bin_width, horizon=horizon,
                  members=result.forecasts[0][1].members,
-                 fan=np.stack([fr.fan for _, fr in result.forecasts]),
+                 fan=_fans([fr.fan for _, fr in result.forecasts]),
+                 fan_dt=np.array([fr.fan_dt for _, fr in result.forecasts]),
                  events=np.array(['overturn', 'clearance', 'warning']))
         with open(out / 'forecast.csv', 'w', newline='') as f:
             # the csv module quotes what needs it: a validity reason holds commas
@@ -173,6 +174,15 @@ def plot_title(bag: str, at: float | None, period: float, horizon: float) -> str
     ``period`` [s]."""
     when = f'forecast at {at:g} s' if at is not None else f'forecast every {period:g} s'
     return f'{bag}: {when}, horizon {horizon:g} s'
+
+
+def _fans(fans: list[np.ndarray]) -> np.ndarray:
+    """The forecasts' fans (members, objects, points) in one array, NaN past a fan's end
+    (each forecast's bin width sets its points: ``fan_dt`` apart, per forecast)."""
+    out = np.full((len(fans), *fans[0].shape[:2], max(f.shape[2] for f in fans)), math.nan)
+    for j, f in enumerate(fans):
+        out[j, :, :, :f.shape[2]] = f
+    return out
 
 
 def add_forecast_parser(sub) -> None:

@@ -315,7 +315,8 @@ def forecast_settings(node: dict) -> tuple[ForecastSettings, ForecastAlertSettin
             ForecastAlertSettings(node['forecast_alert_probability'],
                                   node['forecast_critical_probability']))
     except ValueError as err:
-        raise ConfigError(str(err).replace('forecast ', 'parameter forecast_', 1)) from None
+        raise ConfigError(str(err).replace('forecast ', 'parameter forecast_', 1)
+                          .replace(' dt_min ', ' forecast_dt_min ')) from None
 
 
 def alert_settings(node: dict) -> AlertSettings:

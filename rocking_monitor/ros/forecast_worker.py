@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import threading
 import time
 
 from rocking_monitor.core.forecast import ForecastJob, ForecastResult
@@ -91,6 +92,7 @@ class ForecastWorker:
         self.threads = threads or default_threads()
         self._proc = None
         self._conn = None
+        self._sender: threading.Thread | None = None
         self.busy = False
         self.restarts = 0  #: times the process had to be started again
         self.error: str | None = None
@@ -119,14 +121,29 @@ class ForecastWorker:
                 self.restarts += 1
                 self._conn.close()
             self._start()
-        self._conn.send(job)
+        # a job (the window's fine bins, about 1 MB) is more than the pipe's buffer: sent from
+        # the caller, the deck callback would wait for the idle-priority process to read it
         self.busy = True
+        self._sender = threading.Thread(target=self._send, args=(self._conn, job), daemon=True,
+                                        name='rocking_monitor forecast send')
+        self._sender.start()
         return True
+
+    def _send(self, conn, job: ForecastJob) -> None:
+        try:
+            conn.send(job)
+        except (OSError, ValueError):
+            pass  # the process died: poll() sees it and says so
 
     def poll(self) -> ForecastResult | None:
         """The finished result, if any (errors go to :attr:`error`)."""
         if not self.busy:
             return None
+        if self._sender is not None and self._sender.is_alive():
+            if not self._proc.is_alive():
+                self._sender.join(timeout=1.0)
+            else:
+                return None
         try:
             if not self._conn.poll():
                 if not self._proc.is_alive():
@@ -152,6 +169,8 @@ class ForecastWorker:
     def close(self) -> None:
         if self._proc is None:
             return
+        if self._sender is not None:
+            self._sender.join(timeout=2.0)
         try:
             self._conn.send(None)
         except (OSError, ValueError):

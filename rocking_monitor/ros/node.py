@@ -216,8 +216,10 @@ class RockingMonitorNode(Node):
         self.create_timer(0.2, self._poll_forecast)
 
     def _start_forecast(self, sec: int, nsec: int) -> None:
-        """From the deck callback, when a forecast is due: hand it to the worker."""
-        if self.forecast_worker.submit(self.forecaster.job((sec, nsec))):
+        """From the deck callback, when a forecast is due: hand it to the worker (the job is
+        taken only when the worker is free to take it)."""
+        if not self.forecast_worker.busy and \
+                self.forecast_worker.submit(self.forecaster.job((sec, nsec))):
             self._forecast_rows = self.monitor.status.copy()
         else:
             self.forecast_stats['skipped_busy'] += 1

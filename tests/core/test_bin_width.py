@@ -13,16 +13,18 @@ SETTINGS = forecast.ForecastSettings(window=60.0, min_window=30.0, max_order=4)
 
 def _direct_bins(t, x, origin, dt, window):
     """Bins of width ``dt`` straight from the samples (numpy, not the ring): the complete
-    bins of the last ``window`` seconds before the open one, means and within variance."""
+    bins of the last ``window`` seconds before the open one, means, within-bin variance
+    (mean square about the bin's mean) and counts."""
     k = np.floor((t - origin) / dt).astype(int)
     last = k[-1] - 1  # the newest bin is still open
     first = max(k[0], last - int(round(window / dt)) + 1)
-    means, within = [], []
+    means, within, counts = [], [], []
     for j in range(first, last + 1):
         xs = x[k == j]
         means.append(xs.mean(axis=0))
         within.append(xs.var(axis=0).sum())
-    return np.array(means), np.array(within), origin + (last + 0.5) * dt
+        counts.append(len(xs))
+    return np.array(means), np.array(within), origin + (last + 0.5) * dt, np.array(counts)
 
 
 def _fed(t, x, settings=SETTINGS):
@@ -39,12 +41,14 @@ def test_bins_of_every_width_are_the_sample_means_of_their_span():
     assert fine.dt == 0.05
     for factor in win.width_factors(SETTINGS):
         got = fine.at(factor, SETTINGS.window)
-        means, within, t_last = _direct_bins(t, x, t[0], factor * 0.05, SETTINGS.window)
+        means, within, t_last, counts = _direct_bins(t, x, t[0], factor * 0.05,
+                                                     SETTINGS.window)
         assert not got.gaps
         assert got.means.shape == means.shape  # the window's 60 s, complete bins only
         np.testing.assert_allclose(got.means, means, rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(got.within, within, rtol=1e-7)
         assert got.t_last == pytest.approx(t_last, abs=1e-9)
+        np.testing.assert_array_equal(got.count, counts)
         assert got.seconds == pytest.approx(60.0)
 
 
@@ -58,12 +62,17 @@ def test_width_ladder_runs_from_the_coarsest_to_dt_min():
 def test_settings_refuse_a_width_that_is_not_a_multiple_and_take_dt_when_finer():
     with pytest.raises(ValueError, match='whole multiple of dt_min'):
         forecast.ForecastSettings(dt=0.12, dt_min=0.05)
-    assert forecast.ForecastSettings(dt=0.02).dt_min == 0.02
+    fine = forecast.ForecastSettings(dt=0.02, min_window=200.0)
+    assert fine.finest == 0.02 and win.width_factors(fine) == [1]
+    import dataclasses
+    assert dataclasses.replace(fine, dt=0.25).finest == 0.05  # dt_min itself is kept
 
 
 def _within_and_total(t, x, dt):
-    means, within, _ = _direct_bins(t, x, t[0], dt, SETTINGS.window)
-    return within.mean(), means.var(axis=0).sum() + within.mean()
+    """The mean unbiased within-bin variance and the total, from the samples directly."""
+    means, within, _, counts = _direct_bins(t, x, t[0], dt, SETTINGS.window)
+    unbiased = np.mean(within * counts / (counts - 1.0))
+    return unbiased, means.var(axis=0).sum() + unbiased
 
 
 def _rule(t, x, widths=(0.25, 0.1, 0.05)):
@@ -118,3 +127,33 @@ def test_a_gap_in_the_input_cuts_every_width_at_the_same_place():
         b = fine.at(factor, SETTINGS.window)
         assert b.gaps
         assert b.seconds == pytest.approx(90.0 - 53.0, abs=2 * factor * 0.05)
+
+
+def test_sensor_noise_at_a_modest_rate_does_not_read_as_fast_motion():
+    """At 100 Hz a 0.25 s bin holds 25 samples and a 0.05 s one 5: their biased variances
+    hold white noise as sigma^2 (1 - 1/n), more in the wider bins, which read as motion
+    they miss (0.05 s bins were taken for a slow sea). The unbiased ones hold sigma^2 in
+    both: the coarsest width is taken."""
+    rng = np.random.default_rng(11)
+    t = np.arange(0.0, 90.0, 0.01) + 0.003
+    sea = 0.3 * np.sin(2 * np.pi / 9.0 * t)
+    x = np.column_stack([sea, 0.5 * sea, 0.2 * sea]) + 0.1 * rng.normal(size=(t.size, 3))
+    chosen = win.choose_bins(_fed(t, x).fine(), SETTINGS)
+    assert chosen.dt == pytest.approx(0.25)
+    assert chosen.dt == pytest.approx(_rule(t, x))
+
+
+def test_a_gap_only_the_finer_bins_see_keeps_the_coarse_width():
+    """One empty 0.05 s bin (a 60 ms dropout) inside a 0.25 s bin: the coarse bins have no
+    gap, so a finer width that would cut the window there is not taken."""
+    t = np.arange(0.0, 90.0, 0.01) + 0.003
+    t = t[(t < 70.045) | (t > 70.11)]
+    x = np.column_stack([np.sin(2 * np.pi * 0.1 * t) + np.sin(2 * np.pi * 3.0 * t),
+                         0 * t, 0 * t])
+    fine = _fed(t, x).fine()
+    assert fine.at(1, SETTINGS.window).gaps and not fine.at(2, SETTINGS.window).gaps
+    chosen = win.choose_bins(fine, SETTINGS)
+    # the 3 Hz line wants 0.05 s bins; the finest width without that gap is taken
+    assert chosen.dt == pytest.approx(0.1)
+    assert not chosen.gaps and chosen.seconds == pytest.approx(60.0)
+

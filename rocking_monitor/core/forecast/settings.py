@@ -32,6 +32,11 @@ class ForecastSettings:
     # window's estimate (see level_scales); False uses the plug-in estimate
     level_uncertainty: bool = True
 
+    @property
+    def finest(self) -> float:
+        """[s] the finest bin width: ``dt_min``, or ``dt`` where that is finer."""
+        return min(self.dt_min, self.dt)
+
     def __post_init__(self) -> None:
         def positive(name: str, high: float) -> None:
             v = getattr(self, name)
@@ -42,10 +47,8 @@ class ForecastSettings:
                            ('dt_min', 10.0),
                            ('step_tau', 0.05), ('fan_dt', 3600.0)):
             positive(name, high)
-        if self.dt < self.dt_min:
-            object.__setattr__(self, 'dt_min', self.dt)
-        ratio = self.dt / self.dt_min
-        if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+        ratio = self.dt / self.finest
+        if abs(ratio - round(ratio)) > 1e-9 * ratio:
             raise ValueError(f'forecast dt ({self.dt:g} s) must be a whole multiple of dt_min '
                              f'({self.dt_min:g} s): the bins of every width are sums of '
                              'dt_min bins')

@@ -16,7 +16,8 @@ from rocking_monitor.core.kernels import ensemble as e
 # then the members' excitation lacks at most 1 % of its standard deviation, which moves a
 # probability steep in the sea level (d ln P / d ln s about 10 near a threshold) by about 10 %
 # of itself, within the sea interval's usual width. Measured against the finest width, not
-# against zero: white sensor noise sits inside bins of every width, and finer bins would
+# against zero: white sensor noise sits inside bins of every width (the unbiased within-bin
+# variance, which this rule reads, holds it as sigma^2 at any width), and finer bins would
 # only cost time without holding more of it.
 HOLD_FRACTION = 0.02
 HOLD_FLOOR = 0.05  # [m/s^2] a within-bin std below this (0.005 g) cannot matter
@@ -28,9 +29,11 @@ class WindowBins:
 
     dt: float               # [s] bin width
     means: np.ndarray       # (N, q) bin means
-    within: np.ndarray      # (N,) within-bin variance summed over channels
+    within: np.ndarray      # (N,) within-bin variance summed over channels: the mean square
+    #                         of the samples about their bin's mean (what the bins miss of them)
     gaps: bool              # a bin with no sample cut the window short
     t_last: float           # [s] centre of the newest bin (stamp)
+    count: np.ndarray       # (N,) samples per bin
 
     @property
     def seconds(self) -> float:
@@ -55,7 +58,7 @@ class FineBins:
         means = rows[:, :q] / count[:, None]
         within = np.maximum(rows[:, q:2 * q] / count[:, None] - means * means, 0.0).sum(axis=1)
         t_last = self.origin + (hi / factor - 0.5) * factor * self.dt
-        return WindowBins(factor * self.dt, means, within, gaps, t_last)
+        return WindowBins(factor * self.dt, means, within, gaps, t_last, count)
 
 
 def _grouped(rows: np.ndarray, first_index: int, factor: int, fine_window: float
@@ -81,7 +84,7 @@ def _grouped(rows: np.ndarray, first_index: int, factor: int, fine_window: float
 def width_factors(s: ForecastSettings) -> list[int]:
     """The widths a forecast may take, in multiples of ``dt_min``, coarsest first: 1, 2, 5,
     10, 20, 50, ... below ``dt / dt_min``, and that."""
-    top = int(round(s.dt / s.dt_min))
+    top = int(round(s.dt / s.finest))
     ladder = {top}
     k = 1
     while k < top:
@@ -91,7 +94,13 @@ def width_factors(s: ForecastSettings) -> list[int]:
 
 
 def _within(b: WindowBins) -> float:
-    return float(b.within.mean()) if b.within.size else 0.0
+    """The mean unbiased within-bin variance (n / (n - 1); 0 for one sample): the mean
+    square about the bin's mean holds white noise as sigma^2 (1 - 1/n), more in wider bins,
+    which would read as motion the wider bins miss; this holds it as sigma^2 at any width."""
+    if not b.within.size:
+        return 0.0
+    n = b.count
+    return float(np.mean(np.where(n > 1.0, b.within * n / np.maximum(n - 1.0, 1.0), 0.0)))
 
 
 def holds_motion(b: WindowBins, finest: WindowBins) -> bool:
@@ -105,14 +114,15 @@ def choose_bins(fine: FineBins, s: ForecastSettings) -> WindowBins:
     """The bins a forecast is fitted to: the coarsest width of :func:`width_factors` that
     holds the input's motion as well as the finest width does (:func:`holds_motion`), among
     the widths whose window is as long as the coarsest's (an input slower than a width leaves
-    its bins empty: gaps of that width, not of the input). Coarser bins are cheaper: fewer
+    its bins empty: gaps of that width, not of the input; a width with a gap the coarsest
+    does not see is not taken either). Coarser bins are cheaper: fewer
     input points per member and a longer reach per order of the deck model. What even the
     finest bins miss, the validity check flags (HIGH_FREQUENCY)."""
     factors = width_factors(s)
     usable = [fine.at(factors[0], s.window)]
     for f in factors[1:]:
         b = fine.at(f, s.window)
-        if b.seconds < usable[0].seconds - usable[0].dt:
+        if b.seconds < usable[0].seconds - usable[0].dt or (b.gaps and not usable[0].gaps):
             break
         usable.append(b)
     return next(b for b in usable if holds_motion(b, usable[-1]))
@@ -124,7 +134,7 @@ class DeckWindow:
 
     def __init__(self, settings: ForecastSettings, channels: int) -> None:
         self.settings = settings
-        self.dt = settings.dt_min
+        self.dt = settings.finest
         self.channels = channels
         top = width_factors(settings)[0]
         rows = int(math.ceil(settings.window / self.dt)) + 2 * top + 2
