@@ -327,6 +327,21 @@ def model_cost(n_obj: int, rate: int, extra: dict | None = None) -> float:
     return (time.perf_counter() - start) / (t.size * n_obj) * 1e6
 
 
+LEVELS = ('OK', 'WARN', 'ERROR', 'STALE')
+
+
+def delivery_cells(r: dict) -> str:
+    """The columns every table shares: inputs sent, arrived, dropped; p50 / p99 / max ms."""
+    p50, p99, mx = r['lat']
+    return (f'{r["sent"]:6d} {r["arrived"]:6d} {r["sent"] - r["arrived"]:5d} '
+            f'{p50:7.2f} {p99:7.2f} {mx:7.2f}')
+
+
+def print_worst_diagnostics(r: dict) -> None:
+    if r['node_level'] != 0:
+        print(f'      worst /diagnostics during the run: {r["node_message"]}')
+
+
 LEVER_CASES = ((100, 200), (10, 1000))
 
 
@@ -346,13 +361,9 @@ def lever_main(cases=LEVER_CASES) -> None:
                                                                       'rotation_filter': 0.0}
                 model = model_cost(n_obj, rate, extra)
                 r = measure(folder, n_obj, rate, False, extra)
-                p50, p99, mx = r['lat']
-                print(f'{n_obj:7d} {rate:5d} {layout:>8} {r["sent"]:6d} {r["arrived"]:6d} '
-                      f'{r["sent"] - r["arrived"]:5d} {p50:7.2f} {p99:7.2f} {mx:7.2f} '
-                      f'{r["cpu"]:6.1f} {model:11.2f} '
-                      f'{("OK", "WARN", "ERROR", "STALE")[r["node_level"]]:>4}', flush=True)
-                if r['node_level'] != 0:
-                    print(f'      worst /diagnostics during the run: {r["node_message"]}')
+                print(f'{n_obj:7d} {rate:5d} {layout:>8} {delivery_cells(r)} '
+                      f'{r["cpu"]:6.1f} {model:11.2f} {LEVELS[r["node_level"]]:>4}', flush=True)
+                print_worst_diagnostics(r)
 
 
 DECK_CASES = ((10, 1000), (100, 200))
@@ -403,13 +414,10 @@ def deck_main(cases=DECK_CASES, modes=('plain', 'rec', 'rec+fc')) -> None:
                     if imu != r['processed'] or arr != imu:
                         bag += ' !'
                     shutil.rmtree(folder / f'rec_{n_obj}_{rate}')
-                p50, p99, mx = r['lat']
-                print(f'{n_obj:7d} {rate:5d} {mode:>7} {r["sent"]:6d} {r["arrived"]:6d} '
-                      f'{r["sent"] - r["arrived"]:5d} {p50:7.2f} {p99:7.2f} {mx:7.2f} '
+                print(f'{n_obj:7d} {rate:5d} {mode:>7} {delivery_cells(r)} '
                       f'{r["cpu"]:6.1f} {r["helpers_cpu"]:6.1f} {r["node_p99"]:6.2f} {bag:>19} '
-                      f'{("OK", "WARN", "ERROR", "STALE")[r["node_level"]]:>4}', flush=True)
-                if r['node_level'] != 0:
-                    print(f'      worst /diagnostics during the run: {r["node_message"]}')
+                      f'{LEVELS[r["node_level"]]:>4}', flush=True)
+                print_worst_diagnostics(r)
 
 
 def main(objects=OBJECTS, rates=RATES, records=(False, True)) -> None:
@@ -430,17 +438,13 @@ def main(objects=OBJECTS, rates=RATES, records=(False, True)) -> None:
                 for record in records:
                     r = measure(folder, n_obj, rate, record)
                     per = r['cpu'] / 100.0 / (rate * n_obj) * 1e6
-                    p50, p99, mx = r['lat']
                     print(f'{n_obj:7d} {rate:5d} {"yes" if record else "no":>4} '
-                          f'{publish_every(rate, n_obj):5d} {r["sent"]:6d} {r["arrived"]:6d} '
-                          f'{r["sent"] - r["arrived"]:5d} {p50:7.2f} {p99:7.2f} {mx:7.2f} '
+                          f'{publish_every(rate, n_obj):5d} {delivery_cells(r)} '
                           f'{r["lat_states"]:7.2f} {r["states"]:>5d}/{r["expected_states"]:<6d} '
                           f'{r["cpu"]:6.1f} {r["rss"]:7.1f} {per:10.2f} {model:11.2f} '
                           f'{r["node_p99"]:6.2f} {r["node_max"]:6.2f} '
-                          f'{("OK", "WARN", "ERROR", "STALE")[r["node_level"]]:>4}',
-                          flush=True)
-                    if r['node_level'] != 0:
-                        print(f'      worst /diagnostics during the run: {r["node_message"]}')
+                          f'{LEVELS[r["node_level"]]:>4}', flush=True)
+                    print_worst_diagnostics(r)
 
 
 if __name__ == '__main__':
