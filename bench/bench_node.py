@@ -328,6 +328,8 @@ def model_cost(n_obj: int, rate: int, extra: dict | None = None) -> float:
 
 
 LEVELS = ('OK', 'WARN', 'ERROR', 'STALE')
+DELIVERY_HEAD = (f'{"sent":>6} {"got":>6} {"drop":>5} {"p50 ms":>7} {"p99 ms":>7} '
+                 f'{"max ms":>7}')
 
 
 def delivery_cells(r: dict) -> str:
@@ -350,8 +352,8 @@ def lever_main(cases=LEVER_CASES) -> None:
     every object at the IMU, in the same run."""
     print('lever arms: every object at its own position (gyro transfer) against all at the '
           'IMU; no recording')
-    print(f'{"objects":>7} {"Hz":>5} {"layout":>8} {"sent":>6} {"got":>6} {"drop":>5} '
-          f'{"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} {"CPU %":>6} {"model us/os":>11} '
+    print(f'{"objects":>7} {"Hz":>5} {"layout":>8} {DELIVERY_HEAD} '
+          f'{"CPU %":>6} {"model us/os":>11} '
           f'{"diag":>4}')
     with tempfile.TemporaryDirectory() as tmp:
         folder = pathlib.Path(tmp)
@@ -396,8 +398,8 @@ def deck_main(cases=DECK_CASES, modes=('plain', 'rec', 'rec+fc')) -> None:
           'latency input publish -> ~/state_array in another process; CPU: the node, '
           '"help": its writer and forecast processes (% of one core); "bag": inputs and '
           'state arrays in the recording (rosbags) of the inputs the node processed')
-    print(f'{"objects":>7} {"Hz":>5} {"case":>7} {"sent":>6} {"got":>6} {"drop":>5} '
-          f'{"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} {"CPU %":>6} {"help %":>6} '
+    print(f'{"objects":>7} {"Hz":>5} {"case":>7} {DELIVERY_HEAD} '
+          f'{"CPU %":>6} {"help %":>6} '
           f'{"cb p99":>6} {"bag":>19} {"diag":>4}')
     with tempfile.TemporaryDirectory() as tmp:
         folder = pathlib.Path(tmp)
@@ -425,8 +427,7 @@ def main(objects=OBJECTS, rates=RATES, records=(False, True)) -> None:
           f'arrival in another process, after the first {WARM_UP:g} s; "st p99": the last '
           'object\'s ~/states message of a sample; "cb": the node\'s own callback time; '
           '"node us/os": node CPU per object-sample, "model us/os": the model alone')
-    head = (f'{"objects":>7} {"Hz":>5} {"rec":>4} {"every":>5} {"sent":>6} {"got":>6} '
-            f'{"drop":>5} {"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} {"st p99":>7} '
+    head = (f'{"objects":>7} {"Hz":>5} {"rec":>4} {"every":>5} {DELIVERY_HEAD} {"st p99":>7} '
             f'{"states":>12} {"CPU %":>6} {"RSS MiB":>7} {"node us/os":>10} '
             f'{"model us/os":>11} {"cb p99":>6} {"cb max":>6} {"diag":>4}')
     print(head)
