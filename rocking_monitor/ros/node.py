@@ -566,6 +566,7 @@ def main(args: list[str] | None = None) -> int:
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
+    from rocking_monitor.ros.deck_loop import DeckLoop
     from rocking_monitor.ros.params_file import check_ros_args
     previous = stop_signals.install()
     stop = stop_signals.REQUESTED
@@ -593,8 +594,9 @@ def main(args: list[str] | None = None) -> int:
             # third of a core in hand-overs; bench/bench_node.py)
             gc.freeze()
             sys.setswitchinterval(0.001)
+            loop = DeckLoop(executor, lambda: node.sub)
             while not stop:
-                executor.spin_once(timeout_sec=0.1)
+                loop.spin_once(timeout_sec=0.1)
             node.stop_input()
             executor.shutdown(timeout_sec=1.0)
         except table.ConfigError as err:

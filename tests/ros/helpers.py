@@ -13,6 +13,7 @@ from sensor_msgs.msg import Imu
 
 from rocking_monitor.core import Block, Harmonic
 from rocking_monitor.ros.convert import seconds_to_stamp, stamp_to_seconds
+from rocking_monitor.ros.deck_loop import DeckLoop
 from rocking_monitor.ros.node import RockingMonitorNode
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -40,13 +41,18 @@ class Harness:
         self.ex = SingleThreadedExecutor()
         self.ex.add_node(self.node)
         self.ex.add_node(self.peer)
+        # the loop the node's main spins (the deck samples taken apart from the executor);
+        # the executor's turn every 1 ms, not 10: the peer, a test's reader of every state,
+        # is on this executor and takes one message per subscription per turn, so at the
+        # 10 ms of a node it would lag the states publisher's 100 per object (and lose them)
+        self.loop = DeckLoop(self.ex, lambda: self.node.sub, service_period=0.001)
         self.spin_until(lambda: self.pub.get_subscription_count() > 0 and
                         self.node.state_pub.get_subscription_count() > 0)
 
     def spin_until(self, done, timeout=10.0):
         end = time.monotonic() + timeout
         while not done() and time.monotonic() < end:
-            self.ex.spin_once(timeout_sec=0.01)
+            self.loop.spin_once(timeout_sec=0.01)
         return done()
 
     def send(self, t, f, w=(0.0, 0.0, 0.0)):
