@@ -5,7 +5,8 @@
   stamped by the wall clock when it is sent; its index is its sequence number, kept with its
   stamp, and the states carry the stamp back;
 * a listener (``bench_node.py listen``): ``~/state_array`` and ``~/states``, serialized, the
-  arrival time of each.
+  arrival time of each, taken straight from rcl as the node takes its deck (rclpy's
+  executor turn per message cost this measuring process a third of a core).
 
 For 1, 10 and 100 objects at 100, 200 and 1000 Hz, with and without recording, on the
 settings the README recommends (``publish_every`` keeping ``~/states`` at most 1000
@@ -136,7 +137,6 @@ def run_listener(seconds: float, out: str) -> None:
 
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
-    from rclpy.executors import SingleThreadedExecutor
     from rocking_monitor_msgs.msg import RockingState, RockingStateArray
     rclpy.init()
     node = rclpy.create_node('bench_listener')
@@ -147,25 +147,42 @@ def run_listener(seconds: float, out: str) -> None:
         return (int.from_bytes(data[4:8], 'little', signed=True) * 1_000_000_000
                 + int.from_bytes(data[8:12], 'little'))
 
-    node.create_subscription(RockingStateArray, '/rocking_monitor/state_array',
-                             lambda d: arrays.append((stamp(d), time.time_ns())), 1000,
-                             raw=True)
-    node.create_subscription(RockingState, '/rocking_monitor/states',
-                             lambda d: states.append((stamp(d), time.time_ns())), 10000,
-                             raw=True)
+    array_sub = node.create_subscription(RockingStateArray, '/rocking_monitor/state_array',
+                                         lambda d: None, 1000, raw=True)
+    state_sub = node.create_subscription(RockingState, '/rocking_monitor/states',
+                                         lambda d: None, 10000, raw=True)
     diags: list[tuple[int, bytes]] = []  # kept serialized: decoding them would stall us
-    node.create_subscription(DiagnosticArray, '/diagnostics',
-                             lambda d: diags.append((time.time_ns(), d)), 10, raw=True)
-    ex = SingleThreadedExecutor()
-    ex.add_node(node)
+    diag_sub = node.create_subscription(DiagnosticArray, '/diagnostics', lambda d: None, 10,
+                                        raw=True)
+    # taken straight from rcl, as the node takes its deck (ros/deck_loop.py): the executor's
+    # turn per message cost this measuring process a third of a core, on a 2-core machine
+    # whose other core the node needs
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+    wait_set = _rclpy.WaitSet(3, 0, 0, 0, 0, 0, node.context.handle)
+    taking = ((array_sub, lambda d: arrays.append((stamp(d), time.time_ns()))),
+              (state_sub, lambda d: states.append((stamp(d), time.time_ns()))),
+              (diag_sub, lambda d: diags.append((time.time_ns(), d))))
+
+    def spin_once(timeout: float) -> None:
+        wait_set.clear_entities()
+        for sub, _ in taking:
+            wait_set.add_subscription(sub.handle)
+        wait_set.wait(int(timeout * 1e9))
+        for sub, keep in taking:
+            for _ in range(10000):
+                taken = sub.handle.take_message(sub.msg_type, True)
+                if taken is None:
+                    break
+                keep(taken[0])
+
     gc.freeze()  # as the node does: no full collections of the start-up heap mid-run
     end = time.monotonic() + 60
     while time.monotonic() < end and not node.count_publishers('/rocking_monitor/state_array'):
-        ex.spin_once(timeout_sec=0.05)
+        spin_once(0.05)
     print('ready', flush=True)
     end = time.monotonic() + seconds
     while time.monotonic() < end:
-        ex.spin_once(timeout_sec=0.05)
+        spin_once(0.05)
     # the worst input status while the deck was publishing, and the last one then
     diag: dict[str, str] = {}
     last_processed = -1

@@ -455,9 +455,15 @@ class Monitor:
     @property
     def statuses(self) -> list[ObjectStatus]:
         """Each object's status after the last accepted sample (empty before the first)."""
+        return self.statuses_of(0, len(self.objects))
+
+    def statuses_of(self, start: int, stop: int) -> list[ObjectStatus]:
+        """The statuses of objects ``start`` to ``stop - 1`` after the last accepted sample
+        (empty before the first)."""
         if self.t is None:
             return []
-        return [object_status(obj, row) for obj, row in zip(self.objects, self._status)]
+        return [object_status(obj, row) for obj, row in zip(self.objects[start:stop],
+                                                             self._status[start:stop])]
 
 
 def object_status(obj: MonitoredObject, row: np.ndarray) -> ObjectStatus:

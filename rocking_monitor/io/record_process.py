@@ -1,6 +1,7 @@
 """The live recording in a process of its own, so writing the bag never holds the deck
 callback: not through the GIL (the MCAP writer builds chunks, CRCs and indexes in Python),
-and hardly through the CPU (the writer runs at nice 10).
+and hardly through the CPU (the writer runs at nice 10, on every core but the first:
+io/background.py).
 
 The node's callback only appends its messages to a queue; a sender thread hands what
 gathered every ``period`` to the writer process in one pickled batch (C code, the GIL
@@ -24,6 +25,7 @@ import threading
 import time
 from collections import deque
 
+from rocking_monitor.io.background import keep_off_first_core
 from rocking_monitor.io.mcap_record import RELIABLE_QOS, Recorder
 
 NICE = 10
@@ -41,6 +43,7 @@ def _serve(conn, status, args: tuple, kwargs: dict) -> None:
     import signal
     # a terminal's Ctrl-C reaches the whole process group: the node closes this process
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    keep_off_first_core()
     try:
         os.nice(NICE)
     except OSError:

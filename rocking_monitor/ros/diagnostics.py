@@ -93,6 +93,10 @@ class InputHealth:
         if lag is not None:
             self._lags.append((time.monotonic(), lag))
 
+    def recent_rate(self) -> float:
+        """Accepted samples per second [Hz] since the last :meth:`status`."""
+        return self._window_accepted / max(time.monotonic() - self._window_start, 1e-9)
+
     # --- judged when due -------------------------------------------------------------------
     def _lag_figures(self, now: float) -> tuple[float, float]:
         """The latest stamp lag and its growth over the last LAG_WINDOW [s]."""

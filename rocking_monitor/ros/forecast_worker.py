@@ -1,7 +1,7 @@
 """The forecast's own process, so an update (seconds of compiled work) never holds the deck
 callback: not through the GIL, and not through the CPU either, since the process runs under
 Linux's SCHED_IDLE policy (only on CPU time nothing else wants; nice 19 where that policy is
-not available) with threads for every core but one.
+not available), on every core but the first (io/background.py) with a thread for each.
 
 The node hands it a :class:`core.forecast.ForecastJob` when one is due and it is idle, and
 picks the :class:`core.forecast.ForecastResult` up from a timer. The result is the same as a
@@ -16,6 +16,7 @@ import threading
 import time
 
 from rocking_monitor.core.forecast import ForecastJob, ForecastResult
+from rocking_monitor.io.background import keep_off_first_core, threads_of_this_process
 
 NICE = 19
 
@@ -30,10 +31,11 @@ def default_threads() -> int:
 
 
 def _lowest_priority() -> None:
-    """SCHED_IDLE for this process and the threads it starts (bench_forecast: with nice 10
+    """SCHED_IDLE for this process's threads and those it starts (bench_forecast: with nice 10
     the node's callback p99 went from 1.3 to 5.3 ms while an update ran; see there)."""
     try:
-        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+        for tid in threads_of_this_process():
+            os.sched_setscheduler(tid, os.SCHED_IDLE, os.sched_param(0))
         return
     except (AttributeError, OSError):
         pass
@@ -63,6 +65,7 @@ def _serve(conn, threads: int) -> None:
     # a terminal's Ctrl-C reaches the whole process group: the node ends this process
     # itself (None, or terminate), so the worker must not die mid-job with a traceback
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    keep_off_first_core()  # before numba starts its threads: they keep to the same cores
     _lowest_priority()
     import numba
 

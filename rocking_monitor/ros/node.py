@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Iterator
 
 import numpy as np
 import rclpy
@@ -77,6 +78,8 @@ from rocking_monitor.ros.markers import LayoutMarkers
 
 RCLError = _rclpy.RCLError  # what a publish raises once the context has been shut down
 InvalidHandle = _rclpy.InvalidHandle
+DIAG_CHUNK = 10  # objects' statuses built per deck sample while a diagnostics message is due
+DIAG_SPREAD = 0.1  # [s] the longest a message may take to build a part per sample
 
 
 class RockingMonitorNode(Node):
@@ -89,6 +92,7 @@ class RockingMonitorNode(Node):
         self.sub = None
         self.forecast_worker: ForecastWorker | None = None
         self._stopping = False  # set by stop_input: no callback publishes after it
+        self._diag_build: Iterator[DiagnosticArray | None] | None = None  # a message due
         super().__init__(table.NODE_NAME, **kwargs)
         # what the params file and the command line set for this node, before any default:
         # a typo there would otherwise be ignored silently
@@ -307,6 +311,8 @@ class RockingMonitorNode(Node):
             return
         try:
             self._take_deck(data, info)
+            if self._diag_build is not None:  # after the sample's outputs, rejected or not
+                self._step_diagnostics()
         except (RCLError, InvalidHandle):
             if self.context.ok():
                 raise
@@ -492,6 +498,13 @@ class RockingMonitorNode(Node):
 
     def diagnostics(self) -> DiagnosticArray:
         """The current diagnostics (also published every ``diagnostics_period``)."""
+        *_, arr = self._diagnostics_in_parts()
+        return arr
+
+    def _diagnostics_in_parts(self) -> Iterator[DiagnosticArray | None]:
+        """The diagnostics message, built in parts: None after the input's status and after
+        each :data:`DIAG_CHUNK` objects' statuses (each object's as it stands when its part
+        is built), then the message."""
         recording = 'off' if not self.node_cfg['record_path'] else (
             self.node_cfg['record_path'] if self._recording() else self.recorder.error)
         arr = DiagnosticArray()
@@ -501,20 +514,44 @@ class RockingMonitorNode(Node):
             self.node_cfg, self.monitor.counters, self.input_check.problem, self.resolved_input,
             recording, None if self.recorder is None else self.recorder.error,
             rotation=None if check is None else (check.problem, check.note)))
-        levels = self.rules.levels
-        for s, level in zip(self.monitor.statuses, levels):
-            arr.status.append(diagnostics.object_status(s, int(level)))
+        for start in range(0, len(self.monitor.objects), DIAG_CHUNK):
+            yield None
+            levels = self.rules.levels[start:start + DIAG_CHUNK]
+            for s, level in zip(self.monitor.statuses_of(start, start + DIAG_CHUNK), levels):
+                arr.status.append(diagnostics.object_status(s, int(level)))
         if self.forecaster is not None:
             arr.status.append(diagnostics.forecast_status(
                 self.forecast_stats, self.forecast_worker, self.forecaster,
                 self.forecast_settings, self.monitor.t))
-        return arr
+        yield arr
 
     def _publish_diagnostics(self) -> None:
+        """The diagnostics tick. With many objects and a fast deck the message is built a
+        part per deck sample (the input's status now, then :data:`DIAG_CHUNK` objects after
+        each sample), so no sample waits for the whole of it (100 objects: 3-4 ms at once,
+        a p99 to beat at 200 Hz); otherwise at once. A message the deck leaves unfinished
+        (it stopped) goes out at the next tick, before that tick's."""
         if self._stopping:
             return
-        self.diag_pub.publish(self.diagnostics())
-        self._publish_markers()
+        self._finish_diagnostics()  # the last tick's, if the deck stopped in its middle
+        parts = -(-len(self.monitor.objects) // DIAG_CHUNK)
+        fast = parts >= 2 and self.health.recent_rate() * DIAG_SPREAD >= parts
+        self._diag_build = self._diagnostics_in_parts()
+        self._step_diagnostics()  # the input's status (which starts its next rate window)
+        if not fast:
+            self._finish_diagnostics()
+
+    def _step_diagnostics(self) -> None:
+        """Build the next part of a due diagnostics message; publish it once whole."""
+        arr = next(self._diag_build)
+        if arr is not None:
+            self._diag_build = None
+            self.diag_pub.publish(arr)
+            self._publish_markers()
+
+    def _finish_diagnostics(self) -> None:
+        while self._diag_build is not None:
+            self._step_diagnostics()
 
     def _publish_markers(self) -> None:
         """``~/markers`` when the layout or an annunciated level changed since the last
