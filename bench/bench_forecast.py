@@ -100,6 +100,61 @@ def part1(cases) -> None:
               f'{max(o.p_overturn for o in result.objects):15.3f}', flush=True)
 
 
+def identical_outcomes(n: int = 100, futures: int = 3, horizon: float = 600.0) -> None:
+    """The members' outcomes against the monitor's own step on the same samples (as
+    tests/core/test_forecast_members.py does): ``n`` objects, ``futures`` deck futures of
+    ``horizon`` [s] at 20 Hz, each run by the members' kernel from the monitor's state and by
+    a twin monitor on the members' model step; the states compared bit for bit."""
+    import copy
+
+    from rocking_monitor.core import layout as lay
+    from rocking_monitor.core.monitor import MonitorSettings
+    compared = [lay.S_T, lay.S_THETA, lay.S_OMEGA, lay.S_U, lay.S_V, lay.S_MODE, lay.S_SIGMA,
+                lay.S_NU, lay.S_IMPACTS, lay.S_FLAGS]
+    g = 9.80665
+    sea = dataclasses.replace(cal.standard_sea(2.2), seed=11)
+    past = deck_motion(sea, 600.0, 20.0)
+    mon = Monitor(objects(n), MonitorSettings(gravity_included=False))
+    mon.process_batch(past.t, past.f[:, 0], past.f[:, 1], past.f[:, 2] - g, store=False)
+    params = forecast.forecast_params(mon.params, 0.05)
+    total = outcome_same = bit_same = overturned = 0
+    worst = 0.0  # [rad or m] the largest difference of theta or u where not bit for bit
+    for k in range(futures):
+        future = deck_motion(dataclasses.replace(sea, seed=100 + k), horizon, 20.0,
+                             t0=float(past.t[-1]) + 0.05)
+        twin = copy.deepcopy(mon)
+        twin.params = params.copy()
+        a_z = future.f[:, 2] - g
+        twin.process_batch(future.t, future.f[:, 0], future.f[:, 1], a_z, store=False)
+        channels = np.column_stack([future.f[:, 0], future.f[:, 1], a_z, future.omega])
+        t0 = float(mon.t) - mon.clock_origin
+        t_first = float(future.t[0]) - mon.clock_origin
+        clock = (t0, t_first, 0.05, t_first + float(future.t[-1] - future.t[0]) - t0)
+        for i in range(n):
+            st = mon.states[i].copy()
+            res = np.zeros(lay.RES_COLS)
+            ensemble.run_future(st, params[i], mon.object_rows[i], mon.last_rows[i].copy(),
+                                mon.deck_row.copy(), mon.settings_row, channels, clock, res,
+                                np.empty(0), 0)
+            fell = twin.states[i, lay.S_MODE] == 4
+            total += 1
+            overturned += int(fell)
+            outcome_same += int(res[lay.RES_OVERTURNED] == float(fell) and
+                                st[lay.S_MODE] == twin.states[i, lay.S_MODE])
+            # an overturned member stops at its overturn; the monitor's clock goes on
+            cols = compared[1:] if fell else compared
+            if np.array_equal(st[cols], twin.states[i, cols]):
+                bit_same += 1
+            else:
+                worst = max(worst, float(np.max(np.abs(
+                    st[[lay.S_THETA, lay.S_U]] - twin.states[i, [lay.S_THETA, lay.S_U]]))))
+    print(f'   the members\' kernel against the monitor\'s step on the same samples ({n} '
+          f'objects x {futures} futures of {horizon / 60:g} min): outcome (overturned, '
+          f'final mode) the same in {outcome_same} of {total} ({overturned} overturned); '
+          f'state bit for bit in {bit_same}, the others within {worst:.1e} in theta and u',
+          flush=True)
+
+
 def part2() -> None:
     print('\n2. the members\' step (10 objects x 200 members x 10 min, one thread)')
     import numba
@@ -196,9 +251,11 @@ def main() -> None:
     target = [(10, 200, 600.0, 1), (10, 200, 600.0, os.cpu_count() or 1), (100, 200, 600.0, 1)]
     if quick:
         part1(target)
+        identical_outcomes()
     else:
         part1([(1, m, h, 1) for m in (100, 200, 1000) for h in (300.0, 600.0, 1800.0)]
               + [(10, 100, 300.0, 1), *target, (10, 200, 1800.0, 1), (10, 1000, 600.0, 1)])
+        identical_outcomes()
         part2()
     part3()
 
