@@ -41,8 +41,12 @@ def keep_off_first_core() -> set[int] | None:
     if cores is None:
         return None
     try:
-        for tid in threads_of_this_process():
-            os.sched_setaffinity(tid, cores)
+        os.sched_setaffinity(0, cores)  # the calling thread first: the threads it starts
     except OSError:
         return None
+    for tid in threads_of_this_process():
+        try:
+            os.sched_setaffinity(tid, cores)
+        except OSError:
+            pass  # a thread that ended since it was listed
     return cores

@@ -13,6 +13,7 @@ also be taken by the executor in its turn: the same callback, in the order rcl g
 
 from __future__ import annotations
 
+import inspect
 import time
 from collections.abc import Callable
 
@@ -58,21 +59,29 @@ class DeckLoop:
                 self._wait_set.clear_entities()
                 self._wait_set.add_subscription(sub.handle)
                 self._wait_set.wait(int(wait * 1e9))
-            self._take(sub)
         except InvalidHandle:
-            pass  # destroyed while we waited: the node stopped its input
+            return  # destroyed while we waited: the node stopped its input
+        self._take(sub)
 
     def _take(self, sub: Subscription) -> None:
+        """Up to :data:`MAX_TAKEN` samples to the callback; what the callback raises (an
+        InvalidHandle of its own included) leaves :meth:`spin_once`, as under the executor."""
         for _ in range(MAX_TAKEN):
-            with sub.handle:
-                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+            try:
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+            except InvalidHandle:
+                return  # the subscription was destroyed
             if taken is None:
                 return
             self.taken += 1
             if sub._callback_type is Subscription.CallbackType.MessageOnly:
-                sub.callback(taken[0])
+                done = sub.callback(taken[0])
             else:
-                sub.callback(*taken)
+                done = sub.callback(*taken)
+            if done is not None and inspect.isawaitable(done):
+                raise TypeError('the deck callback must be a plain function: DeckLoop does '
+                                'not await a coroutine')
             if time.monotonic() >= self._next_service:
                 return
 

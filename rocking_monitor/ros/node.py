@@ -530,7 +530,9 @@ class RockingMonitorNode(Node):
         part per deck sample (the input's status now, then :data:`DIAG_CHUNK` objects after
         each sample), so no sample waits for the whole of it (100 objects: 3-4 ms at once,
         a p99 to beat at 200 Hz); otherwise at once. A message the deck leaves unfinished
-        (it stopped) goes out at the next tick, before that tick's."""
+        (it stopped) goes out at the next tick, before that tick's, with its own stamp and
+        input status (up to a period old); a parameter set in the middle of a build shows in
+        the objects after it."""
         if self._stopping:
             return
         self._finish_diagnostics()  # the last tick's, if the deck stopped in its middle
@@ -543,7 +545,11 @@ class RockingMonitorNode(Node):
 
     def _step_diagnostics(self) -> None:
         """Build the next part of a due diagnostics message; publish it once whole."""
-        arr = next(self._diag_build)
+        try:
+            arr = next(self._diag_build)
+        except BaseException:
+            self._diag_build = None  # not left half-built: the next tick starts anew
+            raise
         if arr is not None:
             self._diag_build = None
             self.diag_pub.publish(arr)

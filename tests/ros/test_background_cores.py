@@ -44,11 +44,15 @@ def test_the_forecast_process_keeps_off_the_first_core_at_idle_priority():
         pid = worker._proc.pid
         assert _wait_for(lambda: os.sched_getaffinity(pid) == expected), \
             (os.sched_getaffinity(pid), expected)
-        tids = [int(t.name) for t in pathlib.Path(f'/proc/{pid}/task').iterdir()]
-        assert all(os.sched_getscheduler(tid) == os.SCHED_IDLE for tid in tids)
-        # numba's threads, started after the process kept to its cores, keep to them too
+        def tids():
+            return [int(t.name) for t in pathlib.Path(f'/proc/{pid}/task').iterdir()]
+
+        assert _wait_for(lambda: all(os.sched_getscheduler(t) == os.SCHED_IDLE
+                                     for t in tids()))
+        # the threads started later (numba's, at the warm-up) keep to the same cores
         time.sleep(1.0)
         assert all(cores == expected for cores in _threads_cores(pid))
+        assert all(os.sched_getscheduler(t) == os.SCHED_IDLE for t in tids())
         assert worker.threads == max(1, len(os.sched_getaffinity(0)) - 1)
     finally:
         worker.close()

@@ -92,8 +92,8 @@ def test_timers_services_and_other_subscriptions_keep_their_turn_under_a_flood(r
     stop = threading.Event()
     sent = [0]
 
-    def flood():
-        while not stop.is_set() and sent[0] < 200_000:
+    def flood():  # at most the subscription's depth: a lagging reader loses none
+        while not stop.is_set() and sent[0] < RELIABLE.depth:
             rig.pub.publish(Int64(data=sent[0]))
             sent[0] += 1
 
@@ -170,5 +170,30 @@ def test_an_exception_in_a_callback_leaves_spin_once(ros):
         rig.node.create_timer(0.01, boom)
         with pytest.raises(RuntimeError, match='from the timer'):
             rig.spin_until(lambda: False, timeout=5.0)
+    finally:
+        rig.close()
+
+
+@pytest.mark.parametrize('error', [RuntimeError, 'invalid_handle'])
+def test_an_exception_in_the_deck_callback_leaves_spin_once(ros, error):
+    """What the deck callback raises reaches the caller, an InvalidHandle of its own too (the
+    node re-raises one while ROS runs: a bug, never to be swallowed as the loop's own)."""
+    from rclpy.exceptions import InvalidHandle
+    rig = Rig(f'deck_raises_{error if isinstance(error, str) else error.__name__}')
+    kind = InvalidHandle if error == 'invalid_handle' else error
+    try:
+        def boom(data, info):
+            raise kind('from the deck callback')
+        rig.sub = rig.node.create_subscription(Int64, '/deck_loop_raising', boom, RELIABLE,
+                                               raw=True)
+        pub = rig.peer.create_publisher(Int64, '/deck_loop_raising', RELIABLE)
+        assert rig.spin_until(lambda: pub.get_subscription_count() > 0)
+        rig.loop.service_period = 60.0  # the executor's next turn a minute away: the loop's
+        rig.loop._next_service = 0.0  # own path takes the sample
+        rig.loop.spin_once(timeout_sec=0.0)
+        pub.publish(Int64(data=1))
+        with pytest.raises(kind, match='from the deck callback'):
+            rig.spin_until(lambda: False, timeout=5.0)
+        assert rig.loop.taken == 1  # the loop's own path ran it
     finally:
         rig.close()

@@ -74,7 +74,6 @@ def test_many_objects_are_reported_whole_after_a_build_in_parts(ros, tmp_path):
             t += 0.001
         before = len(diags)
         assert h.spin_until(lambda: len(diags) >= before + 2, timeout=5.0)
-        assert h.node._diag_build is None or len(diags) >= before + 2
         for d in diags[before:before + 2]:
             assert [s.hardware_id for s in d.status[1:1 + len(names)]] == names
     finally:
