@@ -11,6 +11,7 @@ it kept off the first.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 
 
 def background_cores() -> set[int] | None:
@@ -33,20 +34,27 @@ def threads_of_this_process() -> list[int]:
         return [0]
 
 
+def set_for_every_thread(set_one: Callable[[int], object]) -> None:
+    """``set_one(tid)`` for the calling thread first (0: the threads it starts inherit it;
+    its OSError is raised), then for every thread this process has (a spawned child has
+    one besides its main thread before its target runs), skipping one that ended since
+    it was listed."""
+    set_one(0)
+    for tid in threads_of_this_process():
+        try:
+            set_one(tid)
+        except OSError:
+            pass
+
+
 def keep_off_first_core() -> set[int] | None:
-    """Restrict this process to :func:`background_cores`: every thread it has (a spawned
-    child has one besides its main thread before its target runs) and those it starts
-    from now on. Returns the cores, or None where nothing was changed."""
+    """Restrict this process to :func:`background_cores`: every thread it has and those it
+    starts from now on. Returns the cores, or None where nothing was changed."""
     cores = background_cores()
     if cores is None:
         return None
     try:
-        os.sched_setaffinity(0, cores)  # the calling thread first: the threads it starts
+        set_for_every_thread(lambda tid: os.sched_setaffinity(tid, cores))
     except OSError:
         return None
-    for tid in threads_of_this_process():
-        try:
-            os.sched_setaffinity(tid, cores)
-        except OSError:
-            pass  # a thread that ended since it was listed
     return cores

@@ -16,7 +16,7 @@ import threading
 import time
 
 from rocking_monitor.core.forecast import ForecastJob, ForecastResult
-from rocking_monitor.io.background import keep_off_first_core, threads_of_this_process
+from rocking_monitor.io.background import keep_off_first_core, set_for_every_thread
 
 NICE = 19
 
@@ -34,12 +34,8 @@ def _lowest_priority() -> None:
     """SCHED_IDLE for this process's threads and those it starts (bench_forecast: with nice 10
     the node's callback p99 went from 1.3 to 5.3 ms while an update ran; see there)."""
     try:
-        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))  # the threads it starts
-        for tid in threads_of_this_process():
-            try:
-                os.sched_setscheduler(tid, os.SCHED_IDLE, os.sched_param(0))
-            except OSError:
-                pass  # a thread that ended since it was listed
+        set_for_every_thread(lambda tid: os.sched_setscheduler(tid, os.SCHED_IDLE,
+                                                               os.sched_param(0)))
         return
     except (AttributeError, OSError):
         pass
