@@ -30,7 +30,7 @@ def runs():
 
 def _validity(job):
     w = job.window
-    return forecast.input_validity(w.means, w.within, w.gaps, job.settings, w.dt)
+    return forecast.input_validity(w.means, w.within_by_channel, w.gaps, job.settings, w.dt)
 
 
 def test_benign_sea_gives_exactly_zero_and_nothing_happens(runs):

@@ -113,7 +113,7 @@ def test_an_input_slower_than_the_fine_bins_takes_the_widths_it_fills():
     chosen = win.choose_bins(_fed(t, x).fine(), SETTINGS)
     assert chosen.dt == pytest.approx(0.25)
     assert not chosen.gaps and chosen.seconds == pytest.approx(60.0)
-    flags = forecast.input_validity(chosen.means, chosen.within, chosen.gaps, SETTINGS,
+    flags = forecast.input_validity(chosen.means, chosen.within_by_channel, chosen.gaps, SETTINGS,
                                     chosen.dt)
     assert not flags & (forecast.Validity.INPUT_GAPS | forecast.Validity.WINDOW_SHORT)
 
@@ -157,3 +157,58 @@ def test_a_gap_only_the_finer_bins_see_keeps_the_coarse_width():
     assert chosen.dt == pytest.approx(0.1)
     assert not chosen.gaps and chosen.seconds == pytest.approx(60.0)
 
+
+
+def _twenty_hz(rough_std, smooth=0.0, seed=5):
+    """20 Hz input (0.1 s bins the finest it fills): a slow sea of std about 1.2 m/s^2,
+    white rough motion of ``rough_std`` and a smooth 1.5 Hz vibration of amplitude
+    ``smooth`` on f_x."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, 90.0, 0.05) + 0.0123
+    sea = 1.5 * np.sin(2 * np.pi * 0.09 * t) + 0.8 * np.sin(2 * np.pi * 0.13 * t + 1.0)
+    fx = sea + rough_std * rng.normal(size=t.size) + smooth * np.sin(2 * np.pi * 1.5 * t)
+    x = np.column_stack([fx, 0.3 * sea, 0.3 * sea])
+    return win.choose_bins(_fed(t, x).fine(), SETTINGS)
+
+
+def _flags(chosen):
+    return forecast.input_validity(chosen.means, chosen.within_by_channel, chosen.gaps,
+                                   SETTINGS, chosen.dt)
+
+
+@pytest.mark.parametrize('rough_std, flagged', [(0.3, True), (0.16, True), (0.08, False),
+                                                (0.0, False)])
+def test_rough_motion_the_bins_miss_is_flagged_from_one_percent(rough_std, flagged):
+    """White motion inside the bins, which the members lack (at every width alike, so the
+    coarsest is taken): 0.3 and 0.16 m/s^2 are 6 % and 1.8 % of the channel's variance
+    (flagged), 0.08 m/s^2 is 0.45 %."""
+    chosen = _twenty_hz(rough_std)
+    n = round(chosen.dt / 0.05)
+    rough, total = forecast.validity.rough_share(chosen.means, chosen.within_by_channel)
+    # (1 - 1/n) of the white variance sits inside n-sample bins; the rule reads it, and
+    # not the sea the bins follow
+    assert rough[0] == pytest.approx((1 - 1 / n) * rough_std ** 2, rel=0.15, abs=2e-4)
+    assert rough[1:] == pytest.approx(0.0, abs=2e-4)
+    assert bool(_flags(chosen) & forecast.Validity.HIGH_FREQUENCY) == flagged
+
+
+def test_smooth_motion_the_bins_follow_is_not_rough():
+    """A 1.5 Hz vibration of 1 m/s^2 leaves inside 0.1 s bins (two samples each) more than
+    the rough rule's 1 % of the channel's variance, but the bins follow it (6.7 per cycle):
+    what is inside them is what their slope leaves there, and the forecast is not flagged."""
+    chosen = _twenty_hz(0.0, smooth=1.0)
+    assert chosen.dt == pytest.approx(0.1)
+    within = chosen.within_by_channel.mean(axis=0)
+    assert within[0] > 0.01 * (chosen.means[:, 0].var() + within[0])
+    rough, _ = forecast.validity.rough_share(chosen.means, chosen.within_by_channel)
+    assert rough[0] < 0.1 * within[0]
+    assert not _flags(chosen) & forecast.Validity.HIGH_FREQUENCY
+
+
+def test_a_ramp_inside_the_bins_is_not_rough():
+    t = np.arange(0.0, 90.0, 0.01) + 0.003
+    x = np.column_stack([0.05 * t, 0 * t, 0 * t])
+    chosen = win.choose_bins(_fed(t, x).fine(), SETTINGS)
+    rough, _ = forecast.validity.rough_share(chosen.means, chosen.within_by_channel)
+    assert rough[0] == pytest.approx(0.0, abs=1e-12)
+    assert chosen.within_by_channel[:, 0].mean() > 0.0

@@ -357,7 +357,7 @@ def test_a_tone_is_flagged_as_a_line_spectrum_and_a_sea_is_not():
                             1e-4 * rng.normal(size=t.size), 0.5 * np.sin(2 * np.pi * 0.137 * t)])
     assert forecast.line_share(tone[:, [0, 2]]).min() > 0.9
     settings = _quiet_monitor()[1].job().settings
-    flags = forecast.input_validity(tone, np.zeros(t.size), False, settings, 0.25)
+    flags = forecast.input_validity(tone, np.zeros_like(tone), False, settings, 0.25)
     assert flags & forecast.Validity.LINE_SPECTRUM
     for sea in (SeaState(hs=3.0, tp=9.0, random_amplitudes=True, seed=4),
                 SeaState(hs=2.0, tp=16.0, gamma=20.0, heading=math.pi / 2, components=1024,
@@ -365,5 +365,5 @@ def test_a_tone_is_flagged_as_a_line_spectrum_and_a_sea_is_not():
         d = deck_motion(sea, 600.0, 4.0)
         x = np.column_stack([d.f[:, 0], d.f[:, 1], d.f[:, 2] - 9.80665])
         assert forecast.line_share(x).max() < 0.6
-        assert not forecast.input_validity(x, np.zeros(x.shape[0]), False, settings,
+        assert not forecast.input_validity(x, np.zeros_like(x), False, settings,
                                            0.25) & forecast.Validity.LINE_SPECTRUM

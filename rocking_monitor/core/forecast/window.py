@@ -12,13 +12,14 @@ from rocking_monitor.core.forecast.settings import ForecastSettings
 from rocking_monitor.core.kernels import ensemble as e
 
 # a width holds the input's motion when its bins leave inside them at most this share of the
-# input's variance more than the finest bins do (or a within-bin std below HOLD_FLOOR more):
-# then the members' excitation lacks at most 1 % of its standard deviation, which moves a
-# probability steep in the sea level (d ln P / d ln s about 10 near a threshold) by about 10 %
-# of itself, within the sea interval's usual width. Measured against the finest width, not
-# against zero: white sensor noise sits inside bins of every width (the unbiased within-bin
-# variance, which this rule reads, holds it as sigma^2 at any width), and finer bins would
-# only cost time without holding more of it.
+# input's variance more than the finest bins do (or a within-bin std below HOLD_FLOOR more).
+# What coarser bins miss of a wave-frequency deck is smooth (its curvature inside them), and
+# a smooth crest loses little of its height (a 0.2 Hz crest in 0.25 s bins, fed between
+# their centres: 1.2 % on average); rough motion inside the bins, which the block feels at
+# its crests at 2.4 times its std, is flagged from 1 % (validity.HIGH_FREQUENCY_FRACTION).
+# Measured against the finest width, not against zero: white sensor noise sits inside bins
+# of every width (the unbiased within-bin variance, which this rule reads, holds it as
+# sigma^2 at any width), and finer bins would only cost time without holding more of it.
 HOLD_FRACTION = 0.02
 HOLD_FLOOR = 0.05  # [m/s^2] a within-bin std below this (0.005 g) cannot matter
 
@@ -29,11 +30,16 @@ class WindowBins:
 
     dt: float               # [s] bin width
     means: np.ndarray       # (N, q) bin means
-    within: np.ndarray      # (N,) within-bin variance summed over channels: the mean square
-    #                         of the samples about their bin's mean (what the bins miss of them)
+    within_by_channel: np.ndarray  # (N, q) within-bin variance: the mean square of the
+    #                         samples about their bin's mean (what the bins miss of them)
     gaps: bool              # a bin with no sample cut the window short
     t_last: float           # [s] centre of the newest bin (stamp)
     count: np.ndarray       # (N,) samples per bin
+
+    @property
+    def within(self) -> np.ndarray:
+        """(N,) the within-bin variance summed over channels."""
+        return self.within_by_channel.sum(axis=1)
 
     @property
     def seconds(self) -> float:
@@ -56,7 +62,7 @@ class FineBins:
         rows, hi, gaps = _grouped(self.sums, self.first_index, factor, window / self.dt)
         count = rows[:, 2 * q]
         means = rows[:, :q] / count[:, None]
-        within = np.maximum(rows[:, q:2 * q] / count[:, None] - means * means, 0.0).sum(axis=1)
+        within = np.maximum(rows[:, q:2 * q] / count[:, None] - means * means, 0.0)
         t_last = self.origin + (hi / factor - 0.5) * factor * self.dt
         return WindowBins(factor * self.dt, means, within, gaps, t_last, count)
 
