@@ -3,31 +3,38 @@
 The forecast is judged on decks it does not model: not the project's ``analysis.seastate``
 (a linear vessel driven by JONSWAP waves, Gaussian) but a vessel whose roll has quadratic
 (viscous-eddy) damping, driven by a bimodal sea (a long swell and a wind sea, each a
-Bretschneider spectrum), so the deck motion is non-Gaussian and its spectrum is not an
-autoregression's. Each record is 30 min: the forecast sees the first 20 min (its window)
-and forecasts the next 10 min; what happened is the monitor's run over the whole record
-(the node's physics, default settings). Three sea states, benign to severe; one block
-(B 1 m, H 4 m, mu 0.35/0.30) at the IMU.
+Bretschneider spectrum) whose slope and elevation the hull feels averaged over its beam
+(``BEAM``: waves shorter than the hull do not roll it), so the deck motion is non-Gaussian
+and its spectrum is not an autoregression's. Each record is 30 min: the forecast sees the
+first 20 min (its window) and forecasts the next 10 min; what happened is the monitor's run
+over the whole record (the node's physics, default settings). Three sea states, benign to
+severe; one block (B 1 m, H 4 m, mu 0.35/0.30) at the IMU.
 
 Prints, per state, the mean forecast P(overturn) beside the observed rate with its standard
 error (z), the Brier score, skill against the base rate and against a forecaster that knows
 each state's true rate, the Brier decomposition (reliability, resolution, uncertainty), how
 often the forecast's intervals (Monte Carlo, and the sea interval) hold the state's observed
-rate, and writes a reliability
-diagram (PNG); the forecasts' validity flags are counted (a flagged forecast raises no
-alert in the node) and the bin widths the forecasts took. ``python bench/bench_truth_set.py
-[records per state] [out.png] [dt] [max order] [dt_min]``: ``dt`` and ``dt_min`` [s] and the
-order are the deck model's (``forecast_dt``, ``forecast_dt_min``, ``forecast_max_order``;
-0.25, 0.05 and 40 by default: each forecast takes the coarsest width that holds the input's
-motion; ``dt_min`` = ``dt`` fixes the width).
+rate, and writes a reliability diagram (PNG); the forecasts' validity flags are counted (a
+flagged forecast raises no alert in the node) and the bin widths the forecasts took.
+
+``python bench/bench_truth_set.py [records per state] [out.png] [dt] [max order] [dt_min]
+[beam] [workers]``: ``dt`` and ``dt_min`` [s] and the order are the deck model's
+(``forecast_dt``, ``forecast_dt_min``, ``forecast_max_order``; 0.25, 0.05 and 40 by
+default: each forecast takes the coarsest width that holds the input's motion; ``dt_min`` =
+``dt`` fixes the width). ``beam`` [m] is the hull's (20 by default; 0 feeds the roll the
+slope at one point, waves of every length: the deck this set had before 2026-12-25, with
+about half of its horizontal power above 1 Hz, and its own sea states); ``workers``
+processes share the records (2 by default).
 """
 
 from __future__ import annotations
 
 import math
 import pathlib
+import statistics
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
@@ -46,15 +53,21 @@ ROLL_QUAD = 0.6    # quadratic roll damping [1/rad]: phi'' gets -ROLL_QUAD |phi'
 HEIGHT = 12.0      # [m] the deck point above the roll axis
 HEAVE_PERIOD = 8.0  # [s]
 HEAVE_ZETA = 0.3
+BEAM = 20.0        # [m] the hull's beam, over which it feels the waves' slope and elevation
 # (name, swell Hs [m], swell Tp [s], wind-sea Hs [m], wind-sea Tp [s], roll gain)
-# (chosen by a scan of the 30-min overturn share: 2.0/1.2 never rocks it over; 3.0/1.8
-# overturned 3 of 8 records within 30 min; 3.6/2.0 all 8 within 150 s)
-# In a sea that overturns the block within 10 min most of the time it seldom survives the
-# 20 min history: only the records in which it stands at the forecast's start are judged,
-# so the severe state gets twice the records. (At 3.3/1.95 none of 30 survived.)
-STATES = (('benign', 2.0, 13.0, 1.2, 7.0, 1.0),
-          ('marginal', 2.95, 12.5, 1.75, 7.0, 1.0),
-          ('severe', 3.1, 12.5, 1.85, 7.0, 1.0))
+# chosen by a scan of 12 records of 30 min each (block standing at 20 min: overturned within
+# the next 10 min): 4.0/2.4 m 1 of 11; 5.0/3.0 m 4 of 9 (3 more within the history); 5.5/3.3
+# m 3 of 4 (8 within the history). In a sea that overturns the block within 10 min most of
+# the time it seldom survives the 20 min history: only the records in which it stands at the
+# forecast's start are judged, so the severe state gets twice the records.
+STATES = (('benign', 3.0, 13.0, 1.8, 7.0, 1.0),
+          ('marginal', 4.6, 12.5, 2.75, 7.0, 1.0),
+          ('severe', 5.1, 12.5, 3.05, 7.0, 1.0))
+# the same with the slope at one point (beam 0; the set's states before 2026-12-25: 2.0/1.2
+# m never rocked it over, 3.6/2.0 m overturned all of 8 records within 150 s)
+POINT_STATES = (('benign', 2.0, 13.0, 1.2, 7.0, 1.0),
+                ('marginal', 2.95, 12.5, 1.75, 7.0, 1.0),
+                ('severe', 3.1, 12.5, 1.85, 7.0, 1.0))
 RECORDS_FACTOR = {'benign': 0.5, 'marginal': 1.0, 'severe': 2.0}
 
 
@@ -66,9 +79,13 @@ def bretschneider(w: np.ndarray, hs: float, tp: float) -> np.ndarray:
     return np.where(w > 0.0, s, 0.0)
 
 
-def wave_slope_and_elevation(n: int, state, rng) -> tuple[np.ndarray, np.ndarray]:
-    """Wave slope [rad] and elevation [m] on the DT grid, synthesized by an inverse FFT
-    with Rayleigh amplitudes and random phases (one record)."""
+def wave_slope_and_elevation(n: int, state, rng, beam: float = BEAM
+                              ) -> tuple[np.ndarray, np.ndarray]:
+    """Wave slope [rad] and elevation [m] on the DT grid as the hull feels them, averaged
+    over its ``beam`` [m] (a wave of number k by ``sin(k b/2) / (k b/2)``, the Froude-Krylov
+    reduction of a box hull: waves shorter than the hull do not roll it), synthesized by an
+    inverse FFT with Rayleigh amplitudes and random phases (one record). ``beam`` 0: the
+    slope at one point, waves of every length down to the grid's."""
     _, hs1, tp1, hs2, tp2, _ = state
     freq = np.fft.rfftfreq(n, DT)
     w = 2.0 * math.pi * freq
@@ -76,16 +93,19 @@ def wave_slope_and_elevation(n: int, state, rng) -> tuple[np.ndarray, np.ndarray
     s = bretschneider(w, hs1, tp1) + bretschneider(w, hs2, tp2)
     amp = np.sqrt(2.0 * s * dw) * np.sqrt(rng.exponential(1.0, w.size))
     phase = np.exp(2j * math.pi * rng.random(w.size))
-    eta = np.fft.irfft(amp * phase, n) * n / 2.0
-    slope = np.fft.irfft(amp * phase * w ** 2 / G, n) * n / 2.0
+    k = w * w / G  # deep water
+    felt = amp * phase * np.sinc(k * beam / (2.0 * math.pi))  # np.sinc(x) = sin(pi x)/(pi x)
+    eta = np.fft.irfft(felt, n) * n / 2.0
+    slope = np.fft.irfft(felt * k, n) * n / 2.0
     return slope, eta
 
 
-def deck(state, rng, seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def deck(state, rng, seconds: float, beam: float = BEAM
+         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One record: times [s] at RATE and the specific force (f_x along the block's rocking
     axis, f_z up) [m/s^2] at the deck point, from the roll and heave integrated by RK4."""
     n = int(round(seconds / DT)) + 2
-    slope, eta = wave_slope_and_elevation(n, state, rng)
+    slope, eta = wave_slope_and_elevation(n, state, rng, beam)
     wn = 2.0 * math.pi / ROLL_PERIOD
     wh = 2.0 * math.pi / HEAVE_PERIOD
     gain = state[5]
@@ -119,13 +139,13 @@ def deck(state, rng, seconds: float) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 
 def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int = 40,
-               dt_min: float = 0.05
+               dt_min: float = 0.05, beam: float = BEAM
                ) -> tuple[float, tuple[float, float], tuple[float, float], bool, bool, int,
                           float]:
     """Forecast at HISTORY s from the record's first HISTORY s; and what happened next:
     ``(p, interval, sea_interval, overturned_within, overturned_before, validity,
     bin_width)``."""
-    t, fx, fz = deck(state, np.random.default_rng(seed), HISTORY + HORIZON)
+    t, fx, fz = deck(state, np.random.default_rng(seed), HISTORY + HORIZON, beam)
     t = t + 1000.0
     block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
     monitor = Monitor([MonitoredObject('block', block)])
@@ -161,49 +181,70 @@ def brier_parts(p: np.ndarray, y: np.ndarray, bins: int = 10) -> tuple[float, fl
     return rel / p.size, res / p.size, base * (1.0 - base)
 
 
+def _record(args: tuple) -> tuple:
+    state, seed, members, dt, max_order, dt_min, beam = args
+    return one_record(state, seed, members, dt, max_order, dt_min, beam)
+
+
 def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
          members: int = 200, dt: float = 0.25, max_order: int = 40,
-         dt_min: float = 0.05) -> None:
+         dt_min: float = 0.05, beam: float = BEAM, workers: int = 2) -> None:
     start = time.perf_counter()
+    states = STATES if beam > 0.0 else POINT_STATES
+    print(f'beam {beam:g} m; {workers} worker processes')
     all_p, all_y, all_state = [], [], []
     print(f'{"state":>9} {"n":>3} {"observed":>9} {"mean P":>7} {"z":>6} {"Brier":>6} '
           f'{"skill*":>7} {"covers":>6} {"sea cov":>7} {"before":>6} {"flagged":>7} '
           'bin widths [s] x forecasts')
-    for s_index, state in enumerate(STATES):
-        p, y, intervals, seas, before, flagged, widths = [], [], [], [], 0, 0, []
-        n_records = max(1, int(round(records * RECORDS_FACTOR[state[0]])))
-        for r in range(n_records):
-            pr, (lo, hi), sea, within, was, validity, width = one_record(
-                state, 1000 * s_index + r, members, dt, max_order, dt_min)
-            if was:
-                before += 1
-                continue
-            flagged += validity != 0
-            widths.append(round(width, 6))
-            p.append(pr)
-            y.append(float(within))
-            intervals.append((lo, hi))
-            seas.append(sea)
-            print(f'\r  {state[0]}: {r + 1}/{n_records}', end='', file=sys.stderr,
-                  flush=True)
-        print('', file=sys.stderr)
-        p, y = np.array(p), np.array(y)
-        rate = y.mean()
-        covers = float(np.mean([lo <= rate <= hi for lo, hi in intervals])) if intervals \
-            else float('nan')
-        sea_covers = float(np.mean([lo <= rate <= hi for lo, hi in seas])) if seas \
-            else float('nan')
-        se = math.sqrt(max(rate * (1 - rate), 1e-12) / max(y.size, 1))
-        z = (p.mean() - rate) / se if se > 1e-9 else float('nan')
-        brier = float(np.mean((p - y) ** 2))
-        ref = float(np.mean((rate - y) ** 2))
-        skill = 1.0 - brier / ref if ref > 0 else float('nan')
-        print(f'{state[0]:>9} {y.size:>3} {rate:9.3f} {p.mean():7.3f} {z:6.2f} {brier:6.3f} '
-              f'{skill:7.3f} {covers:6.2f} {sea_covers:7.2f} {before:>6} {flagged:>7} '
-              + ' '.join(f'{w:g}x{widths.count(w)}' for w in sorted(set(widths))))
-        all_p.append(p)
-        all_y.append(y)
-        all_state.append(np.full(y.size, s_index))
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        for s_index, state in enumerate(states):
+            n_records = max(1, int(round(records * RECORDS_FACTOR[state[0]])))
+            jobs = [(state, 1000 * s_index + r, members, dt, max_order, dt_min, beam)
+                    for r in range(n_records)]
+            p, y, intervals, seas, before, flagged, widths = [], [], [], [], 0, 0, []
+            for r, (pr, (lo, hi), sea, within, was, validity, width) in enumerate(
+                    pool.map(_record, jobs)):
+                print(f'\r  {state[0]}: {r + 1}/{n_records}', end='', file=sys.stderr,
+                      flush=True)
+                if was:
+                    before += 1
+                    continue
+                flagged += validity != 0
+                widths.append(round(width, 6))
+                p.append(pr)
+                y.append(float(within))
+                intervals.append((lo, hi))
+                seas.append(sea)
+            print('', file=sys.stderr)
+            _state_line(state[0], p, y, intervals, seas, before, flagged, widths)
+            all_p.append(np.array(p))
+            all_y.append(np.array(y))
+            all_state.append(np.full(len(y), s_index))
+    _pooled(all_p, all_y, all_state)
+    print(f'{sum(a.size for a in all_p)} forecasts in {time.perf_counter() - start:.0f} s '
+          '(* skill within the state, against its observed rate)')
+    _reliability_png(np.concatenate(all_p), np.concatenate(all_y), pathlib.Path(png))
+
+
+def _state_line(name: str, p: list, y: list, intervals: list, seas: list, before: int,
+                flagged: int, widths: list) -> None:
+    p, y = np.array(p), np.array(y)
+    rate = y.mean() if y.size else float('nan')
+    covers = float(np.mean([lo <= rate <= hi for lo, hi in intervals])) if intervals \
+        else float('nan')
+    sea_covers = float(np.mean([lo <= rate <= hi for lo, hi in seas])) if seas \
+        else float('nan')
+    se = math.sqrt(max(rate * (1 - rate), 1e-12) / max(y.size, 1))
+    z = (p.mean() - rate) / se if 0.0 < rate < 1.0 else float('nan')  # no spread: no z
+    brier = float(np.mean((p - y) ** 2))
+    ref = float(np.mean((rate - y) ** 2))
+    skill = 1.0 - brier / ref if ref > 0 else float('nan')
+    print(f'{name:>9} {y.size:>3} {rate:9.3f} {p.mean():7.3f} {z:6.2f} {brier:6.3f} '
+          f'{skill:7.3f} {covers:6.2f} {sea_covers:7.2f} {before:>6} {flagged:>7} '
+          + ' '.join(f'{w:g}x{widths.count(w)}' for w in sorted(set(widths))))
+
+
+def _pooled(all_p: list, all_y: list, all_state: list) -> None:
     p, y, st = np.concatenate(all_p), np.concatenate(all_y), np.concatenate(all_state)
     brier = float(np.mean((p - y) ** 2))
     base = float(np.mean((y.mean() - y) ** 2))
@@ -213,9 +254,6 @@ def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
     print(f'pooled: Brier {brier:.4f}, skill vs base rate {1 - brier / base:.3f}, oracle '
           f'skill {1 - oracle / base:.3f}, ratio {(1 - brier / base) / (1 - oracle / base):.2f}'
           f'; reliability {rel:.4f}, resolution {res:.4f}, uncertainty {unc:.4f}')
-    print(f'{p.size} forecasts in {time.perf_counter() - start:.0f} s '
-          '(* skill within the state, against its observed rate)')
-    _reliability_png(p, y, pathlib.Path(png))
 
 
 def _reliability_png(p: np.ndarray, y: np.ndarray, path: pathlib.Path) -> None:
@@ -244,9 +282,80 @@ def _reliability_png(p: np.ndarray, y: np.ndarray, path: pathlib.Path) -> None:
     print(f'wrote {path}')
 
 
+def _overturns(t: np.ndarray, fx: np.ndarray, fz: np.ndarray) -> bool:
+    """Whether the block, at rest at ``t[0]``, overturns under this deck (the monitor)."""
+    monitor = Monitor([MonitoredObject('block', Block(1.0, 4.0, mu_s=0.35, mu_k=0.3))])
+    _, rows = monitor.process_batch(t, fx, np.zeros_like(fx), fz)
+    return bool(np.any(rows[:, 0, 1] == codes.OVERTURNED))
+
+
+def _normal_scores(x: np.ndarray) -> np.ndarray:
+    """The ranks of ``x`` as standard normal quantiles (a Gaussian with the same order)."""
+    ranks = np.argsort(np.argsort(x))
+    inv = np.vectorize(statistics.NormalDist().inv_cdf)
+    return inv((ranks + 0.5) / x.size)
+
+
+def _surrogate_record(args: tuple) -> tuple[float, float, float, float]:
+    """One record of the surrogate check: what happened to the block placed at rest at the
+    forecast's start, and the share of ``count`` 10 min decks drawn from the window that
+    overturn it: Gaussian with the window's periodogram at the input's rate (phases
+    randomised, the same for both channels so their cross-spectrum stays), the same decks as
+    the means of 0.1 s bins fed every 0.1 s (what members at that width carry), and decks with
+    the window's own marginal law (its normal scores randomised, mapped back through its
+    sorted values: non-Gaussian like the roll, but no value beyond the window's)."""
+    state, seed, count, beam = args
+    t, fx, fz = deck(state, np.random.default_rng(seed), HISTORY + HORIZON, beam)
+    k = int(np.searchsorted(t, t[0] + HISTORY))
+    n = int(round(HORIZON * RATE))
+    truth = _overturns(t[k:], fx[k:], fz[k:])
+    rng = np.random.default_rng(seed + 777)
+    spec = [np.fft.rfft(c[:k]) for c in (fx, fz)]
+    scores = [_normal_scores(c[:k]) for c in (fx, fz)]
+    spec_scores = [np.fft.rfft(c) for c in scores]
+    tt = t[k] + np.arange(n) / RATE
+    hits = np.zeros(3)
+    for _ in range(count):
+        phase = np.exp(2j * math.pi * rng.random(spec[0].size))
+        phase[0] = 1.0
+        gx, gz = (np.fft.irfft(c * phase, k)[:n] for c in spec)
+        bx, bz = (c[:n // 2 * 2].reshape(-1, 2).mean(axis=1) for c in (gx, gz))
+        ux, uz = (np.fft.irfft(c * phase, k)[:n] for c in spec_scores)
+        mx = np.interp(ux, np.sort(scores[0]), np.sort(fx[:k]))
+        mz = np.interp(uz, np.sort(scores[1]), np.sort(fz[:k]))
+        hits += (_overturns(tt, gx, gz), _overturns(tt[::2][:bx.size], bx, bz),
+                 _overturns(tt, mx, mz))
+    return (float(truth), *(hits / count))
+
+
+def surrogates(records: int = 30, beam: float = BEAM, count: int = 8,
+               workers: int = 2) -> None:
+    """What the block's overturning depends on, in the marginal and severe states: for
+    each record, the block at rest at 20 min, what happened over the next 10 min beside the
+    share of surrogate decks from the window that overturn it (see
+    :func:`_surrogate_record`). No forecast is involved: it separates what the deck model's
+    law (Gaussian, its bins) does from the fit."""
+    states = STATES if beam > 0.0 else POINT_STATES
+    print(f'beam {beam:g} m; {count} surrogates per record, the block at rest at 20 min')
+    print(f'{"state":>9} {"n":>3} {"happened":>9} {"Gaussian":>9} {"0.1 s bins":>10} '
+          f'{"marginal":>9}')
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        for s_index in (1, 2):
+            jobs = [(states[s_index], 1000 * s_index + r, count, beam) for r in range(records)]
+            rows = np.array(list(pool.map(_surrogate_record, jobs)))
+            print(f'{states[s_index][0]:>9} {records:>3} ' + ' '.join(
+                f'{v:>{w}.3f}' for v, w in zip(rows.mean(axis=0), (9, 9, 10, 9))))
+
+
 if __name__ == '__main__':
     args = sys.argv[1:]
+    if args and args[0] == 'surrogates':
+        surrogates(int(args[1]) if len(args) > 1 else 30,
+                   float(args[2]) if len(args) > 2 else BEAM)
+        sys.exit(0)
     main(int(args[0]) if args else 30, args[1] if len(args) > 1 else
          'build/truth_set_reliability.png', dt=float(args[2]) if len(args) > 2 else 0.25,
          max_order=int(args[3]) if len(args) > 3 else 40,
-         dt_min=float(args[4]) if len(args) > 4 else 0.05)
+         dt_min=float(args[4]) if len(args) > 4 else 0.05,
+         beam=float(args[5]) if len(args) > 5 else BEAM,
+         workers=int(args[6]) if len(args) > 6 else 2)
