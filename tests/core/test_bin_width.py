@@ -173,7 +173,7 @@ def _twenty_hz(rough_std, smooth=0.0, seed=5):
 
 def _flags(chosen):
     return forecast.input_validity(chosen.means, chosen.within_by_channel, chosen.gaps,
-                                   SETTINGS, chosen.dt)
+                                   SETTINGS, chosen.dt, chosen.count)
 
 
 @pytest.mark.parametrize('rough_std, flagged', [(0.3, True), (0.16, True), (0.08, False),
@@ -184,7 +184,8 @@ def test_rough_motion_the_bins_miss_is_flagged_from_one_percent(rough_std, flagg
     (flagged), 0.08 m/s^2 is 0.45 %."""
     chosen = _twenty_hz(rough_std)
     n = round(chosen.dt / 0.05)
-    rough, total = forecast.validity.rough_share(chosen.means, chosen.within_by_channel)
+    rough, total = forecast.validity.rough_share(chosen.means, chosen.within_by_channel,
+                                                 chosen.count)
     # (1 - 1/n) of the white variance sits inside n-sample bins; the rule reads it, and
     # not the sea the bins follow
     assert rough[0] == pytest.approx((1 - 1 / n) * rough_std ** 2, rel=0.15, abs=2e-4)
@@ -200,15 +201,40 @@ def test_smooth_motion_the_bins_follow_is_not_rough():
     assert chosen.dt == pytest.approx(0.1)
     within = chosen.within_by_channel.mean(axis=0)
     assert within[0] > 0.01 * (chosen.means[:, 0].var() + within[0])
-    rough, _ = forecast.validity.rough_share(chosen.means, chosen.within_by_channel)
-    assert rough[0] < 0.1 * within[0]
+    rough, _ = forecast.validity.rough_share(chosen.means, chosen.within_by_channel,
+                                             chosen.count)
+    assert rough[0] < 0.2 * within[0]
     assert not _flags(chosen) & forecast.Validity.HIGH_FREQUENCY
 
 
 def test_a_ramp_inside_the_bins_is_not_rough():
+    """Samples of a ramp leave x'^2 d^2 (n^2 - 1) / 12 inside each bin of n: exactly what the
+    bins' slope accounts for, given their counts; without them (the limit of many samples)
+    a little more is taken away."""
     t = np.arange(0.0, 90.0, 0.01) + 0.003
     x = np.column_stack([0.05 * t, 0 * t, 0 * t])
     chosen = win.choose_bins(_fed(t, x).fine(), SETTINGS)
-    rough, _ = forecast.validity.rough_share(chosen.means, chosen.within_by_channel)
-    assert rough[0] == pytest.approx(0.0, abs=1e-12)
-    assert chosen.within_by_channel[:, 0].mean() > 0.0
+    within = chosen.within_by_channel[:, 0].mean()
+    assert within > 0.0
+    rough, _ = forecast.validity.rough_share(chosen.means, chosen.within_by_channel,
+                                             chosen.count)
+    assert abs(rough[0]) <= 1e-9 * within
+    unknown, _ = forecast.validity.rough_share(chosen.means, chosen.within_by_channel)
+    assert unknown[0] == 0.0
+
+
+def test_rough_rates_are_not_read():
+    """The rate channels (rad/s, after the three force channels) are not what the block
+    feels at its crests: a rough rate leaves the forecast unflagged, a rough force does not."""
+    rng = np.random.default_rng(2)
+    t = np.arange(0.0, 90.0, 0.05) + 0.0123
+    sea = np.sin(2 * np.pi * 0.09 * t)
+    settings = forecast.ForecastSettings(window=60.0, min_window=30.0, max_order=4)
+    rough = 0.3 * rng.normal(size=t.size)
+    for column, flagged in ((3, False), (0, True)):
+        x = np.column_stack([sea, 0.3 * sea, 0.3 * sea, 0.05 * sea, 0.05 * sea, 0.05 * sea])
+        x[:, column] += rough
+        chosen = win.choose_bins(_fed(t, x, settings).fine(), settings)
+        flags = forecast.input_validity(chosen.means, chosen.within_by_channel, chosen.gaps,
+                                        settings, chosen.dt, chosen.count)
+        assert bool(flags & forecast.Validity.HIGH_FREQUENCY) == flagged

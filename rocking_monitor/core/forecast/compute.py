@@ -210,7 +210,7 @@ def compute_forecast(job: ForecastJob,
     win = job.window
     dt = win.dt
     model = fit_deck_model(win.means, s.max_order)
-    validity = input_validity(win.means, win.within_by_channel, win.gaps, s, dt)
+    validity = input_validity(win.means, win.within_by_channel, win.gaps, s, dt, win.count)
     if not model.stable:
         validity |= Validity.UNSTABLE_FIT
     tail = np.ascontiguousarray(win.means[-model.order:])

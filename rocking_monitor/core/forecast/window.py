@@ -16,7 +16,7 @@ from rocking_monitor.core.kernels import ensemble as e
 # What coarser bins miss of a wave-frequency deck is smooth (its curvature inside them), and
 # a smooth crest loses little of its height (a 0.2 Hz crest in 0.25 s bins, fed between
 # their centres: 1.2 % on average); rough motion inside the bins, which the block feels at
-# its crests at 2.4 times its std, is flagged from 1 % (validity.HIGH_FREQUENCY_FRACTION).
+# its crests at about twice its std, is flagged from 1 % (validity.HIGH_FREQUENCY_FRACTION).
 # Measured against the finest width, not against zero: white sensor noise sits inside bins
 # of every width (the unbiased within-bin variance, which this rule reads, holds it as
 # sigma^2 at any width), and finer bins would only cost time without holding more of it.
