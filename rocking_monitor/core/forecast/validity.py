@@ -17,7 +17,7 @@ NONSTATIONARY_RATIO = 2.5  # variance of one half of the window over the other's
 # resolves: the members lack it, and the monitor's block, whose rocking starts the instant
 # the horizontal force crosses its threshold, feels it at each crest. A white rough part of
 # std e sigma lifts the highest of the ~40 samples about a crest at 20 Hz by about 2 e sigma
-# (2.2 for 40 white samples; 1.7 simulated on a 10 s crest with e = 0.1; more at higher
+# (2.2 for 40 white samples; 1.5-1.7 simulated on a 10 s crest with e = 0.1; more at higher
 # rates), which for a threshold 3 sigma out changes the rate of crests that cross it about
 # exp(3 x 2 e)-fold: at 1 % of the variance (e = 0.1), up to twice. (Measured on the truth
 # set's point-slope deck, 35 % inside 0.1 s bins: the block fed Gaussian decks of the window
