@@ -138,6 +138,21 @@ def deck(state, rng, seconds: float, beam: float = BEAM
     return np.array(out_t), np.array(out_fx), np.array(out_fz)
 
 
+def _block_monitor() -> Monitor:
+    """The monitor of the set's one block (B 1 m, H 4 m, mu 0.35/0.30) at the IMU."""
+    return Monitor([MonitoredObject('block', Block(1.0, 4.0, mu_s=0.35, mu_k=0.3))])
+
+
+def _overturned_in(rows: np.ndarray) -> bool:
+    """Whether the block's mode is OVERTURNED in any of the monitor's status ``rows``."""
+    return bool(np.any(rows[:, 0, 1] == codes.OVERTURNED))
+
+
+def _states(beam: float) -> tuple:
+    """The sea states of a hull of this ``beam`` (0: the slope at one point)."""
+    return STATES if beam > 0.0 else POINT_STATES
+
+
 def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int = 40,
                dt_min: float = 0.05, beam: float = BEAM
                ) -> tuple[float, tuple[float, float], tuple[float, float], bool, bool, int,
@@ -147,8 +162,7 @@ def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int 
     bin_width)``."""
     t, fx, fz = deck(state, np.random.default_rng(seed), HISTORY + HORIZON, beam)
     t = t + 1000.0
-    block = Block(1.0, 4.0, mu_s=0.35, mu_k=0.3)
-    monitor = Monitor([MonitoredObject('block', block)])
+    monitor = _block_monitor()
     settings = ForecastSettings(window=HISTORY, min_window=HISTORY, horizon=HORIZON,
                                 members=members, period=HISTORY, dt=dt, dt_min=dt_min,
                                 max_order=max_order)
@@ -162,7 +176,7 @@ def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int 
     result = compute_forecast(fc.job())
     o = result.objects[0]
     _, rows = monitor.process_batch(t[k + 1:], fx[k + 1:], fy[k + 1:], fz[k + 1:])
-    within = bool(np.any(rows[:, 0, 1] == codes.OVERTURNED)) and not before
+    within = _overturned_in(rows) and not before
     return (o.p_overturn, o.p_overturn_interval, o.p_overturn_sea_interval, within,
             bool(before), result.validity, result.bin_width)
 
@@ -190,7 +204,7 @@ def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
          members: int = 200, dt: float = 0.25, max_order: int = 40,
          dt_min: float = 0.05, beam: float = BEAM, workers: int = 2) -> None:
     start = time.perf_counter()
-    states = STATES if beam > 0.0 else POINT_STATES
+    states = _states(beam)
     print(f'beam {beam:g} m; {workers} worker processes')
     all_p, all_y, all_state = [], [], []
     print(f'{"state":>9} {"n":>3} {"observed":>9} {"mean P":>7} {"z":>6} {"Brier":>6} '
@@ -234,8 +248,9 @@ def _state_line(name: str, p: list, y: list, intervals: list, seas: list, before
         else float('nan')
     sea_covers = float(np.mean([lo <= rate <= hi for lo, hi in seas])) if seas \
         else float('nan')
-    se = math.sqrt(max(rate * (1 - rate), 1e-12) / max(y.size, 1))
-    z = (p.mean() - rate) / se if 0.0 < rate < 1.0 else float('nan')  # no spread: no z
+    # no spread (a rate of 0 or 1): no z
+    z = ((p.mean() - rate) / math.sqrt(rate * (1 - rate) / y.size) if 0.0 < rate < 1.0
+         else float('nan'))
     brier = float(np.mean((p - y) ** 2))
     ref = float(np.mean((rate - y) ** 2))
     skill = 1.0 - brier / ref if ref > 0 else float('nan')
@@ -284,9 +299,8 @@ def _reliability_png(p: np.ndarray, y: np.ndarray, path: pathlib.Path) -> None:
 
 def _overturns(t: np.ndarray, fx: np.ndarray, fz: np.ndarray) -> bool:
     """Whether the block, at rest at ``t[0]``, overturns under this deck (the monitor)."""
-    monitor = Monitor([MonitoredObject('block', Block(1.0, 4.0, mu_s=0.35, mu_k=0.3))])
-    _, rows = monitor.process_batch(t, fx, np.zeros_like(fx), fz)
-    return bool(np.any(rows[:, 0, 1] == codes.OVERTURNED))
+    _, rows = _block_monitor().process_batch(t, fx, np.zeros_like(fx), fz)
+    return _overturned_in(rows)
 
 
 def _normal_scores(x: np.ndarray) -> np.ndarray:
@@ -313,6 +327,8 @@ def _surrogate_record(args: tuple) -> tuple[float, float, float, float]:
     spec = [np.fft.rfft(c[:k]) for c in (fx, fz)]
     scores = [_normal_scores(c[:k]) for c in (fx, fz)]
     spec_scores = [np.fft.rfft(c) for c in scores]
+    sorted_scores = [np.sort(c) for c in scores]
+    sorted_values = [np.sort(c[:k]) for c in (fx, fz)]
     tt = t[k] + np.arange(n) / RATE
     hits = np.zeros(3)
     for _ in range(count):
@@ -321,8 +337,8 @@ def _surrogate_record(args: tuple) -> tuple[float, float, float, float]:
         gx, gz = (np.fft.irfft(c * phase, k)[:n] for c in spec)
         bx, bz = (c[:n // 2 * 2].reshape(-1, 2).mean(axis=1) for c in (gx, gz))
         ux, uz = (np.fft.irfft(c * phase, k)[:n] for c in spec_scores)
-        mx = np.interp(ux, np.sort(scores[0]), np.sort(fx[:k]))
-        mz = np.interp(uz, np.sort(scores[1]), np.sort(fz[:k]))
+        mx = np.interp(ux, sorted_scores[0], sorted_values[0])
+        mz = np.interp(uz, sorted_scores[1], sorted_values[1])
         hits += (_overturns(tt, gx, gz), _overturns(tt[::2][:bx.size], bx, bz),
                  _overturns(tt, mx, mz))
     return (float(truth), *(hits / count))
@@ -335,7 +351,7 @@ def surrogates(records: int = 30, beam: float = BEAM, count: int = 8,
     share of surrogate decks from the window that overturn it (see
     :func:`_surrogate_record`). No forecast is involved: it separates what the deck model's
     law (Gaussian, its bins) does from the fit."""
-    states = STATES if beam > 0.0 else POINT_STATES
+    states = _states(beam)
     print(f'beam {beam:g} m; {count} surrogates per record, the block at rest at 20 min')
     print(f'{"state":>9} {"n":>3} {"happened":>9} {"Gaussian":>9} {"0.1 s bins":>10} '
           f'{"marginal":>9}')
