@@ -52,6 +52,7 @@
     generator:  # the paper's slender block with sliding (B/H = 1/4)
       width: 1.0  # [m] block width B
       height: 4.0  # [m] block height H
+      depth: 0.0  # [m] footprint depth D across the rocking axis (0: not given, a planar object: the deck motion across its axis is not modelled, it neither rocks nor slides that way)
       mu_s: 0.35  # static friction coefficient (0 <= mu_k <= mu_s, mu_k < 4/3; .inf: the base never slides, as Block and Case default)
       mu_k: 0.3  # kinetic friction coefficient (-1: same as mu_s)
       mu_s_impact: -1.0  # static friction at impact (-1: same as mu_s)
@@ -61,7 +62,7 @@
       x: 0.0  # [m] base centre's position along the deck's x axis (forward; deck frame, as imu_x)
       y: 0.0  # [m] base centre's position along the deck's y axis (to port)
       z: 0.0  # [m] base centre's height along the deck's z axis (up)
-      clearance: 0.5  # [m] sliding distance to the nearest obstacle (.inf: none)
+      clearance: 0.5  # [m] sliding distance to the nearest obstacle, in any direction (with a depth: the slide vector's length; .inf: none)
       warning_energy: 0.5  # energy ratio E/E_crit for WARNING (settable at run time)
       critical_energy: 0.9  # energy ratio E/E_crit for CRITICAL (settable at run time)
       warning_theta_norm: 0.5  # |theta/psi| for WARNING (settable at run time)
@@ -70,9 +71,10 @@
       friction_impact: incremental  # impact law with friction
       overturning: psi  # overturning criterion
       step_tau: 0.004  # RK4 step in normalized time tau = p t
-    container:  # a stockier object, turned 0.5 rad on the deck
+    container:  # a stockier object, turned 0.5 rad on the deck, with its footprint's depth (it rocks and slides across its axis too)
       width: 1.5  # [m] block width B
       height: 2.0  # [m] block height H
+      depth: 2.4  # [m] footprint depth D across the rocking axis (0: not given, a planar object: the deck motion across its axis is not modelled, it neither rocks nor slides that way)
       mu_s: 0.5  # static friction coefficient (0 <= mu_k <= mu_s, mu_k < 4/3; .inf: the base never slides, as Block and Case default)
       mu_k: 0.4  # kinetic friction coefficient (-1: same as mu_s)
       mu_s_impact: -1.0  # static friction at impact (-1: same as mu_s)
@@ -82,7 +84,7 @@
       x: 0.0  # [m] base centre's position along the deck's x axis (forward; deck frame, as imu_x)
       y: 0.0  # [m] base centre's position along the deck's y axis (to port)
       z: 0.0  # [m] base centre's height along the deck's z axis (up)
-      clearance: 1.0  # [m] sliding distance to the nearest obstacle (.inf: none)
+      clearance: 1.0  # [m] sliding distance to the nearest obstacle, in any direction (with a depth: the slide vector's length; .inf: none)
       warning_energy: 0.5  # energy ratio E/E_crit for WARNING (settable at run time)
       critical_energy: 0.9  # energy ratio E/E_crit for CRITICAL (settable at run time)
       warning_theta_norm: 0.5  # |theta/psi| for WARNING (settable at run time)

@@ -8,10 +8,11 @@ The shipped file is keyed ``/**``, so it applies whatever name or namespace the 
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+
+from launch import LaunchDescription
 
 PACKAGE = 'rocking_monitor'
 EXECUTABLE = 'rocking_monitor_node'

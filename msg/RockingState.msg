@@ -32,6 +32,7 @@ uint32 FLAG_ENERGY_UNDEFINED=16
 uint32 FLAG_IMPACT_FALLBACK=32
 uint32 FLAG_LANDED_FLAT=64
 uint32 FLAG_STALLED=128
+uint32 FLAG_CORNER_ROCKING=256
 uint32 flags
 
 float64 theta               # rotation [rad]; > 0 pivots on the object's -x bottom corner
@@ -47,3 +48,19 @@ float64 max_energy_ratio    # largest energy_ratio since the start [1]
 float64 max_abs_slide       # largest |net_slide| since the start [m]
 uint32 impact_count         # impacts since the start
 uint32 significant_impact_count  # impacts with pre-impact |dTheta/dtau| >= 0.01
+
+# The plane across the object's axis (its y axis; width = the object's footprint depth; the
+# fields above are the plane along its axis). An object without a depth is planar: this plane
+# is not modelled, mode_across is MODE_NOT_MODELLED and its floats are NaN.
+uint8 PLANE_ALONG=0
+uint8 PLANE_ACROSS=1
+uint8 governing_plane       # the plane whose state sets risk_level (the along one on a tie)
+uint8 MODE_NOT_MODELLED=255
+uint8 mode_across           # contact mode across (MODE_*)
+float64 theta_across        # rotation across [rad]; > 0 pivots on the object's -y bottom edge
+float64 theta_dot_across    # [rad/s]
+float64 theta_norm_across   # theta_across / psi_across [1], psi_across = atan(depth / height)
+float64 net_slide_across    # base displacement along the object's y axis since the start [m]
+float64 slip_velocity_across  # base slip velocity along the object's y axis [m/s]
+float64 energy_ratio_across   # E / E_crit across [1]; NaN if undefined
+float64 max_theta_norm_across  # largest |theta_norm_across| since the start [1]

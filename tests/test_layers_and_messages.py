@@ -127,7 +127,9 @@ def _constants(text, prefix):
 def test_message_constants_match_code_enums():
     texts = message_texts()
     state = texts['RockingState']
-    assert _constants(state, 'MODE_') == {m.name: m.value for m in c.Mode}
+    assert _constants(state, 'MODE_') == {**{m.name: m.value for m in c.Mode},
+                                          'NOT_MODELLED': c.ACROSS_NOT_MODELLED}
+    assert _constants(state, 'PLANE_') == {'ALONG': c.PLANE_ALONG, 'ACROSS': c.PLANE_ACROSS}
     assert _constants(state, 'RISK_') == {r.name: r.value for r in Risk}
     assert _constants(state, 'FLAG_') == {f.name: f.value for f in c.Flag if f.value}
     assert _constants(texts['RiskAlert'], 'LEVEL_') == {r.name: r.value for r in Risk}

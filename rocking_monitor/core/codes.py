@@ -35,6 +35,7 @@ class Flag(IntFlag):
     IMPACT_FALLBACK = 32   #: algebraic impact law found no consistent branch; incremental used
     LANDED_FLAT = 64       #: an impact landed flat (old corner could not lift, §5.2, D14)
     STALLED = 128          #: the solver could not advance; the object was frozen (D16)
+    CORNER_ROCKING = 256   #: both vertical planes rocked at once: outside the planar model
 
 
 class StallReason(IntEnum):
@@ -57,6 +58,7 @@ F_ENERGY_UNDEFINED = Flag.ENERGY_UNDEFINED.value
 F_IMPACT_FALLBACK = Flag.IMPACT_FALLBACK.value
 F_LANDED_FLAT = Flag.LANDED_FLAT.value
 F_STALLED = Flag.STALLED.value
+F_CORNER_ROCKING = Flag.CORNER_ROCKING.value
 
 STALL_SAME_INSTANT = StallReason.SAME_INSTANT.value
 STALL_STEP_UNDERFLOW = StallReason.STEP_UNDERFLOW.value
@@ -92,6 +94,11 @@ ROCK_SLIDE = Mode.ROCK_SLIDE.value
 OVERTURNED = Mode.OVERTURNED.value
 LIFTOFF = Mode.LIFTOFF.value
 STALLED = Mode.STALLED.value
+# The across plane's mode of an object without a footprint depth (``STATUS_MODE_ACROSS``;
+# ``RockingState.MODE_NOT_MODELLED``).
+ACROSS_NOT_MODELLED = 255
+# Which vertical plane governs an object's risk (``STATUS_PLANE``; ``RockingState.PLANE_*``).
+PLANE_ALONG, PLANE_ACROSS = 0, 1
 
 
 class Risk(IntEnum):

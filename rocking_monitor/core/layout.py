@@ -142,11 +142,16 @@ STROBE_T, STROBE_THETA, STROBE_OMEGA, STROBE_U, STROBE_V = range(5)
 STROBE_COLS = 5
 
 # The streaming monitor (``monitor_kernel``). Positions are in the deck frame (REP-103: x
-# forward, y to port, z up) [m]. An object: the cosine and sine of its yaw, its risk thresholds
-# (energy ratio and |theta/psi| [1]), its clearance [m] and the position of its base centre.
+# forward, y to port, z up) [m]. A row is one vertical plane of an object: the cosine and sine
+# of the plane's yaw, the risk thresholds (energy ratio and |theta/psi| [1]), the clearance [m]
+# and the position of the base centre; then the pairing of an object with a footprint depth
+# (its along plane is row i < n, its across plane a row j >= n, turned +90 deg): OBJ_ACROSS is
+# j in row i, OBJ_OWNER is i in row j (-1 where none), and OBJ_MU_* the block's friction
+# coefficients [1], which the kernel shares out between the two planes (docs/model.md).
 (OBJ_COS, OBJ_SIN, OBJ_WARN_ETA, OBJ_CRIT_ETA, OBJ_WARN_TN, OBJ_CRIT_TN, OBJ_CLEARANCE, OBJ_X,
- OBJ_Y, OBJ_Z) = range(10)
-OBJ_COLS = 10
+ OBJ_Y, OBJ_Z, OBJ_ACROSS, OBJ_OWNER, OBJ_MU_S, OBJ_MU_K, OBJ_MU_S_IMPACT,
+ OBJ_MU_K_IMPACT) = range(16)
+OBJ_COLS = 16
 # A deck sample as the sensor gives it (sensor axes): time [s], the acceleration or specific
 # force [m/s^2], and the rotation input (rate [rad/s] or angular acceleration [rad/s^2], as
 # SET_ROTATION says; zeros when off).
@@ -177,12 +182,26 @@ N_COUNTERS = 6
 # An object's status after a sample: time [s], Mode, Risk, Why, Flag bits, theta [rad],
 # theta_dot [rad/s], theta/psi [1], the centre's x [m] and x_dot [m/s], the net slide [m], the
 # pivot's slip velocity [m/s], the energy ratio [1], the maxima of |theta/psi|, energy ratio
-# and |slide| [m], the impact counts, and the deck's a_h, a_v [m/s^2] along the object.
+# and |slide| [m] (of the slide vector's length with a depth), the impact counts, and the
+# deck's a_h, a_v [m/s^2] along the object. Then the across plane: which plane governs the
+# risk (PLANE_*), its Mode (codes.ACROSS_NOT_MODELLED without a depth, its floats then NaN),
+# theta [rad], theta_dot [rad/s], theta/psi [1], net slide [m], slip velocity [m/s], energy
+# ratio and largest |theta/psi| [1].
 (STATUS_T, STATUS_MODE, STATUS_RISK, STATUS_REASON, STATUS_FLAGS, STATUS_THETA,
  STATUS_THETA_DOT, STATUS_THETA_NORM, STATUS_X, STATUS_X_DOT, STATUS_NET_SLIDE, STATUS_SLIP_V,
  STATUS_ETA, STATUS_MAX_THETA_NORM, STATUS_MAX_ETA, STATUS_MAX_SLIDE, STATUS_IMPACTS,
- STATUS_SIG_IMPACTS, STATUS_A_H, STATUS_A_V) = range(20)
-STATUS_COLS = 20
+ STATUS_SIG_IMPACTS, STATUS_A_H, STATUS_A_V, STATUS_PLANE, STATUS_MODE_ACROSS,
+ STATUS_THETA_ACROSS, STATUS_THETA_DOT_ACROSS, STATUS_THETA_NORM_ACROSS,
+ STATUS_NET_SLIDE_ACROSS, STATUS_SLIP_V_ACROSS, STATUS_ETA_ACROSS,
+ STATUS_MAX_THETA_NORM_ACROSS) = range(29)
+STATUS_COLS = 29
+# The across plane's columns, each with the along plane's column it mirrors.
+ACROSS_OF = ((STATUS_MODE_ACROSS, STATUS_MODE), (STATUS_THETA_ACROSS, STATUS_THETA),
+             (STATUS_THETA_DOT_ACROSS, STATUS_THETA_DOT),
+             (STATUS_THETA_NORM_ACROSS, STATUS_THETA_NORM),
+             (STATUS_NET_SLIDE_ACROSS, STATUS_NET_SLIDE), (STATUS_SLIP_V_ACROSS, STATUS_SLIP_V),
+             (STATUS_ETA_ACROSS, STATUS_ETA),
+             (STATUS_MAX_THETA_NORM_ACROSS, STATUS_MAX_THETA_NORM))
 # Annunciation: the level told (-1 before the first sample) and since when [s] a rise or a
 # fall has been pending (NaN: none).
 ALARM_LEVEL, ALARM_UP_SINCE, ALARM_DOWN_SINCE = range(3)

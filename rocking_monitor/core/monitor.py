@@ -8,7 +8,9 @@ accelerometer *specific force* (includes gravity: ``(0, 0, +g)`` at rest on a le
 roll and pitch show up as horizontal components) or as acceleration without gravity. Each
 object rocks in the vertical plane through its own x axis, turned by ``yaw`` [rad] from the
 deck's x axis; its in-plane horizontal deck acceleration is ``a_h = f_x cos(yaw) + f_y
-sin(yaw)`` and its effective gravity ``g' = f_z`` (spec §9).
+sin(yaw)`` and its effective gravity ``g' = f_z`` (spec §9). An object given a footprint
+``depth`` also rocks in the plane across it (turned +90 deg, width ``depth``), and its base
+slides as one 2-D motion under one Coulomb cone (docs/model.md, "Two planes").
 
 Sample rules (each counted in :class:`MonitorCounters`):
 
@@ -25,7 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -92,6 +94,7 @@ class MonitoredObject:
     options: ModelOptions = field(default_factory=ModelOptions)
     thresholds: RiskThresholds = field(default_factory=RiskThresholds)
     position: Vector3 = (DEFAULT['x'], DEFAULT['y'], DEFAULT['z'])
+    depth: float = DEFAULT['depth']  # [m] footprint across the rocking axis; 0: planar object
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -100,6 +103,9 @@ class MonitoredObject:
             raise ValueError(f'{self.name}: yaw must be finite (got {self.yaw!r})')
         if not self.clearance > 0.0:
             raise ValueError(f'{self.name}: clearance must be > 0 m (got {self.clearance!r})')
+        if not (math.isfinite(self.depth) and self.depth >= 0.0):
+            raise ValueError(f'{self.name}: depth must be >= 0 m, 0 for a planar object (got '
+                             f'{self.depth!r})')
         object.__setattr__(self, 'position', _vector(self.position, f'{self.name}: position'))
 
 
@@ -174,7 +180,16 @@ class ObjectStatus:
     max_abs_slide: float
     impacts: int
     significant_impacts: int
-
+    # the plane across the object's axis (None without a depth; the same units as above)
+    plane: str = 'along'  #: the plane whose state sets the risk: 'along' or 'across'
+    mode_across: c.Mode | None = None
+    theta_across: float | None = None
+    theta_dot_across: float | None = None
+    theta_norm_across: float | None = None
+    net_slide_across: float | None = None
+    slip_velocity_across: float | None = None
+    energy_ratio_across: float | None = None
+    max_theta_norm_across: float | None = None
 
 REASON_TEXT = {
     c.WHY_REST: 'at rest', c.WHY_ROCKING: 'rocking', c.WHY_SLIDING: 'sliding',
@@ -216,17 +231,52 @@ def lever_arm_problem(objects: Sequence[MonitoredObject], settings: MonitorSetti
     return ''
 
 
+def across_block(obj: MonitoredObject) -> Block:
+    """The block an object with a depth shows in the plane across its axis: width ``depth``,
+    the same height and friction (its own B/H, thresholds and impact law follow)."""
+    return replace(obj.block, width=obj.depth)
+
+
 def object_row(obj: MonitoredObject) -> np.ndarray:
-    """The kernel's row of an object (``layout.OBJ_*``): yaw, thresholds, clearance,
-    position."""
+    """The kernel's row of an object's along plane (``layout.OBJ_*``): yaw, thresholds,
+    clearance, position, friction; unpaired."""
     row = np.zeros(lay.OBJ_COLS)
     row[lay.OBJ_COS], row[lay.OBJ_SIN] = math.cos(obj.yaw), math.sin(obj.yaw)
+    row[lay.OBJ_ACROSS] = row[lay.OBJ_OWNER] = -1.0
+    b = obj.block
+    row[lay.OBJ_MU_S], row[lay.OBJ_MU_K] = b.mu_s, b.mu_k
+    row[lay.OBJ_MU_S_IMPACT], row[lay.OBJ_MU_K_IMPACT] = b.mu_s_impact, b.mu_k_impact
     th = obj.thresholds
     row[lay.OBJ_WARN_ETA], row[lay.OBJ_CRIT_ETA] = th.warning_energy, th.critical_energy
     row[lay.OBJ_WARN_TN], row[lay.OBJ_CRIT_TN] = th.warning_theta_norm, th.critical_theta_norm
     row[lay.OBJ_CLEARANCE] = obj.clearance
     row[lay.OBJ_X], row[lay.OBJ_Y], row[lay.OBJ_Z] = obj.position
     return row
+
+
+def plane_rows(objects: Sequence[MonitoredObject]) -> np.ndarray:
+    """The kernel's rows of every plane: the objects' along planes in order, then the across
+    plane of each object with a depth, paired both ways (``OBJ_ACROSS``, ``OBJ_OWNER``).
+
+    The across plane's axis is the object's y axis: its yaw's cosine and sine are the along
+    plane's turned +90 deg exactly, ``(-sin, cos)``, so an excitation along one footprint axis
+    gives exactly zero across the other."""
+    rows = [object_row(o) for o in objects]
+    for i, obj in enumerate(objects):
+        if obj.depth > 0.0:
+            j = len(rows)
+            across = rows[i].copy()
+            across[lay.OBJ_COS], across[lay.OBJ_SIN] = -rows[i][lay.OBJ_SIN], rows[i][lay.OBJ_COS]
+            across[lay.OBJ_OWNER], rows[i][lay.OBJ_ACROSS] = i, j
+            rows.append(across)
+    return np.array(rows)
+
+
+def plane_params(objects: Sequence[MonitoredObject]) -> np.ndarray:
+    """The kernel parameter vectors of every plane, in :func:`plane_rows`' order."""
+    blocks = [(o.block, o.options) for o in objects]
+    blocks += [(across_block(o), o.options) for o in objects if o.depth > 0.0]
+    return np.array([parameter_vector(b, opt) for b, opt in blocks])
 
 
 class Monitor:
@@ -247,13 +297,14 @@ class Monitor:
         self._objects: list[MonitoredObject] = []
         self.objects = objects
         self.settings = settings or MonitorSettings()
-        self.params = np.array([parameter_vector(o.block, o.options) for o in objects])
+        self.params = plane_params(objects)
         n = len(objects)
-        self.states = np.zeros((n, lay.N_STATE))
+        planes = self.params.shape[0]
+        self.states = np.zeros((planes, lay.N_STATE))
         problem = lever_arm_problem(objects, self.settings)
         if problem:
             raise ValueError(problem)
-        self._last = np.zeros((n, lay.LAST_COLS))
+        self._last = np.zeros((planes, lay.LAST_COLS))
         self._last[:, lay.LAST_T] = math.nan
         self._deck = np.zeros(lay.DECK_COLS)
         self._counts = np.zeros(lay.N_COUNTERS, dtype=np.int64)
@@ -268,20 +319,24 @@ class Monitor:
 
     @objects.setter
     def objects(self, objects: Sequence[MonitoredObject]) -> None:
-        """Replace the objects' thresholds, yaw or clearance (not their blocks or number)."""
-        if self._objects and [o.block for o in objects] != [o.block for o in self._objects]:
-            raise ValueError('the objects\' blocks cannot change while monitoring')
+        """Replace the objects' thresholds, yaw or clearance (not their blocks, depths or
+        number)."""
+        if self._objects and [(o.block, o.depth) for o in objects] != [
+                (o.block, o.depth) for o in self._objects]:
+            raise ValueError('the objects\' blocks and depths cannot change while monitoring')
         self._objects = list(objects)
-        self._object_rows = np.array([object_row(o) for o in objects])
+        self._object_rows = plane_rows(objects)
 
     @property
     def object_rows(self) -> np.ndarray:
-        """The kernel's rows of the objects (n, ``layout.OBJ_COLS``)."""
+        """The kernel's rows of the planes (planes, ``layout.OBJ_COLS``): the n objects'
+        along planes, then the across planes of those with a depth (:func:`plane_rows`);
+        ``states``, ``params`` and :attr:`last_rows` have the same rows."""
         return self._object_rows
 
     @property
     def last_rows(self) -> np.ndarray:
-        """The last accepted sample per object (n, ``layout.LAST_COLS``): what the
+        """The last accepted sample per plane (planes, ``layout.LAST_COLS``): what the
         next sample's segment starts from (``LAST_T`` on the model's clock, see
         :attr:`clock_origin`)."""
         return self._last
@@ -377,11 +432,12 @@ class Monitor:
     def excitations(self, t: np.ndarray, f_x: np.ndarray, f_y: np.ndarray, f_z: np.ndarray,
                     w_x: np.ndarray | None = None, w_y: np.ndarray | None = None,
                     w_z: np.ndarray | None = None) -> np.ndarray:
-        """What each object is excited by at each sample, by the monitor's input rule and
-        without touching its state: (m, n, 3) ``a_h``, ``a_v`` [m/s^2] along the object
-        where it stands and the deck's ``phi_dd`` [rad/s^2] about its lateral axis."""
+        """What each plane is excited by at each sample, by the monitor's input rule and
+        without touching its state: (m, planes, 3) ``a_h``, ``a_v`` [m/s^2] in the plane
+        where the object stands and the deck's ``phi_dd`` [rad/s^2] about the plane's normal
+        (the first n planes are the objects' along planes, :attr:`object_rows`)."""
         samples = self._samples(t, f_x, f_y, f_z, w_x, w_y, w_z)
-        out = np.zeros((samples.shape[0], len(self.objects), 3))
+        out = np.zeros((samples.shape[0], self._object_rows.shape[0], 3))
         k.excitation_run(self._object_rows, self._settings_row, samples, out)
         return out
 
@@ -479,15 +535,46 @@ def object_status(obj: MonitoredObject, row: np.ndarray) -> ObjectStatus:
         max_theta_norm=float(row[lay.STATUS_MAX_THETA_NORM]),
         max_energy_ratio=float(row[lay.STATUS_MAX_ETA]),
         max_abs_slide=float(row[lay.STATUS_MAX_SLIDE]), impacts=int(row[lay.STATUS_IMPACTS]),
-        significant_impacts=int(row[lay.STATUS_SIG_IMPACTS]))
+        significant_impacts=int(row[lay.STATUS_SIG_IMPACTS]),
+        plane=PLANE_NAMES[int(row[lay.STATUS_PLANE])], **across_fields(row))
+
+
+def across_fields(row: np.ndarray) -> dict:
+    """The across plane's :class:`ObjectStatus` fields of an output row (empty without a
+    depth, so they stay None)."""
+    if int(row[lay.STATUS_MODE_ACROSS]) == c.ACROSS_NOT_MODELLED:
+        return {}
+    fields = {'mode_across': c.Mode(int(row[lay.STATUS_MODE_ACROSS]))}
+    for name, col in (('theta_across', lay.STATUS_THETA_ACROSS),
+                      ('theta_dot_across', lay.STATUS_THETA_DOT_ACROSS),
+                      ('theta_norm_across', lay.STATUS_THETA_NORM_ACROSS),
+                      ('net_slide_across', lay.STATUS_NET_SLIDE_ACROSS),
+                      ('slip_velocity_across', lay.STATUS_SLIP_V_ACROSS),
+                      ('energy_ratio_across', lay.STATUS_ETA_ACROSS),
+                      ('max_theta_norm_across', lay.STATUS_MAX_THETA_NORM_ACROSS)):
+        fields[name] = float(row[col])
+    return fields
+
+PLANE_NAMES = ('along', 'across')  # index = codes.PLANE_*
+
+
+def slide_length(row: np.ndarray) -> float:
+    """The net slide's length [m] of an output row: the slide vector's with a depth."""
+    across = row[lay.STATUS_NET_SLIDE_ACROSS]
+    along = row[lay.STATUS_NET_SLIDE]
+    return float(abs(along) if math.isnan(across) else math.hypot(along, across))
 
 
 def reason_text(obj: MonitoredObject, row: np.ndarray) -> str:
-    """Why the object is at its risk level, with the measure and the threshold."""
-    return REASON_TEXT[int(row[lay.STATUS_REASON])].format(
-        eta=row[lay.STATUS_ETA], tn=abs(row[lay.STATUS_THETA_NORM]),
-        slide=abs(row[lay.STATUS_NET_SLIDE]),
-        clearance=obj.clearance, th=obj.thresholds)
+    """Why the object is at its risk level, with the measure and the threshold (and the
+    plane, when the plane across the object's axis sets it)."""
+    across = int(row[lay.STATUS_PLANE]) == c.PLANE_ACROSS
+    eta, tn = ((lay.STATUS_ETA_ACROSS, lay.STATUS_THETA_NORM_ACROSS) if across
+               else (lay.STATUS_ETA, lay.STATUS_THETA_NORM))
+    text = REASON_TEXT[int(row[lay.STATUS_REASON])].format(
+        eta=row[eta], tn=abs(row[tn]), slide=slide_length(row), clearance=obj.clearance,
+        th=obj.thresholds)
+    return f'across its axis: {text}' if across else text
 
 
 def assess_risk(obj: MonitoredObject, mode: c.Mode, eta: float, theta_norm: float,

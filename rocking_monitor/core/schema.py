@@ -68,6 +68,9 @@ POSITION_LIMIT = 1000.0  # [m] positions on a deck, in the deck frame
 OBJECT_PARAMS = (
     Param('width', 1.0, 'm', 'block width B', low=1e-6, high=1e3),
     Param('height', 4.0, 'm', 'block height H', low=1e-6, high=1e3),
+    Param('depth', 0.0, 'm', 'footprint depth D across the rocking axis (0: not given, a '
+          'planar object: the deck motion across its axis is not modelled, it neither rocks '
+          'nor slides that way)', low=0.0, high=1e3),
     Param('mu_s', math.inf, '1', 'static friction coefficient (0 <= mu_k <= mu_s, mu_k < '
           '4/3; .inf: the base never slides, as Block and Case default)', low=0.0),
     Param('mu_k', -1.0, '1', 'kinetic friction coefficient (-1: same as mu_s)', low=-1.0,
@@ -86,8 +89,8 @@ OBJECT_PARAMS = (
           low=-POSITION_LIMIT, high=POSITION_LIMIT),
     Param('z', 0.0, 'm', "base centre's height along the deck's z axis (up)",
           low=-POSITION_LIMIT, high=POSITION_LIMIT),
-    Param('clearance', math.inf, 'm', 'sliding distance to the nearest obstacle (.inf: '
-          'none)', low=1e-6),
+    Param('clearance', math.inf, 'm', 'sliding distance to the nearest obstacle, in any '
+          "direction (with a depth: the slide vector's length; .inf: none)", low=1e-6),
     Param('warning_energy', 0.5, '1', 'energy ratio E/E_crit for WARNING', low=1e-3, high=1.0,
           read_only=False),
     Param('critical_energy', 0.9, '1', 'energy ratio E/E_crit for CRITICAL', low=1e-3,

@@ -28,7 +28,19 @@ STATE_FIELDS: tuple[tuple[str, str, int], ...] = (
     ('max_abs_slide', 'float64', lay.STATUS_MAX_SLIDE),
     ('impact_count', 'uint32', lay.STATUS_IMPACTS),
     ('significant_impact_count', 'uint32', lay.STATUS_SIG_IMPACTS),
+    ('governing_plane', 'uint8', lay.STATUS_PLANE),
+    ('mode_across', 'uint8', lay.STATUS_MODE_ACROSS),
+    ('theta_across', 'float64', lay.STATUS_THETA_ACROSS),
+    ('theta_dot_across', 'float64', lay.STATUS_THETA_DOT_ACROSS),
+    ('theta_norm_across', 'float64', lay.STATUS_THETA_NORM_ACROSS),
+    ('net_slide_across', 'float64', lay.STATUS_NET_SLIDE_ACROSS),
+    ('slip_velocity_across', 'float64', lay.STATUS_SLIP_V_ACROSS),
+    ('energy_ratio_across', 'float64', lay.STATUS_ETA_ACROSS),
+    ('max_theta_norm_across', 'float64', lay.STATUS_MAX_THETA_NORM_ACROSS),
 )
+# Recordings made before the second plane end after significant_impact_count: the fields
+# after these are read as absent (NaN) there, so old bags still open.
+PLANAR_FIELDS = 16
 FIELD_NAMES = tuple(name for name, _, _ in STATE_FIELDS)
 FIELD_COLUMN = {name: col for name, _, col in STATE_FIELDS}
 FLOAT_FIELDS = tuple(name for name, kind, _ in STATE_FIELDS if kind == 'float64')

@@ -16,6 +16,7 @@ import numpy as np
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
+from rocking_monitor.core import codes as c
 from rocking_monitor.core import layout as lay
 from rocking_monitor.core.state_fields import FIELD_COLUMN, STATE_FIELDS
 from rocking_monitor.io import cdr
@@ -264,6 +265,9 @@ def read_states(path: str | pathlib.Path, topic: str | None = None, check_crc: b
         out_rows[:, lay.STATUS_T] = t
         for j, (_, _, col) in enumerate(STATE_FIELDS):
             out_rows[:, col] = sel[:, cdr.ROW_FIELDS + j]
+        planar = np.isnan(out_rows[:, lay.STATUS_MODE_ACROSS])  # recorded before the 2nd plane
+        out_rows[planar, lay.STATUS_MODE_ACROSS] = c.ACROSS_NOT_MODELLED
+        out_rows[planar, lay.STATUS_PLANE] = c.PLANE_ALONG
         result[raw.decode()] = ObjectStates(name=raw.decode(), t=t, rows=out_rows)
     return result, problems
 

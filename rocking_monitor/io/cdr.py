@@ -21,7 +21,7 @@ import struct
 import numpy as np
 from numba import njit
 
-from rocking_monitor.core.state_fields import STATE_FIELDS, TYPE_SIZE
+from rocking_monitor.core.state_fields import PLANAR_FIELDS, STATE_FIELDS, TYPE_SIZE
 
 MESSAGE_OPCODE = 0x05
 IMU = 0
@@ -364,7 +364,7 @@ STATE_COLS = ROW_FIELDS + len(STATE_FIELDS)
 
 
 @_jit
-def _decode_states(buf, starts, lengths, kinds, sizes, out):
+def _decode_states(buf, starts, lengths, kinds, sizes, required, out):
     scratch = np.empty(1)
     raw = scratch.view(np.uint8)
     for k in range(starts.shape[0]):
@@ -385,6 +385,10 @@ def _decode_states(buf, starts, lengths, kinds, sizes, out):
         pos += 4 + name_len
         complete = True
         for j in range(kinds.shape[0]):
+            if j == required and 4 + pos == n:
+                # a recording from before the later fields: they are absent, not cut off
+                r[ROW_FIELDS + j:] = np.nan
+                break
             size = sizes[j]
             pos = (pos + size - 1) // size * size
             if 4 + pos + size > n:
@@ -412,8 +416,10 @@ def _decode_states(buf, starts, lengths, kinds, sizes, out):
 def decode_states(buf: np.ndarray, starts: np.ndarray, lengths: np.ndarray,
                   out: np.ndarray) -> None:
     """Decode RockingState messages into ``out`` (STATE_COLS); the object name is left in
-    ``buf`` at ``ROW_NAME_START`` (absolute offset) with ``ROW_NAME_LEN`` bytes (no NUL)."""
-    _decode_states(buf, starts, lengths, FIELD_KINDS, FIELD_SIZES, out)
+    ``buf`` at ``ROW_NAME_START`` (absolute offset) with ``ROW_NAME_LEN`` bytes (no NUL).
+    A message that ends after the planar fields (a recording from before the second plane)
+    is read with the later fields NaN."""
+    _decode_states(buf, starts, lengths, FIELD_KINDS, FIELD_SIZES, PLANAR_FIELDS, out)
 
 
 def encode_string_msg(text: str) -> bytes:

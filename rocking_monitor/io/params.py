@@ -274,7 +274,7 @@ def build_object(name: str, v: dict) -> MonitoredObject:
                                     v['warning_theta_norm'], v['critical_theta_norm'])
         return MonitoredObject(name, block, yaw=v['yaw'], clearance=v['clearance'],
                                options=options, thresholds=thresholds,
-                               position=(v['x'], v['y'], v['z']))
+                               position=(v['x'], v['y'], v['z']), depth=v['depth'])
     except ValueError as err:
         raise ConfigError(f'object {name}: {err}') from None
 
@@ -329,9 +329,10 @@ def alert_settings(node: dict) -> AlertSettings:
 EXAMPLE_OBJECTS = {
     'generator': ('the paper\'s slender block with sliding (B/H = 1/4)',
                   {'width': 1.0, 'height': 4.0, 'mu_s': 0.35, 'mu_k': 0.3, 'clearance': 0.5}),
-    'container': ('a stockier object, turned 0.5 rad on the deck',
-                  {'width': 1.5, 'height': 2.0, 'mu_s': 0.5, 'mu_k': 0.4, 'yaw': 0.5,
-                   'clearance': 1.0}),
+    'container': ('a stockier object, turned 0.5 rad on the deck, with its footprint\'s depth '
+                  '(it rocks and slides across its axis too)',
+                  {'width': 1.5, 'height': 2.0, 'depth': 2.4, 'mu_s': 0.5, 'mu_k': 0.4,
+                   'yaw': 0.5, 'clearance': 1.0}),
 }
 
 

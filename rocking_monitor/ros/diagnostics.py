@@ -181,20 +181,42 @@ class InputHealth:
         return st
 
 
+CORNER_TEXT = ('outside the planar model: rocking in both planes at once (about a corner); '
+               'the risk shown is the worse plane\'s')
+
+
+def model_problem(s: ObjectStatus) -> str:
+    """What puts an object's state outside its model ('' when nothing does)."""
+    if s.flags & c.Flag.LIFTOFF:
+        return 'model invalid: lift-off'
+    if s.flags & c.Flag.CORNER_ROCKING:
+        return CORNER_TEXT
+    return ''
+
+
 def object_status(s: ObjectStatus, level: int) -> DiagnosticStatus:
     """One object's DiagnosticStatus at its annunciated alert ``level``: ERROR when CRITICAL
-    or above or outside the model (lift-off), WARN at WARNING or when the solver stalled."""
+    or above or outside the model (lift-off), WARN at WARNING, when the solver stalled or
+    when both planes rocked at once (corner rocking, outside the planar model)."""
     st = DiagnosticStatus(name=f'{DIAG_NAME}: {s.name}', hardware_id=s.name)
     stalled = s.mode == c.Mode.STALLED
-    valid = not (s.flags & c.Flag.LIFTOFF) and not stalled
-    st.level = bytes([OK if valid and level < 3 else (
-        WARN if (valid or stalled) and level == 3 else ERROR)])
-    st.message = s.reason if valid or stalled else 'model invalid: lift-off'
-    st.values = [KeyValue(key=k, value=str(v)) for k, v in (
-        ('mode', s.mode.name), ('risk', int(s.risk)), ('alert_level', level),
-        ('model_valid', valid),
-        ('energy_ratio', f'{s.energy_ratio:.4f}'), ('theta_norm', f'{s.theta_norm:.4f}'),
-        ('net_slide_m', f'{s.net_slide:.4f}'), ('impacts', s.impacts))]
+    lifted = bool(s.flags & c.Flag.LIFTOFF)
+    corner = bool(s.flags & c.Flag.CORNER_ROCKING)
+    valid = not lifted and not stalled and not corner
+    st.level = bytes([ERROR if lifted or level > 3 else
+                      WARN if level == 3 or stalled or corner else OK])
+    problem = model_problem(s)
+    st.message = s.reason if not problem or stalled else f'{s.reason}; {problem}'
+    values = [('mode', s.mode.name), ('risk', int(s.risk)), ('alert_level', level),
+              ('model_valid', valid), ('corner_rocking', corner),
+              ('energy_ratio', f'{s.energy_ratio:.4f}'), ('theta_norm', f'{s.theta_norm:.4f}'),
+              ('net_slide_m', f'{s.net_slide:.4f}'), ('impacts', s.impacts)]
+    if s.mode_across is not None:
+        values += [('governing_plane', s.plane), ('mode_across', s.mode_across.name),
+                   ('theta_norm_across', f'{s.theta_norm_across:.4f}'),
+                   ('energy_ratio_across', f'{s.energy_ratio_across:.4f}'),
+                   ('net_slide_across_m', f'{s.net_slide_across:.4f}')]
+    st.values = [KeyValue(key=k, value=str(v)) for k, v in values]
     return st
 
 

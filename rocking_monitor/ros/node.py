@@ -166,6 +166,7 @@ class RockingMonitorNode(Node):
         self._deck_span = (np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
         self._last_stamp = (0, 0)
         self._next_reject_log = 0.0
+        self._told_problems: dict[str, str] = {}  # object -> the model problem logged
         self.input_check = InputCheck(settings.gravity_included, settings.g)
         away = tuple(o.name for o in objects if o.position != settings.imu_position)
         self.rotation_check = RotationCheck(away, settings.deck_rotation) if away else None
@@ -519,11 +520,20 @@ class RockingMonitorNode(Node):
             levels = self.rules.levels[start:start + DIAG_CHUNK]
             for s, level in zip(self.monitor.statuses_of(start, start + DIAG_CHUNK), levels):
                 arr.status.append(diagnostics.object_status(s, int(level)))
+                self._log_model_problem(s)
         if self.forecaster is not None:
             arr.status.append(diagnostics.forecast_status(
                 self.forecast_stats, self.forecast_worker, self.forecaster,
                 self.forecast_settings, self.monitor.t))
         yield arr
+
+    def _log_model_problem(self, s) -> None:
+        """Log, once per object and problem, a state that left its model (the diagnostics
+        show it for as long as it lasts)."""
+        problem = diagnostics.model_problem(s)
+        if problem and self._told_problems.get(s.name) != problem:
+            self._told_problems[s.name] = problem
+            self.get_logger().warning(f'{s.name}: {problem} (since the object was last reset)')
 
     def _publish_diagnostics(self) -> None:
         """The diagnostics tick. With many objects and a fast deck the message is built a

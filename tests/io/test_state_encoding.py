@@ -2,11 +2,13 @@
 RockingStateArray encoding and decoding against rclpy's own (de)serialization."""
 
 
+import pathlib
+
 import numpy as np
 import pytest
 
 from rocking_monitor.core import layout as lay
-from rocking_monitor.core.state_fields import STATE_FIELDS
+from rocking_monitor.core.state_fields import PLANAR_FIELDS, STATE_FIELDS
 from rocking_monitor.io import cdr
 from rocking_monitor.io.msgs_pkg import message_texts
 
@@ -99,3 +101,31 @@ def test_decoder_gives_back_every_field_and_refuses_a_cut_message():
         np.testing.assert_array_equal(got, rows[i, [col for _, _, col in STATE_FIELDS]])
         s, n = int(out[i, cdr.ROW_NAME_START]), int(out[i, cdr.ROW_NAME_LEN])
         assert buf[s:s + n].tobytes().decode() == names[i]
+
+
+
+PLANAR_BAG = pathlib.Path(__file__).parents[1] / 'data' / 'planar_era' / 'states.mcap'
+
+
+def _state_payloads(path):
+    from mcap.reader import make_reader
+    with open(path, 'rb') as f:
+        return [m.data for _, ch, m in make_reader(f).iter_messages()
+                if ch.topic.endswith('/states')]
+
+
+def test_a_state_recorded_before_the_second_plane_still_decodes_and_a_cut_one_does_not():
+    old = _state_payloads(PLANAR_BAG)[5]
+    rows = _rows(1, seed=3)
+    new = cdr.StateMessages('deck', ['generator']).each(rows, 5, 6)[0]
+    msgs = [old, new, new[:-3], old[:-1]]
+    buf = np.frombuffer(b''.join(msgs), dtype=np.uint8)
+    lengths = np.array([len(m) for m in msgs], dtype=np.int64)
+    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+    out = np.empty((len(msgs), cdr.STATE_COLS))
+    cdr.decode_states(buf, starts, lengths, out)
+    assert out[:, cdr.ROW_OK].tolist() == [1.0, 1.0, 0.0, 0.0]
+    assert np.isfinite(out[0, cdr.ROW_FIELDS:cdr.ROW_FIELDS + PLANAR_FIELDS]).all()
+    assert np.isnan(out[0, cdr.ROW_FIELDS + PLANAR_FIELDS:]).all()
+    np.testing.assert_array_equal(out[1, cdr.ROW_FIELDS:],
+                                  rows[0, [col for _, _, col in STATE_FIELDS]])

@@ -22,6 +22,8 @@ from sensor_msgs.msg import Imu  # noqa: E402
 from rocking_monitor.core import Block, Sampled, StreamingModel, simulate  # noqa: E402
 from rocking_monitor.core import codes as c  # noqa: E402
 from rocking_monitor.core import layout as lay  # noqa: E402
+from rocking_monitor.core.monitor import Monitor  # noqa: E402
+from rocking_monitor.core.state_fields import STATE_FIELDS  # noqa: E402
 from rocking_monitor.ros.convert import seconds_to_stamp  # noqa: E402
 from tests.ros.helpers import PARAMS, G, Harness, deck_record, start_node_process  # noqa: E402
 
@@ -34,18 +36,32 @@ def test_published_states_match_the_model_sample_for_sample(ros):
     finally:
         h.close()
     objects = h.node.monitor.objects
-    yaws = [o.yaw for o in objects]
-    model = StreamingModel([o.block for o in objects], [o.options for o in objects])
+    planar = [o for o in objects if o.depth == 0.0]
+    assert planar and len(planar) < len(objects)   # the shipped file has an object with depth
+    yaws = [o.yaw for o in planar]
+    model = StreamingModel([o.block for o in planar], [o.options for o in planar])
     by_name = {o.name: [m for m in h.states if m.object_name == o.name] for o in objects}
     origin = h.node.monitor.clock_origin  # the model runs on the time since the first sample's
     assert origin == math.floor(t[0])     # whole second
     for k, (ti, ah, av) in enumerate(zip(t, a_h, a_v)):
-        model.update(ti - origin, ah * np.cos(yaws), np.full(2, av))
-        for i, o in enumerate(objects):
+        model.update(ti - origin, ah * np.cos(yaws), np.full(len(planar), av))
+        for i, o in enumerate(planar):
             msg = by_name[o.name][k]
             assert msg.header.stamp == seconds_to_stamp(ti)
             assert msg.theta == model.states[i, lay.S_THETA]
             assert msg.net_slide == model.states[i, lay.S_U] - model.states[i, lay.S_U0]
+            assert msg.mode_across == RockingState.MODE_NOT_MODELLED
+            assert math.isnan(msg.theta_across)
+    # an object with depth: every field as the core monitor gives it for the same samples
+    ref = Monitor(objects).process_batch(t, a_h, 0.0 * a_h, G + a_v)[1]
+    for i, o in enumerate(objects):
+        for k, msg in enumerate(by_name[o.name]):
+            for name, kind, col in STATE_FIELDS:
+                want = ref[k, i, col] if kind == 'float64' else int(ref[k, i, col])
+                assert getattr(msg, name) == want or (math.isnan(want) and math.isnan(
+                    getattr(msg, name))), (o.name, k, name)
+    deep = by_name[next(o.name for o in objects if o.depth > 0.0)]
+    assert max(abs(m.net_slide_across) for m in deep) > 0.01   # deck along x, object at yaw
     # ... and against the batch model of the same samples.
     gen = objects[0]
     batch = simulate(gen.block, Sampled(t - origin, a_h, a_v), t[-1] - origin, gen.options,

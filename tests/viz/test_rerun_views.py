@@ -3,6 +3,7 @@ their sample counts and values, the Poincare section against the model's strobos
 samples, and the block's geometry."""
 
 import math
+import pathlib
 import subprocess
 import sys
 
@@ -11,6 +12,7 @@ import pytest
 
 from rocking_monitor.analysis.seastate import DeckMotion
 from rocking_monitor.core import Block, Harmonic, simulate
+from rocking_monitor.core import codes as c
 from rocking_monitor.core import layout as lay
 from rocking_monitor.core.state import cm_position
 from rocking_monitor.io.deck_bag import write_imu_bag
@@ -160,3 +162,24 @@ def test_the_deck_plan_shows_every_object_where_it_stands_in_its_risk_colour(tmp
     colours = plan['LineStrips2D:colors'][-1]
     packed = [(c >> 24 & 255, c >> 16 & 255, c >> 8 & 255) for c in colours]
     assert packed == [RISK_COLOURS[int(v)] for v in result.rows[-1, :, lay.STATUS_RISK]]
+
+
+def test_a_recording_from_before_the_second_plane_opens_in_view(tmp_path):
+    """A bag written before RockingState had its across-plane fields (tests/data/planar_era,
+    by an earlier rocking_monitor) still turns into the views, with its recorded values."""
+    from rocking_monitor.io.bag_read import read_states
+    bag = pathlib.Path(__file__).parents[1] / 'data' / 'planar_era' / 'states.mcap'
+    states, problems = read_states(bag)
+    gen = states['generator']
+    assert problems == [] and len(gen.t) == 1001
+    assert np.isnan(gen.field('theta_across')).all()
+    assert (gen.field('mode_across') == c.ACROSS_NOT_MODELLED).all()
+    assert np.isfinite(gen.field('theta_norm')).all() and abs(gen.field('theta_norm')).max() >= 1.0
+    res = subprocess.run([sys.executable, '-m', 'rocking_monitor.cli.main', 'view', str(bag),
+                          '--out', str(tmp_path / 'old.rrd')], capture_output=True, text=True,
+                         timeout=120)
+    # 3: done, with a problem told: the replay's output holds no deck topic
+    assert res.returncode == 3 and 'no deck acceleration' in res.stdout + res.stderr, res.stderr
+    got = components(tmp_path / 'old.rrd')
+    np.testing.assert_allclose(scalars(got['/generator/theta_norm']).ravel(),
+                               gen.field('theta_norm'), rtol=1e-6)

@@ -57,9 +57,7 @@ def annunciate(rows, clear_objects, on_delay, off_delay, state, levels, changes)
                     st[lay.ALARM_UP_SINCE] = math.nan
             else:
                 st[lay.ALARM_UP_SINCE] = math.nan
-                clearing, _ = k.risk_level(int(row[lay.STATUS_MODE]), row[lay.STATUS_ETA],
-                                           row[lay.STATUS_THETA_NORM], row[lay.STATUS_NET_SLIDE],
-                                           clear_objects[i])
+                clearing, _, _ = k.row_risk(row, clear_objects[i])
                 clearing = max(clearing, raw)
                 if clearing < level:
                     if _held(st, lay.ALARM_DOWN_SINCE, t, off_delay):

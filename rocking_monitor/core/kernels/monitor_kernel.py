@@ -10,7 +10,9 @@ Arrays (all float64 unless said otherwise; ``n`` objects, ``m`` samples; slots i
 :mod:`rocking_monitor.core.layout`):
 
 * ``states`` (n, N_STATE), ``params`` (n, N_PARAM): the model (``S_*``, ``P_*``);
-* ``objects`` (n, OBJ_COLS): yaw cosine and sine, thresholds and clearance (``OBJ_*``);
+* ``objects`` (planes, OBJ_COLS): yaw cosine and sine, thresholds and clearance (``OBJ_*``),
+  one row per vertical plane: the n objects' along planes, then the across planes of those
+  with a footprint depth (``states``, ``params`` and ``last`` have the same rows);
 * ``settings`` (SET_COLS,): how the input is read (``SET_*``);
 * ``last`` (n, LAST_COLS): each object's last accepted sample (``LAST_*``; ``LAST_T`` is NaN
   before the first); ``deck`` (DECK_COLS): the deck's rotation then and the clock's origin
@@ -145,6 +147,86 @@ def _store(row, st, P, obj, a_h, a_v, origin):
     row[lay.STATUS_SIG_IMPACTS] = st[lay.S_SIG_IMPACTS]
     row[lay.STATUS_A_H] = a_h
     row[lay.STATUS_A_V] = a_v
+    row[lay.STATUS_PLANE] = c.PLANE_ALONG
+    row[lay.STATUS_MODE_ACROSS] = c.ACROSS_NOT_MODELLED
+    for col in range(lay.STATUS_THETA_ACROSS, lay.STATUS_COLS):
+        row[col] = math.nan
+
+
+@kernel
+def _share(v_i, v_j, a_i, a_j):
+    """The shares ``(s_i, s_j)`` of the friction cone of a base whose planes i and j slip
+    at ``v_i, v_j`` [m/s] under the in-plane accelerations ``a_i, a_j`` [m/s^2]: the slip
+    velocity's direction cosines while it slips, else the acceleration's (1, 1 with
+    neither). Plane i's friction coefficients times ``s_i`` make the two planar Coulomb laws
+    one cone: stick while ``|a| <= mu_s g'``, kinetic friction against the slip vector."""
+    if v_i != 0.0 or v_j != 0.0:
+        speed = math.hypot(v_i, v_j)
+        return abs(v_i) / speed, abs(v_j) / speed
+    if a_i != 0.0 or a_j != 0.0:
+        size = math.hypot(a_i, a_j)
+        return abs(a_i) / size, abs(a_j) / size
+    return 1.0, 1.0
+
+
+@kernel
+def _set_friction(P, obj, share):
+    """Plane parameters ``P`` take their share of the block's friction (``obj``'s OBJ_MU_*;
+    an infinite coefficient, a base that never slips, stays infinite)."""
+    for col, base in ((lay.P_MU_S, lay.OBJ_MU_S), (lay.P_MU_K, lay.OBJ_MU_K),
+                      (lay.P_MU_S_IMPACT, lay.OBJ_MU_S_IMPACT),
+                      (lay.P_MU_K_IMPACT, lay.OBJ_MU_K_IMPACT)):
+        mu = obj[base]
+        P[col] = mu if math.isinf(mu) else mu * share
+
+
+@kernel
+def _rocks(mode):
+    return mode == c.ROCK or mode == c.ROCK_SLIDE
+
+
+@kernel
+def _merge_across(row, across, st, st_across, obj):
+    """Put the across plane's status ``across`` into its object's ``row`` (both
+    STATUS_COLS): its columns, the slide vector's length for the clearance and its maximum
+    (kept in the across plane's ``S_MAX_SLIDE``), the flags of both planes, CORNER_ROCKING
+    once both rock at once (kept in the along plane's state ``st``), and the worse plane's
+    risk with the plane that governs it."""
+    for k in range(len(lay.ACROSS_OF)):
+        to, frm = lay.ACROSS_OF[k]
+        row[to] = across[frm]
+    slide = math.hypot(row[lay.STATUS_NET_SLIDE], across[lay.STATUS_NET_SLIDE])
+    if slide > st_across[lay.S_MAX_SLIDE]:
+        st_across[lay.S_MAX_SLIDE] = slide
+    row[lay.STATUS_MAX_SLIDE] = max(row[lay.STATUS_MAX_SLIDE], st_across[lay.S_MAX_SLIDE])
+    if _rocks(int(st[lay.S_MODE])) and _rocks(int(st_across[lay.S_MODE])):
+        st[lay.S_FLAGS] = float(int(st[lay.S_FLAGS]) | c.F_CORNER_ROCKING)
+    row[lay.STATUS_FLAGS] = float(int(row[lay.STATUS_FLAGS]) | int(st[lay.S_FLAGS])
+                                  | int(across[lay.STATUS_FLAGS]))
+    risk, why, plane = row_risk(row, obj)
+    row[lay.STATUS_RISK] = risk
+    row[lay.STATUS_REASON] = why
+    row[lay.STATUS_PLANE] = plane
+
+
+@kernel
+def row_risk(row, obj):
+    """``(risk, why, plane)`` of an output row (STATUS_COLS) under the thresholds in
+    ``obj``: the worse of its planes (the along plane on a tie), the clearance against the
+    slide vector's length."""
+    mode_x = int(row[lay.STATUS_MODE_ACROSS])
+    if mode_x == c.ACROSS_NOT_MODELLED:
+        risk, why = risk_level(int(row[lay.STATUS_MODE]), row[lay.STATUS_ETA],
+                               row[lay.STATUS_THETA_NORM], row[lay.STATUS_NET_SLIDE], obj)
+        return risk, why, c.PLANE_ALONG
+    slide = math.hypot(row[lay.STATUS_NET_SLIDE], row[lay.STATUS_NET_SLIDE_ACROSS])
+    risk, why = risk_level(int(row[lay.STATUS_MODE]), row[lay.STATUS_ETA],
+                           row[lay.STATUS_THETA_NORM], slide, obj)
+    risk_x, why_x = risk_level(mode_x, row[lay.STATUS_ETA_ACROSS],
+                               row[lay.STATUS_THETA_NORM_ACROSS], slide, obj)
+    if risk_x > risk:
+        return risk_x, why_x, c.PLANE_ACROSS
+    return risk, why, c.PLANE_ALONG
 
 
 @kernel
@@ -152,10 +234,14 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
                 status):
     """Apply the monitor to ``samples`` (m, SAMPLE_COLS) in order (see the module docstring).
 
-    ``status`` (n, STATUS_COLS) always receives the statuses after the last accepted sample.
+    The model arrays have a row per plane (the n objects' along planes, then the across
+    planes, ``layout.OBJ_ACROSS``); ``status`` (n, STATUS_COLS) always receives the objects'
+    statuses, both planes merged, after the last accepted sample.
     Returns the number of accepted samples.
     """
-    n = states.shape[0]
+    planes = states.shape[0]
+    n = status.shape[0]
+    across = np.empty(lay.STATUS_COLS)
     storing = out.shape[0] > 0
     no_out, no_log, no_count = no_buffers()
     g = settings[lay.SET_G]
@@ -201,10 +287,17 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
         # the rate, for the centripetal term: known from a gyro only
         omega = (wx, wy, wz) if rotation == c.ROTATION_RATE else (0.0, 0.0, 0.0)
         remember_deck(deck, wx, wy, wz, alpha[0], alpha[1], alpha[2])
-        for i in range(n):
+        for i in range(planes):
             obj = objects[i]
             a_h, a_v, r = object_input(obj, settings, (fx, fy, a_z), omega, alpha)
             st = states[i]
+            j = int(obj[lay.OBJ_ACROSS])
+            if j >= 0:
+                # one friction cone for the two planes of this base, shared per sample
+                a_j = object_input(objects[j], settings, (fx, fy, a_z), omega, alpha)[0]
+                s_i, s_j = _share(st[lay.S_V], states[j, lay.S_V], a_h, a_j)
+                _set_friction(params[i], obj, s_i)
+                _set_friction(params[j], objects[j], s_j)
             if not started:
                 st[:] = rest_state(params[i], segment(t, a_h, a_v, t + 1.0, a_h, a_v, r, r), t)
             elif gap:
@@ -218,9 +311,14 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
                               last[i, lay.LAST_PHI_DD], r)
                 advance(st, params[i], exc, t, no_out, no_log, no_count, 1)
             remember(last[i], t, a_h, a_v, r)
-            _store(status[i], st, params[i], obj, a_h, a_v, origin)
-            if storing:
-                out[k, i, :] = status[i]
+            if i < n:
+                _store(status[i], st, params[i], obj, a_h, a_v, origin)
+            else:
+                owner = int(obj[lay.OBJ_OWNER])
+                _store(across, st, params[i], obj, a_h, a_v, origin)
+                _merge_across(status[owner], across, states[owner], st, objects[owner])
+        if storing:
+            out[k, :, :] = status
         counters[lay.CNT_ACCEPTED] += 1
         accepted += 1
     return accepted
