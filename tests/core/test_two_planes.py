@@ -124,11 +124,11 @@ def test_the_base_slides_at_mu_s_in_every_direction_and_against_the_excitation(d
 
 
 @pytest.mark.timeout(120)
-def test_a_slide_turns_with_the_excitation_at_the_closed_form_speed_converging_first_order():
+def test_a_slide_turns_with_the_excitation_at_the_closed_form_speed_second_order():
     """A deck acceleration of constant size A turning at omega drives the base round a
     circle: friction against the slip vector gives the steady slip speed
     sqrt(A^2 - (mu_k g)^2) / omega (per-axis friction would not). The friction's direction is
-    that of the slip at the start of each sample interval, so the error halves with it."""
+    the slip's predicted half a sample interval on, so the error falls as its square."""
     A, freq = 0.5 * G, 0.5
     w = 2 * np.pi * freq
     block = Block(2.0, 1.0, mu_s=0.3, mu_k=0.3)
@@ -142,9 +142,9 @@ def test_a_slide_turns_with_the_excitation_at_the_closed_form_speed_converging_f
         speed = np.hypot(out[late, 0, lay.STATUS_SLIP_V], out[late, 0, lay.STATUS_SLIP_V_ACROSS])
         assert speed.std() < 1e-4 * exact                      # steady
         errors.append(abs(speed.mean() - exact) / exact)
-    assert errors[0] < 0.01
+    assert errors[0] < 1e-3
     for coarse, fine in zip(errors, errors[1:]):
-        assert 1.7 < coarse / fine < 2.3
+        assert 3.3 < coarse / fine < 4.8
 
 
 def test_the_clearance_is_judged_on_the_slide_vector_length():

@@ -154,15 +154,24 @@ def _store(row, st, P, obj, a_h, a_v, origin):
 
 
 @kernel
-def _share(v_i, v_j, a_i, a_j):
-    """The shares ``(s_i, s_j)`` of the friction cone of a base whose planes i and j slip
-    at ``v_i, v_j`` [m/s] under the in-plane accelerations ``a_i, a_j`` [m/s^2]: the slip
-    velocity's direction cosines while it slips, else the acceleration's (1, 1 with
-    neither). Plane i's friction coefficients times ``s_i`` make the two planar Coulomb laws
-    one cone: stick while ``|a| <= mu_s g'``, kinetic friction against the slip vector."""
+def _share(v_i, v_j, a_i, a_j, half_dt, mu_g):
+    """The shares ``(s_i, s_j)`` of the friction cone of a base whose planes i and j slip at
+    ``v_i, v_j`` [m/s] under the in-plane accelerations ``a_i, a_j`` [m/s^2] (mid-segment
+    values while slipping, the segment's end values while stuck): the direction cosines of
+    the slip velocity half a segment (``half_dt`` [s]) on, predicted by the 2-D Coulomb law
+    ``dv/dt = -a - mu_k g' v/|v|`` (``mu_g`` = mu_k g' [m/s^2]), so the cone's direction is
+    the segment's mean, second order; at a standstill the acceleration's direction, where a
+    slip would start (1, 1 with neither). Plane i's friction coefficients times ``s_i`` make
+    the two planar Coulomb laws one cone: stick while ``|a| <= mu_s g'``, kinetic friction
+    against the slip vector."""
     if v_i != 0.0 or v_j != 0.0:
         speed = math.hypot(v_i, v_j)
-        return abs(v_i) / speed, abs(v_j) / speed
+        w_i = v_i + half_dt * (-a_i - mu_g * v_i / speed)
+        w_j = v_j + half_dt * (-a_j - mu_g * v_j / speed)
+        if w_i == 0.0 and w_j == 0.0:
+            w_i, w_j = v_i, v_j
+        ahead = math.hypot(w_i, w_j)
+        return abs(w_i) / ahead, abs(w_j) / ahead
     if a_i != 0.0 or a_j != 0.0:
         size = math.hypot(a_i, a_j)
         return abs(a_i) / size, abs(a_j) / size
@@ -295,7 +304,14 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
             if j >= 0:
                 # one friction cone for the two planes of this base, shared per sample
                 a_j = object_input(objects[j], settings, (fx, fy, a_z), omega, alpha)[0]
-                s_i, s_j = _share(st[lay.S_V], states[j, lay.S_V], a_h, a_j)
+                v_i, v_j = st[lay.S_V], states[j, lay.S_V]
+                if continuing and (v_i != 0.0 or v_j != 0.0):
+                    g_mid = params[i, lay.P_G] + 0.5 * (last[i, lay.LAST_A_V] + a_v)
+                    s_i, s_j = _share(v_i, v_j, 0.5 * (last[i, lay.LAST_A_H] + a_h),
+                                      0.5 * (last[j, lay.LAST_A_H] + a_j), 0.5 * (t - t_last),
+                                      obj[lay.OBJ_MU_K] * g_mid)
+                else:
+                    s_i, s_j = _share(0.0, 0.0, a_h, a_j, 0.0, 0.0)
                 _set_friction(params[i], obj, s_i)
                 _set_friction(params[j], objects[j], s_j)
             if not started:
