@@ -17,7 +17,9 @@ to arrival in the listener (p50, p99, max; the array message, and the last objec
 cost per object-sample on the same deck motion (in-process, batch) beside the node's cost
 per object-sample. Then the lever-arm cases (``bench_node.py lever`` alone): 100 objects at
 200 Hz and 10 at 1 kHz, each object at a position of its own (the gyro carried, the transfer
-on), beside the same case with every object at the IMU. Prints the tables; asserts nothing.
+on), beside the same case with every object at the IMU; and the two-plane cases
+(``bench_node.py depth``): the same deck scale with every object given a footprint depth,
+beside it planar, recording and forecast on. Prints the tables; asserts nothing.
 ``BENCH_SECONDS`` sets the seconds per case (6 by default; the p99 of a 6 s run rests on its
 12 slowest samples, so compare runs of 30 s or more).
 """
@@ -327,7 +329,8 @@ def measure(folder: pathlib.Path, n_obj: int, rate: int, record: bool,
 
 
 def model_cost(n_obj: int, rate: int, extra: dict | None = None) -> float:
-    """The model's own cost [us per object-sample] on the same deck motion, batch."""
+    """The model's own cost [us per object-sample] on the same deck motion, batch (best of
+    three runs)."""
     from rocking_monitor.core.monitor import Monitor
     from rocking_monitor.io import params as table
     flat = table.flatten(yaml.safe_load(params_file(
@@ -338,10 +341,13 @@ def model_cost(n_obj: int, rate: int, extra: dict | None = None) -> float:
     fx, fy, fz, wx, wy, wz = deck(t)
     Monitor(objects, settings).process_batch(t[:10], fx[:10], fy[:10], fz[:10], wx[:10],
                                              wy[:10], w_z=wz[:10])
-    mon = Monitor(objects, settings)
-    start = time.perf_counter()
-    mon.process_batch(t, fx, fy, fz, wx, wy, store=False, w_z=wz)
-    return (time.perf_counter() - start) / (t.size * n_obj) * 1e6
+    best = math.inf
+    for _ in range(3):  # the best of three: the first run in a process pays for loading
+        mon = Monitor(objects, settings)
+        start = time.perf_counter()
+        mon.process_batch(t, fx, fy, fz, wx, wy, store=False, w_z=wz)
+        best = min(best, time.perf_counter() - start)
+    return best / (t.size * n_obj) * 1e6
 
 
 LEVELS = ('OK', 'WARN', 'ERROR', 'STALE')
@@ -439,6 +445,38 @@ def deck_main(cases=DECK_CASES, modes=('plain', 'rec', 'rec+fc')) -> None:
                 print_worst_diagnostics(r)
 
 
+def footprints(n: int, depth: float) -> dict:
+    """Every object turned 0.5 rad on the deck (so the deck's x motion has a component
+    across it) and, with ``depth`` > 0 [m], given that footprint depth: its across plane and
+    the shared friction cone run."""
+    extra = {'yaw': 0.5, **({'depth': depth} if depth > 0.0 else {})}
+    return {f'obj{i}': dict(extra) for i in range(n)}
+
+
+def depth_main(cases=DECK_CASES) -> None:
+    """Objects with a footprint depth (two planes) beside the same objects planar, with the
+    recording and the forecast on, in the same run; and the model's own cost of each."""
+    print(f'two planes, {SECONDS:g} s per case, recording + forecast on: every object at yaw '
+          '0.5 rad, planar or with a depth of 1.2 m; "model us/os": the monitor alone per '
+          'object-sample, and its ratio to the planar one')
+    print(f'{"objects":>7} {"Hz":>5} {"layout":>7} {DELIVERY_HEAD} {"CPU %":>6} '
+          f'{"cb p99":>6} {"model us/os":>11} {"ratio":>5} {"diag":>4}')
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = pathlib.Path(tmp)
+        for n_obj, rate in cases:
+            planar = None
+            for layout, depth in (('planar', 0.0), ('depth', 1.2)):
+                extra = {**DECK_MODES['rec+fc'], **footprints(n_obj, depth)}
+                model = model_cost(n_obj, rate, extra)
+                planar = planar or model
+                r = measure(folder, n_obj, rate, True, extra)
+                shutil.rmtree(folder / f'rec_{n_obj}_{rate}', ignore_errors=True)
+                print(f'{n_obj:7d} {rate:5d} {layout:>7} {delivery_cells(r)} {r["cpu"]:6.1f} '
+                      f'{r["node_p99"]:6.2f} {model:11.2f} {model / planar:5.2f} '
+                      f'{LEVELS[r["node_level"]]:>4}', flush=True)
+                print_worst_diagnostics(r)
+
+
 def main(objects=OBJECTS, rates=RATES, records=(False, True)) -> None:
     print(f'{SECONDS:g} s per case; node CPU in % of one core; latency from input publish to '
           f'arrival in another process, after the first {WARM_UP:g} s; "st p99": the last '
@@ -473,6 +511,8 @@ if __name__ == '__main__':
         run_listener(float(sys.argv[2]), sys.argv[3])
     elif len(sys.argv) > 1 and sys.argv[1] == 'lever':  # bench_node.py lever: the layouts
         lever_main()
+    elif len(sys.argv) > 1 and sys.argv[1] == 'depth':  # bench_node.py depth: two planes
+        depth_main()
     elif len(sys.argv) > 1 and sys.argv[1] == 'deck':  # bench_node.py deck [OBJ RATE]
         deck_main(((int(sys.argv[2]), int(sys.argv[3])),) if len(sys.argv) > 3 else DECK_CASES)
     elif len(sys.argv) > 1:  # bench_node.py OBJECTS RATE [rec]: one case
@@ -482,3 +522,4 @@ if __name__ == '__main__':
         main()
         deck_main()
         lever_main()
+        depth_main()
