@@ -4,7 +4,9 @@ portrait, the block itself, and impacts and transitions as events.
 Entities per object ``<name>`` (timeline ``deck_time``, seconds from the first sample)::
 
     <name>/theta_norm        Scalars   theta/psi [1]
+    <name>/theta_norm/across Scalars   the across plane's (an object with a depth)
     <name>/net_slide         Scalars   [m]
+    <name>/net_slide/across  Scalars   [m] along the object's y axis (with a depth)
     <name>/mode/<MODE>       Scalars   the mode's value at the samples in that mode
     <name>/risk/<LEVEL>      Scalars   the level's value at the samples at that level
     <name>/deck              Scalars   [a_h, a_v] in the object's plane [m/s^2]
@@ -16,6 +18,8 @@ Entities per object ``<name>`` (timeline ``deck_time``, seconds from the first s
     <name>/events            TextLog   impacts and mode transitions
     <name>/forecast/p        Scalars   P(overturn), P(clearance), P(WARNING) at each forecast
     <name>/forecast/fan      LineStrips2D  the members' theta/psi over the horizon (x: s ahead)
+    deck_plan/objects        LineStrips2D  every footprint on the deck, top view
+    deck_3d/objects          Boxes3D   every object's box with both tilts, deck frame
 
 2-D views in Rerun have y pointing down, so every 2-D entity is logged with its y negated
 (``Y_UP = -1``): up is up on screen. The Poincare rule (``docs/model.md``): a point at each
@@ -38,7 +42,7 @@ from rocking_monitor.core import codes as c
 from rocking_monitor.core import layout as lay
 from rocking_monitor.core.block import Block
 from rocking_monitor.core.monitor import Risk
-from rocking_monitor.viz.block_shape import outline
+from rocking_monitor.viz.block_shape import box_pose, outline
 
 TIMELINE = 'deck_time'
 Y_UP = -1.0
@@ -59,10 +63,13 @@ _UP_TO_NOW = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite
 
 def blueprint(names: Sequence[str]) -> rrb.Blueprint:
     """Default layout: the deck plan (top view: the IMU and every object where it stands, in
-    its risk colour), then one tab per object with its histories, the block, the phase
+    its risk colour), the 3-D deck (every object's box with both tilts), then one tab per
+    object with its histories, the block, the phase
     portrait and Poincare section, and its events (the first object's tab open)."""
     tabs = [rrb.Spatial2DView(origin='/deck_plan', name='deck plan (top view, x forward, '
-                                                        'y to port) [m]')]
+                                                        'y to port) [m]'),
+            rrb.Spatial3DView(origin='/deck_3d', name='deck (3-D): every object with both '
+                                                      'tilts [m]')]
     for name in names:
         tabs.append(rrb.Horizontal(
             rrb.Vertical(
@@ -90,7 +97,7 @@ def blueprint(names: Sequence[str]) -> rrb.Blueprint:
             column_shares=[1, 1], name=name))
     # the first object's tab opens: its block and section fit the screen; the plan is the
     # tab beside it
-    return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=1 if names else 0), collapse_panels=True)
+    return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=2 if names else 0), collapse_panels=True)
 
 
 def log_styles(rec: rr.RecordingStream, names: Sequence[str]) -> None:
@@ -167,28 +174,53 @@ def upward_crossings(t: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarr
 @dataclass(frozen=True)
 class DeckPlan:
     """Where the IMU and the objects stand on the deck (deck frame, [m]) and each object's
-    yaw [rad] and width [m], for the top view."""
+    yaw [rad], width, depth (its width for a planar object, drawn square) and height [m],
+    for the top view and the 3-D deck."""
 
     imu: tuple[float, float, float]
     positions: tuple[tuple[float, float, float], ...]
     yaws: tuple[float, ...]
     widths: tuple[float, ...]
+    depths: tuple[float, ...] = ()
+    heights: tuple[float, ...] = ()
 
     @classmethod
     def of(cls, objects, imu: Sequence[float] = (0.0, 0.0, 0.0)) -> DeckPlan:
         return cls(tuple(float(x) for x in imu), tuple(tuple(o.position) for o in objects),
-                   tuple(o.yaw for o in objects), tuple(o.block.width for o in objects))
+                   tuple(o.yaw for o in objects), tuple(o.block.width for o in objects),
+                   tuple(o.depth or o.block.width for o in objects),
+                   tuple(o.block.height for o in objects))
 
     def footprints(self) -> list[np.ndarray]:
-        """Each object's footprint in the view (a square of its width, turned by its yaw;
-        the plan's y axis points up)."""
+        """Each object's footprint in the view (width along its axis by depth across, turned
+        by its yaw; the plan's y axis points up)."""
         out = []
-        for (x, y, _), yaw, w in zip(self.positions, self.yaws, self.widths):
-            corners = 0.5 * w * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1], [1, 1]], float)
+        depths = self.depths or self.widths
+        for (x, y, _), yaw, w, d in zip(self.positions, self.yaws, self.widths, depths):
+            corners = 0.5 * np.array([[w, d], [-w, d], [-w, -d], [w, -d], [w, d]], float)
             c, s = math.cos(yaw), math.sin(yaw)
             turned = corners @ np.array([[c, s], [-s, c]])
             out.append((turned + [x, y]) * [1.0, Y_UP])
         return out
+
+    def boxes(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every object's box on the 3-D deck at one sample's output rows (n, STATUS_COLS):
+        centres (n, 3), half sizes (n, 3) and quaternions (n, 4) [x, y, z, w], with both
+        tilts and the slide vector (a planar object's across plane at rest)."""
+        centres, quats = [], []
+        for i, row in enumerate(rows):
+            across = row[lay.STATUS_THETA_ACROSS]
+            slide_x = row[lay.STATUS_NET_SLIDE_ACROSS]
+            pose = box_pose(float(row[lay.STATUS_THETA]),
+                            0.0 if math.isnan(across) else float(across),
+                            (float(row[lay.STATUS_NET_SLIDE]),
+                             0.0 if math.isnan(slide_x) else float(slide_x)),
+                            (self.widths[i], self.depths[i], self.heights[i]), self.yaws[i],
+                            self.positions[i])
+            centres.append(pose[0])
+            quats.append(pose[1])
+        half = 0.5 * np.array([self.widths, self.depths, self.heights]).T
+        return np.array(centres), half, np.array(quats)
 
 
 def log_plan(rec: rr.RecordingStream, names: Sequence[str], plan: DeckPlan) -> None:
@@ -264,14 +296,21 @@ class StreamLogger:
         self._carry_t, self._carry = tt[keep], rr_[keep]
 
     def _draw_plan(self, t: np.ndarray, rows: np.ndarray, draw: list[int]) -> None:
-        """Every object's footprint on the plan in its risk colour at the drawn samples."""
+        """Every object's footprint on the plan, and its box with both tilts on the 3-D
+        deck, in its risk colour at the drawn samples."""
         for j in draw:
             self.rec.set_time(TIMELINE, duration=float(t[j]))
             risks = [int(r) if math.isfinite(r) else 0 for r in rows[j, :, lay.STATUS_RISK]]
+            colours = [RISK_COLOURS[r] for r in risks]
+            labels = [f'{n}: {RISK_NAMES[r]}' for n, r in zip(self.names, risks)]
             self.rec.log('deck_plan/objects', rr.LineStrips2D(
-                self._footprints, colors=[RISK_COLOURS[r] for r in risks],
-                radii=rr.Radius.ui_points(3.0),
-                labels=[f'{n}: {RISK_NAMES[r]}' for n, r in zip(self.names, risks)]))
+                self._footprints, colors=colours, radii=rr.Radius.ui_points(3.0),
+                labels=labels))
+            if self.plan.heights and np.isfinite(rows[j, :, lay.STATUS_THETA]).all():
+                centres, half, quats = self.plan.boxes(rows[j])
+                self.rec.log('deck_3d/objects', rr.Boxes3D(
+                    centers=centres, half_sizes=half, quaternions=quats, colors=colours,
+                    labels=labels, fill_mode='solid'))
 
     def _draw_indices(self, t: np.ndarray, first_new: int) -> list[int]:
         out = []
@@ -288,6 +327,13 @@ class StreamLogger:
                               columns=rr.Scalars.columns(scalars=r[:, lay.STATUS_THETA_NORM]))
         self.rec.send_columns(f'{name}/net_slide', indexes=times,
                               columns=rr.Scalars.columns(scalars=r[:, lay.STATUS_NET_SLIDE]))
+        across = r[:, lay.STATUS_THETA_NORM_ACROSS]
+        if np.isfinite(across).any():  # an object with a depth: its across plane too
+            self.rec.send_columns(f'{name}/theta_norm/across', indexes=times,
+                                  columns=rr.Scalars.columns(scalars=across))
+            self.rec.send_columns(f'{name}/net_slide/across', indexes=times,
+                                  columns=rr.Scalars.columns(
+                                      scalars=r[:, lay.STATUS_NET_SLIDE_ACROSS]))
         send_levels(self.rec, name, t, r[:, lay.STATUS_MODE], r[:, lay.STATUS_RISK])
         self.rec.send_columns(f'{name}/deck', indexes=times, columns=rr.Scalars.columns(
             scalars=r[:, [lay.STATUS_A_H, lay.STATUS_A_V]]).partition([2] * t.size))

@@ -183,3 +183,45 @@ def test_a_recording_from_before_the_second_plane_opens_in_view(tmp_path):
     got = components(tmp_path / 'old.rrd')
     np.testing.assert_allclose(scalars(got['/generator/theta_norm']).ravel(),
                                gen.field('theta_norm'), rtol=1e-6)
+
+
+def test_the_3d_deck_draws_each_box_with_both_tilts_about_its_pivot_edges(tmp_path):
+    """The 3-D deck read back: each object's box (width x depth x height) where its rows put
+    it: its centre is the 2-D outline's centre of mass in the plane that tilts (the along
+    plane's outline for a tilt along, the across plane's, of width = depth, for a tilt
+    across), turned into the deck by the object's yaw, and its up axis leans the same way."""
+    from rocking_monitor.core import Block
+    from rocking_monitor.core.monitor import MonitoredObject
+    from rocking_monitor.viz.recording import _rows_to_rrd
+    objects = [MonitoredObject('a', Block(1.0, 4.0), depth=2.0, position=(3.0, 1.0, 0.5)),
+               MonitoredObject('b', Block(1.0, 3.0), depth=1.5, yaw=math.pi / 2),
+               MonitoredObject('c', Block(2.0, 2.0))]
+    rows = np.zeros((2, 3, lay.STATUS_COLS))
+    rows[:, :, lay.STATUS_MODE_ACROSS] = c.REST
+    rows[:, 2, lay.STATUS_THETA_ACROSS:] = math.nan          # c is planar
+    rows[:, 2, lay.STATUS_MODE_ACROSS] = c.ACROSS_NOT_MODELLED
+    rows[1, 0, [lay.STATUS_THETA, lay.STATUS_NET_SLIDE]] = 0.2, 0.3
+    rows[1, 1, [lay.STATUS_THETA_ACROSS, lay.STATUS_NET_SLIDE_ACROSS]] = -0.15, 0.1
+    _rows_to_rrd('test_3d', tmp_path / 'd3.rrd', objects, np.array([0.0, 1.0]), rows, 100.0)
+    boxes = components(tmp_path / 'd3.rrd')['/deck_3d/objects']
+    centres = np.asarray(boxes['Boxes3D:centers'][-1], float)
+    half = np.asarray(boxes['Boxes3D:half_sizes'][-1], float)
+    quats = np.asarray(boxes['Boxes3D:quaternions'][-1], float)
+    np.testing.assert_allclose(half, [[0.5, 1.0, 2.0], [0.5, 0.75, 1.5], [1.0, 1.0, 1.0]])
+    # a: tilted along (+0.2 leans to -x) about its -x edge; its outline in the x-z plane
+    cm = outline(0.2, 1.0, 0.3, 1.0, 4.0)[:4].mean(axis=0)
+    np.testing.assert_allclose(centres[0], (3.0 + cm[0], 1.0, 0.5 + cm[1]), atol=1e-5)
+    # b: tilted across (-0.15 leans to +y) about its +y edge; yaw 90 deg: its y is the deck -x
+    cm = outline(-0.15, -1.0, 0.1, 1.5, 3.0)[:4].mean(axis=0)
+    np.testing.assert_allclose(centres[1], (-cm[0], 0.0, cm[1]), atol=1e-5)
+    np.testing.assert_allclose(centres[2], (0.0, 0.0, 1.0), atol=1e-6)   # c stands flat
+
+    def up(q):
+        x, y, z, w = q
+        return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+    np.testing.assert_allclose(up(quats[0]), (-math.sin(0.2), 0.0, math.cos(0.2)), atol=1e-6)
+    np.testing.assert_allclose(up(quats[1]), (-math.sin(0.15), 0.0, math.cos(0.15)), atol=1e-6)
+    np.testing.assert_allclose(up(quats[2]), (0.0, 0.0, 1.0), atol=1e-6)
+    across = components(tmp_path / 'd3.rrd')['/a/theta_norm/across']
+    assert len(across['deck_time']) == 2
+    assert '/c/theta_norm/across' not in components(tmp_path / 'd3.rrd')
