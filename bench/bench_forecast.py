@@ -133,9 +133,9 @@ def identical_outcomes(n: int = 100, futures: int = 3, horizon: float = 600.0) -
         for i in range(n):
             st = mon.states[i].copy()
             res = np.zeros(lay.RES_COLS)
-            ensemble.run_future(st, params[i], mon.object_rows[i], mon.last_rows[i].copy(),
-                                mon.deck_row.copy(), mon.settings_row, channels, clock, res,
-                                np.empty(0), 0)
+            ensemble.run_future(st[None], params[i][None], mon.object_rows[i][None],
+                                mon.last_rows[i][None].copy(), mon.deck_row.copy(),
+                                mon.settings_row, channels, clock, res, np.empty(0), 0)
             fell = twin.states[i, lay.S_MODE] == 4
             total += 1
             overturned += int(fell)

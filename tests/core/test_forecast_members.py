@@ -29,7 +29,10 @@ def test_a_member_steps_each_object_as_the_monitor_would_where_it_stands(rotatio
     # at the IMU a low-friction crate that slides; 27 m away a block that rocks there only
     objects = [MonitoredObject('at_imu', Block(1.0, 4.0, mu_s=0.06, mu_k=0.05), yaw=0.6),
                MonitoredObject('away', Block(1.0, 4.0, mu_s=0.6, mu_k=0.5), yaw=0.6,
-                               position=(25.0, -4.0, 10.0))]
+                               position=(25.0, -4.0, 10.0)),
+               # and one with a depth: its two planes and their shared cone
+               MonitoredObject('deep', Block(1.0, 4.0, mu_s=0.12, mu_k=0.1), yaw=0.6,
+                               position=(5.0, 3.0, 2.0), depth=0.8)]
     mon = Monitor(objects, MonitorSettings(gravity_included=False, deck_rotation='gyro',
                                            rotation_filter=rotation_filter))
     mon.process_batch(past.t + origin, past.f[:, 0], past.f[:, 1], past.f[:, 2] - 9.80665,
@@ -48,13 +51,18 @@ def test_a_member_steps_each_object_as_the_monitor_would_where_it_stands(rotatio
     t_first = float(future.t[0]) + origin - mon.clock_origin
     clock = (t0, t_first, 0.25, t_first + float(future.t[-1] - future.t[0]) - t0)
     for i in range(len(objects)):
-        st = mon.states[i].copy()
+        j = int(mon.object_rows[i, lay.OBJ_ACROSS])
+        rows = [i] if j < 0 else [i, j]
+        st = mon.states[rows].copy()
         res = np.zeros(lay.RES_COLS)
-        ensemble.run_future(st, params[i], mon.object_rows[i], mon.last_rows[i].copy(),
+        ensemble.run_future(st, params[rows], mon.object_rows[rows], mon.last_rows[rows].copy(),
                             mon.deck_row.copy(), mon.settings_row, channels, clock, res,
                             np.empty(0), 0)
-        np.testing.assert_array_equal(st[COMPARED], twin.states[i, COMPARED])
-        assert res[lay.RES_OVERTURNED] == float(twin.states[i, lay.S_MODE] == 4)
+        np.testing.assert_array_equal(st[:, COMPARED], twin.states[rows][:, COMPARED])
+        assert res[lay.RES_OVERTURNED] == float((twin.states[rows, lay.S_MODE] == 4).any())
+    # the object with a depth slid in both planes over the future
+    deep = [2, int(mon.object_rows[2, lay.OBJ_ACROSS])]
+    assert (np.abs(twin.states[deep, lay.S_U] - mon.states[deep, lay.S_U]) > 0.01).all()
     # a real comparison: over the future the crate slid and the block rocked, neither fell
     assert abs(twin.states[0, lay.S_U] - mon.states[0, lay.S_U]) > 0.01
     assert twin.states[1, lay.S_IMPACTS] > mon.states[1, lay.S_IMPACTS]

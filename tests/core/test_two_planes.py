@@ -221,21 +221,25 @@ def test_the_forecast_of_an_object_with_depth_runs_its_across_plane():
     assert flat.objects[0].p_overturn == 0.0 and flat.objects[0].theta_norm_max_p95 == 0.0
 
 
-def test_merged_member_outcomes_take_the_worse_plane_and_the_slide_vector():
-    from rocking_monitor.core.forecast.compute import merge_planes
-    from rocking_monitor.core.monitor import plane_rows
-    rows = plane_rows([MonitoredObject('a', SQUAT, depth=2.0, clearance=0.5),
-                       MonitoredObject('b', SQUAT)])
-    out = np.zeros((2, 3, lay.RES_COLS))
-    out[:, :, lay.RES_T_OVERTURN] = math.nan
-    out[0, 2, [lay.RES_OVERTURNED, lay.RES_T_OVERTURN]] = 1.0, 4.0   # a's across overturns
-    out[1, 0, [lay.RES_OVERTURNED, lay.RES_T_OVERTURN]] = 1.0, 7.0   # a's along overturns
-    out[1, 2, [lay.RES_OVERTURNED, lay.RES_T_OVERTURN]] = 1.0, 5.0   # ... after its across
-    out[:, 0, lay.RES_MAX_SLIDE], out[:, 2, lay.RES_MAX_SLIDE] = (0.3, 0.4), (0.4, 0.1)
-    merged, gone = merge_planes(out, rows, np.array([False, False, True]), 2)
-    assert merged.shape == (2, 2, lay.RES_COLS) and gone.tolist() == [True, False]
-    assert merged[:, 0, lay.RES_OVERTURNED].tolist() == [1.0, 1.0]
-    assert merged[:, 0, lay.RES_T_OVERTURN].tolist() == [4.0, 5.0]
-    np.testing.assert_allclose(merged[:, 0, lay.RES_MAX_SLIDE], [0.5, math.hypot(0.4, 0.1)])
-    assert merged[:, 0, lay.RES_CLEARANCE].tolist() == [1.0, 0.0]
-    np.testing.assert_array_equal(merged[:, 1], out[:, 1])
+@pytest.mark.timeout(300)
+def test_the_forecast_members_share_the_cone_as_the_monitor_does():
+    """A deck moving at 45 deg to a squat object with a depth: the members run its two
+    planes in lockstep under one cone, so each member slides as the planar object facing
+    the motion (yaw 45 deg) does, member for member (the cone is round: the same law
+    turned), and not as two planar laws would (each axis holding to mu_s g on its own: the
+    object facing one axis, which feels a component only, slides less)."""
+    rng = np.random.default_rng(7)
+    t = 100.0 + np.arange(0.0, 31.0, 0.05)
+    a = 0.3 * G * np.sin(2 * np.pi * 0.3 * (t - t[0])) + 0.3 * rng.normal(size=t.size)
+    a = np.clip(a, -0.42 * G, 0.42 * G)   # |a| / sqrt 2 <= 0.297 g < mu_s = 0.35 per axis
+    f_x, f_y, f_z = a / math.sqrt(2), a / math.sqrt(2), np.full_like(t, G)
+    deep = _forecast(MonitoredObject('o', SQUAT, depth=2.0, clearance=0.05), t, f_x, f_y, f_z)
+    facing = _forecast(MonitoredObject('o', SQUAT, yaw=math.pi / 4, clearance=0.05), t, f_x,
+                       f_y, f_z)
+    one_axis = _forecast(MonitoredObject('o', SQUAT, clearance=0.05), t, f_x, f_y, f_z)
+    slid = deep.outcomes[:, 0, lay.RES_MAX_SLIDE]
+    assert slid.max() > 0.5
+    np.testing.assert_allclose(slid, facing.outcomes[:, 0, lay.RES_MAX_SLIDE], rtol=1e-4,
+                               atol=1e-5)
+    assert deep.objects[0].p_clearance == facing.objects[0].p_clearance
+    assert deep.objects[0].p_clearance > one_axis.objects[0].p_clearance + 0.2

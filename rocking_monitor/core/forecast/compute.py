@@ -201,42 +201,6 @@ def forecast_params(params: np.ndarray, step_tau: float) -> np.ndarray:
     return out
 
 
-def planar_friction(params: np.ndarray, objects: np.ndarray) -> np.ndarray:
-    """``params`` (planes, N_PARAM) with each plane's whole friction coefficients back
-    (``objects``' OBJ_MU_*): the monitor shares one cone out between an object's two planes
-    sample by sample, the members run each plane on its own (docs/model.md)."""
-    out = params.copy()
-    for p_col, o_col in ((lay.P_MU_S, lay.OBJ_MU_S), (lay.P_MU_K, lay.OBJ_MU_K),
-                         (lay.P_MU_S_IMPACT, lay.OBJ_MU_S_IMPACT),
-                         (lay.P_MU_K_IMPACT, lay.OBJ_MU_K_IMPACT)):
-        out[:, p_col] = objects[:, o_col]
-    return out
-
-
-def merge_planes(out: np.ndarray, objects: np.ndarray, overturned: np.ndarray, n: int
-                 ) -> tuple[np.ndarray, np.ndarray]:
-    """The members' outcomes per object (M, n, RES_COLS) from those per plane ``out``
-    (M, planes, RES_COLS), and whether each object has overturned already (from the planes'
-    ``overturned``): an object overturns when either plane does (at the earlier time), its
-    largest |theta/psi| is the larger plane's, and its slide the length of the vector of the
-    planes' largest slides (an upper bound of the slide vector's; the clearance is judged on
-    it)."""
-    merged = out[:, :n].copy()
-    gone = overturned[:n].copy()
-    for j in range(n, out.shape[1]):
-        i = int(objects[j, lay.OBJ_OWNER])
-        a, b = merged[:, i], out[:, j]
-        t_a, t_b = a[:, lay.RES_T_OVERTURN], b[:, lay.RES_T_OVERTURN]
-        a[:, lay.RES_T_OVERTURN] = np.fmin(t_a, t_b)  # NaN: not overturned
-        for col in (lay.RES_OVERTURNED, lay.RES_MAX_THETA_NORM, lay.RES_WARNING,
-                    lay.RES_STALLED, lay.RES_LIFTOFF):
-            a[:, col] = np.maximum(a[:, col], b[:, col])
-        a[:, lay.RES_MAX_SLIDE] = np.hypot(a[:, lay.RES_MAX_SLIDE], b[:, lay.RES_MAX_SLIDE])
-        a[:, lay.RES_CLEARANCE] = (a[:, lay.RES_MAX_SLIDE] >= objects[i, lay.OBJ_CLEARANCE])
-        gone[i] |= overturned[j]
-    return merged, gone
-
-
 def compute_forecast(job: ForecastJob,
                      on_progress: Callable[[float], None] | None = None) -> ForecastResult:
     """Fit the deck model to the job's window, draw the members and run every object.
@@ -253,14 +217,14 @@ def compute_forecast(job: ForecastJob,
     burn = 0 if s.conditioned else burn_in(model, dt)
     t_first = win.t_last + dt
     steps = int(math.ceil((job.t0 + s.horizon - t_first) / dt)) + 1
-    n = job.states.shape[0]
+    n = len(job.names)
     seeds = member_seeds(s.seed, win.means, s.members)
     scales = (level_scales(variance_dof(win.means), seeds) if s.level_uncertainty
               else np.ones(s.members))
     out = np.zeros((s.members, n, lay.RES_COLS))
     fan_every = max(1, int(round(s.fan_dt / dt)))
     fan = np.full((min(s.fan_members, s.members), n, steps // fan_every + 1), math.nan)
-    params = planar_friction(forecast_params(job.params, s.step_tau), job.objects)
+    params = forecast_params(job.params, s.step_tau)
     chunk = s.members if on_progress is None else max(1, -(-s.members // MEMBER_CHUNKS))
     # the members run on the monitor's clock (stamps minus its origin; both exact)
     origin = job.deck[lay.DECK_T_ORIGIN]
@@ -274,8 +238,9 @@ def compute_forecast(job: ForecastJob,
                        fan[min(a, fan.shape[0]):], fan_every)
         if on_progress is not None:
             on_progress(b / s.members)
-    out, gone = merge_planes(out, job.objects, job.states[:, lay.S_MODE] == c.OVERTURNED,
-                             len(job.names))
+    gone = job.states[:, lay.S_MODE] == c.OVERTURNED
+    for j in range(n, job.states.shape[0]):  # an across plane overturned: its object has
+        gone[int(job.objects[j, lay.OBJ_OWNER])] |= gone[j]
     objects = [_summary(name, out[:, i], gone[i], scales) for i, name in enumerate(job.names)]
     if any(o.stalled for o in objects):
         validity |= Validity.STALLED

@@ -179,6 +179,26 @@ def _share(v_i, v_j, a_i, a_j, half_dt, mu_g):
 
 
 @kernel
+def share_cone(P_i, P_j, obj_i, obj_j, st_i, st_j, last_i, last_j, a_i, a_j, a_v, dt):
+    """Share one friction cone between the two planes i (along) and j (across) of a base
+    for the segment of ``dt`` [s] (0: none before, a start or a restart) ending with the
+    in-plane accelerations ``a_i, a_j`` and the vertical ``a_v`` [m/s^2]: each plane's
+    parameters ``P`` take their share (:func:`_share`) of the block's friction (``obj``'s
+    OBJ_MU_*), from the slip velocities of the states ``st`` and the segment's mid values
+    (the last samples ``last``)."""
+    v_i, v_j = st_i[lay.S_V], st_j[lay.S_V]
+    if dt > 0.0 and (v_i != 0.0 or v_j != 0.0):
+        g_mid = P_i[lay.P_G] + 0.5 * (last_i[lay.LAST_A_V] + a_v)
+        s_i, s_j = _share(v_i, v_j, 0.5 * (last_i[lay.LAST_A_H] + a_i),
+                          0.5 * (last_j[lay.LAST_A_H] + a_j), 0.5 * dt,
+                          obj_i[lay.OBJ_MU_K] * g_mid)
+    else:
+        s_i, s_j = _share(0.0, 0.0, a_i, a_j, 0.0, 0.0)
+    _set_friction(P_i, obj_i, s_i)
+    _set_friction(P_j, obj_j, s_j)
+
+
+@kernel
 def _set_friction(P, obj, share):
     """Plane parameters ``P`` take their share of the block's friction (``obj``'s OBJ_MU_*;
     an infinite coefficient, a base that never slips, stays infinite)."""
@@ -302,18 +322,9 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
             st = states[i]
             j = int(obj[lay.OBJ_ACROSS])
             if j >= 0:
-                # one friction cone for the two planes of this base, shared per sample
                 a_j = object_input(objects[j], settings, (fx, fy, a_z), omega, alpha)[0]
-                v_i, v_j = st[lay.S_V], states[j, lay.S_V]
-                if continuing and (v_i != 0.0 or v_j != 0.0):
-                    g_mid = params[i, lay.P_G] + 0.5 * (last[i, lay.LAST_A_V] + a_v)
-                    s_i, s_j = _share(v_i, v_j, 0.5 * (last[i, lay.LAST_A_H] + a_h),
-                                      0.5 * (last[j, lay.LAST_A_H] + a_j), 0.5 * (t - t_last),
-                                      obj[lay.OBJ_MU_K] * g_mid)
-                else:
-                    s_i, s_j = _share(0.0, 0.0, a_h, a_j, 0.0, 0.0)
-                _set_friction(params[i], obj, s_i)
-                _set_friction(params[j], objects[j], s_j)
+                share_cone(params[i], params[j], obj, objects[j], st, states[j], last[i],
+                           last[j], a_h, a_j, a_v, t - t_last if continuing else 0.0)
             if not started:
                 st[:] = rest_state(params[i], segment(t, a_h, a_v, t + 1.0, a_h, a_v, r, r), t)
             elif gap:
