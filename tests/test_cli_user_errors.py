@@ -16,6 +16,9 @@ CLI = [sys.executable, '-m', 'rocking_monitor.cli.main']
     (['demo', '--rate', '0'], '--rate must be between'),
     (['demo', '--rate', '0.5'], '--rate must be between'),
     (['make-msgs-pkg', '/proc/nope'], 'cannot write the package under /proc/nope'),
+    (['simulate', '--plane', 'across'], '--plane across needs the footprint depth'),
+    (['analyze', 'history', '--plane', 'across', '--depth', '-1'],
+     '--plane across needs the footprint depth'),
 ])
 def test_a_user_error_exits_2_with_what_is_wrong(args, says, tmp_path):
     proc = subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=110,
@@ -55,3 +58,25 @@ def test_simulate_offers_every_impact_law_of_the_core():
     helptext = subprocess.run([*CLI, 'simulate', '--help'], capture_output=True, text=True,
                               timeout=110).stdout
     assert all(law in helptext for law in ROCKING_IMPACT_LAWS)
+
+
+@pytest.mark.timeout(120)
+def test_simulate_and_analyze_run_the_plane_across_as_the_block_of_the_depth(tmp_path):
+    """``--plane across --depth D`` is the planar case of width D (the across plane's
+    block), whatever the width; ``--plane along`` keeps the width."""
+    import json
+
+    def run(*args):
+        proc = subprocess.run([*CLI, 'simulate', '--tau-end', '60', '--A-h', '2.5', '--json',
+                               *args], capture_output=True, text=True, timeout=110)
+        assert proc.returncode == 0, proc.stderr
+        return json.loads(proc.stdout)['theta_norm']
+    across = run('--width', '2.0', '--height', '4.0', '--depth', '0.8', '--plane', 'across')
+    assert across == run('--width', '0.8', '--height', '4.0')
+    assert across != run('--width', '2.0', '--height', '4.0', '--depth', '0.8')
+    out = tmp_path / 'h'
+    proc = subprocess.run([*CLI, 'analyze', 'history', '--width', '2', '--depth', '0.8',
+                           '--plane', 'across', '--tau-end', '20', '--out', str(out)],
+                          capture_output=True, text=True, timeout=110)
+    assert proc.returncode == 0, proc.stderr
+    assert (out / 'history.csv').stat().st_size > 100

@@ -43,12 +43,30 @@ CASE_FIELDS = tuple((name, kind, _case_defaults()[name], text) for name, kind, t
 
 
 def add_case_arguments(p: argparse.ArgumentParser, names=None) -> None:
-    """The case's flags (``--A-h``, ``--mu-s``, ...) with Case's defaults."""
+    """The case's flags (``--A-h``, ``--mu-s``, ...) with Case's defaults, and the plane:
+    ``--plane across --depth D`` runs the plane across an object's axis, the planar block of
+    width D (docs/model.md, "Two planes")."""
     g = p.add_argument_group('case (the paper\'s normalized units)')
     for name, kind, default, text in CASE_FIELDS:
         if names is None or name in names:
             g.add_argument('--' + name.replace('_', '-'), dest=name, type=kind,
                            default=default, help=f'{text} [{default}]')
+    g.add_argument('--depth', type=float, default=0.0,
+                   help="the object's footprint depth D [m] across its axis [0: planar]")
+    g.add_argument('--plane', choices=('along', 'across'), default='along',
+                   help='the vertical plane to run: along the object\'s axis (width B) or '
+                        'across it (width D, the excitation across) [along]')
+
+
+def plane_width(args: argparse.Namespace) -> float:
+    """The width [m] of the plane ``args`` asks for (ValueError naming the flags when the
+    plane across has no depth)."""
+    if args.plane == 'along':
+        return args.width
+    if not (math.isfinite(args.depth) and args.depth > 0.0):
+        raise ValueError(f'--plane across needs the footprint depth: --depth D > 0 m (got '
+                         f'{args.depth!r})')
+    return args.depth
 
 
 def _add_case(p: argparse.ArgumentParser) -> None:
@@ -58,6 +76,7 @@ def _add_case(p: argparse.ArgumentParser) -> None:
 def _case(args: argparse.Namespace):
     from rocking_monitor.analysis.case import Case
     values = {name: getattr(args, name) for name, *_ in CASE_FIELDS}
+    values['width'] = plane_width(args)
     if values['restitution'] != 'auto':
         try:
             values['restitution'] = float(values['restitution'])

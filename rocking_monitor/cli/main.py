@@ -26,11 +26,12 @@ def _simulate(args: argparse.Namespace, rest: list[str]) -> int:
 
     import numpy as np
 
+    from rocking_monitor.cli.analyze import plane_width
     from rocking_monitor.core import Block, Harmonic, ModelOptions, simulate
     try:
         restitution = args.restitution if args.restitution == 'auto' else float(
             args.restitution)
-        block = Block(args.width, args.height, mu_s=args.mu_s, mu_k=args.mu_k,
+        block = Block(plane_width(args), args.height, mu_s=args.mu_s, mu_k=args.mu_k,
                       restitution=restitution)
         exc = Harmonic.paper(block, A_h=args.A_h, Omega=args.Omega, A_v=args.A_v)
         run = simulate(block, exc, args.tau_end / block.p,
