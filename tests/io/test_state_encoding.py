@@ -129,3 +129,29 @@ def test_a_state_recorded_before_the_second_plane_still_decodes_and_a_cut_one_do
     assert np.isnan(out[0, cdr.ROW_FIELDS + PLANAR_FIELDS:]).all()
     np.testing.assert_array_equal(out[1, cdr.ROW_FIELDS:],
                                   rows[0, [col for _, _, col in STATE_FIELDS]])
+
+
+def test_a_node_recording_from_before_the_second_plane_replays_to_its_recorded_states(
+        tmp_path):
+    """The old demo's recording (its configuration has no depths): today's replay takes the
+    configuration from the bag and gives every recorded state back, bit for bit in the
+    fields the recording has; the across plane is not modelled."""
+    import math
+
+    from rocking_monitor.core import codes as c
+    from rocking_monitor.io.bag_read import read_states
+    from rocking_monitor.io.replay import replay
+    bag = PLANAR_BAG.parent / 'demo.mcap'
+    recorded, problems = read_states(bag)
+    assert problems == [] and set(recorded) == {'generator', 'container'}
+    replay(bag, tmp_path / 'again.mcap')
+    again, _ = read_states(tmp_path / 'again.mcap')
+    planar = [col for _, _, col in STATE_FIELDS[:PLANAR_FIELDS]]
+    for name, old in recorded.items():
+        new = again[name]
+        assert len(old.t) > 300
+        np.testing.assert_array_equal(new.t, old.t)
+        np.testing.assert_array_equal(new.rows[:, planar], old.rows[:, planar])
+        assert (new.rows[:, lay.STATUS_MODE_ACROSS] == c.ACROSS_NOT_MODELLED).all()
+        assert all(math.isnan(v) for v in new.rows[:, lay.STATUS_THETA_ACROSS])
+    assert np.abs(recorded['generator'].field('theta_norm')).max() > 0.05
