@@ -15,7 +15,7 @@ uint8 previous_level
 bool changed                # true when this message reports a change of level
 
 string reason               # human-readable: which measure crossed which threshold
-float64 energy_ratio        # E / E_crit [1]; NaN if undefined
-float64 theta_norm          # theta / psi [1]
-float64 net_slide           # [m]
+float64 energy_ratio        # E / E_crit [1] of the plane that sets the level; NaN if undefined
+float64 theta_norm          # theta / psi [1] of that plane
+float64 net_slide           # the slide's length [m] (the slide vector's with a depth)
 float64 clearance           # the object's sliding clearance [m]

@@ -45,7 +45,7 @@ float64 slip_velocity       # base slip velocity [m/s]
 float64 energy_ratio        # rocking energy / energy to overturn, E / E_crit [1]; NaN if undefined
 float64 max_theta_norm      # largest |theta_norm| since the start [1]
 float64 max_energy_ratio    # largest energy_ratio since the start [1]
-float64 max_abs_slide       # largest |net_slide| since the start [m]
+float64 max_abs_slide       # largest slide length since the start [m] (the vector's with a depth)
 uint32 impact_count         # impacts since the start
 uint32 significant_impact_count  # impacts with pre-impact |dTheta/dtau| >= 0.01
 

@@ -28,7 +28,7 @@ from rocking_monitor.core.forecast import (
     compute_forecast,
     wilson_interval,
 )
-from rocking_monitor.core.monitor import Monitor, MonitoredObject
+from rocking_monitor.core.monitor import Monitor, MonitoredObject, overturned, slide_length
 
 EVENTS = ('overturn', 'clearance', 'warning')
 
@@ -53,9 +53,9 @@ class CalibrationRun:
 def outcomes(rows: np.ndarray, clearance: np.ndarray) -> np.ndarray:
     """What happened over monitor output ``rows`` (m, n, STATUS_COLS): per object (n, 3) the
     events of :data:`EVENTS` as 0/1."""
-    mode, risk = rows[:, :, lay.STATUS_MODE], rows[:, :, lay.STATUS_RISK]
-    slide = np.abs(rows[:, :, lay.STATUS_NET_SLIDE])
-    return np.stack([(mode == c.OVERTURNED).any(axis=0),
+    risk = rows[:, :, lay.STATUS_RISK]
+    slide = slide_length(rows)
+    return np.stack([overturned(rows).any(axis=0),
                      (slide >= clearance).any(axis=0),
                      (risk >= c.RISK_WARNING).any(axis=0)], axis=1).astype(float)
 
@@ -81,7 +81,7 @@ def run_calibration(name: str, sea: SeaState, objects: Sequence[MonitoredObject]
         if not forecaster.due(float(deck.t[cut - 1])):
             raise ValueError(f'{name}: a history of {history} s is shorter than the '
                              f'forecast min_window ({settings.min_window} s)')
-        gone = monitor.status[:, lay.STATUS_MODE] == c.OVERTURNED
+        gone = overturned(monitor.status)
         result = compute_forecast(forecaster.job())
         t_end = deck.t[cut - 1] + settings.horizon
         stop = int(np.searchsorted(deck.t, t_end, side='right'))

@@ -22,10 +22,8 @@ import numpy as np
 
 from rocking_monitor.analysis.parallel import run_many
 from rocking_monitor.analysis.seastate import SeaState, deck_motion
-from rocking_monitor.core import codes as c
-from rocking_monitor.core import layout as lay
 from rocking_monitor.core.forecast import wilson_interval
-from rocking_monitor.core.monitor import Monitor, MonitoredObject
+from rocking_monitor.core.monitor import Monitor, MonitoredObject, overturned, slide_length
 
 FORMAT = 'rocking_monitor.operability/1'
 DEFAULT_STEP_TAU = 0.05  # the forecast's step: bench_forecast shows the same probabilities
@@ -83,14 +81,14 @@ class Operability:
 def _object_dict(o: MonitoredObject) -> dict:
     return {'name': o.name, 'width': o.block.width, 'height': o.block.height,
             'mu_s': o.block.mu_s, 'mu_k': o.block.mu_k, 'yaw': o.yaw,
-            'clearance': o.clearance, 'step_tau': o.options.step_tau}
+            'clearance': o.clearance, 'step_tau': o.options.step_tau, 'depth': o.depth}
 
 
 def _objects_from(dicts: list[dict]) -> list[MonitoredObject]:
     from rocking_monitor.core.block import Block, ModelOptions
     return [MonitoredObject(d['name'], Block(d['width'], d['height'], mu_s=d['mu_s'],
                                              mu_k=d['mu_k']), yaw=d['yaw'],
-                            clearance=d['clearance'],
+                            clearance=d['clearance'], depth=d.get('depth', 0.0),
                             options=ModelOptions(step_tau=d['step_tau'])) for d in dicts]
 
 
@@ -108,8 +106,8 @@ def run_cell(sea: dict, objects: list[dict], members: int, duration: float, rate
         monitor = Monitor(objs)
         f = deck.f
         _, rows = monitor.process_batch(deck.t, f[:, 0], f[:, 1], f[:, 2])
-        over += (rows[-1, :, lay.STATUS_MODE] == c.OVERTURNED).astype(int)
-        slid += (np.abs(rows[:, :, lay.STATUS_NET_SLIDE]) >= clearance).any(axis=0).astype(int)
+        over += overturned(rows[-1]).astype(int)
+        slid += (slide_length(rows) >= clearance).any(axis=0).astype(int)
     return {'overturned': over.tolist(), 'clearance': slid.tolist()}
 
 

@@ -13,7 +13,6 @@ import numpy as np
 
 from rocking_monitor.cli.common import fail, value_range
 from rocking_monitor.cli.progress import Progress
-from rocking_monitor.core import layout as lay
 
 
 def _flat_params(params_file: str | None, bag: pathlib.Path | None) -> dict:
@@ -50,7 +49,7 @@ def actual_outcomes(result, horizon: float) -> np.ndarray:
 
 def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.analysis.forecast_plots import forecast_history
-    from rocking_monitor.core import codes as c
+    from rocking_monitor.core.monitor import overturned
     from rocking_monitor.io import params as table
     from rocking_monitor.io.bag_files import BagError
     from rocking_monitor.io.replay import run_replay
@@ -102,13 +101,13 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     tt = result.deck.t[result.accepted]
     over_at = []
     for i in range(len(names)):
-        hit = np.flatnonzero(rows[:, i, lay.STATUS_MODE] == c.OVERTURNED)
+        hit = np.flatnonzero(overturned(rows[:, i]))
         over_at.append(float(tt[hit[0]]) if hit.size else math.nan)
     t_start = float(result.deck.t[0])
     # the objects' modes where each forecast starts: an overturned one is said so, not
     # given as "P(overturn) 1.000"
-    already = np.array([[rows[sample, i, lay.STATUS_MODE] == c.OVERTURNED
-                         for i in range(len(names))] for sample, _ in result.forecasts])
+    already = np.array([[overturned(rows[sample, i]) for i in range(len(names))]
+                        for sample, _ in result.forecasts])
     out = pathlib.Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -103,9 +103,9 @@ class MonitoredObject:
             raise ValueError(f'{self.name}: yaw must be finite (got {self.yaw!r})')
         if not self.clearance > 0.0:
             raise ValueError(f'{self.name}: clearance must be > 0 m (got {self.clearance!r})')
-        if not (math.isfinite(self.depth) and self.depth >= 0.0):
-            raise ValueError(f'{self.name}: depth must be >= 0 m, 0 for a planar object (got '
-                             f'{self.depth!r})')
+        if not (math.isfinite(self.depth) and (self.depth == 0.0 or self.depth >= 1e-6)):
+            raise ValueError(f'{self.name}: depth must be >= 1e-6 m, or 0 for a planar '
+                             f'object (got {self.depth!r})')
         object.__setattr__(self, 'position', _vector(self.position, f'{self.name}: position'))
 
 
@@ -309,6 +309,7 @@ class Monitor:
         self._deck = np.zeros(lay.DECK_COLS)
         self._counts = np.zeros(lay.N_COUNTERS, dtype=np.int64)
         self._status = np.full((n, lay.STATUS_COLS), math.nan)
+        self._across = np.empty(lay.STATUS_COLS)  # the kernel's scratch for an across plane
         self._no_out = np.zeros((0, n, lay.STATUS_COLS))
         self._one = np.zeros((1, lay.SAMPLE_COLS))
         self._one_verdict = np.zeros(1, dtype=np.int8)
@@ -426,7 +427,7 @@ class Monitor:
                else self._no_out)
         k.monitor_run(self.states, self.params, self._object_rows, self._settings_row,
                       self._last, self._deck, self._counts, samples, verdict, out,
-                      self._status)
+                      self._status, self._across)
         return verdict, out
 
     def excitations(self, t: np.ndarray, f_x: np.ndarray, f_y: np.ndarray, f_z: np.ndarray,
@@ -471,7 +472,7 @@ class Monitor:
         one[lay.SAMPLE_WZ] = w_z
         k.monitor_run(self.states, self.params, self._object_rows, self._settings_row,
                       self._last, self._deck, self._counts, self._one, self._one_verdict,
-                      self._no_out, self._status)
+                      self._no_out, self._status, self._across)
         return int(self._one_verdict[0])
 
     @property
@@ -558,23 +559,41 @@ def across_fields(row: np.ndarray) -> dict:
 PLANE_NAMES = ('along', 'across')  # index = codes.PLANE_*
 
 
-def slide_length(row: np.ndarray) -> float:
-    """The net slide's length [m] of an output row: the slide vector's with a depth."""
-    across = row[lay.STATUS_NET_SLIDE_ACROSS]
-    along = row[lay.STATUS_NET_SLIDE]
-    return float(abs(along) if math.isnan(across) else math.hypot(along, across))
+def slide_length(rows: np.ndarray) -> np.ndarray | float:
+    """The net slide's length [m] of output rows (..., STATUS_COLS): the slide vector's
+    with a depth, |net_slide| without (its across part NaN)."""
+    rows = np.asarray(rows)
+    across = np.nan_to_num(rows[..., lay.STATUS_NET_SLIDE_ACROSS])
+    out = np.hypot(rows[..., lay.STATUS_NET_SLIDE], across)
+    return float(out) if out.ndim == 0 else out
+
+
+def alert_figures(row: np.ndarray) -> dict[str, float]:
+    """The measures a RiskAlert carries for an output row: the energy ratio and theta/psi
+    [1] of the plane that governs its risk, and the net slide's length [m]."""
+    across = int(row[lay.STATUS_PLANE]) == c.PLANE_ACROSS
+    eta, tn = ((lay.STATUS_ETA_ACROSS, lay.STATUS_THETA_NORM_ACROSS) if across
+               else (lay.STATUS_ETA, lay.STATUS_THETA_NORM))
+    return {'energy_ratio': float(row[eta]), 'theta_norm': float(row[tn]),
+            'net_slide': float(slide_length(row))}
+
+
+def overturned(rows: np.ndarray) -> np.ndarray | bool:
+    """Whether output rows (..., STATUS_COLS) have overturned, in either plane."""
+    rows = np.asarray(rows)
+    out = ((rows[..., lay.STATUS_MODE] == c.OVERTURNED) |
+           (rows[..., lay.STATUS_MODE_ACROSS] == c.OVERTURNED))
+    return bool(out) if out.ndim == 0 else out
 
 
 def reason_text(obj: MonitoredObject, row: np.ndarray) -> str:
     """Why the object is at its risk level, with the measure and the threshold (and the
     plane, when the plane across the object's axis sets it)."""
-    across = int(row[lay.STATUS_PLANE]) == c.PLANE_ACROSS
-    eta, tn = ((lay.STATUS_ETA_ACROSS, lay.STATUS_THETA_NORM_ACROSS) if across
-               else (lay.STATUS_ETA, lay.STATUS_THETA_NORM))
+    figures = alert_figures(row)
     text = REASON_TEXT[int(row[lay.STATUS_REASON])].format(
-        eta=row[eta], tn=abs(row[tn]), slide=slide_length(row), clearance=obj.clearance,
-        th=obj.thresholds)
-    return f'across its axis: {text}' if across else text
+        eta=figures['energy_ratio'], tn=abs(figures['theta_norm']),
+        slide=abs(figures['net_slide']), clearance=obj.clearance, th=obj.thresholds)
+    return f'across its axis: {text}' if int(row[lay.STATUS_PLANE]) == c.PLANE_ACROSS else text
 
 
 def assess_risk(obj: MonitoredObject, mode: c.Mode, eta: float, theta_norm: float,

@@ -24,7 +24,13 @@ import numpy as np
 
 from rocking_monitor.core import layout as lay
 from rocking_monitor.core.kernels import alarm
-from rocking_monitor.core.monitor import MonitoredObject, Risk, object_row, reason_text
+from rocking_monitor.core.monitor import (
+    MonitoredObject,
+    Risk,
+    alert_figures,
+    object_row,
+    reason_text,
+)
 
 CLEARANCE_CAP = 1e300  # [m] what an infinite clearance is sent as
 
@@ -136,8 +142,5 @@ def alert_fields(obj: MonitoredObject, row: np.ndarray, level: int, previous: in
     elif level < raw:
         reason = f'{reason} (rising: {Risk(level).name} until the on-delay passes)'
     return {'level': int(level), 'previous_level': int(previous),
-            'changed': int(previous) != int(level), 'reason': reason,
-            'energy_ratio': float(row[lay.STATUS_ETA]),
-            'theta_norm': float(row[lay.STATUS_THETA_NORM]),
-            'net_slide': float(row[lay.STATUS_NET_SLIDE]),
+            'changed': int(previous) != int(level), 'reason': reason, **alert_figures(row),
             'clearance': min(obj.clearance, CLEARANCE_CAP)}

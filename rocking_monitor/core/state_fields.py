@@ -38,10 +38,11 @@ STATE_FIELDS: tuple[tuple[str, str, int], ...] = (
     ('energy_ratio_across', 'float64', lay.STATUS_ETA_ACROSS),
     ('max_theta_norm_across', 'float64', lay.STATUS_MAX_THETA_NORM_ACROSS),
 )
-# Recordings made before the second plane end after significant_impact_count: the fields
-# after these are read as absent (NaN) there, so old bags still open.
-PLANAR_FIELDS = 16
+
 FIELD_NAMES = tuple(name for name, _, _ in STATE_FIELDS)
+# Recordings made before the second plane end after significant_impact_count: the fields
+# after it are read as absent (NaN) there, so old bags still open.
+PLANAR_FIELDS = FIELD_NAMES.index('significant_impact_count') + 1
 FIELD_COLUMN = {name: col for name, _, col in STATE_FIELDS}
 FLOAT_FIELDS = tuple(name for name, kind, _ in STATE_FIELDS if kind == 'float64')
 TYPE_SIZE = {'uint8': 1, 'uint32': 4, 'float64': 8}

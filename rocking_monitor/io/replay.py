@@ -32,7 +32,7 @@ from rocking_monitor.core.forecast import (
     compute_forecast,
     forecast_reason,
 )
-from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk
+from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk, alert_figures
 from rocking_monitor.core.output_rules import LevelChange, OutputRules, alert_fields
 from rocking_monitor.core.state_fields import FIELD_COLUMN, FLOAT_FIELDS
 from rocking_monitor.io import cdr
@@ -417,9 +417,7 @@ def forecast_alert(sec: int, nsec: int, frame: str, obj: MonitoredObject, row: n
     forecast's start, the forecast's reason)."""
     return cdr.encode_alert(sec, nsec, frame, obj.name, level=level, previous_level=previous,
                             changed=True, reason=forecast_reason(fr.objects[i], fr, alerts),
-                            energy_ratio=float(row[lay.STATUS_ETA]),
-                            theta_norm=float(row[lay.STATUS_THETA_NORM]),
-                            net_slide=float(row[lay.STATUS_NET_SLIDE]), clearance=obj.clearance)
+                            **alert_figures(row), clearance=obj.clearance)
 
 
 def write_csv(path: str | pathlib.Path, result: ReplayResult) -> None:

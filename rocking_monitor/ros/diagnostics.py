@@ -181,15 +181,18 @@ class InputHealth:
         return st
 
 
-CORNER_TEXT = ('outside the planar model: rocking in both planes at once (about a corner); '
-               'the risk shown is the worse plane\'s')
+CORNER_TEXT = ('outside the planar model: rocking in both planes at once (about a corner) '
+               'since it last stood flat; the risk shown is the worse plane\'s')
+FLAT = (c.Mode.REST, c.Mode.SLIDE)
 
 
 def model_problem(s: ObjectStatus) -> str:
-    """What puts an object's state outside its model ('' when nothing does)."""
+    """What puts an object's state outside its model now ('' when nothing does): lift-off
+    (for good), or corner rocking until both planes stand flat again (the state's
+    CORNER_ROCKING flag stays, a record that it happened)."""
     if s.flags & c.Flag.LIFTOFF:
         return 'model invalid: lift-off'
-    if s.flags & c.Flag.CORNER_ROCKING:
+    if s.flags & c.Flag.CORNER_ROCKING and not (s.mode in FLAT and s.mode_across in FLAT):
         return CORNER_TEXT
     return ''
 
@@ -197,18 +200,19 @@ def model_problem(s: ObjectStatus) -> str:
 def object_status(s: ObjectStatus, level: int) -> DiagnosticStatus:
     """One object's DiagnosticStatus at its annunciated alert ``level``: ERROR when CRITICAL
     or above or outside the model (lift-off), WARN at WARNING, when the solver stalled or
-    when both planes rocked at once (corner rocking, outside the planar model)."""
+    while it rocks about a corner (both planes, outside the planar model)."""
     st = DiagnosticStatus(name=f'{DIAG_NAME}: {s.name}', hardware_id=s.name)
     stalled = s.mode == c.Mode.STALLED
     lifted = bool(s.flags & c.Flag.LIFTOFF)
-    corner = bool(s.flags & c.Flag.CORNER_ROCKING)
-    valid = not lifted and not stalled and not corner
-    st.level = bytes([ERROR if lifted or level > 3 else
-                      WARN if level == 3 or stalled or corner else OK])
     problem = model_problem(s)
-    st.message = s.reason if not problem or stalled else f'{s.reason}; {problem}'
+    valid = not problem and not stalled
+    st.level = bytes([ERROR if lifted or level > 3 else
+                      WARN if level == 3 or stalled or problem else OK])
+    st.message = problem if lifted else (f'{s.reason}; {problem}' if problem else s.reason)
     values = [('mode', s.mode.name), ('risk', int(s.risk)), ('alert_level', level),
-              ('model_valid', valid), ('corner_rocking', corner),
+              ('model_valid', valid),
+              ('corner_rocking', bool(problem) and not lifted),
+              ('corner_rocked', bool(s.flags & c.Flag.CORNER_ROCKING)),
               ('energy_ratio', f'{s.energy_ratio:.4f}'), ('theta_norm', f'{s.theta_norm:.4f}'),
               ('net_slide_m', f'{s.net_slide:.4f}'), ('impacts', s.impacts)]
     if s.mode_across is not None:

@@ -1,7 +1,7 @@
 """``~/markers``: the deck layout as a ``visualization_msgs/MarkerArray`` for RViz and
-Foxglove, in the node's ``frame_id``: a box per object at its base centre (its width square
-and its height, turned by its yaw) in the colour of its annunciated risk level, its name
-above it, and the IMU as a sphere.
+Foxglove, in the node's ``frame_id``: a box per object at its base centre (width by depth, a
+planar object's width square, and its height, turned by its yaw) in the colour of its
+annunciated risk level, its name above it, and the IMU as a sphere.
 
 The layout is fixed by the configuration, only the colours move: :class:`LayoutMarkers`
 serializes the array once and rewrites the boxes' colour floats in the CDR bytes on a change
@@ -53,7 +53,8 @@ def deck_markers(objects: Sequence[MonitoredObject], imu: Sequence[float],
         box = _marker(frame_id, stamp, Marker.CUBE, 2 * i, (x, y, z + 0.5 * o.block.height))
         box.pose.orientation.z = math.sin(0.5 * o.yaw)
         box.pose.orientation.w = math.cos(0.5 * o.yaw)
-        box.scale.x = box.scale.y = float(o.block.width)
+        box.scale.x = float(o.block.width)
+        box.scale.y = float(o.depth or o.block.width)  # a planar object drawn square
         box.scale.z = float(o.block.height)
         box.color.r, box.color.g, box.color.b = LEVEL_RGB.get(int(level), LEVEL_RGB[0])
         label = _marker(frame_id, stamp, Marker.TEXT_VIEW_FACING, 2 * i + 1,

@@ -528,12 +528,16 @@ class RockingMonitorNode(Node):
         yield arr
 
     def _log_model_problem(self, s) -> None:
-        """Log, once per object and problem, a state that left its model (the diagnostics
-        show it for as long as it lasts)."""
+        """Log a state that left its model once per episode (the diagnostics show it for
+        as long as it lasts), and its end."""
         problem = diagnostics.model_problem(s)
-        if problem and self._told_problems.get(s.name) != problem:
+        told = self._told_problems.get(s.name, '')
+        if problem != told:
             self._told_problems[s.name] = problem
-            self.get_logger().warning(f'{s.name}: {problem} (since the object was last reset)')
+            if problem:
+                self.get_logger().warning(f'{s.name}: {problem}')
+            else:
+                self.get_logger().info(f'{s.name}: back inside its model ({told})')
 
     def _publish_diagnostics(self) -> None:
         """The diagnostics tick. With many objects and a fast deck the message is built a

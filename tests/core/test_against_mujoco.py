@@ -22,7 +22,6 @@ def _ramp(direction, rate_g_per_s, seconds, t0=0.0):
     return t, np.stack([a * math.cos(direction), a * math.sin(direction), 0 * a], 1)
 
 
-@pytest.mark.timeout(120)
 def _rocking_from_rest(t_c, t_end, b, h, ramp):
     """The spec's rocking equation (§3.3, pivot stuck), integrated by scipy from rest at the
     instant ``t_c`` [s] the ramp ``a = ramp t`` reaches theory's threshold B/H g."""
@@ -36,6 +35,7 @@ def _rocking_from_rest(t_c, t_end, b, h, ramp):
     return sol.sol
 
 
+@pytest.mark.timeout(120)
 def test_the_reference_rocks_at_b_over_h_and_slides_at_mu_as_theory_says():
     """A slow ramp of deck acceleration (0.1 g/s). MuJoCo's box tilts as the rigid block's
     rocking equation says once the ramp passes B/H g (scipy's integration of spec §3.3 from

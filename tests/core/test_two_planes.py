@@ -178,10 +178,9 @@ def test_the_worse_plane_sets_the_risk_and_the_reason_names_it():
 
 
 def test_a_depth_is_checked_and_cannot_change_while_monitoring():
-    with pytest.raises(ValueError, match='depth must be >= 0 m'):
-        MonitoredObject('o', SLENDER, depth=-1.0)
-    with pytest.raises(ValueError, match='depth must be >= 0 m'):
-        MonitoredObject('o', SLENDER, depth=math.nan)
+    for bad in (-1.0, math.nan, 1e-9):
+        with pytest.raises(ValueError, match='depth must be >= 1e-6 m, or 0 for a planar'):
+            MonitoredObject('o', SLENDER, depth=bad)
     m = Monitor([MonitoredObject('o', SLENDER, depth=1.0)])
     with pytest.raises(ValueError, match='depths cannot change'):
         m.objects = [MonitoredObject('o', SLENDER)]
@@ -243,3 +242,45 @@ def test_the_forecast_members_share_the_cone_as_the_monitor_does():
                                atol=1e-5)
     assert deep.objects[0].p_clearance == facing.objects[0].p_clearance
     assert deep.objects[0].p_clearance > one_axis.objects[0].p_clearance + 0.2
+
+
+def test_a_plane_that_overturned_leaves_the_other_its_whole_friction():
+    """Across overturned (frozen with its last slip velocity): the along plane keeps the
+    block's whole friction, as its planar twin does (the frozen velocity drained it)."""
+    block = Block(2.0, 2.0, mu_s=0.8, mu_k=0.7)
+    t = np.arange(0.0, 6.0, 0.005)
+    pulse = np.where(t < 1.0, 1.8 * G * np.sin(np.pi * t), 0.0)
+    push = np.where(t > 3.0, 0.2 * G, 0.0)
+    out = _run([MonitoredObject('o', block, depth=0.5)], t, push, pulse)
+    twin = _run([MonitoredObject('o', block)], t, push, pulse)
+    assert (out[:, 0, lay.STATUS_MODE_ACROSS] == c.OVERTURNED).any()
+    assert out[-1, 0, lay.STATUS_RISK] == c.RISK_OVERTURNED
+    np.testing.assert_array_equal(out[:, 0, lay.STATUS_MODE], twin[:, 0, lay.STATUS_MODE])
+    assert (out[t > 3.0, 0, lay.STATUS_MODE] == c.REST).all()
+
+
+def test_alerts_outcomes_and_charts_read_both_planes():
+    """Every reader of output rows outside the kernel takes the across plane in: the alert's
+    figures are the governing plane's and the slide vector's length; the outcomes the
+    forecast is judged on count an overturn in either plane and the slide vector; the
+    operability chart keeps an object's depth."""
+    from rocking_monitor.analysis.calibration import outcomes
+    from rocking_monitor.analysis.operability import _object_dict, _objects_from
+    from rocking_monitor.core.output_rules import alert_fields
+    obj = MonitoredObject('o', SQUAT, depth=2.0, clearance=0.5)
+    row = np.zeros(lay.STATUS_COLS)
+    row[[lay.STATUS_ETA, lay.STATUS_THETA_NORM, lay.STATUS_NET_SLIDE]] = 0.1, 0.2, 0.3
+    row[[lay.STATUS_ETA_ACROSS, lay.STATUS_THETA_NORM_ACROSS, lay.STATUS_NET_SLIDE_ACROSS]] = (
+        0.7, -0.6, 0.4)
+    row[lay.STATUS_MODE_ACROSS] = c.ROCK
+    row[lay.STATUS_PLANE], row[lay.STATUS_RISK] = c.PLANE_ACROSS, c.RISK_WARNING
+    row[lay.STATUS_REASON] = c.WHY_WARN_ETA
+    fields = alert_fields(obj, row, c.RISK_WARNING, c.RISK_REST)
+    assert (fields['energy_ratio'], fields['theta_norm']) == (0.7, -0.6)
+    assert fields['net_slide'] == pytest.approx(0.5)
+    assert fields['reason'].startswith('across its axis: energy ratio 0.700')
+    rows = np.stack([row, row])[:, None, :].copy()
+    rows[1, 0, lay.STATUS_MODE_ACROSS] = c.OVERTURNED
+    assert outcomes(rows, np.array([0.45])).tolist() == [[1.0, 1.0, 1.0]]
+    assert outcomes(rows, np.array([0.55])).tolist() == [[1.0, 0.0, 1.0]]
+    assert _objects_from([_object_dict(obj)])[0].depth == 2.0

@@ -193,6 +193,7 @@ def test_the_deck_layout_goes_out_as_markers_in_the_deck_frame(ros):
         assert 2.0 * math.atan2(box.pose.orientation.z, box.pose.orientation.w) == \
             pytest.approx(o.yaw)
         assert (box.scale.x, box.scale.z) == (o.block.width, o.block.height)
+        assert box.scale.y == (o.depth or o.block.width)   # the container has a depth
     sphere = next(m for m in markers if m.type == Marker.SPHERE)
     assert (sphere.pose.position.x, sphere.pose.position.y) == (2.0, -1.0)
     texts = {m.text for m in markers if m.type == Marker.TEXT_VIEW_FACING}

@@ -83,8 +83,8 @@ def run_future(st, P, obj, last, deck, settings, future, clock, res, fan_row, fa
     the start, the first future sample's time, the sample interval and how far to run. The
     object's outcome goes into ``res`` (RES_COLS: overturned in either plane, the larger
     plane's |theta/psi|, the slide vector's largest length, on which the clearance is
-    judged) and the along plane's theta/psi every ``fan_every`` samples into ``fan_row``
-    (when it has room)."""
+    judged) and theta/psi of the plane that tilts more every ``fan_every`` samples into
+    ``fan_row`` (when it has room)."""
     t0, t_first, dt, horizon = clock
     no_out, no_log, no_count = no_buffers()
     t_end = t0 + horizon
@@ -161,7 +161,10 @@ def run_future(st, P, obj, last, deck, settings, future, clock, res, fan_row, fa
                 if risk >= c.RISK_WARNING:
                     res[lay.RES_WARNING] = 1.0
         if fan_every > 0 and j % fan_every == 0 and j // fan_every < fan_row.shape[0]:
-            fan_row[j // fan_every] = st[0, lay.S_THETA] / P[0, lay.P_PSI]
+            tn = st[0, lay.S_THETA] / P[0, lay.P_PSI]
+            if k > 1 and abs(st[1, lay.S_THETA] / P[1, lay.P_PSI]) > abs(tn):
+                tn = st[1, lay.S_THETA] / P[1, lay.P_PSI]
+            fan_row[j // fan_every] = tn
         if t >= t_end:
             break
     res[lay.RES_MAX_THETA_NORM] = st[0, lay.S_MAX_THETA_NORM]

@@ -179,6 +179,11 @@ def _share(v_i, v_j, a_i, a_j, half_dt, mu_g):
 
 
 @kernel
+def _live(mode):
+    return mode != c.OVERTURNED and mode != c.LIFTOFF and mode != c.STALLED
+
+
+@kernel
 def share_cone(P_i, P_j, obj_i, obj_j, st_i, st_j, last_i, last_j, a_i, a_j, a_v, dt):
     """Share one friction cone between the two planes i (along) and j (across) of a base
     for the segment of ``dt`` [s] (0: none before, a start or a restart) ending with the
@@ -187,6 +192,12 @@ def share_cone(P_i, P_j, obj_i, obj_j, st_i, st_j, last_i, last_j, a_i, a_j, a_v
     OBJ_MU_*), from the slip velocities of the states ``st`` and the segment's mid values
     (the last samples ``last``)."""
     v_i, v_j = st_i[lay.S_V], st_j[lay.S_V]
+    # a plane out of the model (overturned, lifted off, frozen) holds no share: its frozen
+    # slip velocity would keep draining the other's friction
+    if not _live(int(st_i[lay.S_MODE])):
+        v_i, a_i = 0.0, 0.0
+    if not _live(int(st_j[lay.S_MODE])):
+        v_j, a_j = 0.0, 0.0
     if dt > 0.0 and (v_i != 0.0 or v_j != 0.0):
         g_mid = P_i[lay.P_G] + 0.5 * (last_i[lay.LAST_A_V] + a_v)
         s_i, s_j = _share(v_i, v_j, 0.5 * (last_i[lay.LAST_A_H] + a_i),
@@ -260,17 +271,17 @@ def row_risk(row, obj):
 
 @kernel
 def monitor_run(states, params, objects, settings, last, deck, counters, samples, verdict, out,
-                status):
+                status, across):
     """Apply the monitor to ``samples`` (m, SAMPLE_COLS) in order (see the module docstring).
 
     The model arrays have a row per plane (the n objects' along planes, then the across
     planes, ``layout.OBJ_ACROSS``); ``status`` (n, STATUS_COLS) always receives the objects'
-    statuses, both planes merged, after the last accepted sample.
+    statuses, both planes merged, after the last accepted sample; ``across``
+    (STATUS_COLS) is scratch for an across plane's row (no allocation per call).
     Returns the number of accepted samples.
     """
     planes = states.shape[0]
     n = status.shape[0]
-    across = np.empty(lay.STATUS_COLS)
     storing = out.shape[0] > 0
     no_out, no_log, no_count = no_buffers()
     g = settings[lay.SET_G]
