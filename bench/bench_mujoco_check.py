@@ -4,8 +4,10 @@ footprint depth, on the same translating deck.
 
 A grid of footprints (B/H, D/H; H 2 m, mu 0.8 so rocking leads), excitation directions
 (0, 30, 45, 90 deg from the object's x axis) and amplitudes (multiples of the along plane's
-rocking threshold B/H g), harmonic (1 Hz, 6 s) and irregular (a translating deck with a
-peaked spectrum, 20 s, tests/mujoco_box.irregular_deck: not the project's sea model). Per
+rocking threshold B/H g), harmonic (1 Hz, 6 s), irregular (a translating deck with a
+peaked spectrum, 20 s, tests/mujoco_box.irregular_deck: not the project's sea model) and the
+project's sea states (Hs 2.5 and 4 m, Tp 10 s, headings 0, 45 and 90 deg, 30 s: the specific
+force, tilt included, as MuJoCo's gravity). Per
 cell: the overturn verdicts of both, whether the monitor flagged its state as outside the
 planar model (corner rocking, lift-off, a stall), and the rocking onsets (|theta| passing
 1e-3 rad in the plane that tilts more). Then slides of a squat box (B = D = 2 m, H 1 m,
@@ -45,6 +47,7 @@ FOOTPRINTS = ((0.25, 0.25), (0.25, 0.5), (0.25, 1.0), (0.5, 1.0))  # (B/H, D/H)
 DIRECTIONS_DEG = (0.0, 30.0, 45.0, 90.0)
 HARMONIC_LEVELS = (0.9, 1.3, 1.8, 2.5)   # x the along plane's threshold B/H g
 IRREGULAR_LEVELS = (0.35, 0.5, 0.7)      # standard deviation, x B/H g
+SEA_HS = (2.5, 4.0)                      # [m] the project's sea states (Tp 10 s)
 RATE = 1000.0
 
 
@@ -61,6 +64,21 @@ def cells():
             for k, level in enumerate(IRREGULAR_LEVELS):
                 yield ('irregular', bh, dh, deg, level, t,
                        irregular_deck(t, level * bh * G, math.radians(deg), seed=11 + k))
+            if deg == 30.0:
+                continue  # the sea states' headings are 0, 45 and 90 deg
+            for hs in SEA_HS:
+                yield ('sea', bh, dh, deg, hs, *_sea(hs, deg))
+
+
+def _sea(hs: float, heading_deg: float) -> tuple[np.ndarray, np.ndarray]:
+    """30 s of the project's sea state (JONSWAP through its vessel, the IMU 2 m above the
+    roll centre) as the deck's specific force less gravity: MuJoCo's gravity is then minus
+    the specific force, tilt included, which is what the monitor reads (its deck rotation
+    off: the rotational terms are left out in both)."""
+    from rocking_monitor.analysis.seastate import SeaState, deck_motion
+    deck = deck_motion(SeaState(hs=hs, tp=10.0, heading=math.radians(heading_deg), seed=5,
+                                imu_position=(0.0, 0.0, 2.0)), 30.0, RATE)
+    return deck.t, deck.f - np.array([0.0, 0.0, G])
 
 
 def slides():
@@ -128,8 +146,9 @@ def _plot(results, png: pathlib.Path) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
-    for ax, kind in zip(axes, ('harmonic', 'irregular')):
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), sharey=False,
+                             gridspec_kw={'width_ratios': [4, 3, 2]})
+    for ax, kind in zip(axes, ('harmonic', 'irregular', 'sea')):
         rows = [r for r in results if r[0] == kind]
         labels = sorted({(r[1], r[2], r[3]) for r in rows})
         levels = sorted({r[4] for r in rows})
@@ -141,10 +160,12 @@ def _plot(results, png: pathlib.Path) -> None:
         ax.set_xticks(range(len(levels)), [f'{lv:g}' for lv in levels])
         ax.set_yticks(range(len(labels)), [f'B/H {a:g} D/H {b:g} {d:.0f} deg'
                                            for a, b, d in labels], fontsize=7)
-        ax.set_xlabel('amplitude / (B/H g)' if kind == 'harmonic' else 'std / (B/H g)')
-        ax.set_title(f'{kind}: red both overturn, green neither, black disagree; '
-                     'diamond flagged', fontsize=8)
-    fig.suptitle('Overturn verdicts: the monitor (two planes) against MuJoCo (3-D box)')
+        ax.set_xlabel({'harmonic': 'amplitude / (B/H g)', 'irregular': 'std / (B/H g)',
+                       'sea': 'Hs [m] (heading = direction)'}[kind])
+        ax.set_title(kind, fontsize=10)
+    fig.suptitle('Overturn verdicts, the monitor (two planes) against MuJoCo (3-D box): red '
+                 'both overturn, green neither, black they disagree; diamond: the monitor '
+                 'flagged the cell', fontsize=10)
     fig.tight_layout()
     fig.savefig(png, dpi=110)
 
