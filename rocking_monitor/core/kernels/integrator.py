@@ -227,6 +227,22 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     # a bound on the loop: the steps the interval needs, with room for every event
     span = max(t_target - t, 0.0)
     max_turns = 100000 + 64 * int(min(span / h_max, 1e9)) if stall == 0 else 0
+    if (mode == c.REST and stall == 0 and not adaptive and not harmonic and not recording
+            and not logging and _rest_holds(exc, t, t_target, P)):
+        # at rest through a sample interval (the common case of a monitor and of the
+        # forecast's members): no step can change the state, so the step loop is only
+        # counted, step for step (the same times, the same S_STEPS), and nothing else of
+        # the state is written (what the full exit below would write is what it holds)
+        turns = 0
+        while t_target - t > t_end_eps and turns < max_turns:
+            turns += 1
+            remaining = t_target - t
+            dt = _fixed_step(remaining, h_max)
+            t = t_target if dt == remaining else t + dt
+            steps += 1
+        st[lay.S_T] = max(t, t_target)
+        st[lay.S_STEPS] = steps
+        return 0
     # event values at the step start, at its end, the tolerances
     work = np.zeros((3, lay.N_EVENTS))
     ev0 = work[0]
@@ -244,18 +260,6 @@ def advance(st, P, exc, t_target, out, evlog, counters, rec_every):
     turns = 0
     k1th = k1om = k1u = k1v = 0.0
     eta0 = deta0 = math.nan
-
-    if (mode == c.REST and stall == 0 and not adaptive and not harmonic and not recording
-            and not logging and _rest_holds(exc, t, t_target, P)):
-        # at rest through a sample interval (the common case of a monitor and of the
-        # forecast's members): no step can change the state, so the loop below is only
-        # counted, step for step (the same times, the same S_STEPS)
-        while t_target - t > t_end_eps and turns < max_turns:
-            turns += 1
-            remaining = t_target - t
-            dt = _fixed_step(remaining, h_max)
-            t = t_target if dt == remaining else t + dt
-            steps += 1
 
     while stall == 0 and t_target - t > t_end_eps:
         turns += 1

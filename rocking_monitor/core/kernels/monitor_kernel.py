@@ -184,6 +184,13 @@ def _live(mode):
 
 
 @kernel
+def _inside_cone(a_i, a_j, g_eff, mu_s):
+    """Whether the in-plane accelerations ``a_i, a_j`` [m/s^2] are within the static
+    cone ``mu_s g'``."""
+    return math.hypot(a_i, a_j) <= mu_s * g_eff
+
+
+@kernel
 def share_cone(P_i, P_j, obj_i, obj_j, st_i, st_j, last_i, last_j, a_i, a_j, a_v, dt):
     """Share one friction cone between the two planes i (along) and j (across) of a base
     for the segment of ``dt`` [s] (0: none before, a start or a restart) ending with the
@@ -203,8 +210,24 @@ def share_cone(P_i, P_j, obj_i, obj_j, st_i, st_j, last_i, last_j, a_i, a_j, a_v
         s_i, s_j = _share(v_i, v_j, 0.5 * (last_i[lay.LAST_A_H] + a_i),
                           0.5 * (last_j[lay.LAST_A_H] + a_j), 0.5 * dt,
                           obj_i[lay.OBJ_MU_K] * g_mid)
+    elif _inside_cone(a_i, a_j, P_i[lay.P_G] + a_v, obj_i[lay.OBJ_MU_S]) and (
+            dt == 0.0 or _inside_cone(last_i[lay.LAST_A_H], last_j[lay.LAST_A_H],
+                                      P_i[lay.P_G] + last_i[lay.LAST_A_V],
+                                      obj_i[lay.OBJ_MU_S])):
+        # at a standstill with the deck inside the cone at both ends of the segment, so
+        # all through it (|a| - mu_s g' is convex along a linear segment): the base sticks
+        # whatever the split, and each plane keeps its whole friction (a plane that a share
+        # of 0 left on its stick limit would be stepped, not held)
+        s_i, s_j = 1.0, 1.0
     else:
         s_i, s_j = _share(0.0, 0.0, a_i, a_j, 0.0, 0.0)
+    # a plane standing still with no force in it all through the segment stays so with any
+    # friction (the cone's law gives it no slip either): its whole friction lets the
+    # integrator hold it at rest instead of stepping it on its stick limit
+    if v_j == 0.0 and a_j == 0.0 and (dt == 0.0 or last_j[lay.LAST_A_H] == 0.0):
+        s_j = 1.0
+    if v_i == 0.0 and a_i == 0.0 and (dt == 0.0 or last_i[lay.LAST_A_H] == 0.0):
+        s_i = 1.0
     _set_friction(P_i, obj_i, s_i)
     _set_friction(P_j, obj_j, s_j)
 
