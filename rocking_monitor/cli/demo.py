@@ -36,6 +36,14 @@ PITCH = math.radians(0.01)
 DEMO_GEOMETRY = {'deck_rotation': 'gyro', 'rotation_filter': 0.0, 'container.x': 10.0}
 
 
+def _tilt_and_slide(m, tilt: bool = True) -> str:
+    """A state's theta/psi and slide in words: both planes for an object with a depth."""
+    if m.mode_across == m.MODE_NOT_MODELLED:
+        return (f'theta/psi={m.theta_norm:+.3f} ' if tilt else '') + f'slide={m.net_slide:+.3f} m'
+    return ((f'theta/psi={m.theta_norm:+.3f} across {m.theta_norm_across:+.3f} ' if tilt
+             else '') + f'slide=({m.net_slide:+.3f}, {m.net_slide_across:+.3f}) m')
+
+
 def deck_motion(t: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """Specific force (f_x, f_y, f_z) [m/s^2] and angular velocity (w_x, w_y, w_z) [rad/s]
     of the demo deck at the IMU, at time t [s] from the start."""
@@ -176,8 +184,7 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
             if k % max(1, int(rate)) == 0 and latest:
                 line = '  '.join(
                     f'{m.object_name}: {Mode(m.mode).name} risk {Risk(m.risk_level).name} '
-                    f'theta/psi={m.theta_norm:+.3f} slide={m.net_slide:+.3f} m'
-                    for m in latest.values())
+                    f'{_tilt_and_slide(m)}' for m in latest.values())
                 print(f't={t:5.1f} s  {line}', flush=True)
         for _ in range(20 if not stop else 0):
             executor.spin_once(timeout_sec=0.02)
@@ -206,7 +213,7 @@ def run_demo(duration: float = 20.0, out_dir: str = 'demo_output',
         m = latest.get(name)
         if m is not None:
             print(f'  {name}: impacts={m.impact_count} max|theta/psi|={m.max_theta_norm:.3f} '
-                  f'max E/Ecrit={m.max_energy_ratio:.3f} slide={m.net_slide:+.3f} m '
+                  f'max E/Ecrit={m.max_energy_ratio:.3f} {_tilt_and_slide(m, tilt=False)} '
                   f'risk {Risk(m.risk_level).name}')
     for line in excitation_summary(node.monitor, sent[~np.isnan(sent[:, 0])]):
         print(f'  {line}')
