@@ -37,6 +37,7 @@ from rocking_monitor.core.block import STANDARD_GRAVITY, Block, ModelOptions, pa
 from rocking_monitor.core.codes import Risk
 from rocking_monitor.core.kernels import monitor_kernel as k
 from rocking_monitor.core.schema import DEFAULT
+from rocking_monitor.core.state_fields import STATE_FIELDS
 
 ROTATION_MODES = ('off', 'gyro', 'angular_accel')  # index = codes.ROTATION_*
 
@@ -546,15 +547,10 @@ def across_fields(row: np.ndarray) -> dict:
     if int(row[lay.STATUS_MODE_ACROSS]) == c.ACROSS_NOT_MODELLED:
         return {}
     fields = {'mode_across': c.Mode(int(row[lay.STATUS_MODE_ACROSS]))}
-    for name, col in (('theta_across', lay.STATUS_THETA_ACROSS),
-                      ('theta_dot_across', lay.STATUS_THETA_DOT_ACROSS),
-                      ('theta_norm_across', lay.STATUS_THETA_NORM_ACROSS),
-                      ('net_slide_across', lay.STATUS_NET_SLIDE_ACROSS),
-                      ('slip_velocity_across', lay.STATUS_SLIP_V_ACROSS),
-                      ('energy_ratio_across', lay.STATUS_ETA_ACROSS),
-                      ('max_theta_norm_across', lay.STATUS_MAX_THETA_NORM_ACROSS)):
-        fields[name] = float(row[col])
+    fields.update((name, float(row[col])) for name, kind, col in STATE_FIELDS
+                  if kind == 'float64' and name.endswith('_across'))
     return fields
+
 
 PLANE_NAMES = ('along', 'across')  # index = codes.PLANE_*
 
