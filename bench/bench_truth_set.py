@@ -24,7 +24,11 @@ default: each forecast takes the coarsest width that holds the input's motion; `
 ``dt`` fixes the width). ``beam`` [m] is the hull's (20 by default; 0 feeds the roll the
 slope at one point, waves of every length: the deck this set had before 2026-12-25, with
 about half of its horizontal power above 1 Hz, and its own sea states); ``workers``
-processes share the records (2 by default).
+processes share the records (2 by default). ``rest`` first (``bench_truth_set.py rest 40``):
+the block stands at rest at each forecast's start (in the forecast and in what happened
+next), in states from benign to where it overturns within 10 min nine times in ten
+(``REST_STATES``); standing since the record began, such a state seldom leaves it standing
+after the 20 min history.
 """
 
 from __future__ import annotations
@@ -68,7 +72,15 @@ STATES = (('benign', 3.0, 13.0, 1.8, 7.0, 1.0),
 POINT_STATES = (('benign', 2.0, 13.0, 1.2, 7.0, 1.0),
                 ('marginal', 2.95, 12.5, 1.75, 7.0, 1.0),
                 ('severe', 3.1, 12.5, 1.85, 7.0, 1.0))
+# the block placed at rest at the forecast's start (``rest``: no record is lost to an
+# overturn within the history, so states where it overturns most of the time can be judged;
+# from rest the states above overturn it 0.125 and 0.23 of the time). Chosen by a scan of 16
+# records per state: x1.15 of the marginal state's heights 0.44, x1.3 0.69, x1.5 0.88.
+REST_STATES = (('benign', 3.0, 13.0, 1.8, 7.0, 1.0),
+               ('marginal', 5.3, 12.5, 3.15, 7.0, 1.0),
+               ('severe', 6.9, 12.5, 4.1, 7.0, 1.0))
 RECORDS_FACTOR = {'benign': 0.5, 'marginal': 1.0, 'severe': 2.0}
+REST_RECORDS_FACTOR = {'benign': 0.5, 'marginal': 1.0, 'severe': 0.5}
 
 
 def bretschneider(w: np.ndarray, hs: float, tp: float) -> np.ndarray:
@@ -154,12 +166,13 @@ def _states(beam: float) -> tuple:
 
 
 def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int = 40,
-               dt_min: float = 0.05, beam: float = BEAM
+               dt_min: float = 0.05, beam: float = BEAM, rest: bool = False
                ) -> tuple[float, tuple[float, float], tuple[float, float], bool, bool, int,
                           float]:
     """Forecast at HISTORY s from the record's first HISTORY s; and what happened next:
     ``(p, interval, sea_interval, overturned_within, overturned_before, validity,
-    bin_width)``."""
+    bin_width)``. ``rest``: the block stands at rest at the forecast's start (the monitor
+    starts there; the forecast's window is the whole history all the same)."""
     t, fx, fz = deck(state, np.random.default_rng(seed), HISTORY + HORIZON, beam)
     t = t + 1000.0
     monitor = _block_monitor()
@@ -169,7 +182,9 @@ def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int 
     fc = Forecaster(monitor, settings)
     k = int(np.searchsorted(t, t[0] + HISTORY))
     fy = np.zeros_like(fx)
-    monitor.process_batch(t[:k + 1], fx[:k + 1], fy[:k + 1], fz[:k + 1], store=False)
+    first = k if rest else 0
+    monitor.process_batch(t[first:k + 1], fx[first:k + 1], fy[first:k + 1], fz[first:k + 1],
+                          store=False)
     fc.add(t[:k + 1], fx[:k + 1], fy[:k + 1], fz[:k + 1])
     fc.due(float(t[k]))
     before = monitor.status[0, 1] == codes.OVERTURNED  # O_MODE
@@ -196,24 +211,27 @@ def brier_parts(p: np.ndarray, y: np.ndarray, bins: int = 10) -> tuple[float, fl
 
 
 def _record(args: tuple) -> tuple:
-    state, seed, members, dt, max_order, dt_min, beam = args
-    return one_record(state, seed, members, dt, max_order, dt_min, beam)
+    state, seed, members, dt, max_order, dt_min, beam, rest = args
+    return one_record(state, seed, members, dt, max_order, dt_min, beam, rest)
 
 
 def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
          members: int = 200, dt: float = 0.25, max_order: int = 40,
-         dt_min: float = 0.05, beam: float = BEAM, workers: int = 2) -> None:
+         dt_min: float = 0.05, beam: float = BEAM, workers: int = 2,
+         rest: bool = False) -> None:
     start = time.perf_counter()
-    states = _states(beam)
-    print(f'beam {beam:g} m; {workers} worker processes')
+    states = REST_STATES if rest else _states(beam)
+    factors = REST_RECORDS_FACTOR if rest else RECORDS_FACTOR
+    print(f'beam {beam:g} m; {workers} worker processes; the block '
+          + ('at rest at the forecast start' if rest else 'standing since the record began'))
     all_p, all_y, all_state = [], [], []
     print(f'{"state":>9} {"n":>3} {"observed":>9} {"mean P":>7} {"z":>6} {"Brier":>6} '
           f'{"skill*":>7} {"covers":>6} {"sea cov":>7} {"before":>6} {"flagged":>7} '
           'bin widths [s] x forecasts')
     with ProcessPoolExecutor(max_workers=workers) as pool:
         for s_index, state in enumerate(states):
-            n_records = max(1, int(round(records * RECORDS_FACTOR[state[0]])))
-            jobs = [(state, 1000 * s_index + r, members, dt, max_order, dt_min, beam)
+            n_records = max(1, int(round(records * factors[state[0]])))
+            jobs = [(state, 1000 * s_index + r, members, dt, max_order, dt_min, beam, rest)
                     for r in range(n_records)]
             p, y, intervals, seas, before, flagged, widths = [], [], [], [], 0, 0, []
             for r, (pr, (lo, hi), sea, within, was, validity, width) in enumerate(
@@ -365,6 +383,9 @@ def surrogates(records: int = 30, beam: float = BEAM, count: int = 8,
 
 if __name__ == '__main__':
     args = sys.argv[1:]
+    rest = bool(args) and args[0] == 'rest'
+    if rest:
+        args = args[1:]
     if args and args[0] == 'surrogates':
         surrogates(int(args[1]) if len(args) > 1 else 30,
                    float(args[2]) if len(args) > 2 else BEAM)
@@ -374,4 +395,4 @@ if __name__ == '__main__':
          max_order=int(args[3]) if len(args) > 3 else 40,
          dt_min=float(args[4]) if len(args) > 4 else 0.05,
          beam=float(args[5]) if len(args) > 5 else BEAM,
-         workers=int(args[6]) if len(args) > 6 else 2)
+         workers=int(args[6]) if len(args) > 6 else 2, rest=rest)

@@ -219,7 +219,7 @@ def compute_forecast(job: ForecastJob,
     steps = int(math.ceil((job.t0 + s.horizon - t_first) / dt)) + 1
     n = len(job.names)
     seeds = member_seeds(s.seed, win.means, s.members)
-    scales = (level_scales(variance_dof(win.means), seeds) if s.level_uncertainty
+    scales = (level_scales(variance_dof(model, win.means), seeds) if s.level_uncertainty
               else np.ones(s.members))
     out = np.zeros((s.members, n, lay.RES_COLS))
     fan_every = max(1, int(round(s.fan_dt / dt)))

@@ -131,22 +131,62 @@ def burn_in(model: DeckModel, dt: float) -> int:
     return int(min(max(10.0 * decay, 10.0 * model.order), 1e5))
 
 
-def variance_dof(x: np.ndarray) -> float:
-    """Effective degrees of freedom of the variance estimate of ``x`` (N, q): Bartlett's
-    ``N / (1 + 2 sum_k rho_k^2)`` for each channel (lags up to N/4), the smallest over the
-    channels that move (the least certain one)."""
+def variance_dof(model: DeckModel, x: np.ndarray) -> float:
+    """Effective degrees of freedom of the variance estimate of the window ``x`` (N, q) the
+    ``model`` was fitted to, the smallest over the channels that move (the least certain).
+
+    Per channel: Bartlett's ``N / sum_k rho_k^2`` (all lags) on the model's spectrum, ``N
+    (sum S)^2 / (M sum S^2)`` over M frequencies, divided by ``var(A^2) / mean(A^2)^2`` of the
+    window's squared envelope ``A^2`` (:func:`envelope_square`; 1 for a Gaussian). Why the
+    model's spectrum: the window's own autocorrelations, squared and summed to N/4 lags, add
+    each lag's sampling variance (about ``sum rho^2 / N``, Bartlett's), and so halved the
+    degrees of freedom of a narrow-band roll (the truth set's: 62 where independent windows'
+    variances spread as 111-138). Why the envelope: a window's variance is its envelope's mean
+    square, which varies from window to window as the envelope does: a hardening roll's
+    less than a Gaussian's (two thirds of it in the truth set), a groupy or growing sea's
+    more. The envelope's own correlation in time is taken as the Gaussian one. The factor is
+    capped at 5 (a pure tone's envelope does not vary; it is flagged as a spectral line).
+    Tested in ``tests/core/test_level_dof.py``."""
     n = x.shape[0]
     y = x - x.mean(axis=0)
     var = y.var(axis=0)
     loud = var > max(float(var.max()) * 1e-3, QUIET_STD ** 2)
+    p, q, _ = model.coefs.shape
+    cov = model.residual_cov
+    # M fine against the narrowest peak a window resolves (the spectrum's width at 1/N)
+    m = 1 << int(math.ceil(math.log2(min(max(8 * n, 1024), 1 << 16))))
+    # H(w) = (I - sum_k A_k e^{-i w (k+1)})^-1, the bracket the FFT of the lag polynomial;
+    # channel c's spectrum is row c of H cov H^*
+    poly = np.zeros((m, q, q))
+    poly[0] = np.eye(q)
+    poly[1:p + 1] = -model.coefs
+    h = np.linalg.inv(np.fft.rfft(poly, axis=0))
+    weight = np.full(h.shape[0], 2.0)  # the one-sided grid stands for both halves
+    weight[0] = weight[-1] = 1.0  # (M even: 0 and M/2 are their own mirror)
     best = math.inf
-    size = 1 << int(math.ceil(math.log2(2 * n)))
     for ch in np.flatnonzero(loud):
-        spec = np.fft.rfft(y[:, ch], size)
-        acov = np.fft.irfft(spec * np.conj(spec), size)[:n // 4] / n
-        rho = acov[1:] / acov[0]
-        best = min(best, n / (1.0 + 2.0 * float(np.sum(rho * rho))))
+        if cov[ch, ch] <= 0.0:
+            continue
+        spec = np.real(np.einsum('mi,ij,mj->m', h[:, ch], cov, np.conj(h[:, ch])))
+        gauss = n * float(np.sum(weight * spec)) ** 2 / (m * float(np.sum(weight * spec ** 2)))
+        env = envelope_square(y[:, ch])
+        spread = float(env.var() / env.mean() ** 2)
+        best = min(best, gauss * min(1.0 / max(spread, 1e-300), 5.0))
     return best
+
+
+def envelope_square(y: np.ndarray) -> np.ndarray:
+    """``|y + i H[y]|^2`` of the mean-free series ``y``: its squared envelope (H the Hilbert
+    transform, by FFT), whose mean is twice ``y``'s variance; for a Gaussian series of any
+    bandwidth it is exponentially distributed (variance over squared mean 1)."""
+    n = y.shape[0]
+    spec = np.fft.fft(y)
+    gain = np.zeros(n)
+    gain[0] = 1.0
+    gain[1:(n + 1) // 2] = 2.0
+    if n % 2 == 0:
+        gain[n // 2] = 1.0
+    return np.abs(np.fft.ifft(spec * gain)) ** 2
 
 
 def level_scales(dof: float, seeds: np.ndarray) -> np.ndarray:
