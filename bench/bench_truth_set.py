@@ -255,7 +255,8 @@ def main(records: int = 30, png: str = 'build/truth_set_reliability.png',
     _pooled(all_p, all_y, all_state)
     print(f'{sum(a.size for a in all_p)} forecasts in {time.perf_counter() - start:.0f} s '
           '(* skill within the state, against its observed rate)')
-    _reliability_png(np.concatenate(all_p), np.concatenate(all_y), pathlib.Path(png))
+    _reliability_png(np.concatenate(all_p), np.concatenate(all_y), pathlib.Path(png),
+                     'the block at rest at the start' if rest else 'the block standing')
 
 
 def _state_line(name: str, p: list, y: list, intervals: list, seas: list, before: int,
@@ -289,7 +290,7 @@ def _pooled(all_p: list, all_y: list, all_state: list) -> None:
           f'; reliability {rel:.4f}, resolution {res:.4f}, uncertainty {unc:.4f}')
 
 
-def _reliability_png(p: np.ndarray, y: np.ndarray, path: pathlib.Path) -> None:
+def _reliability_png(p: np.ndarray, y: np.ndarray, path: pathlib.Path, start: str) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -309,7 +310,7 @@ def _reliability_png(p: np.ndarray, y: np.ndarray, path: pathlib.Path) -> None:
         ax.annotate(str(n), (x_, y_), fontsize=7, xytext=(4, 4), textcoords='offset points')
     ax.set_xlabel('forecast P(overturn within 10 min)')
     ax.set_ylabel('observed frequency')
-    ax.set_title('reliability on the independent truth set')
+    ax.set_title(f'reliability on the independent truth set\n({start})')
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110, bbox_inches='tight')
     print(f'wrote {path}')

@@ -10,7 +10,8 @@ uint32 members              # deck futures drawn
 float64 window              # [s] of deck input the deck model was fitted to
 uint32 model_order          # order of the deck model (vector autoregression)
 
-# Probabilities [1] (fractions of the members) with their 95 % Wilson intervals.
+# Probabilities [1] at the sea level the window shows (a fit of the members' outcomes on
+# the levels they were drawn at; docs/model.md) with their 95 % Monte Carlo intervals.
 float64 p_overturn          # overturns within the horizon
 float64 p_overturn_low
 float64 p_overturn_high

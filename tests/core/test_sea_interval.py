@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from rocking_monitor.core.forecast import sea_interval, wilson_interval
+from rocking_monitor.core.forecast.compute import level_probability, monte_carlo_interval
 from rocking_monitor.core.forecast.deck_model import level_scales
 
 MEMBERS = 200
@@ -29,7 +30,8 @@ def _coverage(dof, slope, rng):
         truth = 1.0 / (1.0 + np.exp(1.0 - slope * np.log(true_scale)))
         lo, hi = sea_interval(hits, scales)
         w_lo, w_hi = wilson_interval(int(hits.sum()), MEMBERS)
-        assert lo <= w_lo and hi >= w_hi  # always holds the Monte Carlo interval
+        m_lo, m_hi = monte_carlo_interval(level_probability(hits, scales), MEMBERS)
+        assert lo <= m_lo and hi >= m_hi  # always holds the Monte Carlo interval
         sea += lo <= truth <= hi
         wilson += w_lo <= truth <= w_hi
         width += hi - lo
@@ -60,3 +62,35 @@ def test_without_a_level_spread_or_an_event_it_is_the_wilson_interval():
     none = np.zeros(MEMBERS, dtype=bool)
     assert sea_interval(none, scales) == pytest.approx(
         tuple(float(v) for v in wilson_interval(0, MEMBERS)))
+
+
+@pytest.mark.parametrize('truth', [0.1, 0.9])
+def test_the_probability_at_the_windows_level_is_not_flattened(truth):
+    """The truth's probability is logistic in log(level), steep (doubling for about 7 %
+    more sea where rare); the window's level is the true one. Over many forecasts the
+    probability at the window's level averages to the truth, while the fraction of members,
+    drawn over the level's uncertainty, is pulled toward the middle (convex where rare,
+    concave where near certain)."""
+    rng = np.random.default_rng(7)
+    c0 = np.log(truth / (1.0 - truth))
+    at_level, fraction = [], []
+    for k in range(TRIALS):
+        scales = level_scales(60.0, np.arange(MEMBERS, dtype=np.int64) + 1000 * k)
+        hits = rng.random(MEMBERS) < 1.0 / (1.0 + np.exp(-(c0 + 12.0 * np.log(scales))))
+        at_level.append(level_probability(hits, scales))
+        fraction.append(hits.mean())
+    bias = np.mean(at_level) - truth
+    flattened = (np.mean(fraction) - truth) * np.sign(0.5 - truth)
+    assert abs(bias) < 0.01, bias
+    assert flattened > max(0.015, 2.0 * abs(bias)), (flattened, bias)
+
+
+def test_the_probability_at_the_windows_level_without_a_slope_is_the_fraction():
+    scales = level_scales(30.0, np.arange(MEMBERS, dtype=np.int64))
+    rng = np.random.default_rng(2)
+    hits = rng.random(MEMBERS) < 0.3
+    assert level_probability(hits, np.ones(MEMBERS)) == hits.mean()
+    assert level_probability(np.zeros(MEMBERS, dtype=bool), scales) == 0.0
+    assert level_probability(np.ones(MEMBERS, dtype=bool), scales) == 1.0
+    # no dependence on the level: the fit's value at the window's level is the fraction
+    assert level_probability(hits, scales) == pytest.approx(hits.mean(), abs=0.03)

@@ -50,31 +50,18 @@ def _expit(x: float) -> float:
     return 1.0 / (1.0 + math.exp(-x)) if x >= 0.0 else math.exp(x) / (1.0 + math.exp(x))
 
 
-def sea_interval(hits: np.ndarray, scales: np.ndarray, z: float = WILSON_Z
-                 ) -> tuple[float, float]:
-    """A 95 % interval for the event's probability that includes what the window cannot
-    tell about the sea's level, beside the members' Monte Carlo error.
-
-    Each member's future was drawn at its own level, ``scales`` (M,): the sea's standard
-    deviation over the window's estimate, drawn from that estimate's sampling law (see
-    ``deck_model.level_scales``), so the members say how the probability ``P(s)`` moves with
-    the level. A logistic fit of the members' outcomes ``hits`` (M,) bool on ``log s``
-    gives ``P`` at the level's 2.5 and 97.5 % quantiles (of the scales drawn); the interval
-    runs from the lower of the two, less the Monte Carlo error below the estimate (Wilson's),
-    to the higher, plus the error above it, and always holds the Wilson interval. (The fit's
-    own error at the quantiles, on 200 members, would widen it 2.2-fold where the level is
-    well known and does not matter.) Where the members cannot tell a slope
-    (no event, every member, or one level for all: ``level_uncertainty`` off) it is the
-    Wilson interval. The spectrum's shape estimated from a finite window is not in it
-    (docs/model.md)."""
-    hits = np.asarray(hits, dtype=bool)
+def _level_fit(hits: np.ndarray, scales: np.ndarray
+               ) -> tuple[float, float, tuple[float, float, np.ndarray]] | None:
+    """A logistic fit of the members' outcomes ``hits`` (M,) bool on their levels'
+    logarithm, standardised: ``(a, b, (mean, std, xc))`` with ``P = expit(a + b xc)``,
+    ``xc = (log s - mean) / std`` for each member; None where the members cannot tell a
+    slope (no event, every member, or one level for all)."""
     n = hits.size
     k = int(np.count_nonzero(hits))
-    w_lo, w_hi = (float(v) for v in wilson_interval(k, n, z))
     x = np.log(np.asarray(scales, dtype=float))
     spread = float(x.std())
     if k == 0 or k == n or not spread > 1e-9:
-        return w_lo, w_hi
+        return None
     xc = (x - x.mean()) / spread
     y = hits.astype(float)
     a, b = math.log(k / (n - k)), 0.0
@@ -90,8 +77,62 @@ def sea_interval(hits: np.ndarray, scales: np.ndarray, z: float = WILSON_Z
         a, b = a + float(step[0]), b + float(step[1])
         if abs(step[0]) + abs(step[1]) < 1e-10:
             break
+    return a, b, (x.mean(), spread, xc)
+
+
+def level_probability(hits: np.ndarray, scales: np.ndarray) -> float:
+    """The event's probability at the sea level the window shows (``s`` = 1): the members'
+    logistic fit on ``log s`` (:func:`_level_fit`) there, or their fraction where they
+    cannot tell a slope.
+
+    Why not the fraction of members drawn over the level's uncertainty: that is the
+    probability averaged over the levels the window allows, and the probability is convex
+    in the level where events are rare and concave where they are near certain, so the
+    average is flattened toward the middle, on top of the window's own error in the level,
+    which flattens the same way. Measured on the independent truth set (docs/model.md): the
+    fraction 0.179, 0.408 and 0.841 where 0.100, 0.400 and 0.900 happened, at the window's
+    level 0.148, 0.386 and 0.868. The level's uncertainty is in the sea interval."""
+    hits = np.asarray(hits, dtype=bool)
+    fit = _level_fit(hits, scales)
+    if fit is None:
+        return float(np.count_nonzero(hits)) / hits.size
+    a, b, (mean, spread, _) = fit
+    return _expit(a + b * (0.0 - mean) / spread)
+
+
+def monte_carlo_interval(p: float, n: int, z: float = WILSON_Z) -> tuple[float, float]:
+    """The Monte Carlo error of a probability ``p`` estimated from ``n`` members: Wilson's
+    interval of a proportion ``p`` of ``n`` (the fit at the window's level uses every member
+    and, near the middle of their levels, errs as their fraction does)."""
+    lo, hi = wilson_interval(p * n, n, z)
+    return float(lo), float(hi)
+
+
+def sea_interval(hits: np.ndarray, scales: np.ndarray, z: float = WILSON_Z
+                 ) -> tuple[float, float]:
+    """A 95 % interval for the event's probability that includes what the window cannot
+    tell about the sea's level, beside the members' Monte Carlo error.
+
+    Each member's future was drawn at its own level, ``scales`` (M,): the sea's standard
+    deviation over the window's estimate, drawn from that estimate's sampling law (see
+    ``deck_model.level_scales``), so the members say how the probability ``P(s)`` moves with
+    the level. A logistic fit of the members' outcomes ``hits`` (M,) bool on ``log s``
+    gives ``P`` at the level's 2.5 and 97.5 % quantiles (of the scales drawn); the interval
+    runs from the lower of the two, less the Monte Carlo error below the estimate at the
+    window's level (:func:`level_probability`, :func:`monte_carlo_interval`), to the higher,
+    plus the error above it, and always holds the Monte Carlo interval. (The fit's own error
+    at the quantiles, on 200 members, would widen it 2.2-fold where the level is well known
+    and does not matter.) Where the members cannot tell a slope (no event, every member, or
+    one level for all: ``level_uncertainty`` off) it is the Monte Carlo interval. The
+    spectrum's shape estimated from a finite window is not in it (docs/model.md)."""
+    hits = np.asarray(hits, dtype=bool)
+    p_hat = level_probability(hits, scales)
+    w_lo, w_hi = monte_carlo_interval(p_hat, hits.size, z)
+    fit = _level_fit(hits, scales)
+    if fit is None:
+        return w_lo, w_hi
+    a, b, (_, _, xc) = fit
     ends = [_expit(a + b * float(q)) for q in np.quantile(xc, SEA_QUANTILES)]
-    p_hat = k / n
     low = min(w_lo, min(ends) - (p_hat - w_lo))
     high = max(w_hi, max(ends) + (w_hi - p_hat))
     return max(0.0, low), min(1.0, high)
@@ -129,7 +170,9 @@ class ForecastJob:
 
 @dataclass(frozen=True)
 class ObjectForecast:
-    """One object's forecast (probabilities [1] with Wilson 95 % intervals)."""
+    """One object's forecast: probabilities [1] at the sea level the window shows
+    (:func:`level_probability`) with their Monte Carlo 95 % intervals, and the sea
+    intervals that also hold the level's uncertainty."""
 
     name: str
     p_overturn: float
@@ -259,9 +302,8 @@ def _summary(name: str, res: np.ndarray, already_overturned: bool = False,
 
     def prob(col: int) -> tuple[float, tuple[float, float], tuple[float, float]]:
         hits = res[:, col] > 0.5
-        k = int(np.count_nonzero(hits))
-        lo, hi = wilson_interval(k, n)
-        return k / n, (float(lo), float(hi)), sea_interval(hits, scales)
+        p = level_probability(hits, scales)
+        return p, monte_carlo_interval(p, n), sea_interval(hits, scales)
 
     p_ov, i_ov, s_ov = prob(lay.RES_OVERTURNED)
     p_cl, i_cl, s_cl = prob(lay.RES_CLEARANCE)
