@@ -135,40 +135,45 @@ def variance_dof(model: DeckModel, x: np.ndarray) -> float:
     """Effective degrees of freedom of the variance estimate of the window ``x`` (N, q) the
     ``model`` was fitted to, the smallest over the channels that move (the least certain).
 
-    Per channel: Bartlett's ``N / sum_k rho_k^2`` (all lags) on the model's spectrum, ``N
-    (sum S)^2 / (M sum S^2)`` over M frequencies, divided by ``var(A^2) / mean(A^2)^2`` of the
-    window's squared envelope ``A^2`` (:func:`envelope_square`; 1 for a Gaussian). Why the
-    model's spectrum: the window's own autocorrelations, squared and summed to N/4 lags, add
-    each lag's sampling variance (about ``sum rho^2 / N``, Bartlett's), and so halved the
-    degrees of freedom of a narrow-band roll (the truth set's: 62 where independent windows'
-    variances spread as 111-138). Why the envelope: a window's variance is its envelope's mean
-    square, which varies from window to window as the envelope does: a hardening roll's
-    less than a Gaussian's (two thirds of it in the truth set), a groupy or growing sea's
-    more. The envelope's own correlation in time is taken as the Gaussian one. The factor is
-    capped at 5 (a pure tone's envelope does not vary; it is flagged as a spectral line).
-    Tested in ``tests/core/test_level_dof.py``."""
+    Per channel: Bartlett's formula for a window of N, ``N / sum_{|k|<N} (1 - |k|/N)
+    rho_k^2``, on the autocorrelation of the model's spectrum, divided by ``var(A^2) /
+    mean(A^2)^2`` of the window's squared envelope ``A^2`` (:func:`envelope_square`; 1 for a
+    Gaussian). Why the model's autocorrelation: the window's own, squared and summed to N/4
+    lags, adds each lag's sampling variance (about ``sum rho^2 / N``, Bartlett's), and so
+    halved the degrees of freedom of a narrow-band roll (the truth set's: 62 where
+    independent windows' variances spread as 111-138). Why the finite window's weights: a
+    model whose memory outlasts the window (a near-spectral line) would otherwise be given
+    fewer than the 2 degrees of freedom of one random amplitude. Why the envelope: a
+    window's variance is its envelope's mean square, which varies from window to window as
+    the envelope does: a hardening roll's less than a Gaussian's (two thirds of it in the
+    truth set), a groupy or growing sea's more. The envelope's own correlation in time is
+    taken as the Gaussian one. The factor is capped at 5 (a pure tone's envelope does not
+    vary; it is flagged as a spectral line). Tested in ``tests/core/test_level_dof.py``."""
     n = x.shape[0]
     y = x - x.mean(axis=0)
     var = y.var(axis=0)
     loud = var > max(float(var.max()) * 1e-3, QUIET_STD ** 2)
     p, q, _ = model.coefs.shape
     cov = model.residual_cov
-    # M fine against the narrowest peak a window resolves (the spectrum's width at 1/N)
-    m = 1 << int(math.ceil(math.log2(min(max(8 * n, 1024), 1 << 16))))
+    # M fine against the narrowest peak a window resolves, and at least 2N so the lags up to
+    # N do not wrap
+    m = 1 << int(math.ceil(math.log2(min(max(8 * n, 1024), 1 << 17))))
+    lags = min(n, m // 2)
+    taper = 1.0 - np.arange(1, lags) / n
     # H(w) = (I - sum_k A_k e^{-i w (k+1)})^-1, the bracket the FFT of the lag polynomial;
     # channel c's spectrum is row c of H cov H^*
     poly = np.zeros((m, q, q))
     poly[0] = np.eye(q)
     poly[1:p + 1] = -model.coefs
     h = np.linalg.inv(np.fft.rfft(poly, axis=0))
-    weight = np.full(h.shape[0], 2.0)  # the one-sided grid stands for both halves
-    weight[0] = weight[-1] = 1.0  # (M even: 0 and M/2 are their own mirror)
     best = math.inf
     for ch in np.flatnonzero(loud):
         if cov[ch, ch] <= 0.0:
             continue
         spec = np.real(np.einsum('mi,ij,mj->m', h[:, ch], cov, np.conj(h[:, ch])))
-        gauss = n * float(np.sum(weight * spec)) ** 2 / (m * float(np.sum(weight * spec ** 2)))
+        acov = np.fft.irfft(spec, m)[:lags]
+        rho = acov[1:] / acov[0]
+        gauss = n / (1.0 + 2.0 * float(np.sum(taper * rho * rho)))
         env = envelope_square(y[:, ch])
         spread = float(env.var() / env.mean() ** 2)
         best = min(best, gauss * min(1.0 / max(spread, 1e-300), 5.0))
