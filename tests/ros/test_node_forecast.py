@@ -82,7 +82,8 @@ def test_node_publishes_a_forecast_per_object_each_period(live_run):
             lo, mid, hi = (getattr(m, f'p_{p}_low'), getattr(m, f'p_{p}'),
                            getattr(m, f'p_{p}_high'))
             assert 0.0 <= lo <= mid <= hi <= 1.0
-            assert math.isclose(mid * 24, round(mid * 24), abs_tol=1e-9)  # member fractions
+            # at the window's level, within the sea interval that holds the Monte Carlo one
+            assert getattr(m, f'p_{p}_sea_low') <= lo and hi <= getattr(m, f'p_{p}_sea_high')
         assert m.window == pytest.approx(20.0, abs=0.5)
         assert m.valid == (m.validity & ~(32 | 64) == 0)
         # the 20 Hz input fills 0.1 s and 0.25 s bins (0.05 s ones are as wide as its
