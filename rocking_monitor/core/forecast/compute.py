@@ -126,12 +126,12 @@ def sea_interval(hits: np.ndarray, scales: np.ndarray, z: float = WILSON_Z
     one level for all: ``level_uncertainty`` off) it is the Monte Carlo interval. The
     spectrum's shape estimated from a finite window is not in it (docs/model.md)."""
     hits = np.asarray(hits, dtype=bool)
-    p_hat = level_probability(hits, scales)
-    w_lo, w_hi = monte_carlo_interval(p_hat, hits.size, z)
     fit = _level_fit(hits, scales)
     if fit is None:
-        return w_lo, w_hi
-    a, b, (_, _, xc) = fit
+        return monte_carlo_interval(float(np.count_nonzero(hits)) / hits.size, hits.size, z)
+    a, b, (mean, spread, xc) = fit
+    p_hat = _expit(a + b * (0.0 - mean) / spread)  # level_probability's, without a refit
+    w_lo, w_hi = monte_carlo_interval(p_hat, hits.size, z)
     ends = [_expit(a + b * float(q)) for q in np.quantile(xc, SEA_QUANTILES)]
     low = min(w_lo, min(ends) - (p_hat - w_lo))
     high = max(w_hi, max(ends) + (w_hi - p_hat))
