@@ -20,7 +20,8 @@ How a forecast is made (the choices and their reasons are in ``docs/model.md``):
 3. Every object is run from its current state (mode, angle, rates, slide, pivot) through
    each of ``members`` futures (:func:`rocking_monitor.core.kernels.ensemble.run_ensemble`,
    members in parallel on numba's threads).
-4. Probabilities are member fractions with Wilson 95 % intervals.
+4. Probabilities at the sea level the window shows (the members' fit on their levels) with
+   Monte Carlo 95 % intervals, and sea intervals that hold the level's uncertainty.
 
 Everything is decided by the sample stamps (bins, forecast instants, seeds), so a replay of a
 recording reproduces the live forecasts bit for bit.
