@@ -92,12 +92,7 @@ def level_probability(hits: np.ndarray, scales: np.ndarray) -> float:
     which flattens the same way. Measured on the independent truth set (docs/model.md): the
     fraction 0.179, 0.408 and 0.841 where 0.100, 0.400 and 0.900 happened, at the window's
     level 0.148, 0.386 and 0.868. The level's uncertainty is in the sea interval."""
-    hits = np.asarray(hits, dtype=bool)
-    fit = _level_fit(hits, scales)
-    if fit is None:
-        return float(np.count_nonzero(hits)) / hits.size
-    a, b, (mean, spread, _) = fit
-    return _expit(a + b * (0.0 - mean) / spread)
+    return level_estimates(hits, scales)[0]
 
 
 def monte_carlo_interval(p: float, n: int, z: float = WILSON_Z) -> tuple[float, float]:
@@ -125,17 +120,28 @@ def sea_interval(hits: np.ndarray, scales: np.ndarray, z: float = WILSON_Z
     and does not matter.) Where the members cannot tell a slope (no event, every member, or
     one level for all: ``level_uncertainty`` off) it is the Monte Carlo interval. The
     spectrum's shape estimated from a finite window is not in it (docs/model.md)."""
+    return level_estimates(hits, scales, z)[2]
+
+
+def level_estimates(hits: np.ndarray, scales: np.ndarray, z: float = WILSON_Z
+                    ) -> tuple[float, tuple[float, float], tuple[float, float]]:
+    """``(p, monte_carlo, sea)`` of one event from one fit of the members: its probability
+    at the window's level (:func:`level_probability`), that probability's Monte Carlo
+    interval (:func:`monte_carlo_interval`) and the sea interval (:func:`sea_interval`)."""
     hits = np.asarray(hits, dtype=bool)
+    n = hits.size
     fit = _level_fit(hits, scales)
     if fit is None:
-        return monte_carlo_interval(float(np.count_nonzero(hits)) / hits.size, hits.size, z)
+        p_hat = float(np.count_nonzero(hits)) / n
+        mc = monte_carlo_interval(p_hat, n, z)
+        return p_hat, mc, mc
     a, b, (mean, spread, xc) = fit
-    p_hat = _expit(a + b * (0.0 - mean) / spread)  # level_probability's, without a refit
-    w_lo, w_hi = monte_carlo_interval(p_hat, hits.size, z)
+    p_hat = _expit(a + b * (0.0 - mean) / spread)
+    w_lo, w_hi = monte_carlo_interval(p_hat, n, z)
     ends = [_expit(a + b * float(q)) for q in np.quantile(xc, SEA_QUANTILES)]
     low = min(w_lo, min(ends) - (p_hat - w_lo))
     high = max(w_hi, max(ends) + (w_hi - p_hat))
-    return max(0.0, low), min(1.0, high)
+    return p_hat, (w_lo, w_hi), (max(0.0, low), min(1.0, high))
 
 
 @dataclass
@@ -301,9 +307,7 @@ def _summary(name: str, res: np.ndarray, already_overturned: bool = False,
     scales = np.ones(n) if scales is None else scales
 
     def prob(col: int) -> tuple[float, tuple[float, float], tuple[float, float]]:
-        hits = res[:, col] > 0.5
-        p = level_probability(hits, scales)
-        return p, monte_carlo_interval(p, n), sea_interval(hits, scales)
+        return level_estimates(res[:, col] > 0.5, scales)
 
     p_ov, i_ov, s_ov = prob(lay.RES_OVERTURNED)
     p_cl, i_cl, s_cl = prob(lay.RES_CLEARANCE)
