@@ -171,16 +171,27 @@ def one_record(state, seed: int, members: int, dt: float = 0.25, max_order: int 
                           float]:
     """Forecast at HISTORY s from the record's first HISTORY s; and what happened next:
     ``(p, interval, sea_interval, overturned_within, overturned_before, validity,
-    bin_width)``. ``rest``: the block stands at rest at the forecast's start (the monitor
-    starts there; the forecast's window is the whole history all the same)."""
+    bin_width)`` (:func:`judge_record` on one record of ``state``)."""
     t, fx, fz = deck(state, np.random.default_rng(seed), HISTORY + HORIZON, beam)
-    t = t + 1000.0
+    return judge_record(t + 1000.0, fx, fz, members, dt, max_order, dt_min, rest)
+
+
+def judge_record(t: np.ndarray, fx: np.ndarray, fz: np.ndarray, members: int,
+                 dt: float = 0.25, max_order: int = 40, dt_min: float = 0.05,
+                 rest: bool = False, history: float = HISTORY, horizon: float = HORIZON
+                 ) -> tuple[float, tuple[float, float], tuple[float, float], bool, bool, int,
+                            float]:
+    """The forecast at ``history`` [s] after ``t[0]`` from the deck before it (times [s],
+    specific force along the rocking axis and up [m/s^2]), as ``rocking-monitor forecast
+    --at history --window history`` makes it; and what the monitor then did over the rest of
+    the record. ``rest``: the block stands at rest at the forecast's start (the monitor
+    starts there; the forecast's window is the whole history all the same)."""
     monitor = _block_monitor()
-    settings = ForecastSettings(window=HISTORY, min_window=HISTORY, horizon=HORIZON,
-                                members=members, period=HISTORY, dt=dt, dt_min=dt_min,
+    settings = ForecastSettings(window=history, min_window=history, horizon=horizon,
+                                members=members, period=history, dt=dt, dt_min=dt_min,
                                 max_order=max_order)
     fc = Forecaster(monitor, settings)
-    k = int(np.searchsorted(t, t[0] + HISTORY))
+    k = int(np.searchsorted(t, t[0] + history))
     fy = np.zeros_like(fx)
     first = k if rest else 0
     monitor.process_batch(t[first:k + 1], fx[first:k + 1], fy[first:k + 1], fz[first:k + 1],
