@@ -32,7 +32,7 @@ from rocking_monitor.core.forecast import (
     compute_forecast,
     forecast_reason,
 )
-from rocking_monitor.core.monitor import Monitor, MonitoredObject, Risk, alert_figures
+from rocking_monitor.core.monitor import PLANE_NAMES, Monitor, MonitoredObject, Risk, alert_figures
 from rocking_monitor.core.output_rules import LevelChange, OutputRules, alert_fields
 from rocking_monitor.core.state_fields import FIELD_COLUMN, FLOAT_FIELDS
 from rocking_monitor.io import cdr
@@ -421,18 +421,29 @@ def forecast_alert(sec: int, nsec: int, frame: str, obj: MonitoredObject, row: n
 
 
 def write_csv(path: str | pathlib.Path, result: ReplayResult) -> None:
-    """One row per published state: stamp [s], object, mode, risk, the state."""
+    """One row per published state: stamp [s], object, mode, risk, the state's floats (SI,
+    the message's names and units), the impact counts, the flags (``Flag`` bits), the
+    governing plane (along or across) and the mode across (NOT_MODELLED for a planar
+    object)."""
     path = pathlib.Path(path)
     cols = [FIELD_COLUMN[f] for f in FLOAT_FIELDS]
     t = result.deck.t[result.accepted]
     with open(path, 'w') as f:
-        f.write('t_s,object,mode,risk,' + ','.join(FLOAT_FIELDS) + ',impacts\n')
+        f.write('t_s,object,mode,risk,' + ','.join(FLOAT_FIELDS)
+                + ',impacts,significant_impacts,flags,governing_plane,mode_across\n')
         for j, i in zip(*np.nonzero(result.keep)):
             obj, row = result.objects[i], result.rows[j, i]
             f.write(f'{t[j]:.9f},{obj.name},{c.Mode(int(row[lay.STATUS_MODE])).name},'
                     f'{Risk(int(row[lay.STATUS_RISK])).name},'
                     + ','.join(f'{row[col]:.9g}' for col in cols)
-                    + f',{int(row[lay.STATUS_IMPACTS])}\n')
+                    + f',{int(row[lay.STATUS_IMPACTS])},{int(row[lay.STATUS_SIG_IMPACTS])},'
+                    f'{int(row[lay.STATUS_FLAGS])},{PLANE_NAMES[int(row[lay.STATUS_PLANE])]},'
+                    f'{_mode_name(int(row[lay.STATUS_MODE_ACROSS]))}\n')
+
+
+def _mode_name(mode: int) -> str:
+    """A mode's name; RockingState.MODE_NOT_MODELLED (the plane across a planar object)."""
+    return 'NOT_MODELLED' if mode == c.ACROSS_NOT_MODELLED else c.Mode(mode).name
 
 
 def summary_lines(result: ReplayResult) -> list[str]:

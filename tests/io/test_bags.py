@@ -195,3 +195,47 @@ def test_sea_state_bag_replays_with_the_deck_rotation(tmp_path):
     assert on.monitor.settings.deck_rotation == 'gyro'
     assert np.all(np.isfinite(on.rows[:, :, 5]))  # theta
     assert not np.array_equal(on.rows[:, :, 5], off.rows[:, :, 5])
+
+
+def test_replay_csv_carries_the_plane_across_as_the_messages_do(tmp_path):
+    """The CSV of a replay holds, besides the floats, the impact counts, flags, governing
+    plane and mode across of every published state, as the MCAP's messages (decoded by
+    mcap_ros2, not our decoder) say: the planar generator's mode across NOT_MODELLED, the
+    container's (with a depth) a mode."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    from rocking_monitor.analysis.seastate import DeckMotion
+    from rocking_monitor.io.deck_bag import write_imu_bag
+    from rocking_monitor.io.replay import STATES_TOPIC
+    t = 50.0 + np.arange(0.0, 20.0, 0.01)
+    f = np.stack([6.0 * np.sin(2.0 * np.pi * 0.5 * t), 4.0 * np.cos(2.0 * np.pi * 0.5 * t),
+                  np.full_like(t, 9.81)], axis=1)
+    still = np.zeros_like(f)
+    bag = write_imu_bag(tmp_path / 'deck.mcap', DeckMotion(t, f, still, *still.T))
+    res = _replay(str(bag), '--params-file', str(PARAMS), '--out', str(tmp_path / 'o.mcap'),
+                  '--csv', str(tmp_path / 'o.csv'))
+    assert res.returncode == 0, res.stdout + res.stderr
+    lines = (tmp_path / 'o.csv').read_text().splitlines()
+    head = lines[0].split(',')
+    rows = [dict(zip(head, line.split(','))) for line in lines[1:]]
+    with open(tmp_path / 'o.mcap', 'rb') as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        msgs = [d.decoded_message for d in reader.iter_decoded_messages(topics=[STATES_TOPIC])]
+    assert len(rows) == len(msgs) > 1000
+    modes = {0: 'REST', 1: 'SLIDE', 2: 'ROCK', 3: 'ROCK_SLIDE', 4: 'OVERTURNED',
+             5: 'LIFTOFF', 6: 'STALLED', 255: 'NOT_MODELLED'}
+    for row, m in zip(rows, msgs):
+        assert row['object'] == m.object_name
+        assert row['mode_across'] == modes[m.mode_across]
+        assert row['governing_plane'] == ('along', 'across')[m.governing_plane]
+        assert int(row['flags']) == m.flags
+        assert int(row['impacts']) == m.impact_count
+        assert int(row['significant_impacts']) == m.significant_impact_count
+        assert float(row['theta_across']) == pytest.approx(m.theta_across, rel=1e-8,
+                                                           nan_ok=True)
+    across = {name: {r['mode_across'] for r in rows if r['object'] == name}
+              for name in ('generator', 'container')}
+    assert across['generator'] == {'NOT_MODELLED'}
+    assert across['container'] - {'NOT_MODELLED'} == across['container']
+    assert across['container'] - {'REST'}  # it moves across, too
