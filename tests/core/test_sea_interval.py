@@ -10,7 +10,11 @@ import numpy as np
 import pytest
 
 from rocking_monitor.core.forecast import sea_interval, wilson_interval
-from rocking_monitor.core.forecast.compute import level_probability, monte_carlo_interval
+from rocking_monitor.core.forecast.compute import (
+    level_estimates,
+    level_probability,
+    monte_carlo_interval,
+)
 from rocking_monitor.core.forecast.deck_model import level_scales
 
 MEMBERS = 200
@@ -94,3 +98,37 @@ def test_the_probability_at_the_windows_level_without_a_slope_is_the_fraction():
     assert level_probability(np.ones(MEMBERS, dtype=bool), scales) == 1.0
     # no dependence on the level: the fit's value at the window's level is the fraction
     assert level_probability(hits, scales) == pytest.approx(hits.mean(), abs=0.03)
+
+
+def test_members_that_separate_by_level_give_a_finite_probability():
+    """The members that had the event are exactly those drawn at the highest levels (few
+    members, a steep probability): the plain logistic fit has no finite answer and said
+    1e-137 where 12 of 40 members hit; the fit (Firth's) stays finite and says how little
+    it knows."""
+    scales = np.exp(np.random.default_rng(0).normal(0.0, 0.15, 40))
+    for top in (1, 5, 12):
+        hits = scales >= np.sort(scales)[-top]
+        p, (lo, hi), (s_lo, s_hi) = level_estimates(hits, scales)
+        w_lo, w_hi = wilson_interval(p * hits.size, hits.size)
+        assert 1e-3 < p < hits.mean()
+        assert lo <= p <= hi and hi > w_hi  # wider than a fraction of 40 would be
+        assert s_lo <= lo and s_hi >= hi
+
+
+@pytest.mark.parametrize('members, truth', [(40, 0.05), (40, 0.3), (200, 0.05), (200, 0.3)])
+def test_the_monte_carlo_interval_holds_a_steep_truth(members, truth):
+    """The truth's probability is logistic in log(level), very steep (slope 25: it doubles
+    for 3 % more sea where rare). The Monte Carlo interval holds the truth at the window's
+    level in about 95 % of forecasts, with 40 members as with 200 (Wilson's alone: 70 % with
+    40 members at 0.3), and the probability's mean is near the truth."""
+    rng = np.random.default_rng(members + int(100 * truth))
+    c0 = np.log(truth / (1.0 - truth))
+    held, estimates = 0, []
+    for k in range(TRIALS):
+        scales = level_scales(30.0, np.arange(members, dtype=np.int64) + 1000 * k)
+        hits = rng.random(members) < 1.0 / (1.0 + np.exp(-(c0 + 25.0 * np.log(scales))))
+        p, (lo, hi), _ = level_estimates(hits, scales)
+        held += lo <= truth <= hi
+        estimates.append(p)
+    assert held / TRIALS >= 0.88
+    assert abs(np.mean(estimates) - truth) < (0.025 if members == 40 else 0.008)

@@ -43,19 +43,47 @@ def wilson_interval(successes: np.ndarray | int, n: int,
 
 
 SEA_QUANTILES = (0.025, 0.975)  # the sea level's range the sea interval spans (95 %)
-SEA_NEWTON_STEPS = 25
+SEA_NEWTON_STEPS = 60
+SEA_MAX_STEP = 2.0  # the largest change of a coefficient per Newton step (standardised)
 
 
 def _expit(x: float) -> float:
     return 1.0 / (1.0 + math.exp(-x)) if x >= 0.0 else math.exp(x) / (1.0 + math.exp(x))
 
 
-def _level_fit(hits: np.ndarray, scales: np.ndarray
-               ) -> tuple[float, float, tuple[float, float, np.ndarray]] | None:
-    """A logistic fit of the members' outcomes ``hits`` (M,) bool on their levels'
-    logarithm, standardised: ``(a, b, (mean, std, xc))`` with ``P = expit(a + b xc)``,
-    ``xc = (log s - mean) / std`` for each member; None where the members cannot tell a
-    slope (no event, every member, or one level for all)."""
+@dataclass(frozen=True)
+class LevelFit:
+    """A logistic fit of the members' outcomes on their levels' logarithm, standardised:
+    ``P = expit(a + b xc)``, ``xc = (log s - mean) / spread``; ``cov`` the covariance of
+    ``(a, b)`` (the inverse Fisher information at the fit)."""
+
+    a: float
+    b: float
+    mean: float
+    spread: float
+    xc: np.ndarray  # (M,) each member's standardised log level
+    cov: np.ndarray  # (2, 2)
+
+    def logit_at(self, log_s: float) -> tuple[float, float]:
+        """The fit's logit at level ``exp(log_s)`` and its standard error."""
+        x0 = (log_s - self.mean) / self.spread
+        c = self.cov
+        return (self.a + self.b * x0,
+                math.sqrt(max(0.0, c[0, 0] + 2.0 * c[0, 1] * x0 + c[1, 1] * x0 * x0)))
+
+
+def _level_fit(hits: np.ndarray, scales: np.ndarray) -> LevelFit | None:
+    """Firth's penalised logistic fit of the members' outcomes ``hits`` (M,) bool on
+    ``log`` of their levels ``scales`` (M,); None where the members cannot tell a slope (no
+    event, every member, or one level for all).
+
+    Why Firth's (the likelihood times the Jeffreys prior's ``|I|^(1/2)``) and not the plain
+    maximum likelihood: where the members that had the event are exactly those drawn at the
+    highest levels (few members, a steep probability), the plain fit has no finite answer;
+    its slope runs away and the probability at the window's level collapses toward 0 (seen:
+    1e-137 where 5 of 40 members reached the clearance). Firth's fit is finite for every
+    table, removes the plain fit's first-order bias, and differs from it by far less than
+    its Monte Carlo error elsewhere (0.003 on 200 members)."""
     n = hits.size
     k = int(np.count_nonzero(hits))
     x = np.log(np.asarray(scales, dtype=float))
@@ -64,20 +92,33 @@ def _level_fit(hits: np.ndarray, scales: np.ndarray
         return None
     xc = (x - x.mean()) / spread
     y = hits.astype(float)
-    a, b = math.log(k / (n - k)), 0.0
-    ridge = 1e-6  # keeps a separable table finite; far below any real slope's information
+    a, b = math.log((k + 0.5) / (n - k + 0.5)), 0.0
     for _ in range(SEA_NEWTON_STEPS):
         eta = np.clip(a + b * xc, -30.0, 30.0)
         p = 1.0 / (1.0 + np.exp(-eta))
         wgt = p * (1.0 - p)
-        g = np.array([np.sum(y - p), np.sum((y - p) * xc) - ridge * b])
-        h = np.array([[np.sum(wgt), np.sum(wgt * xc)],
-                      [np.sum(wgt * xc), np.sum(wgt * xc * xc) + ridge]])
-        step = np.linalg.solve(h, g)
+        info = np.array([[np.sum(wgt), np.sum(wgt * xc)],
+                         [np.sum(wgt * xc), np.sum(wgt * xc * xc)]])
+        cov = np.linalg.inv(info)
+        lever = wgt * (cov[0, 0] + 2.0 * cov[0, 1] * xc + cov[1, 1] * xc * xc)
+        r = y - p + lever * (0.5 - p)  # Firth's modified score
+        step = cov @ np.array([np.sum(r), np.sum(r * xc)])
+        largest = float(np.abs(step).max())
+        if largest > SEA_MAX_STEP:
+            step *= SEA_MAX_STEP / largest
         a, b = a + float(step[0]), b + float(step[1])
         if abs(step[0]) + abs(step[1]) < 1e-10:
             break
-    return a, b, (x.mean(), spread, xc)
+    # FLIC (Puhr et al. 2017): the intercept refitted by plain likelihood with Firth's slope
+    # held, so that the fit's mean over the members is their fraction: Firth's penalty pulls
+    # a rare event's probability up by about half a member
+    for _ in range(SEA_NEWTON_STEPS):
+        p = 1.0 / (1.0 + np.exp(-np.clip(a + b * xc, -30.0, 30.0)))
+        step = (k - float(np.sum(p))) / max(float(np.sum(p * (1.0 - p))), 1e-300)
+        a += max(-SEA_MAX_STEP, min(SEA_MAX_STEP, step))
+        if abs(step) < 1e-12:
+            break
+    return LevelFit(a, b, float(x.mean()), spread, xc, cov)
 
 
 def level_probability(hits: np.ndarray, scales: np.ndarray) -> float:
@@ -127,7 +168,13 @@ def level_estimates(hits: np.ndarray, scales: np.ndarray, z: float = WILSON_Z
                     ) -> tuple[float, tuple[float, float], tuple[float, float]]:
     """``(p, monte_carlo, sea)`` of one event from one fit of the members: its probability
     at the window's level (:func:`level_probability`), that probability's Monte Carlo
-    interval (:func:`monte_carlo_interval`) and the sea interval (:func:`sea_interval`)."""
+    interval and the sea interval (:func:`sea_interval`).
+
+    The Monte Carlo interval is Wilson's for ``p`` of the members
+    (:func:`monte_carlo_interval`), widened to the fit's own 95 % interval at the window's
+    level (on the logit) where that is wider: few members, or a probability that changes
+    steeply with the level, pin the fit's value there less well than a fraction of as
+    many members would."""
     hits = np.asarray(hits, dtype=bool)
     n = hits.size
     fit = _level_fit(hits, scales)
@@ -135,10 +182,11 @@ def level_estimates(hits: np.ndarray, scales: np.ndarray, z: float = WILSON_Z
         p_hat = float(np.count_nonzero(hits)) / n
         mc = monte_carlo_interval(p_hat, n, z)
         return p_hat, mc, mc
-    a, b, (mean, spread, xc) = fit
-    p_hat = _expit(a + b * (0.0 - mean) / spread)
+    eta, se = fit.logit_at(0.0)
+    p_hat = _expit(eta)
     w_lo, w_hi = monte_carlo_interval(p_hat, n, z)
-    ends = [_expit(a + b * float(q)) for q in np.quantile(xc, SEA_QUANTILES)]
+    w_lo, w_hi = min(w_lo, _expit(eta - z * se)), max(w_hi, _expit(eta + z * se))
+    ends = [_expit(fit.a + fit.b * float(q)) for q in np.quantile(fit.xc, SEA_QUANTILES)]
     low = min(w_lo, min(ends) - (p_hat - w_lo))
     high = max(w_hi, max(ends) + (w_hi - p_hat))
     return p_hat, (w_lo, w_hi), (max(0.0, low), min(1.0, high))
