@@ -346,6 +346,25 @@ def test_an_object_already_overturned_is_reported_as_such():
     assert result.objects[0].already_overturned
 
 
+@pytest.mark.parametrize('slid, at_clearance', [(0.55, True), (0.45, False)])
+def test_an_object_already_at_its_clearance_is_reported_as_such(slid, at_clearance):
+    """A block that slid as far as its clearance (0.5 m) before the forecast: every member
+    has the event, and the forecast says it happened, not 'P(slide reaches clearance) 1.00'
+    (a probe found P(clearance) 1.000 at every forecast for a slide of the past)."""
+    alerts = forecast.ForecastAlertSettings()
+    monitor, fc, block = _quiet_monitor()
+    monitor.states[0][lay.S_U] = monitor.states[0][lay.S_U0] - slid  # either direction
+    job = fc.job()
+    job.objects[0, lay.OBJ_CLEARANCE] = 0.5  # [m]
+    result = forecast.compute_forecast(job)
+    o = result.objects[0]
+    assert o.already_at_clearance == at_clearance
+    assert o.p_clearance == (1.0 if at_clearance else 0.0)
+    reason = forecast.forecast_reason(o, result, alerts)
+    assert ('slid as far as its clearance before the forecast start' in reason) == at_clearance
+    assert ('P(slide reaches clearance)' in reason) is False
+
+
 def test_a_tone_is_flagged_as_a_line_spectrum_and_a_sea_is_not():
     """A deck that is one spectral line (a test tone with 7 % of its power as noise, as
     the demo's deck) is not a sea the deck model continues: LINE_SPECTRUM, not valid, no

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from rocking_monitor.core.forecast.compute import ForecastResult, ObjectForecast
+from rocking_monitor.core.forecast.validity import Validity, validity_text
 
 LEVEL_REST, LEVEL_WARNING, LEVEL_CRITICAL, LEVEL_OVERTURNED = 0, 3, 4, 5
 
@@ -35,7 +36,9 @@ def alertable(result: ForecastResult, o: ObjectForecast) -> bool:
 
 def no_alert_reason(result: ForecastResult, o: ObjectForecast) -> str:
     """Why :func:`alertable` says no ('' when it says yes)."""
-    why = [] if result.valid else [result.reason]
+    # the object's own members outside the model are said below, with their count
+    why = [] if result.valid else [validity_text(
+        result.validity & ~(Validity.STALLED | Validity.LIFTOFF))]
     if o.lifted_off:
         why.append(f'lift-off in {o.lifted_off} of {result.members} members')
     if o.stalled:
@@ -72,6 +75,8 @@ def forecast_reason(o: ObjectForecast, result: ForecastResult,
     elif level == LEVEL_WARNING:
         if o.p_overturn >= alerts.alert_probability:
             text += f' >= {alerts.alert_probability:g}'
+        elif o.already_at_clearance:
+            text += '; slid as far as its clearance before the forecast start'
         else:
             clo, chi = o.p_clearance_interval
             text += (f'; P(slide reaches clearance) {o.p_clearance:.2f} [{clo:.2f}, '

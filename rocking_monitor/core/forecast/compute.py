@@ -244,6 +244,9 @@ class ObjectForecast:
     stalled: int                  # members the solver froze
     lifted_off: int               # members thrown off the base (outside the model)
     already_overturned: bool = False  # overturned before the forecast's start
+    # slid as far as its clearance before the forecast's start (then every member has
+    # p_clearance's event: the state's own alert says so, not a probability)
+    already_at_clearance: bool = False
     # 95 % intervals that also hold what the window cannot tell about the sea's level
     # (:func:`sea_interval`): wider than the Monte Carlo ones above, never narrower
     p_overturn_sea_interval: tuple[float, float] = (math.nan, math.nan)
@@ -336,9 +339,14 @@ def compute_forecast(job: ForecastJob,
         if on_progress is not None:
             on_progress(b / s.members)
     gone = job.states[:, lay.S_MODE] == c.OVERTURNED
+    slid2 = (job.states[:, lay.S_U] - job.states[:, lay.S_U0]) ** 2
     for j in range(n, job.states.shape[0]):  # an across plane overturned: its object has
-        gone[int(job.objects[j, lay.OBJ_OWNER])] |= gone[j]
-    objects = [_summary(name, out[:, i], gone[i], scales) for i, name in enumerate(job.names)]
+        owner = int(job.objects[j, lay.OBJ_OWNER])
+        gone[owner] |= gone[j]
+        slid2[owner] += slid2[j]  # the slide vector's length, as the members judge it
+    at_clearance = np.sqrt(slid2[:n]) >= job.objects[:n, lay.OBJ_CLEARANCE]
+    objects = [_summary(name, out[:, i], gone[i], scales, bool(at_clearance[i]))
+               for i, name in enumerate(job.names)]
     if any(o.stalled for o in objects):
         validity |= Validity.STALLED
     if any(o.lifted_off for o in objects):
@@ -350,7 +358,8 @@ def compute_forecast(job: ForecastJob,
 
 
 def _summary(name: str, res: np.ndarray, already_overturned: bool = False,
-             scales: np.ndarray | None = None) -> ObjectForecast:
+             scales: np.ndarray | None = None, already_at_clearance: bool = False
+             ) -> ObjectForecast:
     n = res.shape[0]
     scales = np.ones(n) if scales is None else scales
 
@@ -372,5 +381,6 @@ def _summary(name: str, res: np.ndarray, already_overturned: bool = False,
         else math.nan,
         overturned=int(over.sum()), stalled=int(np.count_nonzero(res[:, lay.RES_STALLED])),
         lifted_off=int(np.count_nonzero(res[:, lay.RES_LIFTOFF])),
-        already_overturned=bool(already_overturned), p_overturn_sea_interval=s_ov,
+        already_overturned=bool(already_overturned),
+        already_at_clearance=bool(already_at_clearance), p_overturn_sea_interval=s_ov,
         p_clearance_sea_interval=s_cl, p_warning_sea_interval=s_w)
