@@ -101,7 +101,8 @@ def test_forecast_from_a_bag_and_the_operability_chart(work):
                             '--quiet', '--out', str(work / 'fc2')], cwd=work,
                            capture_output=True, text=True, timeout=240)
     assert short.returncode == 2 and 'Traceback' not in short.stderr
-    assert 'forecast_min_window' in short.stderr and '150.0 s of deck input' in short.stderr
+    assert 'forecast_min_window = 60 s' in short.stderr and "bag's length (150.0 s)" in \
+        short.stderr
     op = _run('analyze', 'operability', '--hs', '1,6', '--tp', '9', '--duration', '30',
               '--members', '3', '--workers', '1', '--quiet', '--out', str(work / 'op'),
               cwd=work)

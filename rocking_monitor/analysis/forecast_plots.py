@@ -31,16 +31,24 @@ def _save(fig, path: str | pathlib.Path) -> pathlib.Path:
 def forecast_history(t: np.ndarray, p: np.ndarray, low: np.ndarray, high: np.ndarray,
                      actual: np.ndarray, names: Sequence[str], horizon: float,
                      path: str | pathlib.Path, overturned_at: Sequence[float] = (),
-                     title: str = '') -> pathlib.Path:
+                     title: str = '', flagged: np.ndarray | None = None) -> pathlib.Path:
     """Per object, the forecast probabilities ``p`` (k, n, 3) with Wilson bands over the
     forecast times ``t`` (k,) [s], and as markers what happened within each horizon
-    (``actual``: 0/1, NaN when the bag ended first); a line where the object overturned."""
+    (``actual``: 0/1, NaN when the bag ended first); a line where the object overturned.
+    ``flagged`` (k, n) bool: forecasts that may raise no alert (not valid, or members
+    outside the model), drawn hollow on a grey band."""
     n = len(names)
+    flagged = np.zeros((len(t), n), dtype=bool) if flagged is None else np.asarray(flagged)
     fig, axes = plt.subplots(n, 1, figsize=(10, 2.6 * n + 0.6), sharex=True, squeeze=False)
     for i, (ax, name) in enumerate(zip(axes[:, 0], names)):
+        bad = flagged[:, i]
+        for tf in t[bad]:
+            ax.axvspan(tf - 0.5 * _spacing(t), tf + 0.5 * _spacing(t), color='0.85', lw=0)
         for e, (label, colour) in enumerate(zip(EVENT_LABELS, EVENT_COLOURS)):
             ax.fill_between(t, low[:, i, e], high[:, i, e], color=colour, alpha=0.2, lw=0)
             ax.plot(t, p[:, i, e], '-o', ms=3, color=colour, label=label)
+            ax.plot(t[bad], p[bad, i, e], 'o', ms=6, mfc='white', mec=colour, ls='none',
+                    label='flagged: no alert' if e == 0 and bad.any() else None)
             seen = np.isfinite(actual[:, i, e])
             ax.plot(t[seen], actual[seen, i, e] * (1.04 + 0.03 * e), 'v', color=colour,
                     ms=5, ls='none', label=f'{label[2:-1]} happened' if e == 0 else None)
@@ -56,6 +64,14 @@ def forecast_history(t: np.ndarray, p: np.ndarray, low: np.ndarray, high: np.nda
     fig.suptitle(title or f'forecast over the bag (horizon {horizon:g} s)')
     fig.tight_layout()
     return _save(fig, path)
+
+
+def _spacing(t: np.ndarray) -> float:
+    """[s] the width of a forecast's grey band: the smallest spacing of the forecast
+    times, or 2 % of the axis for a single one."""
+    gaps = np.diff(np.sort(t))
+    gaps = gaps[gaps > 0]
+    return float(gaps.min()) if gaps.size else max(1.0, 0.02 * abs(float(t[0])))
 
 
 def reliability_diagram(bins: dict[str, list[ReliabilityBin]], path: str | pathlib.Path,

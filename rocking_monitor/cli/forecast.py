@@ -47,8 +47,14 @@ def actual_outcomes(result, horizon: float) -> np.ndarray:
     return out
 
 
+# the command's options and the parameters they set (an error names both)
+OPTION_PARAMS = (('--horizon', 'forecast_horizon'), ('--members', 'forecast_members'),
+                 ('--every', 'forecast_period'), ('--window', 'forecast_window'))
+
+
 def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.analysis.forecast_plots import forecast_history
+    from rocking_monitor.core.forecast import alertable, no_alert_reason
     from rocking_monitor.core.monitor import overturned
     from rocking_monitor.io import params as table
     from rocking_monitor.io.bag_files import BagError
@@ -56,30 +62,31 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     try:
         flat = dict(_flat_params(args.params_file, args.bag))
         flat['forecast_enabled'] = True
-        for name, value in (('forecast_horizon', args.horizon),
-                            ('forecast_members', args.members),
-                            ('forecast_period', args.every),
-                            ('forecast_window', args.window)):
+        for option, name in OPTION_PARAMS:
+            value = getattr(args, option[2:])
             if value is not None:
                 flat[name] = value
-        if args.window is not None and 'forecast_min_window' not in flat:
-            flat['forecast_min_window'] = min(args.window, 120.0)
+        if args.window is not None:
+            # a shorter window than the file's min_window is what the user asked for
+            flat['forecast_min_window'] = min(float(flat.get('forecast_min_window', 120.0)),
+                                              args.window)
         progress = Progress('forecast', enabled=None if not args.quiet else False)
         start = time.perf_counter()
         result = run_replay(args.bag, flat, args.topic, on_progress=progress,
                             check_crc=not args.ignore_crc,
                             forecast_at=None if args.at is None else [args.at])
         progress.done()
-    except (BagError, table.ConfigError) as err:
+    except BagError as err:
         return fail('forecast', str(err))
+    except table.ConfigError as err:
+        return fail('forecast', _with_options(str(err), args))
     wall = time.perf_counter() - start
+    for line in input_lines(result):
+        print(line)
     if not result.forecasts:
-        fs, _ = table.forecast_settings(result.node_cfg)
-        span = result.deck.t[-1] - result.deck.t[0] if len(result.deck) > 1 else 0.0
-        return fail('forecast', f'no forecast: the bag holds {span:.1f} s of deck input, a '
-                     f'forecast needs forecast_min_window = {fs.min_window:g} s before it'
-                     + (f' (and --at {args.at} s within the bag)' if args.at is not None
-                        else ''))
+        return fail('forecast', no_forecast_message(result, args.at))
+    for line in skipped_lines(result):
+        print(line)
     horizon = result.forecasts[0][1].horizon
     names = [o.name for o in result.objects]
     t = np.array([fr.t0 for _, fr in result.forecasts])
@@ -96,6 +103,9 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                     for _, fr in result.forecasts])  # (forecasts, objects, events, 2)
     actual = actual_outcomes(result, horizon)
     validity = np.array([fr.validity for _, fr in result.forecasts])
+    alerts_ok = np.array([[alertable(fr, o) for o in fr.objects] for _, fr in result.forecasts])
+    at_clearance = np.array([[o.already_at_clearance for o in fr.objects]
+                             for _, fr in result.forecasts])
     bin_width = np.array([fr.bin_width for _, fr in result.forecasts])  # [s]
     rows = result.rows
     tt = result.deck.t[result.accepted]
@@ -113,7 +123,8 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
         out.mkdir(parents=True, exist_ok=True)
         np.savez(out / 'forecast.npz', t=t - t_start, stamp=t, names=np.array(names), p=p,
                  low=low, high=high, sea_low=sea[..., 0], sea_high=sea[..., 1],
-                 overturned_at_start=already,
+                 overturned_at_start=already, at_clearance_at_start=at_clearance,
+                 alertable=alerts_ok,
                  actual=actual, validity=validity, bin_width=bin_width, horizon=horizon,
                  members=result.forecasts[0][1].members,
                  fan=_fans([fr.fan for _, fr in result.forecasts]),
@@ -129,7 +140,7 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                  'p_overturn_sea_high', 'p_clearance_sea_low', 'p_clearance_sea_high',
                  'p_warning_sea_low', 'p_warning_sea_high', 'valid', 'validity_reason',
                  'bin_width_s', 'overturned_at_start', 'overturned_within', 'clearance_within',
-                 'warning_within'])
+                 'warning_within', 'alertable', 'at_clearance_at_start'])
             for j, (_, fr) in enumerate(result.forecasts):
                 for i, name in enumerate(names):
                     vals = [f'{v:.6g}' for e in range(3) for v in (p[j, i, e], low[j, i, e],
@@ -138,11 +149,13 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                     seen = ['' if math.isnan(a) else str(int(a)) for a in actual[j, i]]
                     rows_out.writerow([f'{fr.t0 - t_start:.6f}', f'{fr.t0:.9f}', name, *vals,
                                        int(fr.valid), fr.reason, f'{fr.bin_width:g}',
-                                       int(already[j, i]), *seen])
+                                       int(already[j, i]), *seen, int(alerts_ok[j, i]),
+                                       int(at_clearance[j, i])])
         png = forecast_history(t - t_start, p, low, high, actual, names, horizon,
                                out / 'forecast.png', [x - t_start for x in over_at],
                                title=plot_title(args.bag.name, args.at,
-                                                flat.get('forecast_period', 60.0), horizon))
+                                                flat.get('forecast_period', 60.0), horizon),
+                               flagged=~alerts_ok)
     except OSError as err:
         return fail('forecast', f'cannot write the output: {err}')
     print(f'{len(result.forecasts)} forecast(s) of {len(names)} object(s) over '
@@ -159,13 +172,83 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                 print(head + 'already overturned at the forecast start')
                 continue
             s_lo, s_hi = o.p_overturn_sea_interval
+            clearance = ('reached before the start' if o.already_at_clearance
+                         else f'{o.p_clearance:.3f}')
+            why = no_alert_reason(fr, o)
             print(head + f'P(overturn within {horizon:g} s) '
                   f'{o.p_overturn:.3f} [{lo:.3f}, {hi:.3f}; with the sea level {s_lo:.3f}, '
-                  f'{s_hi:.3f}]  P(clearance) '
-                  f'{o.p_clearance:.3f}  P(WARNING) {o.p_warning:.3f}'
-                  + ('' if fr.valid else f'  (not valid: {fr.reason})'))
+                  f'{s_hi:.3f}]  P(clearance) {clearance}  P(WARNING) {o.p_warning:.3f}'
+                  + ('' if not why else f'  ({"not valid, " if not fr.valid else ""}'
+                     f'no alert: {why})'))
     print(f'wrote {out}/forecast.csv, forecast.npz, {png.name}')
     return 0 if not result.deck.problems else 3
+
+
+def _with_options(message: str, args: argparse.Namespace) -> str:
+    """A parameter's error with the option that set it named (``--members`` for
+    ``forecast_members``)."""
+    for option, name in OPTION_PARAMS:
+        if getattr(args, option[2:]) is not None and name in message:
+            message = message.replace(f'parameter {name}', f'{option} (parameter {name})')
+    return message
+
+
+def input_lines(result) -> list[str]:
+    """What the input lost: the bag's problems (a corrupt or truncated chunk: its messages
+    were not used) and the samples the monitor rejected or the gaps it restarted at."""
+    lines = [f'warning: {problem}' for problem in result.deck.problems]
+    cnt = result.monitor.counters
+    if cnt.rejected or cnt.gaps:
+        lines.append(f'input: {cnt.accepted} samples accepted, {cnt.rejected} rejected '
+                     f'(non-finite {cnt.rejected_nonfinite}, stamp {cnt.rejected_stamp}, '
+                     f'implausible {cnt.rejected_implausible}), {cnt.gaps} gap(s) after '
+                     'which the objects restarted from rest and the window from empty')
+    return lines
+
+
+def _times(ts: list[float]) -> str:
+    shown = ', '.join(f'{t:.1f}' for t in ts[:8])
+    return shown + (f' and {len(ts) - 8} more' if len(ts) > 8 else '')
+
+
+def skipped_lines(result) -> list[str]:
+    """The forecast instants that had no forecast because a gap (or rejected samples) had
+    cut the window below ``forecast_min_window`` (instants while the input's first window
+    fills are not listed: none can be made there)."""
+    from rocking_monitor.io import params as table
+    fs, _ = table.forecast_settings(result.node_cfg)
+    t_start = float(result.deck.t[0])
+    cut = [(t - t_start, have) for t, have in result.forecast_skipped
+           if t - t_start >= fs.min_window]
+    if not cut:
+        return []
+    return [f'no forecast at {_times([t for t, _ in cut])} s: the window held only '
+            f'{min(h for _, h in cut):.0f}-{max(h for _, h in cut):.0f} s of contiguous '
+            f'input since a gap or rejected samples, a forecast needs forecast_min_window = '
+            f'{fs.min_window:g} s']
+
+
+def no_forecast_message(result, at: float | None) -> str:
+    """Why the replay made no forecast, in the user's terms."""
+    from rocking_monitor.io import params as table
+    fs, _ = table.forecast_settings(result.node_cfg)
+    span = result.deck.t[-1] - result.deck.t[0] if len(result.deck) > 1 else 0.0
+    if at is not None and at > span:
+        return (f'--at {at:g} s is past the bag\'s last deck sample ({span:.1f} s after its '
+                'first); give a time within the bag')
+    if at is not None and at < fs.min_window:
+        return (f'--at {at:g} s: a forecast needs forecast_min_window = {fs.min_window:g} s '
+                'of input before it; give --at between that and the bag\'s length '
+                f'({span:.1f} s), or a shorter --window')
+    skipped = [have for _, have in result.forecast_skipped]
+    if skipped and span >= fs.min_window:
+        where = f'at --at {at:g} s' if at is not None else 'anywhere in the bag'
+        return (f'no forecast {where}: the window held only {max(skipped):.0f} s of '
+                'contiguous input (a gap in the input or rejected samples cut it; see the '
+                f'input line above), a forecast needs forecast_min_window = '
+                f'{fs.min_window:g} s')
+    return (f'no forecast: the bag holds {span:.1f} s of deck input, a forecast needs '
+            f'forecast_min_window = {fs.min_window:g} s before it')
 
 
 def plot_title(bag: str, at: float | None, period: float, horizon: float) -> str:
@@ -184,6 +267,18 @@ def _fans(fans: list[np.ndarray]) -> np.ndarray:
     return out
 
 
+def _time_in_bag(text: str) -> float:
+    """``--at``: a finite time >= 0 [s after the bag's first deck sample]."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f'{text!r}: a time in seconds after the bag\'s '
+                                         'first deck sample, finite and >= 0')
+    return value
+
+
 def add_forecast_parser(sub) -> None:
     fp = sub.add_parser('forecast', help='the overturning forecast from a bag',
                         description='Replay a bag through the monitor and forecast, at a '
@@ -191,17 +286,19 @@ def add_forecast_parser(sub) -> None:
                         'that each object overturns, slides to its clearance or reaches '
                         'WARNING within the horizon; beside what then happened in the bag.')
     fp.add_argument('bag', type=pathlib.Path)
-    fp.add_argument('--at', type=float, default=None,
-                    help='one forecast at the first sample at or after this time [s after '
-                    'the bag\'s first deck sample]')
+    when = fp.add_mutually_exclusive_group()
+    when.add_argument('--at', type=_time_in_bag, default=None,
+                      help='one forecast at the first sample at or after this time [s after '
+                      'the bag\'s first deck sample; at least forecast_min_window]')
     fp.add_argument('--horizon', type=float, default=None, help='[s] (default: '
                     'forecast_horizon, 600)')
     fp.add_argument('--members', type=int, default=None, help='(default: forecast_members, '
                     '200)')
-    fp.add_argument('--every', type=float, default=None, help='[s] between forecasts along '
-                    'the bag (default: forecast_period, 60)')
+    when.add_argument('--every', type=float, default=None, help='[s] between forecasts '
+                      'along the bag (default: forecast_period, 60)')
     fp.add_argument('--window', type=float, default=None, help='[s] of input the deck model '
-                    'is fitted to (default: forecast_window, 600)')
+                    'is fitted to (default: forecast_window, 600; forecast_min_window is '
+                    'lowered to it where larger)')
     fp.add_argument('--params-file', help='parameters YAML (default: the bag\'s, else the '
                     'built-in example objects)')
     fp.add_argument('--topic', help='deck topic (default: the only Imu/AccelStamped topic)')

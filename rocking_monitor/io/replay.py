@@ -202,6 +202,9 @@ class ReplayResult:
     #: ``(forecast, object index, level, previous)`` at each change of forecast level
     forecast_changes: list[tuple[int, int, int, int]] = dataclasses.field(
         default_factory=list)
+    #: ``(t [s], contiguous input [s])`` of the forecast instants that had too little input
+    #: (``Forecaster.skipped``)
+    forecast_skipped: list[tuple[float, float]] = dataclasses.field(default_factory=list)
 
     @property
     def objects(self) -> list[MonitoredObject]:
@@ -315,7 +318,9 @@ def run_replay(bag: str | pathlib.Path, flat_params: dict | None = None,
                         level_changes=level_changes, monitor=monitor, node_cfg=node_cfg,
                         flat_params=dict(flat_params),
                         not_reported=int(np.count_nonzero(~reported)), changes=len(changes),
-                        forecasts=forecasts, forecast_changes=forecast_changes)
+                        forecasts=forecasts, forecast_changes=forecast_changes,
+                        forecast_skipped=[] if forecaster is None else
+                        list(forecaster.skipped))
 
 
 def replay(bag: str | pathlib.Path, out_path: str | pathlib.Path,
@@ -461,8 +466,8 @@ def summary_lines(result: ReplayResult) -> list[str]:
     if result.changes:
         lines.append(f'applied {result.changes} recorded run-time parameter change(s) at the '
                      'samples they applied to live')
-    lines.append('not replayed: the steady alert re-publications (every alert_period); the '
-                 'alerts at each level change are')
+    lines.append('not replayed: the steady alert re-publications (every alert_period); '
+                 'replayed: the alerts at each level change')
     for s in result.monitor.statuses:
         lines.append(f'{s.name:>14}: {s.mode.name:<10} risk {s.risk.name:<10} max|theta/psi| '
                      f'{s.max_theta_norm:.3f}  max E/Ecrit {s.max_energy_ratio:.3f}  max slide '

@@ -243,7 +243,9 @@ def forecast_status(stats: dict, worker, forecaster, settings, t_now: float | No
     last = stats['last_t']
     update = worker.last_seconds if math.isfinite(worker.last_seconds) else 0.0
     if t_now is not None and last is not None and t_now - last > 2.0 * settings.period + update:
-        problems.append((WARN, f'no forecast since {last:.3f} s (two periods)'))
+        short = (f': the window holds {have:.0f} of {settings.min_window:.0f} s of '
+                 'contiguous input since a gap' if have < settings.min_window else '')
+        problems.append((WARN, f'no forecast since {last:.3f} s (two periods){short}'))
     problems.sort(key=lambda p: -p[0])
     level = problems[0][0] if problems else OK
     st.level = bytes([level])

@@ -49,3 +49,22 @@ def test_a_history_has_seconds_degrees_and_metres_beside_the_normalized_axes(fig
         for child in ax.child_axes:
             labels += [child.get_xlabel(), child.get_ylabel()]
     assert 't [s]' in labels and r'$\theta$ [deg]' in labels and 'net slide [m]' in labels
+
+
+def test_the_forecast_history_marks_the_forecasts_that_raise_no_alert(tmp_path, monkeypatch):
+    """Flagged forecasts (not valid, or members outside the model) are drawn hollow on a
+    grey band and named in the legend; the others are not."""
+    from rocking_monitor.analysis import forecast_plots
+    figures = []
+    monkeypatch.setattr(forecast_plots, '_save', lambda fig, path: figures.append(fig) or path)
+    t = np.array([60.0, 120.0, 180.0, 240.0])
+    p = np.full((4, 2, 3), 0.2)
+    flagged = np.array([[True, False], [False, False], [True, True], [False, False]])
+    forecast_plots.forecast_history(t, p, p - 0.1, p + 0.1, np.full((4, 2, 3), np.nan),
+                                    ['a', 'b'], 30.0, tmp_path / 'f.png', flagged=flagged)
+    for i, ax in enumerate(figures[0].axes):
+        hollow = [line for line in ax.get_lines() if line.get_markerfacecolor() == 'white']
+        assert sorted({x for line in hollow for x in line.get_xdata()}) == list(t[flagged[:, i]])
+        assert len(ax.patches) == flagged[:, i].sum()  # one grey band per flagged forecast
+    legend = [x.get_text() for x in figures[0].axes[0].get_legend().get_texts()]
+    assert 'flagged: no alert' in legend

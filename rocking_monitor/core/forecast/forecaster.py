@@ -4,6 +4,7 @@ forecast is due, and takes the job."""
 from __future__ import annotations
 
 import bisect
+import collections
 import math
 
 import numpy as np
@@ -12,6 +13,8 @@ from rocking_monitor.core.forecast.compute import ForecastJob
 from rocking_monitor.core.forecast.settings import ForecastSettings
 from rocking_monitor.core.forecast.window import DeckWindow
 from rocking_monitor.core.monitor import Monitor
+
+SKIPPED_KEPT = 10000  # instants without a forecast remembered (a day at a 10 s period)
 
 
 class Forecaster:
@@ -38,6 +41,10 @@ class Forecaster:
         self._slot: int | None = None
         self._one = np.zeros((1, self.channels))
         self._t = np.zeros(1)
+        #: ``(t [s], contiguous input [s])`` of the latest instants that had no forecast
+        #: because the window held less than ``min_window`` (filling, or cut by a gap)
+        self.skipped: collections.deque[tuple[float, float]] = collections.deque(
+            maxlen=SKIPPED_KEPT)
 
     def add(self, t: np.ndarray, f_x: np.ndarray, f_y: np.ndarray, f_z: np.ndarray,
             w_x: np.ndarray | None = None, w_y: np.ndarray | None = None,
@@ -75,7 +82,11 @@ class Forecaster:
         self._slot = slot
         if slot < 0 and self._at is not None:  # before the first instant asked for
             return False
-        return self.window.seconds() >= self.settings.min_window
+        have = self.window.seconds()
+        if have >= self.settings.min_window:
+            return True
+        self.skipped.append((float(t), have))
+        return False
 
     def next_candidate(self, t: np.ndarray) -> int:
         """Index of the first stamp in ``t`` [s] in another period than the last forecast
