@@ -66,10 +66,11 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
             value = getattr(args, option[2:])
             if value is not None:
                 flat[name] = value
-        if args.window is not None:
-            # a shorter window than the file's min_window is what the user asked for
-            flat['forecast_min_window'] = min(float(flat.get('forecast_min_window', 120.0)),
-                                              args.window)
+        given = flat.get('forecast_min_window', 120.0)
+        if args.window is not None and isinstance(given, (int, float)):
+            # a shorter window than the file's min_window is what the user asked for (a
+            # value that is no number is left for the parameters' check to name)
+            flat['forecast_min_window'] = min(float(given), args.window)
         progress = Progress('forecast', enabled=None if not args.quiet else False)
         start = time.perf_counter()
         result = run_replay(args.bag, flat, args.topic, on_progress=progress,
