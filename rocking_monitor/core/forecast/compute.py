@@ -94,12 +94,9 @@ def _level_fit(hits: np.ndarray, scales: np.ndarray) -> LevelFit | None:
     y = hits.astype(float)
     a, b = math.log((k + 0.5) / (n - k + 0.5)), 0.0
     for _ in range(SEA_NEWTON_STEPS):
-        eta = np.clip(a + b * xc, -30.0, 30.0)
-        p = 1.0 / (1.0 + np.exp(-eta))
+        p = 1.0 / (1.0 + np.exp(-np.clip(a + b * xc, -30.0, 30.0)))
         wgt = p * (1.0 - p)
-        info = np.array([[np.sum(wgt), np.sum(wgt * xc)],
-                         [np.sum(wgt * xc), np.sum(wgt * xc * xc)]])
-        cov = np.linalg.inv(info)
+        cov = _inverse_information(a, b, xc)
         lever = wgt * (cov[0, 0] + 2.0 * cov[0, 1] * xc + cov[1, 1] * xc * xc)
         r = y - p + lever * (0.5 - p)  # Firth's modified score
         step = cov @ np.array([np.sum(r), np.sum(r * xc)])
@@ -118,7 +115,16 @@ def _level_fit(hits: np.ndarray, scales: np.ndarray) -> LevelFit | None:
         a += max(-SEA_MAX_STEP, min(SEA_MAX_STEP, step))
         if abs(step) < 1e-12:
             break
-    return LevelFit(a, b, float(x.mean()), spread, xc, cov)
+    return LevelFit(a, b, float(x.mean()), spread, xc, _inverse_information(a, b, xc))
+
+
+def _inverse_information(a: float, b: float, xc: np.ndarray) -> np.ndarray:
+    """The covariance of a logistic fit's ``(a, b)`` on ``xc``: the inverse of its Fisher
+    information at ``(a, b)`` (at the final intercept, not the last Firth step's)."""
+    p = 1.0 / (1.0 + np.exp(-np.clip(a + b * xc, -30.0, 30.0)))
+    wgt = p * (1.0 - p)
+    return np.linalg.inv(np.array([[np.sum(wgt), np.sum(wgt * xc)],
+                                   [np.sum(wgt * xc), np.sum(wgt * xc * xc)]]))
 
 
 def level_probability(hits: np.ndarray, scales: np.ndarray) -> float:
