@@ -61,22 +61,21 @@ def test_simulate_offers_every_impact_law_of_the_core():
 
 
 @pytest.mark.timeout(120)
-def test_simulate_and_analyze_run_the_plane_across_as_the_block_of_the_depth(tmp_path):
+def test_simulate_and_analyze_run_the_plane_across_as_the_block_of_the_depth(tmp_path, capsys):
     """``--plane across --depth D`` is the planar case of width D (the across plane's
-    block), whatever the width; ``--plane along`` keeps the width."""
+    block), whatever the width; ``--plane along`` keeps the width. (The command line's own
+    ``main``, in this process: four interpreters' start-up would be most of the time.)"""
     import json
 
+    from rocking_monitor.cli.main import main
+
     def run(*args):
-        proc = subprocess.run([*CLI, 'simulate', '--tau-end', '60', '--A-h', '2.5', '--json',
-                               *args], capture_output=True, text=True, timeout=110)
-        assert proc.returncode == 0, proc.stderr
-        return json.loads(proc.stdout)['theta_norm']
+        assert main(['simulate', '--tau-end', '60', '--A-h', '2.5', '--json', *args]) == 0
+        return json.loads(capsys.readouterr().out)['theta_norm']
     across = run('--width', '2.0', '--height', '4.0', '--depth', '0.8', '--plane', 'across')
     assert across == run('--width', '0.8', '--height', '4.0')
     assert across != run('--width', '2.0', '--height', '4.0', '--depth', '0.8')
     out = tmp_path / 'h'
-    proc = subprocess.run([*CLI, 'analyze', 'history', '--width', '2', '--depth', '0.8',
-                           '--plane', 'across', '--tau-end', '20', '--out', str(out)],
-                          capture_output=True, text=True, timeout=110)
-    assert proc.returncode == 0, proc.stderr
+    assert main(['analyze', 'history', '--width', '2', '--depth', '0.8', '--plane', 'across',
+                 '--tau-end', '20', '--out', str(out)]) == 0
     assert (out / 'history.csv').stat().st_size > 100

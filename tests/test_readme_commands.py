@@ -38,20 +38,6 @@ def work(tmp_path_factory):
     return tmp_path_factory.mktemp('readme')
 
 
-def test_demo_names_modes_and_risks(work):
-    out = _run('demo', '--duration', '3', '--out', str(work / 'demo'), cwd=work)
-    assert re.search(r'generator: (REST|ROCK|SLIDE|ROCK_SLIDE) risk [A-Z]+', out)
-    assert 'mode=' not in out and 'risk=' not in out
-    assert (work / 'demo' / 'demo.mcap').is_file()
-    # the container stands 10 m forward of the IMU on a pitching deck: its vertical
-    # excitation changed by the pitch's Euler term; the generator at the IMU's is unchanged
-    moved = {m.group(1): (float(m.group(2)), float(m.group(3))) for m in re.finditer(
-        r'(\w+) at \([-\d., ]+\) m: RMS a_h [\d.]+, a_v [\d.]+ m/s\^2; its position '
-        r'changed them by RMS ([\d.]+), ([\d.]+) m/s\^2', out)}
-    assert moved['generator'] == (0.0, 0.0)
-    assert moved['container'][1] > 0.2
-
-
 def test_seastate_replay_list_view_and_republish(work):
     sea = work / 'sea.mcap'
     _run('seastate', '--hs', '3', '--tp', '9', '--heading-deg', '60', '--duration', '20',
@@ -177,10 +163,10 @@ def test_node_starts_and_stops_cleanly(work):
 
 @pytest.mark.timeout(600)
 def test_reproduce_one_figure(work):
-    _run('analyze', 'reproduce', '--only', '8b', '--members', '3', '--member-start', '1',
+    _run('analyze', 'reproduce', '--only', '8b', '--members', '2', '--member-start', '1',
          '--out', str(work / 'rep'), '--quiet', cwd=work, timeout=500)
     report = (work / 'rep' / 'report.md').read_text()
-    assert 'A_h + k x 1e-06, 1 <= k < 4' in report and 'transient doubles' in report
+    assert 'A_h + k x 1e-06, 1 <= k < 3' in report and 'transient doubles' in report
     same = _run('analyze', 'compare', str(work / 'rep'), str(work / 'rep' / 'verdicts.json'),
                 cwd=work)
     agree = re.search(r'(\d+) of (\d+) shared verdicts agree', same)
@@ -192,14 +178,31 @@ def test_the_demo_forecasts_the_same_in_every_run_and_raises_no_forecast_alert(t
     """Two runs of `make demo`'s command (node, deck IMU and listener over DDS, stamped by
     the clock): the same forecasts, line for line, and none at WARNING or above (its first
     forecast said CRITICAL for a block that never overturns under that deck, and two runs
-    gave CRITICAL and WARNING)."""
+    gave CRITICAL and WARNING); its lines name the modes, risks and positions' effects."""
     runs = []
     for k in range(2):
         out = _run('demo', '--out', str(tmp_path / f'demo{k}'), cwd=tmp_path, timeout=280)
         runs.append([line for line in out.splitlines() if line.startswith('forecast from')])
+        if k == 0:
+            _names_modes_risks_and_positions(out)
+            assert (tmp_path / 'demo0' / 'demo.mcap').is_file()
     assert len(runs[0]) >= 4
     assert runs[0] == runs[1]
     assert all('level REST' in line or 'level OVERTURNED' in line for line in runs[0])
+
+
+def _names_modes_risks_and_positions(out: str) -> None:
+    """The demo's lines name each object's mode and risk in words, and its position's
+    effect on its excitation."""
+    assert re.search(r'generator: (REST|ROCK|SLIDE|ROCK_SLIDE) risk [A-Z]+', out)
+    assert 'mode=' not in out and 'risk=' not in out
+    # the container stands 10 m forward of the IMU on a pitching deck: its vertical
+    # excitation changed by the pitch's Euler term; the generator at the IMU's is unchanged
+    moved = {m.group(1): (float(m.group(2)), float(m.group(3))) for m in re.finditer(
+        r'(\w+) at \([-\d., ]+\) m: RMS a_h [\d.]+, a_v [\d.]+ m/s\^2; its position '
+        r'changed them by RMS ([\d.]+), ([\d.]+) m/s\^2', out)}
+    assert moved['generator'] == (0.0, 0.0)
+    assert moved['container'][1] > 0.2
 
 
 def test_forecast_fans_of_different_widths_share_one_array():

@@ -4,6 +4,7 @@ warm-up is acted on at once."""
 
 import os
 import pathlib
+import shutil
 import signal
 import subprocess
 import sys
@@ -131,14 +132,43 @@ FORECAST_AFTER_SETUP = textwrap.dedent('''
 
 @pytest.mark.timeout(400)
 def test_make_setup_s_warm_up_leaves_the_forecast_kernels_in_the_cache(tmp_path):
-    """On an empty cache, `python -m rocking_monitor.io.warm_up` (what `make setup` runs)
-    compiles the forecast's ensemble too, so a later process (the node's forecast worker)
+    """On a cache without the forecast's ensemble, `python -m rocking_monitor.io.warm_up`
+    (what `make setup` runs) compiles it, so a later process (the node's forecast worker)
     loads it from the cache: on a fresh clone the first forecast compiled for longer than
-    the demo's period and the later ones were skipped."""
-    env = {**os.environ, 'NUMBA_CACHE_DIR': str(tmp_path / 'cache')}
+    the demo's period and the later ones were skipped. (The cache is the shared one less
+    every ensemble kernel: its other kernels, which the ensemble's compile reads, would
+    take another minute from nothing.)"""
+    cache = tmp_path / 'cache'
+    shared = os.environ.get('NUMBA_CACHE_DIR', str(ROOT / '.numba_cache'))
+    if os.path.isdir(shared):
+        shutil.copytree(shared, cache, ignore=shutil.ignore_patterns('ensemble.*'))
+    assert not list(cache.rglob('ensemble.*'))
+    env = {**os.environ, 'NUMBA_CACHE_DIR': str(cache)}
     setup = subprocess.run([sys.executable, '-m', 'rocking_monitor.io.warm_up'], env=env,
                            cwd=ROOT, capture_output=True, text=True, timeout=380)
     assert setup.returncode == 0, setup.stderr[-2000:]
+    assert list(cache.rglob('ensemble.run_ensemble-*.nbi'))
     later = subprocess.run([sys.executable, '-c', FORECAST_AFTER_SETUP], env=env, cwd=ROOT,
                            capture_output=True, text=True, timeout=120)
     assert later.returncode == 0, later.stdout + later.stderr[-2000:]
+
+
+@pytest.mark.timeout(400)
+def test_the_same_sources_installed_elsewhere_load_the_kernels_compiled_here(tmp_path):
+    """A copy of the package at another path (a colcon install space, a second clone) loads
+    the forecast's ensemble this checkout compiled into the same cache, compiling nothing
+    (numba's own locator named the cache's folders after each source's absolute path)."""
+    from rocking_monitor.core.monitor import Monitor
+    from rocking_monitor.io import params as table
+    from rocking_monitor.io import warm_up
+    _, objects, settings = table.monitor_config({})
+    warm_up.warm_forecast(Monitor(objects, settings))  # loaded, or compiled into the cache
+    elsewhere = tmp_path / 'elsewhere'
+    shutil.copytree(ROOT / 'rocking_monitor', elsewhere / 'rocking_monitor',
+                    ignore=shutil.ignore_patterns('__pycache__'))
+    check = 'import rocking_monitor; print(rocking_monitor.__file__)\n' + FORECAST_AFTER_SETUP
+    later = subprocess.run([sys.executable, '-c', check], cwd=tmp_path,
+                           env={**os.environ, 'PYTHONPATH': str(elsewhere)},
+                           capture_output=True, text=True, timeout=300)
+    assert later.returncode == 0, later.stdout + later.stderr[-2000:]
+    assert later.stdout.startswith(str(elsewhere)), later.stdout

@@ -9,6 +9,10 @@ Numba's cache checks only the source file of each function, while a cached calle
 compiled code of the kernels it calls from other files. So the cache lives in a folder named
 after a hash of every file of ``core`` (the kernels and the codes they read): any change
 to the core starts a fresh cache.
+Inside it, each source folder's kernels are under the folder's path within the package
+(numba's own locator names it after the absolute path): the same sources installed elsewhere
+(a colcon install space, a second clone) load what the first compiled, and numba's stamp of
+each source (its sha256) still tells a changed file.
 The folder is under ``NUMBA_CACHE_DIR`` if set, else under the checkout's ``.numba_cache``
 where the package runs from a checkout that has one (the cache ``make setup`` warms, so
 ``.venv/bin/rocking-monitor node`` started by hand finds it too), else under
@@ -22,6 +26,9 @@ import tempfile
 
 import numba
 from numba import njit
+from numba.core import caching
+
+_PACKAGE = pathlib.Path(__file__).resolve().parents[2]  # rocking_monitor/
 
 
 def _cache_dir() -> str:
@@ -45,7 +52,23 @@ def _cache_dir() -> str:
     return folder
 
 
+class PackageCacheLocator(caching.UserProvidedCacheLocator):
+    """Numba's locator for ``numba.config.CACHE_DIR``, with the subfolder of a file of this
+    package named after its folder's path inside the package, not on disk."""
+
+    @classmethod
+    def get_suitable_cache_subpath(cls, py_file: str) -> str:
+        folder = pathlib.Path(py_file).resolve().parent
+        try:
+            inside = folder.relative_to(_PACKAGE)
+        except ValueError:
+            return super().get_suitable_cache_subpath(py_file)
+        return '-'.join(('rocking_monitor', *inside.parts))
+
+
 numba.config.CACHE_DIR = _cache_dir()
+if PackageCacheLocator not in caching.CacheImpl._locator_classes:
+    caching.CacheImpl._locator_classes.insert(0, PackageCacheLocator)
 
 kernel = njit(cache=True, fastmath=False, error_model='numpy', nogil=True)
 """Decorator for every compiled function of the model."""
