@@ -11,8 +11,9 @@ over the whole record (the node's physics, default settings). Three sea states, 
 severe; one block (B 1 m, H 4 m, mu 0.35/0.30) at the IMU.
 
 Prints, per state, the mean forecast P(overturn) beside the observed rate with its standard
-error (z), the Brier score, skill against the base rate and against a forecaster that knows
-each state's true rate, the Brier decomposition (reliability, resolution, uncertainty), how
+error (z), the Brier score, skill against the base rate (with its 90 % bootstrap range over
+the records: a state's few events move it far) and against a forecaster that knows each
+state's true rate, the Brier decomposition (reliability, resolution, uncertainty), how
 often the forecast's intervals (Monte Carlo, and the sea interval) hold the state's observed
 rate, and writes a reliability diagram (PNG); the forecasts' validity flags are counted (a
 flagged forecast raises no alert in the node) and the bin widths the forecasts took.
@@ -284,9 +285,24 @@ def _state_line(name: str, p: list, y: list, intervals: list, seas: list, before
     brier = float(np.mean((p - y) ** 2))
     ref = float(np.mean((rate - y) ** 2))
     skill = 1.0 - brier / ref if ref > 0 else float('nan')
+    lo, hi = _skill_range(p, y)
     print(f'{name:>9} {y.size:>3} {rate:9.3f} {p.mean():7.3f} {z:6.2f} {brier:6.3f} '
           f'{skill:7.3f} {covers:6.2f} {sea_covers:7.2f} {before:>6} {flagged:>7} '
-          + ' '.join(f'{w:g}x{widths.count(w)}' for w in sorted(set(widths))))
+          + ' '.join(f'{w:g}x{widths.count(w)}' for w in sorted(set(widths)))
+          + (f'  (skill* 90 % bootstrap {lo:+.2f} to {hi:+.2f})' if lo == lo else ''))
+
+
+def _skill_range(p: np.ndarray, y: np.ndarray, draws: int = 4000) -> tuple[float, float]:
+    """The 5 and 95 % bootstrap quantiles of the within-state skill (the records
+    resampled): how far so few events let the figure move."""
+    if not 0.0 < y.mean() < 1.0:
+        return float('nan'), float('nan')
+    idx = np.random.default_rng(0).integers(0, y.size, (draws, y.size))
+    yy, pp = y[idx], p[idx]
+    ref = np.mean((yy.mean(axis=1, keepdims=True) - yy) ** 2, axis=1)
+    ok = ref > 0
+    skills = 1.0 - np.mean((pp - yy) ** 2, axis=1)[ok] / ref[ok]
+    return float(np.quantile(skills, 0.05)), float(np.quantile(skills, 0.95))
 
 
 def _pooled(all_p: list, all_y: list, all_state: list) -> None:
