@@ -172,3 +172,34 @@ def test_the_same_sources_installed_elsewhere_load_the_kernels_compiled_here(tmp
                            capture_output=True, text=True, timeout=300)
     assert later.returncode == 0, later.stdout + later.stderr[-2000:]
     assert later.stdout.startswith(str(elsewhere)), later.stdout
+
+
+def test_a_source_that_differs_elsewhere_gets_a_cache_folder_of_its_own(tmp_path):
+    """The cache folder of a file is its path inside the package and its content: an
+    identical copy elsewhere shares it, one that differs (an `io/cdr.py` of another
+    revision, which the top folder's digest of `core` does not cover) does not, so two
+    installs never read each other's index and data (a reviewer ran one's code in the
+    other)."""
+    elsewhere = tmp_path / 'elsewhere'
+    shutil.copytree(ROOT / 'rocking_monitor', elsewhere / 'rocking_monitor',
+                    ignore=shutil.ignore_patterns('__pycache__'))
+    with open(elsewhere / 'rocking_monitor' / 'io' / 'cdr.py', 'a') as f:
+        f.write('# another revision\n')
+    names = textwrap.dedent('''
+        import pathlib, rocking_monitor
+        from rocking_monitor.core.kernels.jit import PackageCacheLocator
+        package = pathlib.Path(rocking_monitor.__file__).parent
+        for rel in ('core/kernels/ensemble.py', 'io/cdr.py'):
+            print(PackageCacheLocator.get_suitable_cache_subpath(str(package / rel)))
+    ''')
+
+    def subpaths(root):
+        run = subprocess.run([sys.executable, '-c', names], cwd=tmp_path, text=True,
+                             env={**os.environ, 'PYTHONPATH': str(root)},
+                             capture_output=True, timeout=120)
+        assert run.returncode == 0, run.stderr[-2000:]
+        return run.stdout.split()
+    (ensemble_here, cdr_here), (ensemble_there, cdr_there) = subpaths(ROOT), subpaths(elsewhere)
+    assert ensemble_here == ensemble_there
+    assert ensemble_here.startswith('rocking_monitor-core-kernels-ensemble-')
+    assert cdr_here != cdr_there and cdr_here.startswith('rocking_monitor-io-cdr-')

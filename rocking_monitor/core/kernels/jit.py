@@ -9,16 +9,17 @@ Numba's cache checks only the source file of each function, while a cached calle
 compiled code of the kernels it calls from other files. So the cache lives in a folder named
 after a hash of every file of ``core`` (the kernels and the codes they read): any change
 to the core starts a fresh cache.
-Inside it, each source folder's kernels are under the folder's path within the package
-(numba's own locator names it after the absolute path): the same sources installed elsewhere
-(a colcon install space, a second clone) load what the first compiled, and numba's stamp of
-each source (its sha256) still tells a changed file.
+Inside it, each source file's kernels are under its path within the package and a digest
+of its content (numba's own locator names the folder after its absolute path): the same
+sources installed elsewhere (a colcon install space, a second clone) load what the first
+compiled, and a file that differs has a folder of its own.
 The folder is under ``NUMBA_CACHE_DIR`` if set, else under the checkout's ``.numba_cache``
 where the package runs from a checkout that has one (the cache ``make setup`` warms, so
 ``.venv/bin/rocking-monitor node`` started by hand finds it too), else under
 ``~/.cache/rocking_monitor``.
 """
 
+import functools
 import hashlib
 import os
 import pathlib
@@ -52,18 +53,28 @@ def _cache_dir() -> str:
     return folder
 
 
+@functools.cache
+def _source_digest(path: pathlib.Path) -> str:
+    return hashlib.sha1(path.read_bytes()).hexdigest()[:16]
+
+
 class PackageCacheLocator(caching.UserProvidedCacheLocator):
     """Numba's locator for ``numba.config.CACHE_DIR``, with the subfolder of a file of this
-    package named after its folder's path inside the package, not on disk."""
+    package named after its path inside the package and its content, not its place on disk.
+
+    The content is in the name because the top folder's digest covers ``core`` only: two
+    installs whose ``io/cdr.py`` differ would otherwise share one index, recompile in turn
+    and, in the window between reading the index and its data, one could run the other's
+    code (a reviewer made it happen)."""
 
     @classmethod
     def get_suitable_cache_subpath(cls, py_file: str) -> str:
-        folder = pathlib.Path(py_file).resolve().parent
+        path = pathlib.Path(py_file).resolve()
         try:
-            inside = folder.relative_to(_PACKAGE)
+            inside = path.relative_to(_PACKAGE)
         except ValueError:
             return super().get_suitable_cache_subpath(py_file)
-        return '-'.join(('rocking_monitor', *inside.parts))
+        return '-'.join(('rocking_monitor', *inside.with_suffix('').parts, _source_digest(path)))
 
 
 numba.config.CACHE_DIR = _cache_dir()
