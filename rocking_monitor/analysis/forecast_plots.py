@@ -39,11 +39,12 @@ def forecast_history(t: np.ndarray, p: np.ndarray, low: np.ndarray, high: np.nda
     outside the model), drawn hollow on a grey band."""
     n = len(names)
     flagged = np.zeros((len(t), n), dtype=bool) if flagged is None else np.asarray(flagged)
+    half = 0.5 * _spacing(t) if flagged.any() else 0.0  # [s] a flagged forecast's band
     fig, axes = plt.subplots(n, 1, figsize=(10, 2.6 * n + 0.6), sharex=True, squeeze=False)
     for i, (ax, name) in enumerate(zip(axes[:, 0], names)):
         bad = flagged[:, i]
         for tf in t[bad]:
-            ax.axvspan(tf - 0.5 * _spacing(t), tf + 0.5 * _spacing(t), color='0.85', lw=0)
+            ax.axvspan(tf - half, tf + half, color='0.85', lw=0)
         for e, (label, colour) in enumerate(zip(EVENT_LABELS, EVENT_COLOURS)):
             ax.fill_between(t, low[:, i, e], high[:, i, e], color=colour, alpha=0.2, lw=0)
             ax.plot(t, p[:, i, e], '-o', ms=3, color=colour, label=label)

@@ -8,11 +8,15 @@ import csv
 import math
 import pathlib
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rocking_monitor.cli.common import fail, value_range
 from rocking_monitor.cli.progress import Progress
+
+if TYPE_CHECKING:
+    from rocking_monitor.core.forecast import ForecastSettings
 
 
 def _flat_params(params_file: str | None, bag: pathlib.Path | None) -> dict:
@@ -84,9 +88,10 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     wall = time.perf_counter() - start
     for line in input_lines(result):
         print(line)
+    fs, _ = table.forecast_settings(result.node_cfg)
     if not result.forecasts:
-        return fail('forecast', no_forecast_message(result, args.at))
-    for line in skipped_lines(result):
+        return fail('forecast', no_forecast_message(result, fs, args.at))
+    for line in skipped_lines(result, fs):
         print(line)
     horizon = result.forecasts[0][1].horizon
     names = [o.name for o in result.objects]
@@ -212,12 +217,10 @@ def _times(ts: list[float]) -> str:
     return shown + (f' and {len(ts) - 8} more' if len(ts) > 8 else '')
 
 
-def skipped_lines(result) -> list[str]:
+def skipped_lines(result, fs: ForecastSettings) -> list[str]:
     """The forecast instants that had no forecast because a gap (or rejected samples) had
-    cut the window below ``forecast_min_window`` (instants while the input's first window
-    fills are not listed: none can be made there)."""
-    from rocking_monitor.io import params as table
-    fs, _ = table.forecast_settings(result.node_cfg)
+    cut the window below ``forecast_min_window`` (of the settings ``fs``; instants while
+    the input's first window fills are not listed: none can be made there)."""
     t_start = float(result.deck.t[0])
     cut = [(t - t_start, have) for t, have in result.forecast_skipped
            if t - t_start >= fs.min_window]
@@ -229,10 +232,9 @@ def skipped_lines(result) -> list[str]:
             f'{fs.min_window:g} s']
 
 
-def no_forecast_message(result, at: float | None) -> str:
-    """Why the replay made no forecast, in the user's terms."""
-    from rocking_monitor.io import params as table
-    fs, _ = table.forecast_settings(result.node_cfg)
+def no_forecast_message(result, fs: ForecastSettings, at: float | None) -> str:
+    """Why the replay made no forecast under the forecast settings ``fs``, in the user's
+    terms."""
     span = result.deck.t[-1] - result.deck.t[0] if len(result.deck) > 1 else 0.0
     if at is not None and at > span:
         return (f'--at {at:g} s is past the bag\'s last deck sample ({span:.1f} s after its '

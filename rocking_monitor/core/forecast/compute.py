@@ -94,9 +94,9 @@ def _level_fit(hits: np.ndarray, scales: np.ndarray) -> LevelFit | None:
     y = hits.astype(float)
     a, b = math.log((k + 0.5) / (n - k + 0.5)), 0.0
     for _ in range(SEA_NEWTON_STEPS):
-        p = 1.0 / (1.0 + np.exp(-np.clip(a + b * xc, -30.0, 30.0)))
+        p = _fitted(a, b, xc)
         wgt = p * (1.0 - p)
-        cov = _inverse_information(a, b, xc)
+        cov = _inverse_information(wgt, xc)
         lever = wgt * (cov[0, 0] + 2.0 * cov[0, 1] * xc + cov[1, 1] * xc * xc)
         r = y - p + lever * (0.5 - p)  # Firth's modified score
         step = cov @ np.array([np.sum(r), np.sum(r * xc)])
@@ -110,19 +110,23 @@ def _level_fit(hits: np.ndarray, scales: np.ndarray) -> LevelFit | None:
     # held, so that the fit's mean over the members is their fraction: Firth's penalty pulls
     # a rare event's probability up by about half a member
     for _ in range(SEA_NEWTON_STEPS):
-        p = 1.0 / (1.0 + np.exp(-np.clip(a + b * xc, -30.0, 30.0)))
+        p = _fitted(a, b, xc)
         step = (k - float(np.sum(p))) / max(float(np.sum(p * (1.0 - p))), 1e-300)
         a += max(-SEA_MAX_STEP, min(SEA_MAX_STEP, step))
         if abs(step) < 1e-12:
             break
-    return LevelFit(a, b, float(x.mean()), spread, xc, _inverse_information(a, b, xc))
+    p = _fitted(a, b, xc)  # the covariance at the final intercept, not Firth's last step's
+    return LevelFit(a, b, float(x.mean()), spread, xc, _inverse_information(p * (1.0 - p), xc))
 
 
-def _inverse_information(a: float, b: float, xc: np.ndarray) -> np.ndarray:
+def _fitted(a: float, b: float, xc: np.ndarray) -> np.ndarray:
+    """Each member's probability ``expit(a + b xc)`` under a logistic fit."""
+    return 1.0 / (1.0 + np.exp(-np.clip(a + b * xc, -30.0, 30.0)))
+
+
+def _inverse_information(wgt: np.ndarray, xc: np.ndarray) -> np.ndarray:
     """The covariance of a logistic fit's ``(a, b)`` on ``xc``: the inverse of its Fisher
-    information at ``(a, b)`` (at the final intercept, not the last Firth step's)."""
-    p = 1.0 / (1.0 + np.exp(-np.clip(a + b * xc, -30.0, 30.0)))
-    wgt = p * (1.0 - p)
+    information, the members' weights ``wgt`` = ``p (1 - p)`` at the fit."""
     return np.linalg.inv(np.array([[np.sum(wgt), np.sum(wgt * xc)],
                                    [np.sum(wgt * xc), np.sum(wgt * xc * xc)]]))
 
