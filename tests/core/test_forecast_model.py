@@ -48,6 +48,51 @@ def test_fit_recovers_a_known_autoregression():
     np.testing.assert_allclose(model.mean, [3.0, -1.0], atol=0.1)
 
 
+def _brute_force_order(y, max_order):
+    """BIC order by one least-squares fit per order over the common sample (the definition
+    the fit's one-QR search must reproduce), the best stable one if any is stable."""
+    best = None
+    for p in range(1, max_order + 1):
+        z = np.hstack([y[max_order - 1 - j:y.shape[0] - 1 - j] for j in range(p)])
+        target = y[max_order:]
+        b = np.linalg.lstsq(z, target, rcond=None)[0]
+        resid = target - z @ b
+        w = np.linalg.eigvalsh(resid.T @ resid / target.shape[0])
+        logdet = np.sum(np.log(np.maximum(w, 1e-12 * w.max())))
+        bic = logdet + math.log(target.shape[0]) * p * y.shape[1] ** 2 / target.shape[0]
+        a = b.T.reshape(y.shape[1], p, y.shape[1]).transpose(1, 0, 2)
+        top = np.hstack(list(a))
+        comp = np.vstack([top, np.eye(y.shape[1] * (p - 1), y.shape[1] * p)]) if p > 1 else top
+        stable = np.max(np.abs(np.linalg.eigvals(comp))) < 1.0
+        if best is None or (stable, -bic) > best[0]:
+            best = ((stable, -bic), p)
+    return best[1]
+
+
+@pytest.mark.parametrize('case', ['var3', 'dependent', 'tone', 'narrow_band'])
+def test_order_search_picks_what_a_fit_per_order_picks(case):
+    rng = np.random.default_rng(11)
+    t = np.arange(3000) * 0.25
+    if case == 'var3':
+        y = _simulate_var(np.concatenate([KNOWN, 0.1 * KNOWN[:1]]), KNOWN_COV, 3000, seed=5)
+    elif case == 'dependent':  # f_y = c f_x: a singular covariance at every order
+        x = _simulate_var(KNOWN, KNOWN_COV, 3000, seed=6)[:, :1]
+        y = np.column_stack([x, -0.7 * x])
+    elif case == 'tone':  # a near-pure line: residuals at round-off of the variance
+        y = np.column_stack([np.sin(2 * math.pi * 0.3 * t), np.cos(2 * math.pi * 0.1 * t)])
+        y += 1e-7 * rng.normal(size=y.shape)
+    else:  # a lightly damped resonance fed by noise, oversampled: BIC's order is high
+        y = np.zeros((t.size, 1))
+        w, zeta = 2 * math.pi / 11.0 * 0.25, 0.03
+        for k in range(2, t.size):
+            y[k] = (2 - 2 * zeta * w - w * w) * y[k - 1] - (1 - 2 * zeta * w) * y[k - 2] \
+                + rng.normal()
+    y = y - y.mean(axis=0)
+    for max_order in (1, 6, 30):
+        assert forecast.deck_model._best_order(y, max_order) == \
+            _brute_force_order(y, max_order), max_order
+
+
 def test_futures_keep_variance_cross_correlation_and_condition_on_the_past():
     x = _simulate_var(KNOWN, KNOWN_COV, 20000, seed=2)
     model = forecast.fit_deck_model(x[:10000], max_order=8)

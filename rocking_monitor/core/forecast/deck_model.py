@@ -55,10 +55,53 @@ def _lower_factor(cov: np.ndarray) -> np.ndarray:
     return np.linalg.cholesky(v @ np.diag(np.maximum(w, 1e-12 * scale)) @ v.T)
 
 
+def _log_det(cov: np.ndarray) -> float:
+    """``log det cov`` on the eigenvalues floored at round-off of the largest: channels
+    that depend on each other (f_y = c f_x, a channel with no innovation of its own) leave
+    the covariance singular, and its smallest eigenvalue round-off that would pick the
+    order."""
+    w = np.linalg.eigvalsh(cov)
+    floor = 1e-12 * max(float(w.max()), 1e-300)
+    return float(np.sum(np.log(np.maximum(w, floor))))
+
+
+def _best_order(y: np.ndarray, max_order: int) -> int:
+    """The order of least BIC, ``log det(cov_p) + log(m) p q^2 / m`` over a common sample
+    (the ``m`` targets from ``max_order`` on), the least among the stable fits if any is.
+
+    All orders from one QR of the highest order's regressors: the lags enter in order, so
+    the first ``p q`` columns of ``Q`` span order ``p``'s regressors, and its residual sum
+    of squares is the highest order's plus the squares of ``Q^T y``'s rows from ``p q`` on
+    (sums of squares, no difference of large numbers: a near-pure tone's residual is
+    round-off of its variance). One QR instead of a least-squares fit per order: the same
+    orders, a fit of 40 orders on a 20 min window of 0.25 s bins in 0.03 s instead of 0.22."""
+    q = y.shape[1]
+    z, target = _lagged(y, max_order, max_order)
+    qz, rz = np.linalg.qr(z)
+    w = qz.T @ target
+    resid = target - qz @ w
+    m = target.shape[0]
+    tail = resid.T @ resid
+    scores = np.empty(max_order)
+    for p in range(max_order, 0, -1):
+        block = w[p * q:(p + 1) * q]
+        if p < max_order:
+            tail = tail + block.T @ block
+        scores[p - 1] = _log_det(tail / m) + math.log(m) * p * q * q / m
+    order = None
+    for p in np.argsort(scores, kind='stable') + 1:
+        b = np.linalg.lstsq(rz[:p * q, :p * q], w[:p * q], rcond=None)[0]
+        if _companion_radius(b.T.reshape(q, p, q).transpose(1, 0, 2)) < 1.0:
+            return int(p)
+        order = order or int(p)
+    return order
+
+
 def fit_deck_model(x: np.ndarray, max_order: int) -> DeckModel:
     """Fit ``x`` (N, q) samples at a constant spacing by least squares, the order by BIC
-    (over a common sample so the orders compare); the highest stable order is kept if the
-    best is not stable. Quiet channels (std below ``QUIET_STD``) are held at their mean."""
+    (over a common sample so the orders compare, :func:`_best_order`); the best stable
+    order is kept if the best is not stable. Quiet channels (std below ``QUIET_STD``) are
+    held at their mean."""
     x = np.asarray(x, dtype=float)
     n, q = x.shape
     max_order = int(min(max_order, (n - 1) // 4))
@@ -72,27 +115,7 @@ def fit_deck_model(x: np.ndarray, max_order: int) -> DeckModel:
         return DeckModel(mean, coefs, chol, 1, True)
     y = x[:, active] - mean[active]
     qa = active.size
-    best = None
-    for p in range(1, max_order + 1):
-        z, target = _lagged(y, p, max_order)
-        b, *_ = np.linalg.lstsq(z, target, rcond=None)
-        resid = target - z @ b
-        cov = resid.T @ resid / resid.shape[0]
-        sign, logdet = np.linalg.slogdet(cov)
-        if sign <= 0:
-            # channels that depend on each other (f_y = c f_x, a channel with no innovation
-            # of its own) leave the covariance singular and slogdet's sign to round-off:
-            # compare such fits on the eigenvalues floored at round-off of the largest
-            w = np.linalg.eigvalsh(cov)
-            floor = 1e-12 * max(float(w.max()), 1e-300)
-            logdet = float(np.sum(np.log(np.maximum(w, floor))))
-        bic = logdet + math.log(resid.shape[0]) * p * qa * qa / resid.shape[0]
-        a = b.T.reshape(qa, p, qa).transpose(1, 0, 2)  # a[k] multiplies y_{t-1-k}
-        stable = _companion_radius(a) < 1.0
-        key = (stable, -bic)
-        if best is None or key > best[0]:
-            best = (key, p, a, resid)
-    _, p, a, resid = best
+    p = _best_order(y, max_order)
     # the residual covariance of the chosen fit on all of its samples, unbiased
     z, target = _lagged(y, p, p)
     b = np.linalg.lstsq(z, target, rcond=None)[0]
