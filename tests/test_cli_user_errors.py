@@ -1,6 +1,8 @@
 """User errors at the command line end in exit 2 and one clear line, never a traceback;
 a reader that closes the pipe early ends the command quietly."""
 
+import pathlib
+import shutil
 import subprocess
 import sys
 
@@ -79,3 +81,48 @@ def test_simulate_and_analyze_run_the_plane_across_as_the_block_of_the_depth(tmp
     assert main(['analyze', 'history', '--width', '2', '--depth', '0.8', '--plane', 'across',
                  '--tau-end', '20', '--out', str(out)]) == 0
     assert (out / 'history.csv').stat().st_size > 100
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize('args,says', [
+    (['replay', 'replay.mcap'], '--out replay.mcap would write over the input bag'),
+    (['replay', 'deck.mcap', '--csv', 'deck.mcap'], '--csv deck.mcap would write over'),
+    (['replay', 'deck.mcap', '--out', 'hard_link.mcap'], 'would write over the input bag'),
+    (['replay', 'folder', '--out', 'folder/talker.mcap'], 'would write over the input bag'),
+    (['replay', 'deck.mcap', '--out', 'o.mcap', '--rrd', './o.mcap'], 'both name'),
+    (['view', 'deck.mcap', '--out', 'deck.mcap'], 'would write over the input bag'),
+    (['forecast', 'forecast.csv', '--out', '.'], 'would write over the input bag'),
+])
+def test_an_output_over_an_input_is_refused_and_the_input_kept(args, says, tmp_path):
+    """`replay replay.mcap` (its default --out) wrote the states over the recorded deck."""
+    source = pathlib.Path(__file__).parent / 'data' / 'rosbag2'
+    shutil.copytree(source, tmp_path / 'folder')
+    for name in ('replay.mcap', 'deck.mcap', 'forecast.csv'):
+        shutil.copy(source / 'talker.mcap', tmp_path / name)
+    (tmp_path / 'hard_link.mcap').hardlink_to(tmp_path / 'deck.mcap')
+    before = {p: p.read_bytes() for p in tmp_path.rglob('*') if p.is_file()}
+    proc = subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=110,
+                          cwd=tmp_path)
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert says in proc.stderr and 'Traceback' not in proc.stderr
+    after = {p: p.read_bytes() for p in tmp_path.rglob('*') if p.is_file()}
+    assert after == before  # nothing written, nothing lost
+
+
+@pytest.mark.timeout(120)
+def test_forecast_names_the_file_or_the_option_that_is_wrong(tmp_path):
+    """A bad value in the parameters file is the file's, not that of the option given
+    beside it; a --window too short for the deck model's order is named as --window."""
+    (tmp_path / 'bad.yaml').write_text('/**:\n  ros__parameters:\n    forecast_horizon: .inf\n')
+    subprocess.run([*CLI, 'seastate', '--duration', '120', '--rate', '20', '--out',
+                    'deck.mcap'], capture_output=True, timeout=110, cwd=tmp_path, check=True)
+    proc = subprocess.run([*CLI, 'forecast', 'deck.mcap', '--params-file', 'bad.yaml',
+                           '--horizon', '30'], capture_output=True, text=True, timeout=110,
+                          cwd=tmp_path)
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert 'bad.yaml: parameter forecast_horizon' in proc.stderr
+    assert '--horizon' not in proc.stderr and 'Traceback' not in proc.stderr
+    proc = subprocess.run([*CLI, 'forecast', 'deck.mcap', '--window', '39', '--at', '100'],
+                          capture_output=True, text=True, timeout=110, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert '--window' in proc.stderr and '4 x max_order' in proc.stderr

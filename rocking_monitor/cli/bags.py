@@ -8,7 +8,7 @@ import pathlib
 import sys
 import time
 
-from rocking_monitor.cli.common import fail
+from rocking_monitor.cli.common import fail, overwrite_problem
 from rocking_monitor.cli.progress import Progress
 
 
@@ -17,6 +17,12 @@ def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.io.bag_files import BagError
     from rocking_monitor.io.bag_read import describe, list_topics, read_deck
     from rocking_monitor.io.replay import replay, summary_lines
+    if not args.list and not args.republish:
+        problem = overwrite_problem({'bag': args.bag}, [('--out', args.out),
+                                                        ('--csv', args.csv),
+                                                        ('--rrd', args.rrd)])
+        if problem:
+            return fail('replay', problem)
     try:
         if args.list:
             topics, problems = list_topics(args.bag, not args.ignore_crc, verify=True)
@@ -100,6 +106,9 @@ def view_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.io import params as table
     from rocking_monitor.io.bag_files import BagError
     from rocking_monitor.viz.recording import bag_to_rrd, objects_of
+    problem = overwrite_problem({'bag': args.bag, '--deck': args.deck}, [('--out', args.out)])
+    if problem:
+        return fail('view', problem)
     try:
         objects, settings = objects_of(args.bag, args.params_file)
         path, problems = bag_to_rrd(args.bag, args.out, objects, settings, deck_bag=args.deck,

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from rocking_monitor.cli.common import fail, value_range
+from rocking_monitor.cli.common import fail, overwrite_problem, value_range
 from rocking_monitor.cli.progress import Progress
 
 if TYPE_CHECKING:
@@ -51,6 +51,7 @@ def actual_outcomes(result, horizon: float) -> np.ndarray:
     return out
 
 
+OUTPUT_FILES = ('forecast.csv', 'forecast.npz', 'forecast.png')  # in --out
 # the command's options and the parameters they set (an error names both)
 OPTION_PARAMS = (('--horizon', 'forecast_horizon'), ('--members', 'forecast_members'),
                  ('--every', 'forecast_period'), ('--window', 'forecast_window'))
@@ -63,8 +64,19 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.io import params as table
     from rocking_monitor.io.bag_files import BagError
     from rocking_monitor.io.replay import run_replay
+    problem = overwrite_problem({'bag': args.bag}, [
+        ('--out', pathlib.Path(args.out) / name) for name in OUTPUT_FILES])
+    if problem:
+        return fail('forecast', problem)
     try:
+        # the file's own errors name its parameters, not the options that override them
         flat = dict(_flat_params(args.params_file, args.bag))
+    except BagError as err:
+        return fail('forecast', str(err))
+    except table.ConfigError as err:
+        where = f'{args.params_file}: ' if args.params_file else 'the bag\'s parameters: '
+        return fail('forecast', where + str(err))
+    try:
         flat['forecast_enabled'] = True
         for option, name in OPTION_PARAMS:
             value = getattr(args, option[2:])
@@ -196,6 +208,10 @@ def _with_options(message: str, args: argparse.Namespace) -> str:
     for option, name in OPTION_PARAMS:
         if getattr(args, option[2:]) is not None and name in message:
             message = message.replace(f'parameter {name}', f'{option} (parameter {name})')
+    if args.window is not None:
+        # --window lowers forecast_min_window to itself: its check is the window's
+        message = message.replace('parameter forecast_min_window',
+                                  '--window (and forecast_min_window, lowered to it)')
     return message
 
 
