@@ -225,6 +225,10 @@ def input_lines(result) -> list[str]:
                      f'(non-finite {cnt.rejected_nonfinite}, stamp {cnt.rejected_stamp}, '
                      f'implausible {cnt.rejected_implausible}), {cnt.gaps} gap(s) after '
                      'which the objects restarted from rest and the window from empty')
+    if cnt.steps_back:
+        lines.append(f'input: the deck stamps stepped back {cnt.steps_back} time(s) (a clock '
+                     'step, or samples stamped ahead of the rest); the objects and the window '
+                     'started again there')
     return lines
 
 

@@ -174,11 +174,15 @@ LAST_COLS = 4
 # read, rate [rad/s] or angular acceleration [rad/s^2], and the angular acceleration used
 # [rad/s^2], differentiated and low-passed) and the clock's origin [s]: the model's time
 # (S_T, LAST_T, ...) is the stamp minus DECK_T_ORIGIN, a whole number of seconds (see
-# monitor_kernel), so the model never integrates at an epoch stamp's round-off.
-DECK_W_X, DECK_W_Y, DECK_W_Z, DECK_ALPHA_X, DECK_ALPHA_Y, DECK_ALPHA_Z, DECK_T_ORIGIN = range(7)
-DECK_COLS = 7
-CNT_ACCEPTED, CNT_NONFINITE, CNT_STAMP, CNT_IMPLAUSIBLE, CNT_GAPS, CNT_STALLS = range(6)
-N_COUNTERS = 6
+# monitor_kernel), so the model never integrates at an epoch stamp's round-off. Then the run of
+# samples stamped behind the last accepted one: its first and its last stamp (model time [s];
+# NaN when none is under way), by which the monitor tells a clock that stepped back.
+(DECK_W_X, DECK_W_Y, DECK_W_Z, DECK_ALPHA_X, DECK_ALPHA_Y, DECK_ALPHA_Z, DECK_T_ORIGIN,
+ DECK_BEHIND_FIRST, DECK_BEHIND_LAST) = range(9)
+DECK_COLS = 9
+(CNT_ACCEPTED, CNT_NONFINITE, CNT_STAMP, CNT_IMPLAUSIBLE, CNT_GAPS, CNT_STALLS,
+ CNT_STEPS_BACK) = range(7)
+N_COUNTERS = 7
 # An object's status after a sample: time [s], Mode, Risk, Why, Flag bits, theta [rad],
 # theta_dot [rad/s], theta/psi [1], the centre's x [m] and x_dot [m/s], the net slide [m], the
 # pivot's slip velocity [m/s], the energy ratio [1], the maxima of |theta/psi|, energy ratio

@@ -15,7 +15,10 @@ slides as one 2-D motion under one Coulomb cone (docs/model.md, "Two planes").
 Sample rules (each counted in :class:`MonitorCounters`):
 
 * a sample with a NaN or infinite component is rejected; the state is untouched;
-* a sample whose stamp repeats or goes backwards is rejected;
+* a sample whose stamp repeats or goes backwards is rejected, unless such samples, each
+  after the one before, have gone on for more than ``max_gap`` of their stamps: the deck's
+  clock stepped back (or the stamps accepted last were a glitch ahead of it), and the
+  monitor goes on from there as after a gap (counted in ``steps_back`` and ``gaps``);
 * a sample with ``|a| > max_accel`` (in any axis, gravity removed) is rejected as implausible;
 * a gap longer than ``max_gap`` [s] restarts every object that has not overturned from rest
   at the new sample (the model cannot know what the deck did meanwhile);
@@ -152,6 +155,9 @@ class MonitorCounters:
     rejected_implausible: int = 0
     gaps: int = 0
     stalls: int = 0  #: objects the solver froze (``Mode.STALLED``) and the monitor restarted
+    #: times the deck's stamps stepped back (a run of samples behind the last accepted one
+    #: longer than ``max_gap``; each also a gap: the objects restarted from rest)
+    steps_back: int = 0
 
     @property
     def rejected(self) -> int:
@@ -308,6 +314,7 @@ class Monitor:
         self._last = np.zeros((planes, lay.LAST_COLS))
         self._last[:, lay.LAST_T] = math.nan
         self._deck = np.zeros(lay.DECK_COLS)
+        self._deck[[lay.DECK_BEHIND_FIRST, lay.DECK_BEHIND_LAST]] = math.nan
         self._counts = np.zeros(lay.N_COUNTERS, dtype=np.int64)
         self._status = np.full((n, lay.STATUS_COLS), math.nan)
         self._across = np.empty(lay.STATUS_COLS)  # the kernel's scratch for an across plane
@@ -405,7 +412,8 @@ class Monitor:
                                rejected_nonfinite=int(n[lay.CNT_NONFINITE]),
                                rejected_stamp=int(n[lay.CNT_STAMP]),
                                rejected_implausible=int(n[lay.CNT_IMPLAUSIBLE]),
-                               gaps=int(n[lay.CNT_GAPS]), stalls=int(n[lay.CNT_STALLS]))
+                               gaps=int(n[lay.CNT_GAPS]), stalls=int(n[lay.CNT_STALLS]),
+                               steps_back=int(n[lay.CNT_STEPS_BACK]))
 
     def process_batch(self, t: np.ndarray, f_x: np.ndarray, f_y: np.ndarray, f_z: np.ndarray,
                       w_x: np.ndarray | None = None, w_y: np.ndarray | None = None,

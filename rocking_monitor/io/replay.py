@@ -462,6 +462,10 @@ def summary_lines(result: ReplayResult) -> list[str]:
              f'{cnt.rejected_nonfinite}, stamp {cnt.rejected_stamp}, implausible '
              f'{cnt.rejected_implausible}), not reported {result.not_reported}, gaps '
              f'{cnt.gaps}, undecodable {deck.undecodable}']
+    if cnt.steps_back:
+        lines.append(f'warning: the deck stamps stepped back {cnt.steps_back} time(s) (a clock '
+                     'step, or samples stamped ahead of the rest): the monitor went on from '
+                     'the earlier stamps, the objects restarted from rest there')
     lines += [f'warning: {p}' for p in deck.problems]
     if result.changes:
         lines.append(f'applied {result.changes} recorded run-time parameter change(s) at the '

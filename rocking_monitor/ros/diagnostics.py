@@ -11,8 +11,8 @@ with a level; the status takes the highest level and names every problem, highes
 * WARN: no input for ``silence_warn`` s; inputs lost in the last ``DROP_HOLD`` s (gaps in the
   publishers' sequence numbers, or the middleware's ``message_lost`` event); the stamp lag
   growing (the node falling behind: its input queue fills); an input frame other than
-  ``frame_id``; rejected samples; model stalls; lever arms read from an angular acceleration
-  input (no centripetal term).
+  ``frame_id``; rejected samples; model stalls; deck stamps that stepped back; lever arms
+  read from an angular acceleration input (no centripetal term).
 
 The figures go out as values: received, processed, dropped, lost, rate, latency, lag.
 """
@@ -153,6 +153,10 @@ class InputHealth:
         if counters.stalls:
             problems.append((WARN, f'model stalled {counters.stalls} times (objects restarted '
                                    'from rest)'))
+        if counters.steps_back:
+            problems.append((WARN, f'deck stamps stepped back {counters.steps_back} times '
+                                   '(a clock step or a sample stamped ahead: the objects and '
+                                   'the forecast window restarted there)'))
         problems.sort(key=lambda p: -p[0])
         st = DiagnosticStatus(name=f'{DIAG_NAME}: input', hardware_id=input_name)
         st.level = bytes([problems[0][0] if problems else OK])
@@ -165,6 +169,7 @@ class InputHealth:
             'rejected_nonfinite': counters.rejected_nonfinite,
             'rejected_stamp': counters.rejected_stamp,
             'rejected_implausible': counters.rejected_implausible, 'gaps': counters.gaps,
+            'stamp_steps_back': counters.steps_back,
             'model_stalls': counters.stalls, 'last_rejection': self.last_rejection,
             'latency_p50_ms': f'{p50 * 1e3:.3f}', 'latency_p99_ms': f'{p99 * 1e3:.3f}',
             'latency_max_ms': f'{self.max_latency * 1e3:.3f}',

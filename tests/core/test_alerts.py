@@ -54,6 +54,20 @@ def test_a_fall_waits_the_off_delay_exactly():
         (0, Risk.WARNING, 0), (300, Risk.ROCKING, Risk.WARNING)]
 
 
+def test_a_clock_stepped_back_restarts_the_off_delay_from_there():
+    """Times that go back (the monitor follows a deck clock that stepped back) start the
+    hold again: kept, a fall begun at a later time would wait until the clock came back."""
+    objects, _ = _objects()
+    rules = OutputRules(objects[:1], 1, AlertSettings(deadband=0.0, off_delay=2.0))
+    rows = _rows([Risk.WARNING] * 100 + [Risk.ROCKING] * 100)
+    rows[:, 0, lay.STATUS_T] += 1000.0  # a fall begun at 1001 s ...
+    first = rules.take(rows)
+    assert first.levels[-1, 0] == Risk.WARNING
+    back = _rows([Risk.ROCKING] * 300)  # ... then the clock at 0 s
+    levels = rules.take(back).levels[:, 0]
+    assert (levels[:200] == Risk.WARNING).all() and (levels[200:] == Risk.ROCKING).all()
+
+
 def test_a_return_above_restarts_the_off_delay():
     raw = ([Risk.WARNING] * 10 + [Risk.ROCKING] * 150) * 3 + [Risk.ROCKING] * 300
     levels, _ = _levels(raw, AlertSettings(deadband=0.0, off_delay=2.0))

@@ -61,6 +61,105 @@ def test_sample_by_sample_equals_batch_including_every_rule():
     assert np.isnan(out[100]).all() and out[599, 0, lay.STATUS_T] == t[599]
 
 
+def _stepped_record(jump, at=3000, n=6000, rate=20.0):
+    """A rocking deck at ``rate`` whose sample ``at`` is stamped ``jump`` [s] ahead (one
+    glitch) or, with ``jump`` < 0, whose clock steps back by ``-jump`` there."""
+    block = Block(1.0, 4.0)
+    exc = Harmonic.paper(block, A_h=1.2, Omega=4.0, A_v=0.5)  # rocks, never over
+    t = 50.0 + np.arange(n) / rate
+    a_h, a_v = exc(t - t[0])
+    t = t.copy()
+    if jump > 0:
+        t[at] += jump
+    else:
+        t[at:] += jump
+    return t, a_h, 0.3 * a_h, G + a_v
+
+
+@pytest.mark.parametrize('jump', [1000.0, -30.0, -0.2])
+def test_a_clock_that_steps_back_is_followed_after_a_gaps_worth_of_samples(jump):
+    """One sample stamped 1000 s ahead made the monitor reject the 1000 s after it; a clock
+    stepped back does the same. Samples behind the last accepted one are refused until they
+    have gone on, in order, for more than max_gap; then the monitor restarts there as after a
+    gap, exactly as if the refused samples had been a gap in the input."""
+    t, fx, fy, fz = _stepped_record(jump)
+    mon = Monitor(_objects())
+    verdict, out = mon.process_batch(t, fx, fy, fz)
+    at = 3000
+    first_behind = at + 1 if jump > 0 else at
+    behind_from = t[first_behind]
+    resume = first_behind + int(np.flatnonzero(t[first_behind:] - behind_from
+                                               > mon.settings.max_gap)[0])
+    if jump > -mon.settings.max_gap and jump < 0:
+        # a step back shorter than a gap: the stamps pass the last accepted one before
+        # the run is a gap long, and it goes on without a restart
+        later = np.flatnonzero(t > t[at - 1])
+        resume = int(later[later > at][0])
+        assert verdict[resume] == c.ACCEPTED
+        assert mon.counters.steps_back == 0
+        assert mon.counters.rejected_stamp == resume - at
+        return
+    assert verdict[resume] == c.ACCEPTED_AFTER_GAP
+    assert (verdict[first_behind:resume] == c.REJECT_STAMP).all()
+    n = mon.counters
+    assert n.steps_back == 1 and n.rejected_stamp == resume - first_behind
+    assert n.gaps == (2 if jump > 0 else 1)
+    if jump > 0:
+        # the reference: the same input with the glitch and the refused samples left out
+        keep = np.r_[0:at, resume:t.size]
+        ref = Monitor(_objects())
+        ref_verdict, ref_out = ref.process_batch(t[keep], fx[keep], fy[keep], fz[keep])
+        assert ref_verdict[at] == c.ACCEPTED_AFTER_GAP
+        np.testing.assert_array_equal(mon.states, ref.states)
+        np.testing.assert_array_equal(out[resume:], ref_out[at:])
+        assert mon.statuses == ref.statuses
+        return
+    # a clock stepped back: from there on as a monitor started at that sample (its clock's
+    # origin elsewhere: equal to round-off, compared over 20 s of rocking; the slide and the
+    # maxima are the object's history, kept over a restart)
+    ref = Monitor(_objects())
+    sl = slice(resume, resume + 400)
+    _, ref_out = ref.process_batch(t[sl], fx[sl], fy[sl], fz[sl])
+    cols = [lay.STATUS_T, lay.STATUS_MODE, lay.STATUS_THETA, lay.STATUS_THETA_DOT]
+    assert (out[:, :, lay.STATUS_MODE] != c.OVERTURNED).all()
+    assert np.ptp(ref_out[:, 0, lay.STATUS_THETA]) > 0.01  # it rocks
+    np.testing.assert_allclose(out[sl][:, :, cols], ref_out[:, :, cols], rtol=0, atol=1e-7)
+
+
+def test_the_forecast_window_starts_again_where_the_clock_stepped_back():
+    """Fed the monitor's accepted samples, the forecaster's window and its instants start
+    again at a step back (else no forecast until the clock came back to where it was), the
+    same in batches and sample by sample."""
+    from rocking_monitor.core.forecast import Forecaster, ForecastSettings
+    t, fx, fy, fz = _stepped_record(1000.0)
+    settings = ForecastSettings(window=60.0, min_window=30.0, period=10.0, horizon=10.0,
+                                members=8, max_order=4)
+    instants = []
+    for batch in (500, 1):
+        mon = Monitor(_objects())
+        fc = Forecaster(mon, settings)
+        due = []
+        for lo in range(0, t.size, batch):
+            sl = slice(lo, lo + batch)
+            v, _ = mon.process_batch(t[sl], fx[sl], fy[sl], fz[sl])
+            ok = (v == c.ACCEPTED) | (v == c.ACCEPTED_AFTER_GAP)
+            for j in np.flatnonzero(ok):  # due is asked per accepted sample, as the node does
+                if batch == 1:
+                    fc.add_sample(t[lo + j], fx[lo + j], fy[lo + j], fz[lo + j])
+                else:
+                    fc.add(t[lo + j:lo + j + 1], fx[lo + j:lo + j + 1],
+                           fy[lo + j:lo + j + 1], fz[lo + j:lo + j + 1])
+                if fc.due(float(t[lo + j])):
+                    due.append(float(t[lo + j]))
+        assert fc.restarts == 1
+        instants.append(due)
+    assert instants[0] == instants[1]
+    back = t[3011]  # the first sample taken after the step back (0.55 s of refused ones)
+    after = [x for x in instants[0] if x >= back]
+    assert after and after[0] - back == pytest.approx(30.0, abs=0.06)
+    assert np.allclose(np.diff(after), 10.0, atol=0.06)
+
+
 def test_monitor_states_equal_the_streaming_model():
     t, fx, fy, fz = _record()
     ok = slice(0, 99)

@@ -157,3 +157,39 @@ def test_an_unfinished_recording_gives_its_configuration(tmp_path):
     assert config is not None and config['objects'] == ['generator']
     result = run_replay(killed)  # no params file: the recorded configuration
     assert [o.name for o in result.objects] == ['generator'] and len(result.deck) > 0
+
+
+def _stamped_bag(path, t, a_h):
+    rec = Recorder(path, metadata={'objects': "['generator']", 'generator.width': '1.0',
+                                   'generator.height': '4.0'})
+    for k in range(t.size):
+        ns = int(round(t[k] * 1e9))
+        data = cdr.encode_imu(ns // 10 ** 9, ns % 10 ** 9, 'deck_link', (a_h[k], 0.0, G))
+        assert rec.write('/imu/data', 'sensor_msgs/msg/Imu', data, ns, qos=SENSOR_QOS)
+    rec.close()
+
+
+@pytest.mark.timeout(300)
+def test_one_sample_stamped_ahead_costs_a_gaps_worth_of_input_not_the_rest(tmp_path):
+    """A probe's bag with one sample stamped 1000 s ahead: the replay rejected everything
+    after it and never saw the generator overturn. Now the samples behind it are refused
+    for max_gap (0.5 s) of their stamps, then taken as after a gap: the replay ends as the
+    same bag without the glitch and those samples does, overturn and all, and says so."""
+    t = 1000.0 + np.arange(3000) / 100.0
+    # a swaying deck, then at 20 s a steady push over the tipping level (g B / H)
+    a_h = np.where(t - t[0] < 20.0, 0.5 * np.sin(6.0 * (t - t[0])), 6.0)
+    glitch = t.copy()
+    glitch[500] += 1000.0
+    _stamped_bag(tmp_path / 'glitch.mcap', glitch, a_h)
+    resume = 501 + int(np.flatnonzero(t[501:] - t[501] > 0.5)[0])
+    keep = np.r_[0:500, resume:t.size]
+    _stamped_bag(tmp_path / 'clean.mcap', t[keep], a_h[keep])
+    got, ref = run_replay(tmp_path / 'glitch.mcap'), run_replay(tmp_path / 'clean.mcap')
+    cnt = got.monitor.counters
+    assert cnt.steps_back == 1 and cnt.rejected_stamp == resume - 501
+    assert got.monitor.statuses == ref.monitor.statuses
+    assert got.monitor.statuses[0].mode.name == 'OVERTURNED'
+    np.testing.assert_array_equal(got.rows[-(t.size - resume):], ref.rows[-(t.size - resume):])
+    proc = _cli('replay', 'glitch.mcap', '--out', 'out.mcap', cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert 'stepped back 1 time(s)' in proc.stdout and 'OVERTURNED' in proc.stdout

@@ -96,6 +96,31 @@ def test_bad_samples_are_rejected_counted_and_do_not_corrupt_state(ros):
         h.close()
 
 
+def test_a_sample_stamped_ahead_is_outlived_and_diagnostics_say_so(ros):
+    """Over DDS: one sample stamped 1000 s ahead, then the deck's own stamps again. The node
+    refuses them for max_gap of their stamps, then goes on from them (as after a gap, with
+    the forecast window), instead of refusing the next 1000 s; /diagnostics says so."""
+    h = Harness([Parameter('max_gap', Parameter.Type.DOUBLE, 0.2)])
+    try:
+        t, a_h, a_v = deck_record(100)
+        for ti, ah, av in zip(t[:30], a_h[:30], a_v[:30]):
+            h.send(ti, (ah, 0.0, G + av))
+        h.send(t[30] + 1000.0, (a_h[30], 0.0, G + a_v[30]))
+        for ti, ah, av in zip(t[31:], a_h[31:], a_v[31:]):
+            h.send(ti, (ah, 0.0, G + av))
+        counters = h.node.monitor.counters
+        refused = int(np.sum(t[31:] - t[31] <= 0.2))
+        assert counters.steps_back == 1 and counters.rejected_stamp == refused
+        assert counters.accepted == len(t) - refused
+        assert h.node.monitor.t == pytest.approx(t[-1])
+        status = h.node.diagnostics().status[0]
+        values = {kv.key: kv.value for kv in status.values}
+        assert values['stamp_steps_back'] == '1'
+        assert status.level == DiagnosticStatus.WARN and 'stepped back' in status.message
+    finally:
+        h.close()
+
+
 def test_a_stalled_object_is_restarted_and_diagnostics_say_so(ros):
     """The core's no-progress guard freezes an object in STALLED (here set as the guard
     leaves it): its state message says STALLED, the next sample restarts it from rest, and

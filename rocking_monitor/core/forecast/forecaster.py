@@ -41,6 +41,9 @@ class Forecaster:
         self._slot: int | None = None
         self._one = np.zeros((1, self.channels))
         self._t = np.zeros(1)
+        self._last_t = -math.inf  # [s] the last sample's stamp
+        #: times the window started again because the deck's clock stepped back
+        self.restarts = 0
         #: ``(t [s], contiguous input [s])`` of the latest instants that had no forecast
         #: because the window held less than ``min_window`` (filling, or cut by a gap)
         self.skipped: collections.deque[tuple[float, float]] = collections.deque(
@@ -59,7 +62,27 @@ class Forecaster:
             cols += to_deck(*(zeros if w is None else np.asarray(w, dtype=float)
                               for w in (w_x, w_y, w_z)))
         xs = np.ascontiguousarray(np.column_stack(cols), dtype=float)
-        self.window.add(np.ascontiguousarray(t, dtype=float), xs)
+        self._add_in_order(np.ascontiguousarray(t, dtype=float), xs)
+
+    def _add_in_order(self, t: np.ndarray, xs: np.ndarray) -> None:
+        """Into the window, which starts again at a stamp at or before the one before it:
+        the monitor accepts one only where the deck's clock stepped back (it restarts there
+        as after a gap), and the window and the instants start again with it."""
+        while t.size:
+            prev = np.concatenate(([self._last_t], t[:-1]))
+            back = np.flatnonzero(t <= prev)
+            cut = int(back[0]) if back.size else t.size
+            if cut == 0:
+                self._start_again()
+                cut = int(back[1]) if back.size > 1 else t.size
+            self.window.add(t[:cut], xs[:cut])
+            self._last_t = float(t[cut - 1])
+            t, xs = t[cut:], xs[cut:]
+
+    def _start_again(self) -> None:
+        self.window = DeckWindow(self.settings, self.channels)
+        self._slot = None
+        self.restarts += 1
 
     def add_sample(self, t: float, f_x: float, f_y: float, f_z: float, w_x: float = 0.0,
                    w_y: float = 0.0, w_z: float = 0.0) -> None:
@@ -71,6 +94,9 @@ class Forecaster:
         if self.channels == 6:
             one[0, 3], one[0, 4], one[0, 5] = to_deck(w_x, w_y, w_z)
         self._t[0] = t
+        if t <= self._last_t:
+            self._start_again()
+        self._last_t = t
         self.window.add(self._t, one)
 
     def due(self, t: float) -> bool:

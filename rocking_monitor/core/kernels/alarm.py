@@ -30,8 +30,10 @@ from rocking_monitor.core.kernels.jit import inline_kernel, kernel
 @inline_kernel
 def _held(st, since, t, delay):
     """True once a condition that holds at ``t`` [s] has held for ``delay`` [s]; the time
-    it started is kept in ``st[since]`` (NaN: not holding before)."""
-    if math.isnan(st[since]):
+    it started is kept in ``st[since]`` (NaN: not holding before). A ``t`` before it (the
+    deck's clock stepped back, see ``monitor_kernel.behind_run``) starts the hold again:
+    kept, it would hold an alert until the clock came back to where it had been."""
+    if math.isnan(st[since]) or t < st[since]:
         st[since] = t
     return t - st[since] >= delay
 

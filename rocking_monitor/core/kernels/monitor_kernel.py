@@ -293,6 +293,29 @@ def row_risk(row, obj):
 
 
 @kernel
+def behind_run(deck, t, max_gap):
+    """Whether the sample at model time ``t`` [s], stamped at or behind the last accepted
+    one, ends a run of such samples that has gone on for more than ``max_gap`` [s] of its
+    own stamps, each after the one before: then the deck's clock stepped back (or the last
+    accepted stamps were ahead of it, a glitch) and the input goes on from here, restarted
+    like after a gap. A stray late or repeated sample starts a run the next accepted sample
+    ends. Updates the run in ``deck`` (``DECK_BEHIND_*``).
+
+    Why: one sample stamped 1000 s ahead made the monitor reject the 1000 s of input after
+    it (a replay's probe: an overturn never seen); a clock stepped back by NTP would do the
+    same. Samples going back in time are still refused one by one (the model cannot
+    integrate backwards); only a run longer than a gap moves the monitor to the new
+    timeline."""
+    first = deck[lay.DECK_BEHIND_FIRST]
+    if math.isnan(first) or not t > deck[lay.DECK_BEHIND_LAST]:
+        deck[lay.DECK_BEHIND_FIRST] = t
+        deck[lay.DECK_BEHIND_LAST] = t
+        return False
+    deck[lay.DECK_BEHIND_LAST] = t
+    return t - first > max_gap
+
+
+@kernel
 def monitor_run(states, params, objects, settings, last, deck, counters, samples, verdict, out,
                 status, across):
     """Apply the monitor to ``samples`` (m, SAMPLE_COLS) in order (see the module docstring).
@@ -324,10 +347,13 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
         started = not math.isnan(t_last)
         origin = deck[lay.DECK_T_ORIGIN] if started else math.floor(stamp)
         t = stamp - origin
+        stepped_back = False
         if started and t <= t_last:
-            counters[lay.CNT_STAMP] += 1
-            verdict[k] = c.REJECT_STAMP
-            continue
+            if not behind_run(deck, t, settings[lay.SET_MAX_GAP]):
+                counters[lay.CNT_STAMP] += 1
+                verdict[k] = c.REJECT_STAMP
+                continue
+            stepped_back = True
         a_z = fz - g if gravity else fz
         if max(abs(fx), abs(fy), abs(a_z)) > settings[lay.SET_MAX_ACCEL]:
             counters[lay.CNT_IMPLAUSIBLE] += 1
@@ -341,10 +367,14 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
             origin += shift
             t -= shift
             t_last -= shift
-        gap = started and t - t_last > settings[lay.SET_MAX_GAP]
+        gap = started and (stepped_back or t - t_last > settings[lay.SET_MAX_GAP])
         verdict[k] = c.ACCEPTED_AFTER_GAP if gap else c.ACCEPTED
         if gap:
             counters[lay.CNT_GAPS] += 1
+        if stepped_back:
+            counters[lay.CNT_STEPS_BACK] += 1
+        deck[lay.DECK_BEHIND_FIRST] = math.nan
+        deck[lay.DECK_BEHIND_LAST] = math.nan
         continuing = started and not gap
         alpha = deck_alpha(settings, deck, t - t_last, wx, wy, wz, continuing)
         # the rate, for the centripetal term: known from a gyro only
