@@ -65,7 +65,11 @@ def bags(tmp_path_factory):
     data[at:at + 8] = b'\xff' * 8
     corrupt = work / 'corrupt.mcap'
     corrupt.write_bytes(bytes(data))
-    return {'work': work, 'sea': sea, 'gap': gap, 'corrupt': corrupt}
+    short = ~((d.t - t0 >= 100.0) & (d.t - t0 < 100.3))  # shorter than max_gap
+    still = np.zeros(int(short.sum()))
+    small_gap = write_imu_bag(work / 'small_gap.mcap', DeckMotion(
+        d.t[short], d.f[short], d.omega[short], still, still, still))
+    return {'work': work, 'sea': sea, 'gap': gap, 'corrupt': corrupt, 'small_gap': small_gap}
 
 
 @pytest.mark.timeout(300)
@@ -156,3 +160,34 @@ def test_members_outside_the_model_and_a_clearance_reached_before_are_said(bags,
     at = next(s for s in states if float(s['t_s']) - t0 >= 120.0 - 1e-6)
     slid = np.hypot(float(at['net_slide']), float(at['net_slide_across']))
     assert slid >= 1.0  # the example container's clearance [m]
+
+
+@pytest.mark.timeout(300)
+def test_why_no_forecast_is_said_in_the_users_terms(bags, capsys, tmp_path):
+    """Found by a probe: a --every longer than the bag, a dropout shorter than max_gap (no
+    monitor gap, no input line) and a bag whose every sample is 'not reported' were each
+    blamed on a gap 'in the input line above' that was not there."""
+    import struct
+
+    from rocking_monitor.io import cdr
+    from rocking_monitor.io.mcap_record import SENSOR_QOS, Recorder
+    out = str(tmp_path / 'out')
+    code, _, err = _main(capsys, 'forecast', str(bags['sea']), '--every', '5000', *SMALL,
+                         '--out', out)
+    assert code == 2 and '--every 5000 s is longer than the bag (300.0 s)' in err, err
+    code, _, err = _main(capsys, 'forecast', str(bags['small_gap']), '--at', '150',
+                         '--window', '120', *SMALL, '--out', out)
+    assert code == 2 and 'the window held only 50 s' in err, err
+    assert 'a gap in the input: 0.3' in err and 'from 99.9' in err, err
+    rec = Recorder(tmp_path / 'not_reported.mcap')
+    for k in range(2000):
+        data = bytearray(cdr.encode_imu(100 + k // 10, (k % 10) * 100_000_000, 'deck_link',
+                                        (0.1, 0.0, 9.81)))
+        data[-72:-64] = struct.pack('<d', -1.0)  # linear_acceleration_covariance[0]
+        assert rec.write('/imu/data', 'sensor_msgs/msg/Imu', bytes(data),
+                         (100 + k // 10) * 10 ** 9 + (k % 10) * 100_000_000, qos=SENSOR_QOS)
+    rec.close()
+    code, stdout, err = _main(capsys, 'forecast', str(tmp_path / 'not_reported.mcap'),
+                              '--at', '150', '--window', '120', *SMALL, '--out', out)
+    assert code == 2 and '2000 of 2000 samples not reported' in stdout, stdout
+    assert "none of the bag's 2000 deck samples was taken" in err, err

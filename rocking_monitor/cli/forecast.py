@@ -219,6 +219,10 @@ def input_lines(result) -> list[str]:
     """What the input lost: the bag's problems (a corrupt or truncated chunk: its messages
     were not used) and the samples the monitor rejected or the gaps it restarted at."""
     lines = [f'warning: {problem}' for problem in result.deck.problems]
+    if result.not_reported:
+        lines.append(f'input: {result.not_reported} of {len(result.deck)} samples not reported '
+                     '(linear_acceleration_covariance[0] = -1: the sensor gave no '
+                     'acceleration), not used')
     cnt = result.monitor.counters
     if cnt.rejected or cnt.gaps:
         lines.append(f'input: {cnt.accepted} samples accepted, {cnt.rejected} rejected '
@@ -263,15 +267,38 @@ def no_forecast_message(result, fs: ForecastSettings, at: float | None) -> str:
         return (f'--at {at:g} s: a forecast needs forecast_min_window = {fs.min_window:g} s '
                 'of input before it; give --at between that and the bag\'s length '
                 f'({span:.1f} s), or a shorter --window')
-    skipped = [have for _, have in result.forecast_skipped]
+    taken = result.deck.t[result.accepted]
+    if taken.size == 0:
+        return (f'no forecast: none of the bag\'s {len(result.deck)} deck samples was taken '
+                '(see the input lines above)')
+    if at is None and fs.period > span:
+        return (f'--every {fs.period:g} s is longer than the bag ({span:.1f} s): its one '
+                'forecast instant is the first sample, before any input is in; give a '
+                f'shorter --every, or --at')
+    skipped = [(t, have) for t, have in result.forecast_skipped]
     if skipped and span >= fs.min_window:
         where = f'at --at {at:g} s' if at is not None else 'anywhere in the bag'
-        return (f'no forecast {where}: the window held only {max(skipped):.0f} s of '
-                'contiguous input (a gap in the input or rejected samples cut it; see the '
-                f'input line above), a forecast needs forecast_min_window = '
-                f'{fs.min_window:g} s')
+        t_cut, have = max(skipped, key=lambda x: x[1])
+        return (f'no forecast {where}: the window held only {have:.0f} s of contiguous '
+                f'input ({break_before(taken, t_cut, fs, float(result.deck.t[0]))}), a '
+                f'forecast needs forecast_min_window = {fs.min_window:g} s')
     return (f'no forecast: the bag holds {span:.1f} s of deck input, a forecast needs '
             f'forecast_min_window = {fs.min_window:g} s before it')
+
+
+def break_before(taken: np.ndarray, t: float, fs: ForecastSettings, t_start: float) -> str:
+    """Where the input taken before ``t`` [s] last broke off, in words: the longest
+    stretch without a taken sample over the ``window`` before ``t`` longer than the deck
+    model's bins (``fs.dt``; one with no sample cuts the window), or that samples were
+    refused."""
+    sel = taken[(taken > t - fs.window) & (taken <= t)]
+    steps = np.diff(sel)
+    if steps.size and steps.max() > fs.dt:
+        k = int(np.argmax(steps))
+        return (f'a gap in the input: {steps[k]:.2f} s without a sample from '
+                f'{sel[k] - t_start:.2f} s into the bag, and each bin of the deck model '
+                'needs one; see any input line above')
+    return 'samples before it were refused: see the input lines above'
 
 
 def plot_title(bag: str, at: float | None, period: float, horizon: float) -> str:
