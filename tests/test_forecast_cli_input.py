@@ -191,3 +191,23 @@ def test_why_no_forecast_is_said_in_the_users_terms(bags, capsys, tmp_path):
                               '--at', '150', '--window', '120', *SMALL, '--out', out)
     assert code == 2 and '2000 of 2000 samples not reported' in stdout, stdout
     assert "none of the bag's 2000 deck samples was taken" in err, err
+
+
+@pytest.mark.timeout(300)
+def test_the_csv_stamps_are_the_bags_header_stamps_exactly(bags, capsys, tmp_path):
+    """A probe found `1800000000.019999981` in the CSVs where the bag holds the stamp
+    1800000000 s + 20000000 ns: they are written from the integers now."""
+    from rocking_monitor.io.bag_read import read_deck
+    d = read_deck(bags['sea'])
+    stamps = {f'{s}.{n:09d}' for s, n in zip(d.stamp_sec, d.stamp_nanosec)}
+    code, _, err = _main(capsys, 'replay', str(bags['sea']), '--params-file', str(PARAMS),
+                         '--out', str(tmp_path / 'r.mcap'),
+                         '--csv', str(tmp_path / 'r.csv'), '--quiet')
+    assert code == 0, err
+    with open(tmp_path / 'r.csv', newline='') as f:
+        written = [row['t_s'] for row in csv.DictReader(f)]
+    assert len(written) > 1000 and set(written) <= stamps
+    code, _, err = _main(capsys, 'forecast', str(bags['sea']), '--at', '150', '--window', '120',
+                         *SMALL, '--out', str(tmp_path / 'f'))
+    assert code == 0, err
+    assert {row['stamp_s'] for row in _rows(tmp_path / 'f')} <= stamps

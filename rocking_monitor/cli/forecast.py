@@ -63,7 +63,7 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
     from rocking_monitor.core.monitor import overturned
     from rocking_monitor.io import params as table
     from rocking_monitor.io.bag_files import BagError
-    from rocking_monitor.io.replay import run_replay
+    from rocking_monitor.io.replay import run_replay, stamp_text
     problem = overwrite_problem({'bag': args.bag}, [
         ('--out', pathlib.Path(args.out) / name) for name in OUTPUT_FILES])
     if problem:
@@ -165,7 +165,8 @@ def forecast_command(args: argparse.Namespace, rest: list[str]) -> int:
                                                                   high[j, i, e])]
                     vals += [f'{v:.6g}' for v in sea[j, i].ravel()]
                     seen = ['' if math.isnan(a) else str(int(a)) for a in actual[j, i]]
-                    rows_out.writerow([f'{fr.t0 - t_start:.6f}', f'{fr.t0:.9f}', name, *vals,
+                    rows_out.writerow([f'{fr.t0 - t_start:.6f}', stamp_text(*fr.stamp),
+                                       name, *vals,
                                        int(fr.valid), fr.reason, f'{fr.bin_width:g}',
                                        int(already[j, i]), *seen, int(alerts_ok[j, i]),
                                        int(at_clearance[j, i])])

@@ -425,6 +425,15 @@ def forecast_alert(sec: int, nsec: int, frame: str, obj: MonitoredObject, row: n
                             **alert_figures(row), clearance=obj.clearance)
 
 
+def stamp_text(sec: int, nanosec: int) -> str:
+    """A header stamp as decimal seconds, exactly (``1800000000.020000000``, not the
+    float's ``1800000000.019999981``)."""
+    ns = int(sec) * 1_000_000_000 + int(nanosec)
+    sign = '-' if ns < 0 else ''
+    whole, frac = divmod(abs(ns), 1_000_000_000)
+    return f'{sign}{whole}.{frac:09d}'
+
+
 def write_csv(path: str | pathlib.Path, result: ReplayResult) -> None:
     """One row per published state: stamp [s], object, mode, risk, the state's floats (SI,
     the message's names and units), the impact counts, the flags (``Flag`` bits), the
@@ -432,13 +441,15 @@ def write_csv(path: str | pathlib.Path, result: ReplayResult) -> None:
     object)."""
     path = pathlib.Path(path)
     cols = [FIELD_COLUMN[f] for f in FLOAT_FIELDS]
-    t = result.deck.t[result.accepted]
+    sec = result.deck.stamp_sec[result.accepted]
+    nsec = result.deck.stamp_nanosec[result.accepted]
     with open(path, 'w') as f:
         f.write('t_s,object,mode,risk,' + ','.join(FLOAT_FIELDS)
                 + ',impacts,significant_impacts,flags,governing_plane,mode_across\n')
         for j, i in zip(*np.nonzero(result.keep)):
             obj, row = result.objects[i], result.rows[j, i]
-            f.write(f'{t[j]:.9f},{obj.name},{c.Mode(int(row[lay.STATUS_MODE])).name},'
+            f.write(f'{stamp_text(sec[j], nsec[j])},{obj.name},'
+                    f'{c.Mode(int(row[lay.STATUS_MODE])).name},'
                     f'{Risk(int(row[lay.STATUS_RISK])).name},'
                     + ','.join(f'{row[col]:.9g}' for col in cols)
                     + f',{int(row[lay.STATUS_IMPACTS])},{int(row[lay.STATUS_SIG_IMPACTS])},'
