@@ -126,3 +126,43 @@ def test_forecast_names_the_file_or_the_option_that_is_wrong(tmp_path):
                           capture_output=True, text=True, timeout=110, cwd=tmp_path)
     assert proc.returncode == 2, proc.stdout + proc.stderr
     assert '--window' in proc.stderr and '4 x max_order' in proc.stderr
+
+
+@pytest.fixture(scope='module')
+def deck_bag(tmp_path_factory):
+    work = tmp_path_factory.mktemp('republish')
+    subprocess.run([*CLI, 'seastate', '--duration', '60', '--rate', '50', '--out',
+                    'deck.mcap'], capture_output=True, timeout=110, cwd=work, check=True)
+    return work / 'deck.mcap'
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize('args,says', [
+    (['--clock', '0'], '--clock must be a rate > 0 Hz'),
+    (['--clock', 'nan'], '--clock must be a rate > 0 Hz'),
+    (['--start-offset', '1e6'], "past the bag's last message"),
+])
+def test_republish_refuses_what_it_cannot_do(deck_bag, args, says):
+    proc = subprocess.run([*CLI, 'replay', str(deck_bag), '--republish', '--quiet', *args],
+                          capture_output=True, text=True, timeout=110)
+    assert proc.returncode == 2 and says in proc.stderr, proc.stdout + proc.stderr
+    assert 'Traceback' not in proc.stderr
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize('sig', ['SIGINT', 'SIGTERM'])
+@pytest.mark.parametrize('loop', [False, True])
+def test_a_stopped_republish_counts_what_it_sent_and_ends_cleanly(deck_bag, sig, loop):
+    """Stopped halfway, it said `republished 0` (a pass counted only when complete), and
+    SIGTERM ended in rclpy's traceback (the publisher's context shut down under it)."""
+    import signal
+    import time
+    proc = subprocess.Popen([*CLI, 'replay', str(deck_bag), '--republish', '--quiet',
+                             *(['--loop'] if loop else [])],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(8.0)  # the player waits up to 5 s for a subscriber, then publishes at 50 Hz
+    proc.send_signal(getattr(signal, sig))
+    out, err = proc.communicate(timeout=60)
+    assert 'Traceback' not in err, err
+    sent = int(out.split('republished ')[1].split(' of ')[0])
+    assert 0 < sent < 3000, out  # at 50 Hz for a few seconds of the 60 s bag

@@ -64,11 +64,15 @@ def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
 
 def _republish(args: argparse.Namespace, deck) -> int:
     from rocking_monitor.ros.bag_player import play
+    if args.clock is not None and not (args.clock > 0.0 and math.isfinite(args.clock)):
+        return fail('replay', f'--clock must be a rate > 0 Hz (got {args.clock!r}); leave it '
+                    'out for no /clock')
     progress = Progress('republish', enabled=None if not args.quiet else False)
     try:
         sent = play(deck, args.to_topic or deck.topic, rate=args.rate, on_progress=progress,
                     qos=args.qos.replace('-', '_'), start_offset=args.start_offset,
-                    loops=0 if args.loop else 1, clock_hz=args.clock or 0.0)
+                    loops=0 if args.loop else 1,
+                    clock_hz=0.0 if args.clock is None else args.clock)
     except ValueError as err:
         progress.done()
         print(f'rocking-monitor replay: {err}', file=sys.stderr)

@@ -6,6 +6,7 @@ stay as recorded, so a live node downstream integrates the recorded time base.""
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 
@@ -42,11 +43,16 @@ def play(deck: DeckRecord, topic: str, rate: float = 1.0,
         raise ValueError(f'start_offset must be >= 0 s (got {start_offset!r})')
     if loops < 0:
         raise ValueError(f'loops must be >= 0 (0: until stopped; got {loops!r})')
+    if not (clock_hz >= 0.0 and math.isfinite(clock_hz)):
+        raise ValueError(f'the /clock rate must be > 0 Hz (got {clock_hz!r})')
     if deck.raw is None:
         raise ValueError('the deck record was read without its raw messages (keep_raw=True)')
     log_ns = [int(x) for x in deck.log_time_ns]
     first = next((i for i, t in enumerate(log_ns) if t >= log_ns[0] + start_offset * 1e9),
                  len(log_ns))
+    if log_ns and first == len(log_ns):
+        raise ValueError(f'start_offset {start_offset:g} s is past the bag\'s last message '
+                         f'({(log_ns[-1] - log_ns[0]) * 1e-9:.1f} s after its first)')
     own = not rclpy.ok()
     if own:
         rclpy.init()
@@ -56,7 +62,7 @@ def play(deck: DeckRecord, topic: str, rate: float = 1.0,
     pub = node.create_publisher(_TYPES[deck.datatype], topic,
                                 QoSProfile(depth=depth, reliability=reliability))
     clock = node.create_publisher(Clock, '/clock', 10) if clock_hz > 0.0 else None
-    sent = 0
+    sent = [0]  # counted per message, so a pass stopped halfway counts what went out
     try:
         deadline = time.monotonic() + wait_for_subscriber
         while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
@@ -65,18 +71,23 @@ def play(deck: DeckRecord, topic: str, rate: float = 1.0,
             time.sleep(settle)
         played = 0
         while first < len(log_ns) and (loops == 0 or played < loops):
-            sent += _play_once(deck, log_ns, first, pub, clock, clock_hz, rate, on_progress)
+            _play_once(deck, log_ns, first, pub, clock, clock_hz, rate, on_progress, sent)
             played += 1
     except KeyboardInterrupt:
         pass
+    except Exception:
+        # SIGTERM: rclpy's handler shuts the context down and the next publish raises;
+        # that is a stop, as Ctrl-C is (any other failure leaves the context up)
+        if rclpy.ok():
+            raise
     finally:
         node.destroy_node()
         if own:
             rclpy.try_shutdown()
-    return sent
+    return sent[0]
 
 
-def _play_once(deck, log_ns, first, pub, clock, clock_hz, rate, on_progress) -> int:
+def _play_once(deck, log_ns, first, pub, clock, clock_hz, rate, on_progress, sent) -> None:
     t0_log = log_ns[first]
     t0_wall = time.monotonic()
     next_clock = t0_wall
@@ -95,6 +106,6 @@ def _play_once(deck, log_ns, first, pub, clock, clock_hz, rate, on_progress) -> 
                 break
             time.sleep(min(pause, next_clock - now) if clock is not None else pause)
         pub.publish(deck.raw[i])
+        sent[0] += 1
         if on_progress is not None and k % 100 == 0:
             on_progress('publishing', k / n)
-    return n
