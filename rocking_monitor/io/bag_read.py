@@ -162,8 +162,14 @@ def read_deck(path: str | pathlib.Path, topic: str | None = None,
     before 1970 or past 2106, nanoseconds >= 1e9, a log time before 1970) are not used and
     reported with the corrupt chunks."""
     files = bag_files(path)
-    topics, _ = list_topics(path, check_crc)
-    chosen = pick_deck_topic(topics, topic)
+    topics, problems = list_topics(path, check_crc)
+    try:
+        chosen = pick_deck_topic(topics, topic)
+    except BagError as err:
+        if not problems:
+            raise
+        # a file cut short before its deck messages: say so, not only that none are there
+        raise BagError(f'{err}; the bag is damaged: {"; ".join(problems)}') from None
     kind = cdr.DECK_TYPES[chosen.datatype]
     blocks: list[np.ndarray] = []
     raw: list[bytes] = []

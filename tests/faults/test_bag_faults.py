@@ -121,6 +121,8 @@ def test_truncation_at_many_offsets_salvages_what_is_complete(tmp_path):
             deck = read_deck(part)
         except Exception as err:  # a cut before the first chunk: nothing to read, said so
             assert complete == 0 and re.search('no readable|no deck topic', str(err))
+            # ... and that the file is cut short (a probe read only "topics present: none")
+            assert 'truncated' in str(err), err
             continue
         assert deck.problems or cut >= chunk_ends[-1]
         assert len(deck) >= complete * 1 and len(deck) <= N
