@@ -166,6 +166,10 @@ def check_names(flat: dict) -> None:
     write ``1.0``). ``flat`` holds the dotted names and values as given (a params file or
     the node's overrides). Raises ConfigError."""
     objects = flat.get('objects', NODE_TABLE['objects'].default)
+    if objects is None or objects == []:
+        # a params file's `objects: []` reaches here as None: ROS cannot type an empty list
+        raise ConfigError('parameter objects is empty: give the names of the objects to '
+                          'monitor, e.g. objects: [generator]')
     if not (isinstance(objects, list) and all(isinstance(o, str) for o in objects)):
         raise ConfigError(f'parameter objects: expected a list of names (got {objects!r})')
     for name, value in flat.items():
@@ -316,7 +320,9 @@ def forecast_settings(node: dict) -> tuple[ForecastSettings, ForecastAlertSettin
                                   node['forecast_critical_probability']))
     except ValueError as err:
         raise ConfigError(str(err).replace('forecast ', 'parameter forecast_', 1)
-                          .replace(' dt_min ', ' forecast_dt_min ')) from None
+                          .replace(' dt_min ', ' forecast_dt_min ')
+                          .replace(' critical_probability (', ' forecast_critical_probability ('
+                                   )) from None
 
 
 def alert_settings(node: dict) -> AlertSettings:

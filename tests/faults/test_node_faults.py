@@ -32,6 +32,11 @@ BAD_FILES = {
                      "no section for node 'rocking_monitor'"),
     'empty': (b'', 'is empty'),
     'a folder': ('dir', 'is a folder'),
+    'no objects': (b'/**:\n  ros__parameters:\n    objects: []\n',
+                   'parameter objects is empty: give the names'),
+    'alert above critical': (b'/**:\n  ros__parameters:\n    forecast_alert_probability: 0.9\n',
+                             'parameter forecast_alert_probability (0.9) and '
+                             'forecast_critical_probability (0.5) must satisfy'),
 }
 
 

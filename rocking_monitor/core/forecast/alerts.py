@@ -20,9 +20,9 @@ class ForecastAlertSettings:
 
     def __post_init__(self) -> None:
         if not 0.0 < self.alert_probability <= self.critical_probability <= 1.0:
-            raise ValueError(f'forecast probabilities must satisfy 0 < alert_probability '
-                             f'({self.alert_probability}) <= critical_probability '
-                             f'({self.critical_probability}) <= 1')
+            raise ValueError(f'forecast alert_probability ({self.alert_probability}) and '
+                             f'critical_probability ({self.critical_probability}) must '
+                             'satisfy 0 < alert_probability <= critical_probability <= 1')
 
 
 def alertable(result: ForecastResult, o: ObjectForecast) -> bool:
