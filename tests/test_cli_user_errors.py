@@ -166,3 +166,13 @@ def test_a_stopped_republish_counts_what_it_sent_and_ends_cleanly(deck_bag, sig,
     assert 'Traceback' not in err, err
     sent = int(out.split('republished ')[1].split(' of ')[0])
     assert 0 < sent < 3000, out  # at 50 Hz for a few seconds of the 60 s bag
+
+
+@pytest.mark.timeout(120)
+def test_replay_into_a_folder_that_holds_a_bag_names_its_option(deck_bag, tmp_path):
+    shutil.copytree(pathlib.Path(__file__).parent / 'data' / 'rosbag2', tmp_path / 'folder')
+    proc = subprocess.run([*CLI, 'replay', str(deck_bag), '--params-file',
+                           str(pathlib.Path(__file__).parents[1] / 'config' /
+                               'deck_equipment.yaml'), '--out', 'folder', '--quiet'],
+                          capture_output=True, text=True, timeout=110, cwd=tmp_path)
+    assert proc.returncode == 2 and 'choose another --out' in proc.stderr, proc.stderr

@@ -44,7 +44,9 @@ def replay_command(args: argparse.Namespace, rest: list[str]) -> int:
         progress.done()
         wall = time.perf_counter() - start
     except (BagError, table.ConfigError) as err:
-        return fail('replay', str(err))
+        # the recorder names the node's parameter; here the output is --out's
+        return fail('replay', str(err).replace('choose another record_path',
+                                               'choose another --out'))
     except OSError as err:
         return fail('replay', f'cannot write the output: {err}')
     for line in summary_lines(result):
