@@ -4,7 +4,8 @@
 callback) and judges them when diagnostics are due. Every degraded condition is a *problem*
 with a level; the status takes the highest level and names every problem, highest first:
 
-* ERROR: no input for ``silence_error`` s (also before the first sample); the input check
+* ERROR: no input for ``silence_error`` s (also before the first sample); input arriving
+  but none of it taken for ``silence_error`` s (WARN from ``silence_warn``); the input check
   found a misconfigured IMU; a sample arrived more than ``max_stamp_lag`` s after its stamp;
   the recording failed; objects stand away from the IMU but its rotation input is stuck
   (:class:`~rocking_monitor.core.input_check.RotationCheck`).
@@ -53,6 +54,7 @@ class InputHealth:
         self.max_latency = 0.0
         self._lags: deque[tuple[float, float]] = deque(maxlen=4000)  # (monotonic, lag)
         self.last_input = time.monotonic()  # start-up counts as the last input
+        self.last_accepted = self.last_input  # ... and as the last sample taken
         self.any_input = False
         self._window_start = time.monotonic()
         self._window_accepted = 0
@@ -88,6 +90,7 @@ class InputHealth:
         """An accepted sample: callback time ``latency`` [s], stamp lag ``lag`` [s] (node
         clock minus header stamp; None when the clock is not running)."""
         self._window_accepted += 1
+        self.last_accepted = time.monotonic()
         self._latencies.append(latency)
         self.max_latency = max(self.max_latency, latency)
         if lag is not None:
@@ -127,6 +130,13 @@ class InputHealth:
             problems.append((ERROR, f'no deck input for {silent:.1f} s{waiting}'))
         elif silent >= cfg['silence_warn']:
             problems.append((WARN, f'no deck input for {silent:.1f} s{waiting}'))
+        refused = now - self.last_accepted
+        if self.any_input and silent < cfg['silence_warn'] <= refused:
+            # input arrives, yet the model stands still: every sample refused (a stuck or
+            # stepped clock, NaN, implausible values)
+            problems.append((ERROR if refused >= cfg['silence_error'] else WARN,
+                             f'deck samples arrive but none was taken for {refused:.1f} s '
+                             f'(the last refused: {self.last_rejection})'))
         if input_problem:
             problems.append((ERROR, input_problem))
         if cfg['max_stamp_lag'] > 0.0 and lag > cfg['max_stamp_lag']:

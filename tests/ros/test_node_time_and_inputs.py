@@ -200,6 +200,36 @@ def test_silence_before_and_after_the_first_sample_shows_in_diagnostics(ros):
         h.close()
 
 
+def test_input_that_arrives_but_is_all_refused_shows_in_diagnostics(ros):
+    """A stuck sensor clock (every stamp the same), over DDS: the samples arrive, so there
+    is no silence, but the model stands still; WARN after silence_warn, ERROR after
+    silence_error, and clear again once samples are taken."""
+    h = Harness([Parameter('silence_warn', Parameter.Type.DOUBLE, 0.2),
+                 Parameter('silence_error', Parameter.Type.DOUBLE, 1.0)])
+    try:
+        t, a_h, a_v = deck_record(40)
+        for ti, ah, av in zip(t[:20], a_h[:20], a_v[:20]):
+            h.send(ti, (ah, 0.0, G + av))
+        levels = []
+        for pause in (0.35, 0.8):
+            stop = time.monotonic() + pause
+            while time.monotonic() < stop:  # the stuck clock: the last stamp again, at 50 Hz
+                h.send(t[19], (a_h[19], 0.0, G + a_v[19]))
+                time.sleep(0.02)
+            status = h.node.diagnostics().status[0]
+            levels.append((status.level, status.message))
+        assert levels[0][0] == DiagnosticStatus.WARN, levels
+        assert levels[1][0] == DiagnosticStatus.ERROR, levels
+        assert all('none was taken' in m and 'does not increase' in m for _, m in levels)
+        assert 'no deck input' not in levels[1][1]
+        for ti, ah, av in zip(t[20:], a_h[20:], a_v[20:]):
+            h.send(ti, (ah, 0.0, G + av))
+        status = h.node.diagnostics().status[0]
+        assert 'none was taken' not in status.message
+    finally:
+        h.close()
+
+
 @pytest.mark.parametrize('case,overrides,transform,expected', [
     ('NED frame', [], lambda ah, av: (ah, 0.0, -(G + av)), 'about -g on z'),
     ('g units', [], lambda ah, av: (ah / G, 0.0, (G + av) / G), 'g units'),
