@@ -96,6 +96,14 @@ def test_bad_samples_are_rejected_counted_and_do_not_corrupt_state(ros):
         h.close()
 
 
+def _assert_input_warns(h, key, value, text):
+    """The input's /diagnostics status is WARN, says ``text`` and has ``key`` = ``value``."""
+    status = h.node.diagnostics().status[0]
+    values = {kv.key: kv.value for kv in status.values}
+    assert values[key] == value
+    assert status.level == DiagnosticStatus.WARN and text in status.message, status.message
+
+
 def test_a_sample_stamped_ahead_is_outlived_and_diagnostics_say_so(ros):
     """Over DDS: one sample stamped 1000 s ahead, then the deck's own stamps again. The node
     refuses them for max_gap of their stamps, then goes on from them (as after a gap, with
@@ -113,10 +121,7 @@ def test_a_sample_stamped_ahead_is_outlived_and_diagnostics_say_so(ros):
         assert counters.steps_back == 1 and counters.rejected_stamp == refused
         assert counters.accepted == len(t) - refused
         assert h.node.monitor.t == pytest.approx(t[-1])
-        status = h.node.diagnostics().status[0]
-        values = {kv.key: kv.value for kv in status.values}
-        assert values['stamp_steps_back'] == '1'
-        assert status.level == DiagnosticStatus.WARN and 'stepped back' in status.message
+        _assert_input_warns(h, 'stamp_steps_back', '1', 'stepped back')
     finally:
         h.close()
 
@@ -137,10 +142,7 @@ def test_a_stalled_object_is_restarted_and_diagnostics_say_so(ros):
         assert h.node.monitor.counters.stalls == 1
         assert h.node.monitor.statuses[0].mode != c.Mode.STALLED
         assert h.node.monitor.statuses[0].flags & c.Flag.STALLED
-        status = h.node.diagnostics().status[0]
-        values = {kv.key: kv.value for kv in status.values}
-        assert values['model_stalls'] == '1'
-        assert status.level == DiagnosticStatus.WARN and 'model stalled' in status.message
+        _assert_input_warns(h, 'model_stalls', '1', 'model stalled')
     finally:
         h.close()
 
