@@ -5,15 +5,19 @@ callback) and judges them when diagnostics are due. Every degraded condition is 
 with a level; the status takes the highest level and names every problem, highest first:
 
 * ERROR: no input for ``silence_error`` s (also before the first sample); input arriving
-  but none of it taken for ``silence_error`` s (WARN from ``silence_warn``); the input check
-  found a misconfigured IMU; a sample arrived more than ``max_stamp_lag`` s after its stamp;
-  the recording failed; objects stand away from the IMU but its rotation input is stuck
+  but none of it taken for ``silence_error`` s (WARN from ``silence_warn``); the objects
+  restarted at half or more of the samples since the last status (input spaced wider than
+  ``max_gap``); the input check found a misconfigured IMU; a sample arrived more than
+  ``max_stamp_lag`` s after its stamp, or stamped that much ahead of the node clock; the
+  recording failed; objects stand away from the IMU but its rotation input is stuck
   (:class:`~rocking_monitor.core.input_check.RotationCheck`).
-* WARN: no input for ``silence_warn`` s; inputs lost in the last ``DROP_HOLD`` s (gaps in the
-  publishers' sequence numbers, or the middleware's ``message_lost`` event); the stamp lag
-  growing (the node falling behind: its input queue fills); an input frame other than
-  ``frame_id``; rejected samples; model stalls; deck stamps that stepped back; lever arms
-  read from an angular acceleration input (no centripetal term).
+* WARN: no input for ``silence_warn`` s; within the last ``DROP_HOLD`` s: gaps longer than
+  ``max_gap`` (the objects restarted), rejected samples, deck stamps that stepped back,
+  inputs in a frame other than ``frame_id``, inputs lost (gaps in the publishers' sequence
+  numbers, or the middleware's ``message_lost`` event); the stamp lag growing (the node
+  falling behind: its input queue fills; a jump of the lag, a clock step, starts its
+  history again); model stalls; lever arms read from an angular acceleration input (no
+  centripetal term).
 
 The figures go out as values: received, processed, dropped, lost, rate, latency, lag.
 """
@@ -30,7 +34,8 @@ from rocking_monitor.core import codes as c
 from rocking_monitor.core.monitor import MonitorCounters, ObjectStatus
 
 DIAG_NAME = 'rocking_monitor'
-DROP_HOLD = 10.0    # [s] a loss keeps the status at WARN this long
+DROP_HOLD = 10.0    # [s] a loss (a rejection, a gap, ...) keeps the status at WARN this long
+LAG_JUMP = 1.0      # [s] a change of the stamp lag between samples that restarts its history
 LAG_GROWTH = 0.25   # [s] growth of the stamp lag over the last LAG_WINDOW that means "behind"
 LAG_WINDOW = 2.0    # [s] of wall time
 OK, WARN, ERROR = 0, 1, 2  # DiagnosticStatus levels, as ints (the message holds bytes)
@@ -58,6 +63,10 @@ class InputHealth:
         self.any_input = False
         self._window_start = time.monotonic()
         self._window_accepted = 0
+        # each counted condition: (count at the last status, when it last grew)
+        self._held: dict[str, tuple[int, float]] = {}
+        #: the problems (level, text) of the last status, highest first
+        self.problems: list[tuple[int, str]] = []
 
     # --- per sample ------------------------------------------------------------------------
     def arrived(self, info: dict | None, frame: bytes) -> None:
@@ -94,6 +103,10 @@ class InputHealth:
         self._latencies.append(latency)
         self.max_latency = max(self.max_latency, latency)
         if lag is not None:
+            if self._lags and abs(lag - self._lags[-1][1]) > LAG_JUMP:
+                # a jump of the stamps against the clock (a step, a sample stamped ahead):
+                # not a backlog, which grows by the samples' own spacing at most
+                self._lags.clear()
             self._lags.append((time.monotonic(), lag))
 
     def recent_rate(self) -> float:
@@ -110,6 +123,23 @@ class InputHealth:
         growth = latest - min(recent) if len(recent) > 20 else 0.0
         return latest, growth
 
+    def _grew(self, name: str, count: int, now: float) -> int:
+        """How much the count ``name`` grew since the last status (and when it last did).
+        Why held and not for ever: a lifetime count kept the status at WARN long after one
+        NaN sample, so an operator could not tell a past fault from a present one; the
+        counts stay in the values."""
+        seen, when = self._held.get(name, (0, -math.inf))
+        if count > seen:
+            self._held[name] = (count, now)
+        return max(count - seen, 0)
+
+    def _recent(self, name: str, now: float) -> bool:
+        return self._age(name, now) < DROP_HOLD
+
+    def _age(self, name: str, now: float) -> float:
+        """[s] since the count ``name`` last grew."""
+        return now - self._held.get(name, (0, -math.inf))[1]
+
     def status(self, cfg: dict, counters: MonitorCounters, input_problem: str | None,
                input_name: str, recording: str, recording_error: str | None,
                rotation: tuple[str | None, str] | None = None) -> DiagnosticStatus:
@@ -118,6 +148,7 @@ class InputHealth:
         now = time.monotonic()
         span = max(now - self._window_start, 1e-9)
         rate = self._window_accepted / span
+        accepted_in_window = self._window_accepted
         self._window_start, self._window_accepted = now, 0
         lat = sorted(self._latencies)
         p50 = lat[len(lat) // 2] if lat else math.nan
@@ -142,6 +173,20 @@ class InputHealth:
         if cfg['max_stamp_lag'] > 0.0 and lag > cfg['max_stamp_lag']:
             problems.append((ERROR, f'samples arrive {lag:.2f} s after their stamps (limit '
                                     f'max_stamp_lag {cfg["max_stamp_lag"]} s)'))
+        if cfg['max_stamp_lag'] > 0.0 and lag < -cfg['max_stamp_lag']:
+            problems.append((ERROR, f'samples stamped {-lag:.2f} s ahead of the node clock '
+                                    f'(limit max_stamp_lag {cfg["max_stamp_lag"]} s)'))
+        new_gaps = self._grew('gaps', counters.gaps, now)
+        if new_gaps >= 2 and 2 * new_gaps >= accepted_in_window:
+            problems.append((ERROR, f'the objects restarted from rest at {new_gaps} of '
+                                    f'{accepted_in_window} samples in the last {span:.1f} s: '
+                                    'the input is spaced wider than max_gap '
+                                    f'({cfg["max_gap"]} s), the states say nothing'))
+        elif self._recent('gaps', now):
+            problems.append((WARN, f'{counters.gaps} gap(s) in the deck input longer than '
+                                   f'max_gap ({cfg["max_gap"]} s), the last '
+                                   f'{self._age("gaps", now):.1f} s ago: the objects '
+                                   'restarted from rest'))
         if recording_error:
             problems.append((ERROR, recording_error))
         if rotation is not None and rotation[0]:
@@ -155,19 +200,27 @@ class InputHealth:
         if growth > LAG_GROWTH:
             problems.append((WARN, f'falling behind: stamp lag grew {growth:.2f} s in the last '
                                    f'{LAG_WINDOW:g} s (input backlog growing)'))
-        if self.frame_mismatches:
+        self._grew('frame', self.frame_mismatches, now)
+        if self._recent('frame', now):
             problems.append((WARN, f'{self.frame_mismatches} inputs in frame '
-                                   f'{self.last_frame!r}, not frame_id {self.frame_id!r}'))
-        if counters.rejected:
-            problems.append((WARN, f'{counters.rejected} samples rejected'))
+                                   f'{self.last_frame!r}, not frame_id {self.frame_id!r} '
+                                   f'(the last {self._age("frame", now):.1f} s ago)'))
+        self._grew('rejected', counters.rejected, now)
+        if self._recent('rejected', now):
+            problems.append((WARN, f'{counters.rejected} samples rejected (the last '
+                                   f'{self._age("rejected", now):.1f} s ago: '
+                                   f'{self.last_rejection})'))
         if counters.stalls:
             problems.append((WARN, f'model stalled {counters.stalls} times (objects restarted '
                                    'from rest)'))
-        if counters.steps_back:
-            problems.append((WARN, f'deck stamps stepped back {counters.steps_back} times '
-                                   '(a clock step or a sample stamped ahead: the objects and '
+        self._grew('steps_back', counters.steps_back, now)
+        if self._recent('steps_back', now):
+            problems.append((WARN, f'deck stamps stepped back {counters.steps_back} times, '
+                                   f'the last {self._age("steps_back", now):.1f} s ago (a '
+                                   'clock step or a sample stamped ahead: the objects and '
                                    'the forecast window restarted there)'))
         problems.sort(key=lambda p: -p[0])
+        self.problems = problems
         st = DiagnosticStatus(name=f'{DIAG_NAME}: input', hardware_id=input_name)
         st.level = bytes([problems[0][0] if problems else OK])
         st.message = '; '.join(text for _, text in problems) if problems else (

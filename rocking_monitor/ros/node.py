@@ -24,6 +24,7 @@ What goes out when is :class:`core.output_rules.OutputRules`, the replay's rules
 from __future__ import annotations
 
 import math
+import re
 import time
 from collections.abc import Iterator
 
@@ -31,6 +32,7 @@ import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
@@ -93,6 +95,9 @@ class RockingMonitorNode(Node):
         self.forecast_worker: ForecastWorker | None = None
         self._stopping = False  # set by stop_input: no callback publishes after it
         self._diag_build: Iterator[DiagnosticArray | None] | None = None  # a message due
+        # the node's own timers run on wall time: with use_sim_time a /clock that stops (a
+        # bag paused or ended) stopped /diagnostics, and with it the silence watchdog
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         super().__init__(table.NODE_NAME, **kwargs)
         # what the params file and the command line set for this node, before any default:
         # a typo there would otherwise be ignored silently
@@ -167,6 +172,7 @@ class RockingMonitorNode(Node):
         self._last_stamp = (0, 0)
         self._next_reject_log = 0.0
         self._told_problems: dict[str, str] = {}  # object -> the model problem logged
+        self._told_input: set[tuple[int, str]] = set()  # the input problems logged
         self.input_check = InputCheck(settings.gravity_included, settings.g)
         away = tuple(o.name for o in objects if o.position != settings.imu_position)
         self.rotation_check = RotationCheck(away, settings.deck_rotation) if away else None
@@ -188,10 +194,11 @@ class RockingMonitorNode(Node):
                                    self.node_cfg['rerun_path'],
                                    self.node_cfg['rerun_draw_rate'], settings.imu_position)
             self.get_logger().info(f'Rerun views: {self.rerun.target}')
-        self.create_timer(self.node_cfg['diagnostics_period'], self._publish_diagnostics)
+        self.create_timer(self.node_cfg['diagnostics_period'], self._publish_diagnostics,
+                          clock=self._steady)
         self._alert_timer = None
         self._start_alert_timer()
-        self._flush_timer = self.create_timer(1.0, self._flush_recording)
+        self._flush_timer = self.create_timer(1.0, self._flush_recording, clock=self._steady)
         self.add_on_set_parameters_callback(self._validate_change)
         self.add_post_set_parameters_callback(self._apply_change)
         self.get_logger().info(
@@ -218,7 +225,7 @@ class RockingMonitorNode(Node):
         self.forecast_alert_pub = self.create_publisher(
             RiskAlert, '~/forecast_alerts', qos_from_profile(forecast_profile(n)),
             event_callbacks=quiet)
-        self.create_timer(0.2, self._poll_forecast)
+        self.create_timer(0.2, self._poll_forecast, clock=self._steady)
 
     def _start_forecast(self, sec: int, nsec: int) -> None:
         """From the deck callback, when a forecast is due: hand it to the worker (the job is
@@ -482,9 +489,10 @@ class RockingMonitorNode(Node):
         def first() -> None:
             self.destroy_timer(starter)  # one shot (not an entity of every wait any more)
             self._publish_alerts_steady()
-            self._alert_timer = self.create_timer(period, self._publish_alerts_steady)
+            self._alert_timer = self.create_timer(period, self._publish_alerts_steady,
+                                                  clock=self._steady)
 
-        starter = self.create_timer(period * 0.5, first)
+        starter = self.create_timer(period * 0.5, first, clock=self._steady)
         self._alert_timer = starter
 
     def _flush_recording(self) -> None:
@@ -515,6 +523,7 @@ class RockingMonitorNode(Node):
             self.node_cfg, self.monitor.counters, self.input_check.problem, self.resolved_input,
             recording, None if self.recorder is None else self.recorder.error,
             rotation=None if check is None else (check.problem, check.note)))
+        self._log_input_problems()
         for start in range(0, len(self.monitor.objects), DIAG_CHUNK):
             yield None
             levels = self.rules.levels[start:start + DIAG_CHUNK]
@@ -526,6 +535,24 @@ class RockingMonitorNode(Node):
                 self.forecast_stats, self.forecast_worker, self.forecaster,
                 self.forecast_settings, self.monitor.t))
         yield arr
+
+    def _log_input_problems(self) -> None:
+        """Log each input problem of the status just built when it appears (its figures
+        aside: 'no deck input for 5.1 s' and '... 6.2 s' are one), and when all are gone:
+        every degraded condition of /diagnostics is in the log too."""
+        now = {(level, re.sub(r'\d+(\.\d+)?', '#', text)): (level, text)
+               for level, text in self.health.problems}
+        for key, (level, text) in now.items():
+            # one call site per severity: rclpy's logger refuses a site that changes it
+            if key in self._told_input:
+                continue
+            if level >= diagnostics.ERROR:
+                self.get_logger().error(f'input: {text}')
+            else:
+                self.get_logger().warning(f'input: {text}')
+        if self._told_input and not now:
+            self.get_logger().info('input: OK again')
+        self._told_input = set(now)
 
     def _log_model_problem(self, s) -> None:
         """Log a state that left its model once per episode (the diagnostics show it for

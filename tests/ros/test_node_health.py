@@ -116,3 +116,98 @@ def test_the_flapping_case_reaches_the_operator_as_a_few_alerts(ros):
                      s.risk_level >= 3)
     assert (first.header.stamp.sec, first.header.stamp.nanosec) == (
         raw_first.header.stamp.sec, raw_first.header.stamp.nanosec)
+
+
+def test_a_clock_jump_is_no_backlog_and_stamps_ahead_are_named(ros):
+    """Found by a probe: samples stamped 1000 s ahead, then the deck's own stamps again,
+    read as 'falling behind: stamp lag grew 1000 s' (a backlog). A jump of the lag starts
+    its history again; stamps ahead of the node clock are said to be."""
+    h = Harness([Parameter('max_stamp_lag', Parameter.Type.DOUBLE, 0.5)])
+    try:
+        start = time.time()
+        for k in range(30):
+            h.send(start + 0.01 * k, (0.0, 0.0, G))
+        for k in range(5):
+            h.send(start + 1000.0 + 0.01 * k, (0.0, 0.0, G))
+        ahead, _ = _input_status(h)
+        for k in range(30, 130):  # the deck's own stamps: refused for max_gap, then taken
+            h.send(start + 0.01 * k, (0.0, 0.0, G))
+        after, values = _input_status(h)
+    finally:
+        h.close()
+    assert ahead.level == DiagnosticStatus.ERROR and 'ahead of the node clock' in ahead.message
+    for st in (ahead, after):
+        assert 'falling behind' not in st.message, st.message
+    assert 'stepped back' in after.message and values['stamp_steps_back'] == '1'
+
+
+def test_input_spaced_wider_than_max_gap_is_an_error(ros):
+    """1.7 Hz input (or max_gap below the spacing) restarted the objects at every sample,
+    and /diagnostics said OK."""
+    h = Harness()
+    try:
+        _input_status(h)  # starts the count of this status's samples
+        for k in range(6):
+            h.send(100.0 + 0.7 * k, (0.0, 0.0, G))
+        st, values = _input_status(h)
+    finally:
+        h.close()
+    assert st.level == DiagnosticStatus.ERROR, st.message
+    assert 'restarted from rest at 5 of 6 samples' in st.message and 'max_gap' in st.message
+    assert values['gaps'] == '5'
+
+
+def test_a_past_fault_clears_after_its_hold_and_every_problem_is_logged(ros, monkeypatch):
+    """One NaN sample kept the input at WARN for good (a lifetime count); a frame mismatch
+    was never logged. Now a fault holds the WARN for DROP_HOLD (shortened here), the count
+    stays in the values, and each problem is logged when it appears, and its end."""
+    from rocking_monitor.ros import diagnostics
+    monkeypatch.setattr(diagnostics, 'DROP_HOLD', 0.5)
+    h = Harness()
+    logged = []
+
+    class Log:
+        def error(self, text):
+            logged.append(('error', text))
+
+        def warning(self, text):
+            logged.append(('warning', text))
+
+        def info(self, text):
+            logged.append(('info', text))
+
+    try:
+        h.send(100.0, (0.0, 0.0, G))
+        h.node.get_logger = Log
+        h.pub.publish(_imu(100.01, 'imu_link'))
+        h.spin_until(lambda: h.node.monitor.counters.accepted == 2)
+        h.send(100.02, (float('nan'), 0.0, G))
+        fault, _ = _input_status(h)
+        time.sleep(0.7)
+        h.send(100.03, (0.0, 0.0, G))
+        later, values = _input_status(h)
+    finally:
+        h.close()
+    assert fault.level == DiagnosticStatus.WARN
+    assert 'samples rejected' in fault.message and "'imu_link'" in fault.message
+    assert later.level == DiagnosticStatus.OK, later.message
+    assert values['rejected_nonfinite'] == '1' and values['frame_mismatches'] == '1'
+    texts = [text for _, text in logged]
+    assert any("'imu_link'" in t for t in texts) and any('samples rejected' in t for t in texts)
+    assert ('info', 'input: OK again') in logged
+
+
+def test_diagnostics_go_on_under_sim_time_without_a_clock(ros):
+    """With use_sim_time and no /clock (a bag paused or ended), /diagnostics stopped, and
+    with it the silence watchdog: its timer ran on the ROS clock."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    h = Harness([Parameter('use_sim_time', Parameter.Type.BOOL, True),
+                 Parameter('diagnostics_period', Parameter.Type.DOUBLE, 0.2)])
+    got = []
+    h.peer.create_subscription(DiagnosticArray, '/diagnostics', got.append, 10)
+    try:
+        h.spin_until(lambda: len(got) >= 6, timeout=8.0)
+    finally:
+        h.close()
+    assert len(got) >= 6
+    assert 'no deck input' in got[-1].status[0].message
