@@ -276,7 +276,12 @@ def object_status(s: ObjectStatus, level: int) -> DiagnosticStatus:
     valid = not problem and not stalled
     st.level = bytes([ERROR if lifted or level > 3 else
                       WARN if level == 3 or stalled or problem else OK])
-    st.message = problem if lifted else (f'{s.reason}; {problem}' if problem else s.reason)
+    reason = s.reason
+    if level > int(s.risk) and not lifted:
+        # the level is the annunciated one, the reason the sample's: say which is which
+        reason = (f'{c.Risk(level).name} held, clears after the off-delay (now '
+                  f'{c.Risk(int(s.risk)).name}: {s.reason})')
+    st.message = problem if lifted else (f'{reason}; {problem}' if problem else reason)
     values = [('mode', s.mode.name), ('risk', int(s.risk)), ('alert_level', level),
               ('model_valid', valid),
               ('corner_rocking', bool(problem) and not lifted),

@@ -211,3 +211,20 @@ def test_diagnostics_go_on_under_sim_time_without_a_clock(ros):
         h.close()
     assert len(got) >= 6
     assert 'no deck input' in got[-1].status[0].message
+
+
+def test_an_objects_status_held_by_the_off_delay_says_so():
+    """Its level is the annunciated alert, its message was the sample's: 'L2 rocking'
+    during an off-delay. The message now names the held level and the present one."""
+    from rocking_monitor.core import Block
+    from rocking_monitor.core.codes import Risk
+    from rocking_monitor.core.monitor import Monitor, MonitoredObject
+    from rocking_monitor.ros.diagnostics import object_status
+    mon = Monitor([MonitoredObject('generator', Block(1.0, 4.0))])
+    mon.process(100.0, 0.0, 0.0, G)
+    s = mon.statuses[0]
+    assert s.risk == Risk.REST
+    held = object_status(s, int(Risk.CRITICAL))
+    assert held.level == DiagnosticStatus.ERROR
+    assert held.message.startswith('CRITICAL held, clears after the off-delay (now REST')
+    assert object_status(s, int(Risk.REST)).message == s.reason
