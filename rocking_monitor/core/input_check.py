@@ -1,8 +1,9 @@
 """Checks of the deck input against the configuration.
 
-:class:`InputCheck` looks at the first seconds: is gravity where the settings say it is,
-along +z, in m/s^2? :class:`RotationCheck` watches, for as long as the input runs, whether the
-rotation input can carry the lever arms of objects that stand away from the IMU.
+:class:`InputCheck` looks at the first seconds, and then every ``repeat`` seconds: is
+gravity where the settings say it is, along +z, in m/s^2? :class:`RotationCheck` watches,
+for as long as the input runs, whether the rotation input can carry the lever arms of
+objects that stand away from the IMU.
 
 A deck IMU that reports about -g on z (an NED frame, or mounted upside down), one that
 reports in g instead of m/s^2, or a ``gravity_included`` setting that does not match the
@@ -22,27 +23,38 @@ from dataclasses import dataclass, field
 class InputCheck:
     """Feed it samples (time [s], specific force or acceleration [m/s^2]); after
     ``window`` [s] of input, :attr:`problem` says what looks wrong (the likely cause and the
-    parameter to set), or is ``''`` when the input agrees with the settings."""
+    parameter to set), or is ``''`` when the input agrees with the settings. Then, with
+    ``repeat`` [s] > 0, every ``repeat`` s of input is judged again and :attr:`problem` is
+    the latest window's: an IMU that turns to g units or upside down later (a driver
+    restart, a remount) gave wrong states under an input status of OK. Why 20 s (the
+    node's): several wave periods, so a heaving deck's vertical acceleration averages out
+    far inside the 30 % the rule allows (a 0.3 g heave of 8 s period leaves at most 4 % of
+    g in a 20 s mean, up to 12 % in 2 s)."""
 
     gravity_included: bool = True
     g: float = 9.80665
     window: float = 2.0
-    problem: str | None = None  #: None until the window is full
+    repeat: float = 0.0
+    problem: str | None = None  #: None until the first window is full
     _t0: float | None = None
     _sums: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
 
     def add(self, t: float, fx: float, fy: float, fz: float) -> str | None:
-        """Take a sample; returns :attr:`problem` (None while the window fills)."""
-        if self.problem is not None or not all(map(math.isfinite, (t, fx, fy, fz))):
+        """Take a sample; returns :attr:`problem` (None while the first window fills)."""
+        if (self.problem is not None and not self.repeat > 0.0) or not all(
+                map(math.isfinite, (t, fx, fy, fz))):
             return self.problem
-        if self._t0 is None:
-            self._t0 = t
         s = self._sums
+        if self._t0 is None or t < self._t0:  # a window's first sample, or a clock step
+            self._t0 = t
+            s[:] = [0.0, 0.0, 0.0, 0.0]
         s[0] += 1.0
         s[1] += fz
         s[2] += math.sqrt(fx * fx + fy * fy + fz * fz)
-        if t - self._t0 >= self.window and s[0] >= 10:
+        span = self.window if self.problem is None else self.repeat
+        if t - self._t0 >= span and s[0] >= 10:
             self.problem = self.judge(s[1] / s[0], s[2] / s[0])
+            self._t0 = None
         return self.problem
 
     def judge(self, mean_fz: float, mean_norm: float) -> str:

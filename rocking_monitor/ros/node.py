@@ -80,6 +80,7 @@ from rocking_monitor.ros.markers import LayoutMarkers
 
 RCLError = _rclpy.RCLError  # what a publish raises once the context has been shut down
 InvalidHandle = _rclpy.InvalidHandle
+INPUT_RECHECK = 20.0  # [s] of input the input check judges again after its first window
 DIAG_CHUNK = 10  # objects' statuses built per deck sample while a diagnostics message is due
 DIAG_SPREAD = 0.1  # [s] the longest a message may take to build a part per sample
 
@@ -173,7 +174,8 @@ class RockingMonitorNode(Node):
         self._next_reject_log = 0.0
         self._told_problems: dict[str, str] = {}  # object -> the model problem logged
         self._told_input: set[tuple[int, str]] = set()  # the input problems logged
-        self.input_check = InputCheck(settings.gravity_included, settings.g)
+        self.input_check = InputCheck(settings.gravity_included, settings.g,
+                                      repeat=INPUT_RECHECK)
         away = tuple(o.name for o in objects if o.position != settings.imu_position)
         self.rotation_check = RotationCheck(away, settings.deck_rotation) if away else None
         if self.rotation_check is not None and self.rotation_check.note:
@@ -350,9 +352,13 @@ class RockingMonitorNode(Node):
             return
         fx, fy, fz = d[cdr.D_FX], d[cdr.D_FY], d[cdr.D_FZ]
         wx, wy, wz = d[cdr.D_WX], d[cdr.D_WY], d[cdr.D_WZ]
-        if self.input_check.problem is None and self.input_check.add(
-                t, *self.monitor.to_deck(fx, fy, fz)):
-            self.get_logger().error(f'input check: {self.input_check.problem}')
+        before = self.input_check.problem
+        found = self.input_check.add(t, *self.monitor.to_deck(fx, fy, fz))
+        if found != before and found:
+            self.get_logger().error(f'input check: {found}')
+        elif found != before and before:
+            self.get_logger().info('input check: the deck input agrees with the '
+                                   'configuration again')
         verdict = self.monitor.process_sample(t, fx, fy, fz, wx, wy, wz)
         if verdict != c.ACCEPTED and verdict != c.ACCEPTED_AFTER_GAP:
             self._reject(self.monitor.rejection_text(verdict, t, fx, fy, fz))

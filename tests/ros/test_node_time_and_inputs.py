@@ -200,6 +200,25 @@ def test_silence_before_and_after_the_first_sample_shows_in_diagnostics(ros):
         h.close()
 
 
+def test_an_imu_that_turns_to_g_units_later_is_an_error(ros):
+    """Over DDS: 3 s of a right IMU (the first window passes), then g units. The check
+    judges every 20 s of input again, so the input status goes ERROR naming g units (it
+    stayed OK while the states were wrong)."""
+    h = Harness()
+    try:
+        t = 100.0 + np.arange(0.0, 44.0, 0.02)  # windows 0-2, 2-22 (mixed), 22-42 s
+        for k, ti in enumerate(t):
+            scale = 1.0 if ti - t[0] < 3.0 else 1.0 / G
+            h.send(ti, (0.3 * math.sin(ti) * scale, 0.0, G * scale))
+            if k == 140:
+                first = h.node.diagnostics().status[0]
+        late = h.node.diagnostics().status[0]
+    finally:
+        h.close()
+    assert first.level == DiagnosticStatus.OK, first.message
+    assert late.level == DiagnosticStatus.ERROR and 'g units' in late.message, late.message
+
+
 def test_input_that_arrives_but_is_all_refused_shows_in_diagnostics(ros):
     """A stuck sensor clock (every stamp the same), over DDS: the samples arrive, so there
     is no silence, but the model stands still; WARN after silence_warn, ERROR after
