@@ -293,6 +293,10 @@ def monitor_config(flat: dict) -> tuple[dict, list[MonitoredObject], MonitorSett
     except ValueError as err:
         raise ConfigError(str(err)) from None
     forecast_settings(node)  # inconsistent forecast settings are refused up front
+    if node['silence_warn'] > node['silence_error']:
+        raise ConfigError(f'parameter silence_warn ({node["silence_warn"]} s) must be <= '
+                          f'silence_error ({node["silence_error"]} s): WARN comes before '
+                          'ERROR')
     settings = MonitorSettings(gravity_included=node['gravity_included'],
                                max_gap=node['max_gap'], max_accel=node['max_accel'],
                                deck_rotation=node['deck_rotation'],

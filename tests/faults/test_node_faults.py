@@ -34,6 +34,8 @@ BAD_FILES = {
     'a folder': ('dir', 'is a folder'),
     'no objects': (b'/**:\n  ros__parameters:\n    objects: []\n',
                    'parameter objects is empty: give the names'),
+    'warn after error': (b'/**:\n  ros__parameters:\n    silence_warn: 10.0\n'
+                         b'    silence_error: 2.0\n', 'silence_warn (10.0 s) must be <='),
     'alert above critical': (b'/**:\n  ros__parameters:\n    forecast_alert_probability: 0.9\n',
                              'parameter forecast_alert_probability (0.9) and '
                              'forecast_critical_probability (0.5) must satisfy'),

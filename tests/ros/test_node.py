@@ -157,6 +157,9 @@ def test_runtime_parameter_changes_are_validated(ros):
         bad = h.node.set_parameters([Parameter('generator.warning_energy',
                                                Parameter.Type.DOUBLE, 0.95)])[0]
         assert not bad.successful and 'critical_energy' in bad.reason
+        late = h.node.set_parameters([Parameter('silence_warn', Parameter.Type.DOUBLE,
+                                                10.0)])[0]  # beyond silence_error (5 s)
+        assert not late.successful and 'silence_warn (10.0 s) must be <=' in late.reason
         ro = h.node.set_parameters([Parameter('generator.width', Parameter.Type.DOUBLE, 2.0)])[0]
         assert not ro.successful and 'read-only' in ro.reason
     finally:
