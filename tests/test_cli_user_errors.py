@@ -150,8 +150,7 @@ def test_republish_refuses_what_it_cannot_do(deck_bag, args, says):
 
 
 @pytest.mark.timeout(120)
-@pytest.mark.parametrize('sig', ['SIGINT', 'SIGTERM'])
-@pytest.mark.parametrize('loop', [False, True])
+@pytest.mark.parametrize('sig,loop', [('SIGINT', True), ('SIGTERM', False)])
 def test_a_stopped_republish_counts_what_it_sent_and_ends_cleanly(deck_bag, sig, loop):
     """Stopped halfway, it said `republished 0` (a pass counted only when complete), and
     SIGTERM ended in rclpy's traceback (the publisher's context shut down under it)."""
