@@ -38,15 +38,20 @@ def _flat_params(params_file: str | None, bag: pathlib.Path | None) -> dict:
 
 def actual_outcomes(result, horizon: float) -> np.ndarray:
     """What happened within each forecast's horizon in the replayed bag: (k, n, 3) 0/1 for
-    overturn, clearance and WARNING; NaN where the bag ends before the horizon."""
+    overturn, clearance and WARNING; NaN where the bag ends, or its stamps step back, before
+    the horizon."""
     from rocking_monitor.analysis.calibration import outcomes
     t = result.deck.t[result.accepted]
     clearance = np.array([o.clearance for o in result.objects])
     out = np.full((len(result.forecasts), len(result.objects), 3), math.nan)
     for j, (sample, fr) in enumerate(result.forecasts):
-        if t[-1] < fr.t0 + horizon:
+        ahead = t[sample:]
+        # up to where the stamps step back (the monitor went on from there, restarted)
+        back = np.flatnonzero(np.diff(ahead) <= 0.0)
+        ahead = ahead[:back[0] + 1] if back.size else ahead
+        if ahead[-1] < fr.t0 + horizon:
             continue
-        stop = int(np.searchsorted(t, fr.t0 + horizon, side='right'))
+        stop = sample + int(np.searchsorted(ahead, fr.t0 + horizon, side='right'))
         out[j] = outcomes(result.rows[sample:stop], clearance)
     return out
 

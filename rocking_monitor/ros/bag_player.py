@@ -44,7 +44,7 @@ def play(deck: DeckRecord, topic: str, rate: float = 1.0,
     if loops < 0:
         raise ValueError(f'loops must be >= 0 (0: until stopped; got {loops!r})')
     if not (clock_hz >= 0.0 and math.isfinite(clock_hz)):
-        raise ValueError(f'the /clock rate must be > 0 Hz (got {clock_hz!r})')
+        raise ValueError(f'the /clock rate must be >= 0 Hz (0: no /clock; got {clock_hz!r})')
     if deck.raw is None:
         raise ValueError('the deck record was read without its raw messages (keep_raw=True)')
     log_ns = [int(x) for x in deck.log_time_ns]

@@ -103,11 +103,15 @@ class InputHealth:
         self._latencies.append(latency)
         self.max_latency = max(self.max_latency, latency)
         if lag is not None:
-            if self._lags and abs(lag - self._lags[-1][1]) > LAG_JUMP:
-                # a jump of the stamps against the clock (a step, a sample stamped ahead):
-                # not a backlog, which grows by the samples' own spacing at most
-                self._lags.clear()
-            self._lags.append((time.monotonic(), lag))
+            now = time.monotonic()
+            if self._lags:
+                was, prev = self._lags[-1]
+                if abs(lag - prev) > (now - was) + LAG_JUMP:
+                    # the stamps jumped against the clock (a step, a sample stamped ahead):
+                    # not a backlog, whose lag grows by the wall time that passed at most
+                    # (a callback held up 1.5 s grows it by 1.5 s: kept)
+                    self._lags.clear()
+            self._lags.append((now, lag))
 
     def recent_rate(self) -> float:
         """Accepted samples per second [Hz] since the last :meth:`status`."""

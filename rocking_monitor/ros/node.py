@@ -354,9 +354,10 @@ class RockingMonitorNode(Node):
         wx, wy, wz = d[cdr.D_WX], d[cdr.D_WY], d[cdr.D_WZ]
         before = self.input_check.problem
         found = self.input_check.add(t, *self.monitor.to_deck(fx, fy, fz))
-        if found != before and found:
+        # logged when it appears and when it goes (each window's text holds its figures)
+        if found and not before:
             self.get_logger().error(f'input check: {found}')
-        elif found != before and before:
+        elif before and found == '':
             self.get_logger().info('input check: the deck input agrees with the '
                                    'configuration again')
         verdict = self.monitor.process_sample(t, fx, fy, fz, wx, wy, wz)

@@ -76,6 +76,22 @@ def _stepped_record(jump, at=3000, n=6000, rate=20.0):
     return t, a_h, 0.3 * a_h, G + a_v
 
 
+def test_a_clock_stepped_back_to_boot_time_keeps_the_stamps_exact():
+    """From an epoch stamp (1.8e9 s) back to a device's boot time: the clock's origin moves
+    with it, so the model's times are exact again (stamp minus origin at the epoch was
+    off by 1e-8 s for good: the integrator's tolerances at round-off)."""
+    t, fx, fy, fz = _stepped_record(0.0)
+    t = t - t[0] + 1.8e9
+    t[3000:] = 100.0 + np.arange(t.size - 3000) / 20.0
+    mon = Monitor(_objects())
+    verdict, out = mon.process_batch(t, fx, fy, fz)
+    assert mon.counters.steps_back == 1
+    resume = int(np.flatnonzero(verdict == c.ACCEPTED_AFTER_GAP)[-1])
+    assert resume > 3000
+    np.testing.assert_array_equal(out[resume:, 0, lay.STATUS_T], t[resume:])
+    assert mon.clock_origin == 100.0
+
+
 @pytest.mark.parametrize('jump', [1000.0, -30.0, -0.2])
 def test_a_clock_that_steps_back_is_followed_after_a_gaps_worth_of_samples(jump):
     """One sample stamped 1000 s ahead made the monitor reject the 1000 s after it; a clock
@@ -158,6 +174,30 @@ def test_the_forecast_window_starts_again_where_the_clock_stepped_back():
     after = [x for x in instants[0] if x >= back]
     assert after and after[0] - back == pytest.approx(30.0, abs=0.06)
     assert np.allclose(np.diff(after), 10.0, atol=0.06)
+
+
+def test_the_forecast_window_takes_a_step_back_inside_one_batch_as_sample_by_sample():
+    """The replay hands the forecaster whole batches: a step back inside one is cut there,
+    and the window holds what the node's sample-by-sample path holds."""
+    from rocking_monitor.core.forecast import Forecaster, ForecastSettings
+    t, fx, fy, fz = _stepped_record(1000.0)
+    settings = ForecastSettings(window=60.0, min_window=30.0, period=10.0, max_order=4)
+    mon = Monitor(_objects())
+    v, _ = mon.process_batch(t, fx, fy, fz)
+    ok = (v == c.ACCEPTED) | (v == c.ACCEPTED_AFTER_GAP)
+    whole, single = Forecaster(Monitor(_objects()), settings), Forecaster(
+        Monitor(_objects()), settings)
+    whole.add(t[ok], fx[ok], fy[ok], fz[ok])
+    for k in np.flatnonzero(ok):
+        single.add_sample(t[k], fx[k], fy[k], fz[k])
+    assert whole.restarts == single.restarts == 1  # at the step back after the glitch
+    assert whole.window.origin == single.window.origin == t[ok][np.flatnonzero(
+        np.diff(t[ok]) <= 0)[-1] + 1]
+    a, b = whole.window.fine(), single.window.fine()
+    np.testing.assert_array_equal(a.sums, b.sums)
+    assert a.first_index == b.first_index
+    assert whole.window.seconds() == pytest.approx(
+        min(settings.window, t[-1] - whole.window.origin), abs=0.3)
 
 
 def test_monitor_states_equal_the_streaming_model():

@@ -228,3 +228,29 @@ def test_an_objects_status_held_by_the_off_delay_says_so():
     assert held.level == DiagnosticStatus.ERROR
     assert held.message.startswith('CRITICAL held, clears after the off-delay (now REST')
     assert object_status(s, int(Risk.REST)).message == s.reason
+
+
+def test_a_callback_held_up_is_a_backlog_a_clock_jump_is_not():
+    """The lag's history starts again at a jump of the stamps against the clock, not at a
+    stall of the node, whose lag grows by the wall time that passed (a reviewer: a stall
+    of 1.5 s cleared the history just as the backlog appeared)."""
+    from rocking_monitor.core.monitor import MonitorCounters
+    from rocking_monitor.ros.diagnostics import InputHealth
+    cfg = {'silence_warn': 1e9, 'silence_error': 1e9, 'max_stamp_lag': 0.0, 'max_gap': 0.5}
+
+    def falling_behind(jump_by_clock):
+        health = InputHealth('deck_link')
+        for _ in range(30):
+            health.processed(1e-4, 0.0)
+        if jump_by_clock:
+            lag = 30.0  # the sensor's clock stepped back 30 s: no wall time passed
+        else:
+            time.sleep(1.2)  # the node held up: the samples wait, their lag grows with it
+            lag = 1.2
+        for _ in range(30):
+            health.processed(1e-4, lag)
+        health.status(cfg, MonitorCounters(), None, '/imu', 'off', None)
+        return any('falling behind' in text for _, text in health.problems)
+
+    assert falling_behind(jump_by_clock=False)
+    assert not falling_behind(jump_by_clock=True)

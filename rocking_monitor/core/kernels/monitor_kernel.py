@@ -99,8 +99,9 @@ def _restart(st, P, t, a_h, a_v, r):
 
 @kernel
 def _rebase(states, last, deck, shift):
-    """Move the clock's origin on by ``shift`` whole seconds: every model time (the states'
-    ``S_T``, ``S_EVENT_T``, ``S_BURST_T`` and the last samples' ``LAST_T``) drops by it."""
+    """Move the clock's origin on by ``shift`` whole seconds (back, for a negative one):
+    every model time (the states' ``S_T``, ``S_EVENT_T``, ``S_BURST_T`` and the last
+    samples' ``LAST_T``) drops by it."""
     deck[lay.DECK_T_ORIGIN] += shift
     for i in range(states.shape[0]):
         states[i, lay.S_T] -= shift
@@ -361,6 +362,15 @@ def monitor_run(states, params, objects, settings, last, deck, counters, samples
             continue
         if not started:
             deck[lay.DECK_T_ORIGIN] = origin
+        elif stepped_back and not 0.0 <= t < c.CLOCK_REBASE_AFTER:
+            # back before the clock's origin: it moves to the new timeline (a step back to a
+            # device's boot time would otherwise leave every model time at the round-off of
+            # an epoch stamp, 1e-8 s, for good: the rebase below only moves it on)
+            shift = math.floor(stamp) - origin
+            _rebase(states, last, deck, shift)
+            origin += shift
+            t = stamp - origin
+            t_last -= shift
         elif t >= c.CLOCK_REBASE_AFTER:
             shift = math.floor(t_last)
             _rebase(states, last, deck, shift)
