@@ -281,7 +281,7 @@ def no_forecast_message(result, fs: ForecastSettings, at: float | None) -> str:
         return (f'--every {fs.period:g} s is longer than the bag ({span:.1f} s): its one '
                 'forecast instant is the first sample, before any input is in; give a '
                 f'shorter --every, or --at')
-    skipped = [(t, have) for t, have in result.forecast_skipped]
+    skipped = list(result.forecast_skipped)
     if skipped and span >= fs.min_window:
         where = f'at --at {at:g} s' if at is not None else 'anywhere in the bag'
         t_cut, have = max(skipped, key=lambda x: x[1])

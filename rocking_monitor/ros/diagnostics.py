@@ -98,12 +98,12 @@ class InputHealth:
     def processed(self, latency: float, lag: float | None) -> None:
         """An accepted sample: callback time ``latency`` [s], stamp lag ``lag`` [s] (node
         clock minus header stamp; None when the clock is not running)."""
+        now = time.monotonic()
         self._window_accepted += 1
-        self.last_accepted = time.monotonic()
+        self.last_accepted = now
         self._latencies.append(latency)
         self.max_latency = max(self.max_latency, latency)
         if lag is not None:
-            now = time.monotonic()
             if self._lags:
                 was, prev = self._lags[-1]
                 if abs(lag - prev) > (now - was) + LAG_JUMP:
@@ -132,7 +132,7 @@ class InputHealth:
         Why held and not for ever: a lifetime count kept the status at WARN long after one
         NaN sample, so an operator could not tell a past fault from a present one; the
         counts stay in the values."""
-        seen, when = self._held.get(name, (0, -math.inf))
+        seen = self._held.get(name, (0, -math.inf))[0]
         if count > seen:
             self._held[name] = (count, now)
         return max(count - seen, 0)

@@ -68,16 +68,15 @@ class Forecaster:
         """Into the window, which starts again at a stamp at or before the one before it:
         the monitor accepts one only where the deck's clock stepped back (it restarts there
         as after a gap), and the window and the instants start again with it."""
-        while t.size:
-            prev = np.concatenate(([self._last_t], t[:-1]))
-            back = np.flatnonzero(t <= prev)
-            cut = int(back[0]) if back.size else t.size
-            if cut == 0:
+        if not t.size:
+            return
+        starts = np.flatnonzero(t <= np.concatenate(([self._last_t], t[:-1])))
+        for k, (lo, hi) in enumerate(zip(np.r_[0, starts], np.r_[starts, t.size])):
+            if k:
                 self._start_again()
-                cut = int(back[1]) if back.size > 1 else t.size
-            self.window.add(t[:cut], xs[:cut])
-            self._last_t = float(t[cut - 1])
-            t, xs = t[cut:], xs[cut:]
+            if hi > lo:
+                self.window.add(t[lo:hi], xs[lo:hi])
+        self._last_t = float(t[-1])
 
     def _start_again(self) -> None:
         self.window = DeckWindow(self.settings, self.channels)
